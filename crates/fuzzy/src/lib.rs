@@ -1,0 +1,22 @@
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+
+mod coverage;
+mod defuzz;
+mod engine;
+mod error;
+pub mod intuitionistic;
+mod membership;
+mod ops;
+pub mod presets;
+mod rule;
+mod variable;
+
+pub use coverage::{MAX_COVERAGE_POINTS, NoFireRegion};
+pub use defuzz::{Defuzzifier, SampleGrid};
+pub use engine::{DEFAULT_SMOOTH_KNOTS, Engine, EngineBuilder, Explanation, Scratch};
+pub use error::FuzzyError;
+pub use membership::Membership;
+pub use ops::{Aggregation, Implication, SNorm, TNorm};
+pub use rule::{Consequent, Expr, Rule, RuleBlock};
+pub use variable::{InputVariable, NoFirePolicy, OutputVariable, RangePolicy, Term};

@@ -1,0 +1,502 @@
+//! Membership functions: the shapes a linguistic term can take.
+
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
+
+/// The shape of a term's membership function.
+///
+/// Every shape returns a degree in `[0, 1]` for every finite `x`. Piecewise-linear shapes
+/// (triangle, trapezoid, rectangle, ramp) follow fuzzylite's conventions outside their
+/// support, so an input evaluated "as given" outside its variable's range gives the same
+/// degree fuzzylite gives: a triangle is 0 outside `[a, c]` even when it is a shoulder.
+/// Inside the support a shoulder (`a == b` or `b == c`) is 1 at the shouldered vertex, which is
+/// Eq. (10) of the FRTA paper.
+///
+/// ```
+/// use frta_fuzzy::Membership;
+/// let t = Membership::Triangle { a: 0.0, b: 0.5, c: 1.0 };
+/// assert_eq!(t.degree(0.25), 0.5);
+/// let shoulder = Membership::Triangle { a: 0.0, b: 0.0, c: 0.25 };
+/// assert_eq!(shoulder.degree(0.0), 1.0);
+/// assert_eq!(shoulder.degree(-0.01), 0.0);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(tag = "shape", rename_all = "snake_case"))]
+#[non_exhaustive]
+pub enum Membership {
+    /// Triangle with feet `a`, `c` and peak `b` (`a <= b <= c`, `a < c`). `a == b` or
+    /// `b == c` is a shoulder.
+    Triangle {
+        /// Left foot.
+        a: f64,
+        /// Peak.
+        b: f64,
+        /// Right foot.
+        c: f64,
+    },
+    /// Trapezoid rising on `[a, b]`, 1 on `[b, c]`, falling on `[c, d]` (`a <= b <= c <= d`,
+    /// `a < d`).
+    Trapezoid {
+        /// Left foot.
+        a: f64,
+        /// Left shoulder.
+        b: f64,
+        /// Right shoulder.
+        c: f64,
+        /// Right foot.
+        d: f64,
+    },
+    /// 1 on `[start, end]` and 0 elsewhere (`start < end`).
+    Rectangle {
+        /// First point with degree 1.
+        start: f64,
+        /// Last point with degree 1.
+        end: f64,
+    },
+    /// A ramp from 0 at `start` to 1 at `end`; rising when `start < end`, falling when
+    /// `start > end` (`start != end`). Constant beyond its ends.
+    Ramp {
+        /// Where the degree is 0.
+        start: f64,
+        /// Where the degree is 1.
+        end: f64,
+    },
+    /// `exp(-(x - mean)^2 / (2 sigma^2))` with `sigma > 0`.
+    Gaussian {
+        /// Centre.
+        mean: f64,
+        /// Standard deviation.
+        sigma: f64,
+    },
+    /// Generalised bell `1 / (1 + |(x - center) / width|^(2 slope))`, `width > 0`, `slope > 0`.
+    Bell {
+        /// Centre.
+        center: f64,
+        /// Half width at degree 1/2.
+        width: f64,
+        /// Steepness.
+        slope: f64,
+    },
+    /// Logistic `1 / (1 + exp(-slope (x - inflection)))`; a negative slope falls.
+    Sigmoid {
+        /// Where the degree is 1/2.
+        inflection: f64,
+        /// Steepness (any finite value).
+        slope: f64,
+    },
+}
+
+/// Up to four vertices of a piecewise-linear shape plus its constant values beyond them.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Vertices {
+    pub(crate) pts: [(f64, f64); 4],
+    pub(crate) len: usize,
+    pub(crate) left: f64,
+    pub(crate) right: f64,
+}
+
+impl Membership {
+    /// The membership degree of `x`, always in `[0, 1]` for finite `x`.
+    ///
+    /// # Complexity
+    /// O(1).
+    #[inline]
+    #[must_use]
+    pub fn degree(&self, x: f64) -> f64 {
+        match *self {
+            Membership::Triangle { a, b, c } => {
+                if x < a || x > c {
+                    0.0
+                } else if x == b {
+                    1.0
+                } else if x < b {
+                    (x - a) / (b - a)
+                } else {
+                    (c - x) / (c - b)
+                }
+            }
+            Membership::Trapezoid { a, b, c, d } => {
+                if x < a || x > d {
+                    0.0
+                } else if x < b {
+                    (x - a) / (b - a)
+                } else if x <= c {
+                    1.0
+                } else {
+                    (d - x) / (d - c)
+                }
+            }
+            Membership::Rectangle { start, end } => {
+                if x >= start && x <= end {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Membership::Ramp { start, end } => {
+                if start < end {
+                    if x <= start {
+                        0.0
+                    } else if x >= end {
+                        1.0
+                    } else {
+                        (x - start) / (end - start)
+                    }
+                } else if x >= start {
+                    0.0
+                } else if x <= end {
+                    1.0
+                } else {
+                    (start - x) / (start - end)
+                }
+            }
+            Membership::Gaussian { mean, sigma } => {
+                let z = (x - mean) / sigma;
+                (-0.5 * z * z).exp()
+            }
+            Membership::Bell {
+                center,
+                width,
+                slope,
+            } => 1.0 / (1.0 + ((x - center) / width).abs().powf(2.0 * slope)),
+            Membership::Sigmoid { inflection, slope } => {
+                1.0 / (1.0 + (-slope * (x - inflection)).exp())
+            }
+        }
+    }
+
+    /// The shape's name as fuzzylite spells it (`Triangle`, `Trapezoid`, ...).
+    #[must_use]
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Membership::Triangle { .. } => "Triangle",
+            Membership::Trapezoid { .. } => "Trapezoid",
+            Membership::Rectangle { .. } => "Rectangle",
+            Membership::Ramp { .. } => "Ramp",
+            Membership::Gaussian { .. } => "Gaussian",
+            Membership::Bell { .. } => "Bell",
+            Membership::Sigmoid { .. } => "Sigmoid",
+        }
+    }
+
+    /// The shape's parameters in declaration order.
+    #[must_use]
+    pub fn parameters(&self) -> Vec<f64> {
+        match *self {
+            Membership::Triangle { a, b, c } => vec![a, b, c],
+            Membership::Trapezoid { a, b, c, d } => vec![a, b, c, d],
+            Membership::Rectangle { start, end } | Membership::Ramp { start, end } => {
+                vec![start, end]
+            }
+            Membership::Gaussian { mean, sigma } => vec![mean, sigma],
+            Membership::Bell {
+                center,
+                width,
+                slope,
+            } => vec![center, width, slope],
+            Membership::Sigmoid { inflection, slope } => vec![inflection, slope],
+        }
+    }
+
+    /// Whether the shape is piecewise linear, so that the exact centroid is exact for it.
+    #[must_use]
+    pub fn is_piecewise_linear(&self) -> bool {
+        matches!(
+            self,
+            Membership::Triangle { .. }
+                | Membership::Trapezoid { .. }
+                | Membership::Rectangle { .. }
+                | Membership::Ramp { .. }
+        )
+    }
+
+    /// Checks the parameters; returns a human-readable reason on failure.
+    ///
+    /// # Errors
+    /// A description of the first problem found: a non-finite parameter, vertices out of
+    /// order, zero width, or a non-positive spread.
+    pub fn check(&self) -> Result<(), String> {
+        let params = self.parameters();
+        if let Some(p) = params.iter().find(|p| !p.is_finite()) {
+            return Err(format!("is a {} with a non-finite parameter ({p})", self.kind()));
+        }
+        let ordered = |v: &[f64]| v.windows(2).all(|w| w[0] <= w[1]);
+        match *self {
+            Membership::Triangle { a, b, c } => {
+                if !ordered(&[a, b, c]) {
+                    return Err(format!(
+                        "is a Triangle with vertices out of order ({a}, {b}, {c}); need a <= b <= c"
+                    ));
+                }
+                if a == c {
+                    return Err(format!("is a Triangle of zero width ({a}, {b}, {c})"));
+                }
+            }
+            Membership::Trapezoid { a, b, c, d } => {
+                if !ordered(&[a, b, c, d]) {
+                    return Err(format!(
+                        "is a Trapezoid with vertices out of order ({a}, {b}, {c}, {d}); need a <= b <= c <= d"
+                    ));
+                }
+                if a == d {
+                    return Err(format!("is a Trapezoid of zero width ({a}, {b}, {c}, {d})"));
+                }
+            }
+            Membership::Rectangle { start, end } => {
+                if start >= end {
+                    return Err(format!(
+                        "is a Rectangle with start >= end ({start}, {end})"
+                    ));
+                }
+            }
+            Membership::Ramp { start, end } => {
+                if start == end {
+                    return Err(format!("is a Ramp with start == end ({start})"));
+                }
+            }
+            Membership::Gaussian { sigma, .. } => {
+                if sigma <= 0.0 {
+                    return Err(format!("is a Gaussian with sigma <= 0 ({sigma})"));
+                }
+            }
+            Membership::Bell { width, slope, .. } => {
+                if width <= 0.0 || slope <= 0.0 {
+                    return Err(format!(
+                        "is a Bell with width or slope <= 0 (width {width}, slope {slope})"
+                    ));
+                }
+            }
+            Membership::Sigmoid { .. } => {}
+        }
+        Ok(())
+    }
+
+    /// The vertices of a piecewise-linear shape (`None` for smooth shapes). Jumps are two
+    /// vertices at the same `x`.
+    pub(crate) fn vertices(&self) -> Option<Vertices> {
+        let mut v = Vertices {
+            pts: [(0.0, 0.0); 4],
+            len: 0,
+            left: 0.0,
+            right: 0.0,
+        };
+        let mut push = |p: (f64, f64)| {
+            v.pts[v.len] = p;
+            v.len += 1;
+        };
+        match *self {
+            Membership::Triangle { a, b, c } => {
+                // A shoulder is a jump: (a, 0), (a, 1) on the left, (c, 1), (c, 0) on the right.
+                push((a, 0.0));
+                push((b, 1.0));
+                push((c, 0.0));
+            }
+            Membership::Trapezoid { a, b, c, d } => {
+                push((a, 0.0));
+                push((b, 1.0));
+                push((c, 1.0));
+                push((d, 0.0));
+            }
+            Membership::Rectangle { start, end } => {
+                push((start, 0.0));
+                push((start, 1.0));
+                push((end, 1.0));
+                push((end, 0.0));
+            }
+            Membership::Ramp { start, end } => {
+                if start < end {
+                    push((start, 0.0));
+                    push((end, 1.0));
+                    v.right = 1.0;
+                } else {
+                    push((end, 1.0));
+                    push((start, 0.0));
+                    v.left = 1.0;
+                }
+            }
+            _ => return None,
+        }
+        Some(v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn triangle_and_shoulders() {
+        let t = Membership::Triangle {
+            a: 0.0,
+            b: 0.25,
+            c: 0.5,
+        };
+        assert_eq!(t.degree(0.125), 0.5);
+        assert_eq!(t.degree(0.25), 1.0);
+        assert_eq!(t.degree(0.6), 0.0);
+        let right = Membership::Triangle {
+            a: 0.75,
+            b: 1.0,
+            c: 1.0,
+        };
+        assert_eq!(right.degree(1.0), 1.0);
+        assert_eq!(right.degree(0.875), 0.5);
+        assert_eq!(right.degree(1.01), 0.0);
+    }
+
+    #[test]
+    fn ramps_rise_and_fall() {
+        let up = Membership::Ramp {
+            start: 0.0,
+            end: 2.0,
+        };
+        assert_eq!(up.degree(-1.0), 0.0);
+        assert_eq!(up.degree(1.0), 0.5);
+        assert_eq!(up.degree(3.0), 1.0);
+        let down = Membership::Ramp {
+            start: 2.0,
+            end: 0.0,
+        };
+        assert_eq!(down.degree(-1.0), 1.0);
+        assert_eq!(down.degree(1.5), 0.25);
+        assert_eq!(down.degree(3.0), 0.0);
+    }
+
+    #[test]
+    fn smooth_shapes_at_their_centres() {
+        let g = Membership::Gaussian {
+            mean: 1.0,
+            sigma: 0.5,
+        };
+        assert_eq!(g.degree(1.0), 1.0);
+        let b = Membership::Bell {
+            center: 0.0,
+            width: 2.0,
+            slope: 3.0,
+        };
+        assert!((b.degree(2.0) - 0.5).abs() < 1e-15);
+        let s = Membership::Sigmoid {
+            inflection: 0.5,
+            slope: 10.0,
+        };
+        assert_eq!(s.degree(0.5), 0.5);
+    }
+
+    #[test]
+    fn check_rejects_bad_shapes() {
+        let bad = [
+            Membership::Triangle {
+                a: 0.5,
+                b: 0.2,
+                c: 1.0,
+            },
+            Membership::Triangle {
+                a: 0.5,
+                b: 0.5,
+                c: 0.5,
+            },
+            Membership::Trapezoid {
+                a: 0.0,
+                b: 0.3,
+                c: 0.2,
+                d: 1.0,
+            },
+            Membership::Rectangle {
+                start: 1.0,
+                end: 1.0,
+            },
+            Membership::Ramp {
+                start: 1.0,
+                end: 1.0,
+            },
+            Membership::Gaussian {
+                mean: 0.0,
+                sigma: 0.0,
+            },
+            Membership::Bell {
+                center: 0.0,
+                width: 1.0,
+                slope: -1.0,
+            },
+            Membership::Sigmoid {
+                inflection: f64::NAN,
+                slope: 1.0,
+            },
+        ];
+        for m in bad {
+            assert!(m.check().is_err(), "{m:?} should be rejected");
+        }
+        let msg = Membership::Triangle {
+            a: 0.5,
+            b: 0.2,
+            c: 1.0,
+        }
+        .check()
+        .unwrap_err();
+        assert!(msg.contains("out of order"), "{msg}");
+    }
+
+    #[test]
+    fn vertices_reproduce_degrees() {
+        let shapes = [
+            Membership::Triangle {
+                a: 0.0,
+                b: 0.0,
+                c: 0.25,
+            },
+            Membership::Triangle {
+                a: 0.75,
+                b: 1.0,
+                c: 1.0,
+            },
+            Membership::Triangle {
+                a: 0.0,
+                b: 0.3,
+                c: 1.0,
+            },
+            Membership::Trapezoid {
+                a: 0.0,
+                b: 0.2,
+                c: 0.4,
+                d: 0.9,
+            },
+            Membership::Rectangle {
+                start: 0.2,
+                end: 0.4,
+            },
+            Membership::Ramp {
+                start: 0.2,
+                end: 0.8,
+            },
+            Membership::Ramp {
+                start: 0.8,
+                end: 0.2,
+            },
+        ];
+        for m in shapes {
+            let v = m.vertices().expect("piecewise linear");
+            for k in 1..200 {
+                let x = -0.5 + 2.0 * f64::from(k) / 200.0 + 1e-7;
+                let got = eval_vertices(&v, x);
+                assert!((got - m.degree(x)).abs() < 1e-9, "{m:?} at {x}: {got}");
+            }
+        }
+    }
+
+    fn eval_vertices(v: &Vertices, x: f64) -> f64 {
+        let pts = &v.pts[..v.len];
+        if x < pts[0].0 {
+            return v.left;
+        }
+        if x > pts[v.len - 1].0 {
+            return v.right;
+        }
+        for w in pts.windows(2) {
+            if x >= w[0].0 && x <= w[1].0 && w[1].0 > w[0].0 {
+                return w[0].1 + (w[1].1 - w[0].1) * (x - w[0].0) / (w[1].0 - w[0].0);
+            }
+        }
+        pts[v.len - 1].1
+    }
+}

@@ -1,0 +1,506 @@
+//! Rules: antecedent expressions over input terms, consequents, weights, rule blocks.
+
+use std::fmt;
+
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
+
+use crate::{FuzzyError, Implication, SNorm, TNorm};
+
+/// An antecedent expression: propositions joined by AND and OR.
+///
+/// A variable that a rule does not mention is a don't-care for that rule.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum Expr {
+    /// `variable is term`, or `variable is not term` when `negated` (degree `1 - mu`).
+    Is {
+        /// The input variable.
+        variable: String,
+        /// One of its terms.
+        term: String,
+        /// Whether the `not` hedge applies.
+        negated: bool,
+    },
+    /// Conjunction of two or more expressions (the block's t-norm).
+    And(Vec<Expr>),
+    /// Disjunction of two or more expressions (the block's s-norm).
+    Or(Vec<Expr>),
+}
+
+impl Expr {
+    /// `variable is term`.
+    #[must_use]
+    pub fn is(variable: impl Into<String>, term: impl Into<String>) -> Self {
+        Expr::Is {
+            variable: variable.into(),
+            term: term.into(),
+            negated: false,
+        }
+    }
+
+    /// `variable is not term`.
+    #[must_use]
+    pub fn is_not(variable: impl Into<String>, term: impl Into<String>) -> Self {
+        Expr::Is {
+            variable: variable.into(),
+            term: term.into(),
+            negated: true,
+        }
+    }
+
+    /// `self and other`, flattening nested conjunctions.
+    #[must_use]
+    pub fn and(self, other: Expr) -> Self {
+        match self {
+            Expr::And(mut v) => {
+                v.push(other);
+                Expr::And(v)
+            }
+            e => Expr::And(vec![e, other]),
+        }
+    }
+
+    /// `self or other`, flattening nested disjunctions.
+    #[must_use]
+    pub fn or(self, other: Expr) -> Self {
+        match self {
+            Expr::Or(mut v) => {
+                v.push(other);
+                Expr::Or(v)
+            }
+            e => Expr::Or(vec![e, other]),
+        }
+    }
+
+    fn fmt_prec(&self, f: &mut fmt::Formatter<'_>, parent_is_and: bool) -> fmt::Result {
+        match self {
+            Expr::Is {
+                variable,
+                term,
+                negated,
+            } => {
+                if *negated {
+                    write!(f, "{variable} is not {term}")
+                } else {
+                    write!(f, "{variable} is {term}")
+                }
+            }
+            Expr::And(v) => join(f, v, " and ", true),
+            Expr::Or(v) => {
+                if parent_is_and {
+                    f.write_str("(")?;
+                    join(f, v, " or ", false)?;
+                    f.write_str(")")
+                } else {
+                    join(f, v, " or ", false)
+                }
+            }
+        }
+    }
+}
+
+fn join(f: &mut fmt::Formatter<'_>, v: &[Expr], sep: &str, is_and: bool) -> fmt::Result {
+    for (k, e) in v.iter().enumerate() {
+        if k > 0 {
+            f.write_str(sep)?;
+        }
+        // Parenthesise nested conjunctions inside conjunctions too, so the text keeps the
+        // tree exactly.
+        if is_and && matches!(e, Expr::And(_)) {
+            f.write_str("(")?;
+            e.fmt_prec(f, false)?;
+            f.write_str(")")?;
+        } else if !is_and && matches!(e, Expr::Or(_)) {
+            f.write_str("(")?;
+            e.fmt_prec(f, false)?;
+            f.write_str(")")?;
+        } else {
+            e.fmt_prec(f, is_and)?;
+        }
+    }
+    Ok(())
+}
+
+impl fmt::Display for Expr {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.fmt_prec(f, false)
+    }
+}
+
+/// `output is term`: one consequent of a rule.
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+pub struct Consequent {
+    /// The output variable.
+    pub variable: String,
+    /// One of its terms.
+    pub term: String,
+}
+
+/// `if antecedent then consequents with weight`.
+///
+/// A rule's activation is `weight * antecedent`; each consequent term is then shaped by the
+/// block's implication.
+///
+/// ```
+/// use frta_fuzzy::Rule;
+/// let r = Rule::parse("if d is near and not_used is x or q is high then c is good with 0.5")?;
+/// assert_eq!(r.weight, 0.5);
+/// assert_eq!(r.to_string(), "if d is near and not_used is x or q is high then c is good with 0.5");
+/// # Ok::<(), frta_fuzzy::FuzzyError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+pub struct Rule {
+    /// The condition.
+    pub antecedent: Expr,
+    /// What the rule concludes; at least one.
+    pub consequents: Vec<Consequent>,
+    /// A weight in `[0, 1]` that scales the activation.
+    pub weight: f64,
+}
+
+impl Rule {
+    /// A rule with weight 1 and no consequent yet.
+    #[must_use]
+    pub fn when(antecedent: Expr) -> Self {
+        Self {
+            antecedent,
+            consequents: Vec::new(),
+            weight: 1.0,
+        }
+    }
+
+    /// Adds a consequent `output is term`.
+    #[must_use]
+    pub fn then(mut self, output: impl Into<String>, term: impl Into<String>) -> Self {
+        self.consequents.push(Consequent {
+            variable: output.into(),
+            term: term.into(),
+        });
+        self
+    }
+
+    /// Sets the weight.
+    #[must_use]
+    pub fn weight(mut self, weight: f64) -> Self {
+        self.weight = weight;
+        self
+    }
+
+    /// Parses the fuzzylite rule language:
+    /// `if A is X [and|or B is [not] Y ...] then O is Z [and P is W ...] [with w]`.
+    ///
+    /// `and` binds tighter than `or`; parentheses group. Keywords are lower case.
+    ///
+    /// # Errors
+    /// [`FuzzyError::RuleSyntax`] with the 1-based column of the first problem.
+    pub fn parse(text: &str) -> Result<Self, FuzzyError> {
+        Parser::new(text).rule()
+    }
+}
+
+impl fmt::Display for Rule {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "if {} then ", self.antecedent)?;
+        for (k, c) in self.consequents.iter().enumerate() {
+            if k > 0 {
+                f.write_str(" and ")?;
+            }
+            write!(f, "{} is {}", c.variable, c.term)?;
+        }
+        if self.weight != 1.0 {
+            write!(f, " with {}", self.weight)?;
+        }
+        Ok(())
+    }
+}
+
+/// A set of rules sharing their operators.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+pub struct RuleBlock {
+    /// The block's name (may be empty).
+    pub name: String,
+    /// AND operator.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub conjunction: TNorm,
+    /// OR operator.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub disjunction: SNorm,
+    /// Implication operator.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub implication: Implication,
+    /// The rules.
+    pub rules: Vec<Rule>,
+}
+
+impl Default for RuleBlock {
+    fn default() -> Self {
+        Self::new("")
+    }
+}
+
+impl RuleBlock {
+    /// An empty block with min AND, max OR and min implication.
+    #[must_use]
+    pub fn new(name: impl Into<String>) -> Self {
+        Self {
+            name: name.into(),
+            conjunction: TNorm::default(),
+            disjunction: SNorm::default(),
+            implication: Implication::default(),
+            rules: Vec::new(),
+        }
+    }
+
+    /// Sets the AND operator.
+    #[must_use]
+    pub fn conjunction(mut self, t: TNorm) -> Self {
+        self.conjunction = t;
+        self
+    }
+
+    /// Sets the OR operator.
+    #[must_use]
+    pub fn disjunction(mut self, s: SNorm) -> Self {
+        self.disjunction = s;
+        self
+    }
+
+    /// Sets the implication operator.
+    #[must_use]
+    pub fn implication(mut self, i: Implication) -> Self {
+        self.implication = i;
+        self
+    }
+
+    /// Adds a rule.
+    #[must_use]
+    pub fn rule(mut self, rule: Rule) -> Self {
+        self.rules.push(rule);
+        self
+    }
+
+    /// Parses and adds a rule.
+    ///
+    /// # Errors
+    /// As [`Rule::parse`].
+    pub fn parse_rule(mut self, text: &str) -> Result<Self, FuzzyError> {
+        self.rules.push(Rule::parse(text)?);
+        Ok(self)
+    }
+}
+
+struct Parser<'a> {
+    text: &'a str,
+    toks: Vec<(usize, &'a str)>,
+    pos: usize,
+}
+
+impl<'a> Parser<'a> {
+    fn new(text: &'a str) -> Self {
+        let mut toks = Vec::new();
+        let bytes = text.as_bytes();
+        let mut i = 0;
+        while i < bytes.len() {
+            let c = bytes[i];
+            if c.is_ascii_whitespace() {
+                i += 1;
+            } else if c == b'(' || c == b')' {
+                toks.push((i, &text[i..=i]));
+                i += 1;
+            } else {
+                let start = i;
+                while i < bytes.len()
+                    && !bytes[i].is_ascii_whitespace()
+                    && bytes[i] != b'('
+                    && bytes[i] != b')'
+                {
+                    i += 1;
+                }
+                toks.push((start, &text[start..i]));
+            }
+        }
+        Self { text, toks, pos: 0 }
+    }
+
+    fn err(&self, reason: impl Into<String>) -> FuzzyError {
+        let column = self
+            .toks
+            .get(self.pos)
+            .map_or(self.text.chars().count(), |t| self.text[..t.0].chars().count())
+            + 1;
+        FuzzyError::RuleSyntax {
+            text: self.text.to_owned(),
+            column,
+            reason: reason.into(),
+        }
+    }
+
+    fn peek(&self) -> Option<&'a str> {
+        self.toks.get(self.pos).map(|t| t.1)
+    }
+
+    fn expect(&mut self, kw: &str) -> Result<(), FuzzyError> {
+        if self.peek() == Some(kw) {
+            self.pos += 1;
+            Ok(())
+        } else {
+            Err(self.err(format!(
+                "expected '{kw}', found {}",
+                self.peek().map_or("end of rule".to_owned(), |t| format!("'{t}'"))
+            )))
+        }
+    }
+
+    fn name(&mut self, what: &str) -> Result<String, FuzzyError> {
+        match self.peek() {
+            Some(t) if !is_keyword(t) && t != "(" && t != ")" => {
+                self.pos += 1;
+                Ok(t.to_owned())
+            }
+            other => Err(self.err(format!(
+                "expected {what}, found {}",
+                other.map_or("end of rule".to_owned(), |t| format!("'{t}'"))
+            ))),
+        }
+    }
+
+    fn rule(&mut self) -> Result<Rule, FuzzyError> {
+        self.expect("if")?;
+        let antecedent = self.or_expr()?;
+        self.expect("then")?;
+        let mut consequents = Vec::new();
+        loop {
+            let variable = self.name("an output variable")?;
+            self.expect("is")?;
+            let term = self.name("a term")?;
+            consequents.push(Consequent { variable, term });
+            if self.peek() == Some("and") {
+                self.pos += 1;
+            } else {
+                break;
+            }
+        }
+        let mut weight = 1.0;
+        if self.peek() == Some("with") {
+            self.pos += 1;
+            let tok = self.name("a weight")?;
+            weight = tok
+                .parse::<f64>()
+                .map_err(|_| {
+                    self.pos -= 1;
+                    self.err(format!("weight '{tok}' is not a number"))
+                })?;
+        }
+        if self.pos < self.toks.len() {
+            return Err(self.err("unexpected text after the rule"));
+        }
+        Ok(Rule {
+            antecedent,
+            consequents,
+            weight,
+        })
+    }
+
+    fn or_expr(&mut self) -> Result<Expr, FuzzyError> {
+        let mut items = vec![self.and_expr()?];
+        while self.peek() == Some("or") {
+            self.pos += 1;
+            items.push(self.and_expr()?);
+        }
+        Ok(if items.len() == 1 {
+            items.swap_remove(0)
+        } else {
+            Expr::Or(items)
+        })
+    }
+
+    fn and_expr(&mut self) -> Result<Expr, FuzzyError> {
+        let mut items = vec![self.atom()?];
+        while self.peek() == Some("and") {
+            self.pos += 1;
+            items.push(self.atom()?);
+        }
+        Ok(if items.len() == 1 {
+            items.swap_remove(0)
+        } else {
+            Expr::And(items)
+        })
+    }
+
+    fn atom(&mut self) -> Result<Expr, FuzzyError> {
+        if self.peek() == Some("(") {
+            self.pos += 1;
+            let e = self.or_expr()?;
+            self.expect(")")?;
+            return Ok(e);
+        }
+        let variable = self.name("an input variable or '('")?;
+        self.expect("is")?;
+        let negated = if self.peek() == Some("not") {
+            self.pos += 1;
+            true
+        } else {
+            false
+        };
+        if let Some(h) = self.peek().filter(|t| is_unsupported_hedge(t)) {
+            return Err(self.err(format!("the hedge '{h}' is not supported (only 'not' is)")));
+        }
+        let term = self.name("a term")?;
+        Ok(Expr::Is {
+            variable,
+            term,
+            negated,
+        })
+    }
+}
+
+fn is_keyword(t: &str) -> bool {
+    matches!(t, "if" | "then" | "is" | "and" | "or" | "with" | "not")
+}
+
+fn is_unsupported_hedge(t: &str) -> bool {
+    matches!(t, "very" | "somewhat" | "seldom" | "extremely" | "any")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn precedence_and_parentheses() {
+        let r = Rule::parse("if a is x or b is y and c is not z then o is t").expect("parses");
+        assert_eq!(
+            r.antecedent,
+            Expr::Or(vec![
+                Expr::is("a", "x"),
+                Expr::And(vec![Expr::is("b", "y"), Expr::is_not("c", "z")])
+            ])
+        );
+        let r = Rule::parse("if (a is x or b is y) and c is z then o is t and p is u with 0.25")
+            .expect("parses");
+        assert_eq!(r.consequents.len(), 2);
+        assert_eq!(r.weight, 0.25);
+        let back = Rule::parse(&r.to_string()).expect("round trip");
+        assert_eq!(back, r);
+    }
+
+    #[test]
+    fn syntax_errors_point_at_the_column() {
+        let e = Rule::parse("if a is then o is t").unwrap_err();
+        match e {
+            FuzzyError::RuleSyntax { column, .. } => assert_eq!(column, 9),
+            other => panic!("unexpected {other:?}"),
+        }
+        assert!(Rule::parse("a is x then o is t").is_err());
+        assert!(Rule::parse("if a is x then o is t with heavy").is_err());
+        assert!(Rule::parse("if a is x then o is t extra").is_err());
+        assert!(Rule::parse("if a is very x then o is t").is_err());
+        assert!(Rule::parse("if (a is x then o is t").is_err());
+        assert!(Rule::parse("").is_err());
+    }
+}
