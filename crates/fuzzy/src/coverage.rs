@@ -49,7 +49,10 @@ impl Engine {
     /// assert_eq!((gaps[0].lower[0], gaps[0].upper[0]), (0.4, 0.6));
     /// # Ok::<(), frta_fuzzy::FuzzyError>(())
     /// ```
-    pub fn no_fire_regions(&self, samples_per_input: usize) -> Result<Vec<NoFireRegion>, FuzzyError> {
+    pub fn no_fire_regions(
+        &self,
+        samples_per_input: usize,
+    ) -> Result<Vec<NoFireRegion>, FuzzyError> {
         if samples_per_input < 2 {
             return Err(FuzzyError::InvalidParameter {
                 name: "samples_per_input".into(),
@@ -65,7 +68,12 @@ impl Engine {
                     .map(|k| lo + (hi - lo) * (k as f64) / ((n - 1) as f64))
                     .collect();
                 for t in &v.terms {
-                    g.extend(t.membership.parameters().into_iter().filter(|p| *p >= lo && *p <= hi));
+                    g.extend(
+                        t.membership
+                            .parameters()
+                            .into_iter()
+                            .filter(|p| *p >= lo && *p <= hi),
+                    );
                 }
                 g.sort_by(f64::total_cmp);
                 g.dedup();

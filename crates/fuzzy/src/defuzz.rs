@@ -75,18 +75,32 @@ pub(crate) struct Contribution {
 #[derive(Debug, Clone)]
 pub(crate) struct PlTerm {
     pub(crate) pts: Vec<(f64, f64)>,
+    /// Per vertex: the slope of the segment to the next vertex and its inverse (0 for the
+    /// last vertex, for jumps and for flat segments), so evaluation needs no division.
+    slopes: Vec<(f64, f64)>,
     pub(crate) left: f64,
     pub(crate) right: f64,
+    /// The term as a unit trapezoid `(a, b, c, d)` (see `Trap`), for piecewise-linear shapes.
+    trap: Option<(f64, f64, f64, f64)>,
 }
 
 impl PlTerm {
     pub(crate) fn new(m: &Membership, min: f64, max: f64, knots: usize) -> Self {
         if let Some(v) = m.vertices() {
-            return Self {
-                pts: v.pts[..v.len].to_vec(),
-                left: v.left,
-                right: v.right,
-            };
+            let mut t = Self::with_slopes(v.pts[..v.len].to_vec(), v.left, v.right);
+            t.trap = Some(match *m {
+                Membership::Triangle { a, b, c } => (a, b, b, c),
+                Membership::Trapezoid { a, b, c, d } => (a, b, c, d),
+                Membership::Rectangle { start, end } => (start, start, end, end),
+                Membership::Ramp { start, end } if start < end => {
+                    (start, end, f64::INFINITY, f64::INFINITY)
+                }
+                Membership::Ramp { start, end } => {
+                    (f64::NEG_INFINITY, f64::NEG_INFINITY, end, start)
+                }
+                _ => return t,
+            });
+            return t;
         }
         let n = knots.max(2);
         let pts: Vec<(f64, f64)> = (0..n)
@@ -101,33 +115,26 @@ impl PlTerm {
             .collect();
         let left = pts[0].1;
         let right = pts[n - 1].1;
-        Self { pts, left, right }
+        Self::with_slopes(pts, left, right)
     }
 
-    /// The line of this term on an interval with no vertex inside, as values at `xa`, `xb`.
-    #[inline]
-    fn line(&self, xa: f64, xb: f64) -> (f64, f64) {
-        let mid = 0.5 * (xa + xb);
-        let pts = &self.pts;
-        let n = pts.len();
-        if mid < pts[0].0 {
-            return (self.left, self.left);
+    fn with_slopes(pts: Vec<(f64, f64)>, left: f64, right: f64) -> Self {
+        let slopes = (0..pts.len())
+            .map(|k| match pts.get(k + 1) {
+                Some(&(x1, y1)) if x1 > pts[k].0 && y1 != pts[k].1 => {
+                    let s = (y1 - pts[k].1) / (x1 - pts[k].0);
+                    (s, 1.0 / s)
+                }
+                _ => (0.0, 0.0),
+            })
+            .collect();
+        Self {
+            pts,
+            slopes,
+            left,
+            right,
+            trap: None,
         }
-        if mid > pts[n - 1].0 {
-            return (self.right, self.right);
-        }
-        let idx = if n <= 8 {
-            pts.iter().position(|p| p.0 > mid).unwrap_or(n)
-        } else {
-            pts.partition_point(|p| p.0 <= mid)
-        };
-        if idx == 0 || idx >= n {
-            return (pts[n - 1].1, pts[n - 1].1);
-        }
-        let (x0, y0) = pts[idx - 1];
-        let (x1, y1) = pts[idx];
-        let k = (y1 - y0) / (x1 - x0);
-        (y0 + k * (xa - x0), y0 + k * (xb - x0))
     }
 }
 
@@ -141,83 +148,173 @@ pub(crate) struct OutputShape {
     pub(crate) aggregation: Aggregation,
 }
 
+/// One contribution's implied polyline inside [`SweepBuf::xs`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Poly {
+    start: usize,
+    end: usize,
+    left: f64,
+    right: f64,
+    /// The first vertex strictly right of the sweep's current position.
+    cursor: usize,
+    /// Where the polyline is non-zero: `(s0, s1)`; outside it the sweep skips it.
+    s0: f64,
+    s1: f64,
+}
+
 /// Reusable buffers for the sweep.
 #[derive(Debug, Default, Clone)]
 pub(crate) struct SweepBuf {
-    pub(crate) xs: Vec<f64>,
+    /// Vertices of every implied polyline, back to back, as `(x, y, slope to the next)`.
+    pub(crate) xs: Vec<(f64, f64, f64)>,
+    pub(crate) polys: Vec<Poly>,
     pub(crate) lines: Vec<(f64, f64)>,
 }
 
 impl OutputShape {
     /// Calls `emit(x0, y0, x1, y1)` for every linear segment of the aggregated set, left to
     /// right, covering the output range wherever the set is non-zero.
+    ///
+    /// Each contribution is first turned into its own implied polyline (the term clipped or
+    /// scaled by its strength, with the clip points as extra vertices); then one cursor per
+    /// polyline walks the range, so every interval between consecutive vertices is linear for
+    /// every polyline and needs no search.
     pub(crate) fn sweep(
         &self,
         contribs: &[Contribution],
         buf: &mut SweepBuf,
         mut emit: impl FnMut(f64, f64, f64, f64),
     ) {
-        let (lo, hi) = (self.min, self.max);
-        let xs = &mut buf.xs;
-        xs.clear();
-        xs.push(lo);
-        xs.push(hi);
+        self.build_polys(contribs, buf);
+        self.walk(buf, &mut emit);
+    }
+
+    /// Turns each contribution into its implied polyline in `buf`.
+    fn build_polys(&self, contribs: &[Contribution], buf: &mut SweepBuf) {
+        let lo = self.min;
+        let poly = &mut buf.xs;
+        let polys = &mut buf.polys;
+        poly.clear();
+        polys.clear();
         for c in contribs {
             let t = &self.pl[c.term];
-            for &(x, _) in &t.pts {
-                if x > lo && x < hi {
-                    xs.push(x);
-                }
-            }
-            if c.imp == Implication::Minimum && c.w < 1.0 {
-                for w in t.pts.windows(2) {
-                    let ((x0, y0), (x1, y1)) = (w[0], w[1]);
-                    if x1 > x0 && (y0 - c.w) * (y1 - c.w) < 0.0 {
-                        let x = x0 + (c.w - y0) * (x1 - x0) / (y1 - y0);
-                        if x > lo && x < hi {
-                            xs.push(x);
+            let start = poly.len();
+            let (left, right) = match c.imp {
+                Implication::Minimum => {
+                    let w = c.w;
+                    let n = t.pts.len();
+                    for k in 0..n {
+                        let (x, y) = t.pts[k];
+                        let (sl, inv) = t.slopes[k];
+                        let yc = y.min(w);
+                        if k + 1 < n {
+                            let y1 = t.pts[k + 1].1;
+                            if (y - w) * (y1 - w) < 0.0 {
+                                // The segment crosses the clip level: split it there.
+                                let xc = x + (w - y) * inv;
+                                poly.push((x, yc, if y < w { sl } else { 0.0 }));
+                                poly.push((xc, w, if y1 < w { sl } else { 0.0 }));
+                                continue;
+                            }
+                            let flat = y.min(y1) >= w;
+                            poly.push((x, yc, if flat { 0.0 } else { sl }));
+                        } else {
+                            poly.push((x, yc, 0.0));
                         }
                     }
+                    (t.left.min(w), t.right.min(w))
                 }
+                Implication::AlgebraicProduct => {
+                    poly.extend(
+                        t.pts
+                            .iter()
+                            .zip(&t.slopes)
+                            .map(|(&(x, y), &(sl, _))| (x, c.w * y, c.w * sl)),
+                    );
+                    (c.w * t.left, c.w * t.right)
+                }
+            };
+            let end = poly.len();
+            // Cursor: the first vertex strictly right of the range's start.
+            let mut cursor = start;
+            while cursor < end && poly[cursor].0 <= lo {
+                cursor += 1;
             }
+            let s0 = if left > 0.0 {
+                f64::NEG_INFINITY
+            } else {
+                poly[start].0
+            };
+            let s1 = if right > 0.0 {
+                f64::INFINITY
+            } else {
+                poly[end - 1].0
+            };
+            polys.push(Poly {
+                start,
+                end,
+                left,
+                right,
+                cursor,
+                s0,
+                s1,
+            });
         }
-        xs.sort_unstable_by(f64::total_cmp);
-        xs.dedup();
+    }
+
+    /// The cursor sweep over the polylines built by [`build_polys`](Self::build_polys).
+    fn walk(&self, buf: &mut SweepBuf, emit: &mut impl FnMut(f64, f64, f64, f64)) {
+        let (lo, hi) = (self.min, self.max);
+        let poly = &buf.xs;
+        let polys = &mut buf.polys;
         let lines = &mut buf.lines;
-        for k in 1..xs.len() {
-            let (xa, xb) = (xs[k - 1], xs[k]);
-            if xb <= xa {
-                continue;
+        let mut x = lo;
+        while x < hi {
+            let mut next = hi;
+            for p in polys.iter() {
+                if p.s1 > x && p.cursor < p.end && poly[p.cursor].0 < next {
+                    next = poly[p.cursor].0;
+                }
             }
             lines.clear();
-            for c in contribs {
-                let (ya, yb) = self.pl[c.term].line(xa, xb);
-                let (ya, yb) = match c.imp {
-                    Implication::Minimum => {
-                        if 0.5 * (ya + yb) >= c.w {
-                            (c.w, c.w)
-                        } else {
-                            (ya.min(c.w), yb.min(c.w))
-                        }
-                    }
-                    Implication::AlgebraicProduct => (c.w * ya, c.w * yb),
+            for p in polys.iter_mut() {
+                // Dead (zero from here on) or dormant (zero until after `next`): skip.
+                if p.s1 <= x || p.s0 > next {
+                    continue;
+                }
+                let k = p.cursor;
+                let (v, slope) = if k == p.start {
+                    (p.left, 0.0)
+                } else if k == p.end {
+                    (p.right, 0.0)
+                } else {
+                    let (x0, y0, s0) = poly[k - 1];
+                    (y0 + s0 * (x - x0), s0)
                 };
-                if ya > 0.0 || yb > 0.0 {
-                    lines.push((ya, yb));
+                if v > 0.0 || slope > 0.0 {
+                    lines.push((v, slope));
+                }
+                while p.cursor < p.end && poly[p.cursor].0 <= next {
+                    p.cursor += 1;
                 }
             }
-            if lines.is_empty() {
-                continue;
-            }
-            match self.aggregation {
-                Aggregation::Maximum => envelope(xa, xb, lines, &mut emit),
-                Aggregation::BoundedSum => {
-                    let (sa, sb) = lines
-                        .iter()
-                        .fold((0.0, 0.0), |acc, l| (acc.0 + l.0, acc.1 + l.1));
-                    capped(xa, xb, sa, sb, &mut emit);
+            match lines.len() {
+                0 => {}
+                1 => {
+                    let (v, sl) = lines[0];
+                    emit(x, v, next, v + sl * (next - x));
                 }
+                _ => match self.aggregation {
+                    Aggregation::Maximum => envelope(x, next, lines, emit),
+                    Aggregation::BoundedSum => {
+                        let (sa, ss) = lines
+                            .iter()
+                            .fold((0.0, 0.0), |acc, l| (acc.0 + l.0, acc.1 + l.1));
+                        capped(x, next, sa, sa + ss * (next - x), emit);
+                    }
+                },
             }
+            x = next;
         }
     }
 
@@ -249,13 +346,13 @@ impl OutputShape {
         }
         match method {
             Defuzzifier::Centroid => {
-                let (mut area, mut moment) = (0.0, 0.0);
-                self.sweep(contribs, buf, |x0, y0, x1, y1| {
-                    let dx = x1 - x0;
-                    area += 0.5 * (y0 + y1) * dx;
-                    moment += dx * (x0 * (2.0 * y0 + y1) + x1 * (y0 + 2.0 * y1)) / 6.0;
+                // Twice the area and six times the first moment; the factors cancel below.
+                let acc = self.pairwise_moments(contribs).unwrap_or_else(|| {
+                    let mut acc = Moments::default();
+                    self.sweep(contribs, buf, |x0, y0, x1, y1| acc.add(x0, y0, x1, y1));
+                    acc
                 });
-                (area > 0.0).then(|| (moment / area).clamp(self.min, self.max))
+                (acc.area > 0.0).then(|| (acc.moment / (3.0 * acc.area)).clamp(self.min, self.max))
             }
             Defuzzifier::SampledCentroid { resolution, grid } => {
                 let (mut area, mut moment) = (0.0, 0.0);
@@ -374,52 +471,238 @@ impl OutputShape {
     }
 }
 
+/// Twice the area and six times the first moment of a piecewise-linear function.
+#[derive(Debug, Default, Clone, Copy)]
+struct Moments {
+    area: f64,
+    moment: f64,
+}
+
+impl Moments {
+    #[inline]
+    fn add(&mut self, x0: f64, y0: f64, x1: f64, y1: f64) {
+        let dx = x1 - x0;
+        self.area += (y0 + y1) * dx;
+        self.moment += dx * (x0 * (2.0 * y0 + y1) + x1 * (y0 + 2.0 * y1));
+    }
+
+    #[inline]
+    fn sub(&mut self, x0: f64, y0: f64, x1: f64, y1: f64) {
+        let dx = x1 - x0;
+        self.area -= (y0 + y1) * dx;
+        self.moment -= dx * (x0 * (2.0 * y0 + y1) + x1 * (y0 + 2.0 * y1));
+    }
+}
+
+/// An implied piecewise-linear term as a trapezoid: 0 left of `a`, rising to `h` on `[a, b]`,
+/// `h` on `[b, c]`, falling to 0 on `[c, d]`, 0 right of `d`. Ends may be infinite (ramps).
+/// Every piecewise-linear shape, clipped or scaled by a rule strength, has this form.
+#[derive(Debug, Clone, Copy)]
+struct Trap {
+    a: f64,
+    b: f64,
+    c: f64,
+    d: f64,
+    h: f64,
+    /// Rising slope `h / (b - a)` and falling slope `h / (d - c)` (0 for vertical edges).
+    rs: f64,
+    fs: f64,
+}
+
+impl Trap {
+    fn implied(unit: (f64, f64, f64, f64), w: f64, imp: Implication) -> Self {
+        let (a, b, c, d) = unit;
+        let (b, c) = match imp {
+            // Clipping at w moves the shoulders to where the edges reach w.
+            Implication::Minimum => (
+                if b > a { a + w * (b - a) } else { b },
+                if d > c { d - w * (d - c) } else { c },
+            ),
+            Implication::AlgebraicProduct => (b, c),
+        };
+        let rs = if b > a && a.is_finite() {
+            w / (b - a)
+        } else {
+            0.0
+        };
+        let fs = if d > c && d.is_finite() {
+            w / (d - c)
+        } else {
+            0.0
+        };
+        Self {
+            a,
+            b,
+            c,
+            d,
+            h: w,
+            rs,
+            fs,
+        }
+    }
+
+    /// The value at `x` of the piece that contains `m` (so jumps take the side of `m`).
+    #[inline]
+    fn on(&self, m: f64, x: f64) -> f64 {
+        if m < self.a || m > self.d {
+            0.0
+        } else if m < self.b {
+            self.rs * (x - self.a)
+        } else if m <= self.c {
+            self.h
+        } else {
+            self.fs * (self.d - x)
+        }
+    }
+
+    /// Adds the moments of the trapezoid over `[lo, hi]`.
+    #[inline]
+    fn moments(&self, lo: f64, hi: f64, acc: &mut Moments) {
+        let piece = |x0: f64, x1: f64, acc: &mut Moments| {
+            let (x0, x1) = (x0.max(lo), x1.min(hi));
+            if x1 > x0 {
+                let m = 0.5 * (x0 + x1);
+                acc.add(x0, self.on(m, x0), x1, self.on(m, x1));
+            }
+        };
+        piece(self.a, self.b, acc);
+        piece(self.b, self.c, acc);
+        piece(self.c, self.d, acc);
+    }
+}
+
+/// Subtracts the moments of `min(p, q)` over `[lo, hi]` (their overlap).
+fn sub_min_moments(p: &Trap, q: &Trap, lo: f64, hi: f64, acc: &mut Moments) {
+    let (lo, hi) = (lo.max(p.a).max(q.a), hi.min(p.d).min(q.d));
+    if hi <= lo {
+        return;
+    }
+    // Both are linear between consecutive shoulders: sort the interior ones.
+    let mut cuts = [lo, hi, hi, hi, hi, hi];
+    let mut n = 1;
+    for x in [p.b, p.c, q.b, q.c] {
+        if x > lo && x < hi {
+            let mut k = n;
+            while k > 0 && cuts[k - 1] > x {
+                cuts[k] = cuts[k - 1];
+                k -= 1;
+            }
+            cuts[k] = x;
+            n += 1;
+        }
+    }
+    cuts[n] = hi;
+    for k in 0..n {
+        let (x0, x1) = (cuts[k], cuts[k + 1]);
+        if x1 <= x0 {
+            continue;
+        }
+        let m = 0.5 * (x0 + x1);
+        let (vp, ep, vq, eq) = (p.on(m, x0), p.on(m, x1), q.on(m, x0), q.on(m, x1));
+        let (d0, d1) = (vp - vq, ep - eq);
+        if d0 * d1 < 0.0 {
+            // The lines cross inside: the lower one changes there.
+            let t = x0 + (x1 - x0) * d0 / (d0 - d1);
+            let vt = vp + (ep - vp) * (t - x0) / (x1 - x0);
+            acc.sub(x0, vp.min(vq), t, vt);
+            acc.sub(t, vt, x1, ep.min(eq));
+        } else if d0 + d1 <= 0.0 {
+            acc.sub(x0, vp, x1, ep);
+        } else {
+            acc.sub(x0, vq, x1, eq);
+        }
+    }
+}
+
+/// Most contributions the inclusion-exclusion shortcut handles on the stack.
+const MAX_FAST: usize = 16;
+
+impl OutputShape {
+    /// Moments of the max-aggregated set by inclusion-exclusion, for piecewise-linear terms
+    /// when no point of the range is covered by three contributions' supports:
+    /// `∫max(f, g) = ∫f + ∫g - ∫min(f, g)`, so only the (few, narrow) pairwise overlaps need
+    /// work, in closed form. `None` when the shortcut does not apply.
+    fn pairwise_moments(&self, contribs: &[Contribution]) -> Option<Moments> {
+        if self.aggregation != Aggregation::Maximum || contribs.len() > MAX_FAST {
+            return None;
+        }
+        let (lo, hi) = (self.min, self.max);
+        let mut traps = [Trap {
+            a: 0.0,
+            b: 0.0,
+            c: 0.0,
+            d: 0.0,
+            h: 0.0,
+            rs: 0.0,
+            fs: 0.0,
+        }; MAX_FAST];
+        for (t, c) in traps.iter_mut().zip(contribs) {
+            *t = Trap::implied(self.pl[c.term].trap?, c.w, c.imp);
+        }
+        let traps = &traps[..contribs.len()];
+        let support = |t: &Trap| (t.a.max(lo), t.d.min(hi));
+        // Coverage is greatest at some support's start: count the supports covering each.
+        for t in traps {
+            let (a, _) = support(t);
+            let covering = traps
+                .iter()
+                .filter(|u| {
+                    let (ua, ub) = support(u);
+                    ua <= a && a < ub
+                })
+                .count();
+            if covering >= 3 {
+                return None;
+            }
+        }
+        let mut acc = Moments::default();
+        for (i, t) in traps.iter().enumerate() {
+            t.moments(lo, hi, &mut acc);
+            for u in &traps[i + 1..] {
+                sub_min_moments(t, u, lo, hi, &mut acc);
+            }
+        }
+        Some(acc)
+    }
+}
+
 struct Maxima {
     smallest: f64,
     largest: f64,
     mean: f64,
 }
 
-/// Emits the upper envelope of `lines` (values at `xa` and `xb`) on `[xa, xb]`.
+/// Emits the upper envelope on `[xa, xb]` of `lines`, each `(value at xa, slope)`.
 #[inline]
 fn envelope(xa: f64, xb: f64, lines: &[(f64, f64)], emit: &mut impl FnMut(f64, f64, f64, f64)) {
-    if lines.len() == 1 {
-        emit(xa, lines[0].0, xb, lines[0].1);
-        return;
-    }
-    let dx = xb - xa;
-    let slope = |l: &(f64, f64)| (l.1 - l.0) / dx;
-    let at = |l: &(f64, f64), x: f64| l.0 + (l.1 - l.0) * ((x - xa) / dx);
+    let at = |l: &(f64, f64), x: f64| l.0 + l.1 * (x - xa);
     let mut cur = 0;
     for (i, l) in lines.iter().enumerate().skip(1) {
         let c = &lines[cur];
-        if l.0 > c.0 || (l.0 == c.0 && slope(l) > slope(c)) {
+        if l.0 > c.0 || (l.0 == c.0 && l.1 > c.1) {
             cur = i;
         }
     }
     let mut x = xa;
     loop {
         let c = lines[cur];
-        let sc = slope(&c);
         let vc = at(&c, x);
         let mut next_t = xb;
         let mut next = usize::MAX;
         for (i, l) in lines.iter().enumerate() {
-            let si = slope(l);
-            if i == cur || si <= sc {
+            if i == cur || l.1 <= c.1 {
                 continue;
             }
             let d = vc - at(l, x);
-            let t = x + d.max(0.0) / (si - sc);
+            let t = x + d.max(0.0) / (l.1 - c.1);
             if t < next_t {
                 next_t = t;
                 next = i;
             }
         }
         let end = if next == usize::MAX { xb } else { next_t };
-        let y_end = if end == xb { c.1 } else { at(&c, end) };
         if end > x {
-            emit(x, vc, end, y_end);
+            emit(x, vc, end, at(&c, end));
         }
         if next == usize::MAX {
             return;
@@ -445,5 +728,97 @@ fn capped(xa: f64, xb: f64, sa: f64, sb: f64, emit: &mut impl FnMut(f64, f64, f6
             emit(xa, 1.0, t, 1.0);
             emit(t, 1.0, xb, sb);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shape(terms: &[Membership], agg: Aggregation) -> OutputShape {
+        OutputShape {
+            min: 0.0,
+            max: 1.0,
+            shapes: terms.to_vec(),
+            pl: terms.iter().map(|m| PlTerm::new(m, 0.0, 1.0, 64)).collect(),
+            aggregation: agg,
+        }
+    }
+
+    #[test]
+    fn shortcut_agrees_with_the_sweep() {
+        let tri = |a, b, c| Membership::Triangle { a, b, c };
+        let terms = [
+            tri(0.0, 0.0, 0.25),
+            tri(0.0, 0.25, 0.5),
+            tri(0.25, 0.5, 0.75),
+            Membership::Trapezoid {
+                a: 0.5,
+                b: 0.6,
+                c: 0.8,
+                d: 1.0,
+            },
+            Membership::Ramp {
+                start: 0.7,
+                end: 1.0,
+            },
+            Membership::Rectangle {
+                start: 0.05,
+                end: 0.3,
+            },
+        ];
+        let out = shape(&terms, Aggregation::Maximum);
+        let mut buf = SweepBuf::default();
+        let mut checked = 0;
+        for (i, j) in [
+            (0, 1),
+            (1, 2),
+            (2, 3),
+            (3, 4),
+            (0, 2),
+            (1, 3),
+            (2, 4),
+            (0, 3),
+            (5, 2),
+        ] {
+            for (wi, wj) in [(0.3, 0.8), (1.0, 0.5), (0.25, 0.25)] {
+                for imp in [Implication::Minimum, Implication::AlgebraicProduct] {
+                    let cs = [
+                        Contribution {
+                            term: i,
+                            w: wi,
+                            imp,
+                        },
+                        Contribution {
+                            term: j,
+                            w: wj,
+                            imp,
+                        },
+                    ];
+                    let fast = out
+                        .pairwise_moments(&cs)
+                        .expect("two terms never triple-overlap");
+                    let mut slow = Moments::default();
+                    out.sweep(&cs, &mut buf, |x0, y0, x1, y1| slow.add(x0, y0, x1, y1));
+                    assert!(
+                        (fast.area - slow.area).abs() < 1e-12,
+                        "{i} {j}: {fast:?} {slow:?}"
+                    );
+                    assert!(
+                        (fast.moment - slow.moment).abs() < 1e-12,
+                        "{i} {j}: {fast:?} {slow:?}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 54);
+        // Three overlapping supports: the shortcut declines.
+        let cs = [0, 1, 5].map(|term| Contribution {
+            term,
+            w: 0.5,
+            imp: Implication::Minimum,
+        });
+        assert!(out.pairwise_moments(&cs).is_none());
     }
 }

@@ -121,11 +121,28 @@ impl EngineBuilder {
     }
 }
 
+/// One step of a rule's antecedent program (postfix).
 #[derive(Debug, Clone, Copy)]
 enum Op {
-    Lit { mu: u32, neg: bool },
+    /// Push a degree: index into the fuzzified array, which holds every input term's `mu`
+    /// followed by every `1 - mu` (so `not` costs nothing at evaluation).
+    Lit(u32),
     And(u32),
     Or(u32),
+}
+
+/// The form of a rule's antecedent, so the common forms skip the stack machine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Form {
+    Single,
+    /// Two propositions, operator resolved at build time (the shape of every rule-table rule).
+    Min2,
+    Prod2,
+    Max2,
+    PSum2,
+    FlatAnd,
+    FlatOr,
+    General,
 }
 
 #[derive(Debug, Clone)]
@@ -140,6 +157,9 @@ struct CInput {
 #[derive(Debug, Clone, Copy)]
 struct CRule {
     ops: (u32, u32),
+    /// For the flat forms: the literal indices, in `Engine::lits`.
+    lits: (u32, u32),
+    form: Form,
     weight: f64,
     block: u32,
 }
@@ -158,6 +178,9 @@ struct COutput {
     no_fire: NoFirePolicy,
     /// Indices into `Engine::cons` of the consequents that target this output.
     cons: Vec<u32>,
+    /// The same consequents as `(rule, activation slot)`, the slot being
+    /// `2 * term + (implication is product)`.
+    slots: Vec<(u32, u32)>,
 }
 
 /// How rule strengths are computed from memberships.
@@ -165,7 +188,9 @@ struct COutput {
 pub(crate) enum Firing {
     Standard,
     /// Intuitionistic (vague) firing with the Sugeno complement of parameter `lambda`.
-    Intuitionistic { lambda: f64 },
+    Intuitionistic {
+        lambda: f64,
+    },
 }
 
 /// A validated, immutable Mamdani fuzzy inference engine.
@@ -200,6 +225,7 @@ pub struct Engine {
     inputs: Vec<CInput>,
     n_mu: usize,
     ops: Vec<Op>,
+    lits: Vec<u32>,
     max_stack: usize,
     rules: Vec<CRule>,
     cons: Vec<CCons>,
@@ -244,14 +270,15 @@ impl Scratch {
                 v.reserve(n - v.len());
             }
         }
-        grow(&mut self.mu, e.n_mu, 0.0);
-        grow(&mut self.nu, e.n_mu, 0.0);
+        grow(&mut self.mu, 2 * e.n_mu, 0.0);
+        grow(&mut self.nu, 2 * e.n_mu, 0.0);
         grow(&mut self.strengths, e.rules.len(), 0.0);
         grow(&mut self.slots, 2 * e.max_terms, 0.0);
         reserve(&mut self.stack, e.max_stack);
         reserve(&mut self.stack_nu, e.max_stack);
         reserve(&mut self.contribs, e.max_contribs);
         reserve(&mut self.sweep.xs, e.max_xs);
+        reserve(&mut self.sweep.polys, e.max_contribs);
         reserve(&mut self.sweep.lines, e.max_contribs);
     }
 }
@@ -276,8 +303,7 @@ pub struct Explanation {
 
 fn valid_name(s: &str) -> bool {
     !s.is_empty()
-        && s
-            .chars()
+        && s.chars()
             .all(|c| c.is_alphanumeric() || c == '_' || c == '.')
 }
 
@@ -441,10 +467,12 @@ impl Engine {
                 defuzzifier: v.defuzzifier,
                 no_fire: v.no_fire,
                 cons: Vec::new(),
+                slots: Vec::new(),
             });
         }
         let mut block_names = HashSet::new();
         let mut ops = Vec::new();
+        let mut lits = Vec::new();
         let mut rules = Vec::new();
         let mut cons = Vec::new();
         let mut blocks = Vec::new();
@@ -464,17 +492,36 @@ impl Engine {
                     reason,
                 };
                 if !(r.weight.is_finite() && (0.0..=1.0).contains(&r.weight)) {
-                    return Err(rule_err(format!(
-                        "weight {} is outside [0, 1]",
-                        r.weight
-                    )));
+                    return Err(rule_err(format!("weight {} is outside [0, 1]", r.weight)));
                 }
                 if r.consequents.is_empty() {
                     return Err(rule_err("it has no consequent".into()));
                 }
                 let start = ops.len();
-                let depth = compile_expr(&r.antecedent, &def, &mut ops, &b.name, ri)?;
+                let depth = compile_expr(&r.antecedent, &def, n_mu, &mut ops, &b.name, ri)?;
                 max_stack = max_stack.max(depth);
+                let prog = &ops[start..];
+                let form = match prog {
+                    [_] => Form::Single,
+                    [_, _, Op::And(2)] => match b.conjunction {
+                        TNorm::Minimum => Form::Min2,
+                        TNorm::AlgebraicProduct => Form::Prod2,
+                    },
+                    [_, _, Op::Or(2)] => match b.disjunction {
+                        SNorm::Maximum => Form::Max2,
+                        SNorm::AlgebraicSum => Form::PSum2,
+                    },
+                    [l @ .., Op::And(n)] if *n as usize == l.len() => Form::FlatAnd,
+                    [l @ .., Op::Or(n)] if *n as usize == l.len() => Form::FlatOr,
+                    _ => Form::General,
+                };
+                let lstart = lits.len();
+                if form != Form::General {
+                    lits.extend(prog.iter().filter_map(|op| match op {
+                        Op::Lit(i) => Some(*i),
+                        Op::And(_) | Op::Or(_) => None,
+                    }));
+                }
                 for c in &r.consequents {
                     let Some(oi) = def.outputs.iter().position(|o| o.name == c.variable) else {
                         return Err(FuzzyError::UnknownVariable {
@@ -494,6 +541,8 @@ impl Engine {
                         });
                     };
                     outputs[oi].cons.push(cons.len() as u32);
+                    let slot = 2 * ti + usize::from(b.implication != Implication::Minimum);
+                    outputs[oi].slots.push((rules.len() as u32, slot as u32));
                     cons.push(CCons {
                         term: ti as u32,
                         imp: b.implication,
@@ -502,12 +551,18 @@ impl Engine {
                 }
                 rules.push(CRule {
                     ops: (start as u32, ops.len() as u32),
+                    lits: (lstart as u32, lits.len() as u32),
+                    form,
                     weight: r.weight,
                     block: bi as u32,
                 });
             }
         }
-        let max_terms = outputs.iter().map(|o| o.shape.shapes.len()).max().unwrap_or(0);
+        let max_terms = outputs
+            .iter()
+            .map(|o| o.shape.shapes.len())
+            .max()
+            .unwrap_or(0);
         let mut max_contribs = 0;
         let mut max_xs = 0;
         for o in &outputs {
@@ -517,13 +572,16 @@ impl Engine {
             };
             let verts = o.shape.pl.iter().map(|t| t.pts.len()).max().unwrap_or(0);
             max_contribs = max_contribs.max(n);
-            max_xs = max_xs.max(2 + n * 2 * verts);
+            // Each implied polyline holds the term's vertices plus at most one clip point
+            // per segment.
+            max_xs = max_xs.max(n * 2 * verts + 2);
         }
         Ok(Engine {
             def,
             inputs,
             n_mu,
             ops,
+            lits,
             max_stack,
             rules,
             cons,
@@ -642,25 +700,71 @@ impl Engine {
                 s.mu[v.offset + k] = m.degree(x);
             }
         }
+        let n = self.n_mu;
+        let (mu, neg) = s.mu.split_at_mut(n);
+        for (d, m) in neg[..n].iter_mut().zip(mu.iter()) {
+            *d = 1.0 - *m;
+        }
         match firing {
             Firing::Standard => {
+                let mu = &s.mu[..2 * n];
                 for (ri, r) in self.rules.iter().enumerate() {
-                    let (and, or) = self.blocks[r.block as usize];
-                    let ops = &self.ops[r.ops.0 as usize..r.ops.1 as usize];
-                    let v = run_ops(ops, &s.mu, &mut s.stack, and, or);
+                    let (l0, l1) = (r.lits.0 as usize, r.lits.1 as usize);
+                    let v = match r.form {
+                        Form::Single => mu[self.lits[l0] as usize],
+                        Form::Min2 | Form::Prod2 | Form::Max2 | Form::PSum2 => {
+                            let a = mu[self.lits[l0] as usize];
+                            let b = mu[self.lits[l0 + 1] as usize];
+                            match r.form {
+                                Form::Min2 => {
+                                    if b < a {
+                                        b
+                                    } else {
+                                        a
+                                    }
+                                }
+                                Form::Prod2 => a * b,
+                                Form::Max2 => {
+                                    if b > a {
+                                        b
+                                    } else {
+                                        a
+                                    }
+                                }
+                                _ => a + b - a * b,
+                            }
+                        }
+                        Form::FlatAnd => {
+                            let and = self.blocks[r.block as usize].0;
+                            fold(&self.lits[l0..l1], mu, |a, b| and.apply(a, b))
+                        }
+                        Form::FlatOr => {
+                            let or = self.blocks[r.block as usize].1;
+                            fold(&self.lits[l0..l1], mu, |a, b| or.apply(a, b))
+                        }
+                        Form::General => {
+                            let (and, or) = self.blocks[r.block as usize];
+                            let ops = &self.ops[r.ops.0 as usize..r.ops.1 as usize];
+                            run_ops(ops, mu, &mut s.stack, and, or)
+                        }
+                    };
                     s.strengths[ri] = r.weight * v;
                 }
             }
             Firing::Intuitionistic { lambda } => {
-                for k in 0..self.n_mu {
+                for k in 0..n {
                     let m = s.mu[k];
-                    s.nu[k] = (1.0 - m) / (1.0 + lambda * m);
+                    let nu = (1.0 - m) / (1.0 + lambda * m);
+                    s.nu[k] = nu;
+                    // A negated proposition swaps membership and non-membership.
+                    s.mu[n + k] = nu;
+                    s.nu[n + k] = m;
                 }
                 for (ri, r) in self.rules.iter().enumerate() {
                     let ops = &self.ops[r.ops.0 as usize..r.ops.1 as usize];
-                    let (m, n) = run_ops_ifs(ops, &s.mu, &s.nu, &mut s.stack, &mut s.stack_nu);
+                    let (m, nu) = run_ops_ifs(ops, &s.mu, &s.nu, &mut s.stack, &mut s.stack_nu);
                     // The midpoint of the vague interval [mu, 1 - nu].
-                    s.strengths[ri] = r.weight * (0.5 * (1.0 + m - n)).clamp(0.0, 1.0);
+                    s.strengths[ri] = r.weight * (0.5 * (1.0 + m - nu)).clamp(0.0, 1.0);
                 }
             }
         }
@@ -677,10 +781,9 @@ impl Engine {
             Aggregation::Maximum => {
                 let slots = &mut s.slots[..2 * nt];
                 slots.fill(0.0);
-                for &ci in &o.cons {
-                    let c = self.cons[ci as usize];
-                    let w = s.strengths[self.rule_of(ci)];
-                    let k = 2 * c.term as usize + usize::from(c.imp != Implication::Minimum);
+                for &(ri, k) in &o.slots {
+                    let w = s.strengths[ri as usize];
+                    let k = k as usize;
                     if w > slots[k] {
                         slots[k] = w;
                     }
@@ -742,7 +845,7 @@ impl Engine {
     /// [`FuzzyError::AtRow`].
     pub fn eval_batch(&self, inputs: &[f64], outputs: &mut [f64]) -> Result<(), FuzzyError> {
         let (ni, no) = (self.inputs.len(), self.outputs.len());
-        if inputs.len() % ni != 0 {
+        if !inputs.len().is_multiple_of(ni) {
             return Err(FuzzyError::Arity {
                 what: "inputs (a multiple of the input count)",
                 expected: inputs.len().div_ceil(ni) * ni,
@@ -770,7 +873,10 @@ impl Engine {
                     &mut own
                 }
             };
-            for (row, (x, y)) in inputs.chunks_exact(ni).zip(outputs.chunks_exact_mut(no)).enumerate()
+            for (row, (x, y)) in inputs
+                .chunks_exact(ni)
+                .zip(outputs.chunks_exact_mut(no))
+                .enumerate()
             {
                 self.eval_with(s, x, y).map_err(|e| FuzzyError::AtRow {
                     row,
@@ -831,7 +937,12 @@ impl Engine {
 
     /// Whether any rule gives output `oi` a non-zero activation at `inputs` (no range or
     /// finiteness checks beyond `eval`'s).
-    pub(crate) fn fires(&self, s: &mut Scratch, inputs: &[f64], oi: usize) -> Result<bool, FuzzyError> {
+    pub(crate) fn fires(
+        &self,
+        s: &mut Scratch,
+        inputs: &[f64],
+        oi: usize,
+    ) -> Result<bool, FuzzyError> {
         s.ensure(self);
         self.fire(s, inputs, Firing::Standard)?;
         self.collect(s, oi);
@@ -846,6 +957,7 @@ impl Engine {
 fn compile_expr(
     e: &Expr,
     def: &EngineBuilder,
+    n_mu: usize,
     ops: &mut Vec<Op>,
     block: &str,
     rule: usize,
@@ -867,10 +979,8 @@ fn compile_expr(
                             term: term.clone(),
                         });
                     };
-                    ops.push(Op::Lit {
-                        mu: (offset + k) as u32,
-                        neg: *negated,
-                    });
+                    let idx = offset + k + if *negated { n_mu } else { 0 };
+                    ops.push(Op::Lit(idx as u32));
                     return Ok(1);
                 }
                 offset += v.terms.len();
@@ -896,7 +1006,7 @@ fn compile_expr(
             }
             let mut depth = 0;
             for (k, it) in items.iter().enumerate() {
-                depth = depth.max(k + compile_expr(it, def, ops, block, rule)?);
+                depth = depth.max(k + compile_expr(it, def, n_mu, ops, block, rule)?);
             }
             let n = items.len() as u32;
             ops.push(if matches!(e, Expr::And(_)) {
@@ -910,18 +1020,19 @@ fn compile_expr(
 }
 
 #[inline]
-fn run_ops(ops: &[Op], mu: &[f64], stack: &mut Vec<f64>, and: TNorm, or: SNorm) -> f64 {
-    if let [Op::Lit { mu: m, neg }] = ops {
-        let v = mu[*m as usize];
-        return if *neg { 1.0 - v } else { v };
+fn fold(lits: &[u32], mu: &[f64], f: impl Fn(f64, f64) -> f64) -> f64 {
+    let mut acc = mu[lits[0] as usize];
+    for &i in &lits[1..] {
+        acc = f(acc, mu[i as usize]);
     }
+    acc
+}
+
+fn run_ops(ops: &[Op], mu: &[f64], stack: &mut Vec<f64>, and: TNorm, or: SNorm) -> f64 {
     stack.clear();
     for op in ops {
         match *op {
-            Op::Lit { mu: m, neg } => {
-                let v = mu[m as usize];
-                stack.push(if neg { 1.0 - v } else { v });
-            }
+            Op::Lit(i) => stack.push(mu[i as usize]),
             Op::And(n) | Op::Or(n) => {
                 let at = stack.len() - n as usize;
                 let mut acc = stack[at];
@@ -940,7 +1051,6 @@ fn run_ops(ops: &[Op], mu: &[f64], stack: &mut Vec<f64>, and: TNorm, or: SNorm) 
     stack.pop().unwrap_or(0.0)
 }
 
-#[inline]
 fn run_ops_ifs(
     ops: &[Op],
     mu: &[f64],
@@ -952,16 +1062,9 @@ fn run_ops_ifs(
     sn.clear();
     for op in ops {
         match *op {
-            Op::Lit { mu: m, neg } => {
-                let (a, b) = (mu[m as usize], nu[m as usize]);
-                // Intuitionistic negation swaps membership and non-membership.
-                if neg {
-                    sm.push(b);
-                    sn.push(a);
-                } else {
-                    sm.push(a);
-                    sn.push(b);
-                }
+            Op::Lit(i) => {
+                sm.push(mu[i as usize]);
+                sn.push(nu[i as usize]);
             }
             Op::And(n) | Op::Or(n) => {
                 let at = sm.len() - n as usize;

@@ -20,7 +20,9 @@ pub enum FuzzyError {
         reason: String,
     },
     /// A variable's range is empty, reversed or non-finite.
-    #[error("variable '{variable}' has an invalid range [{min}, {max}]: the bounds must be finite with min < max")]
+    #[error(
+        "variable '{variable}' has an invalid range [{min}, {max}]: the bounds must be finite with min < max"
+    )]
     InvalidRange {
         /// The variable.
         variable: String,
@@ -38,7 +40,9 @@ pub enum FuzzyError {
         name: String,
     },
     /// A name is empty or contains characters that cannot appear in a rule.
-    #[error("invalid {kind} name '{name}': names must be non-empty and made of letters, digits, '_' or '.'")]
+    #[error(
+        "invalid {kind} name '{name}': names must be non-empty and made of letters, digits, '_' or '.'"
+    )]
     InvalidName {
         /// What the name belongs to.
         kind: String,

@@ -10,6 +10,8 @@ mod membership;
 mod ops;
 pub mod presets;
 mod rule;
+#[cfg(feature = "serde")]
+mod serde_f64;
 mod variable;
 
 pub use coverage::{MAX_COVERAGE_POINTS, NoFireRegion};

@@ -219,7 +219,10 @@ impl Membership {
     pub fn check(&self) -> Result<(), String> {
         let params = self.parameters();
         if let Some(p) = params.iter().find(|p| !p.is_finite()) {
-            return Err(format!("is a {} with a non-finite parameter ({p})", self.kind()));
+            return Err(format!(
+                "is a {} with a non-finite parameter ({p})",
+                self.kind()
+            ));
         }
         let ordered = |v: &[f64]| v.windows(2).all(|w| w[0] <= w[1]);
         match *self {
@@ -245,9 +248,7 @@ impl Membership {
             }
             Membership::Rectangle { start, end } => {
                 if start >= end {
-                    return Err(format!(
-                        "is a Rectangle with start >= end ({start}, {end})"
-                    ));
+                    return Err(format!("is a Rectangle with start >= end ({start}, {end})"));
                 }
             }
             Membership::Ramp { start, end } => {

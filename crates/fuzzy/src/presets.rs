@@ -11,7 +11,9 @@
 //! twin returning the editable definition, so any breakpoint, term or rule can be changed.
 
 use crate::intuitionistic::IntuitionisticEngine;
-use crate::{Engine, EngineBuilder, Expr, InputVariable, Membership, OutputVariable, Rule, RuleBlock};
+use crate::{
+    Engine, EngineBuilder, Expr, InputVariable, Membership, OutputVariable, Rule, RuleBlock,
+};
 
 /// Name of the normalised-distance input of every preset.
 pub const DISTANCE: &str = "distance";
@@ -56,7 +58,8 @@ fn table(name: &str, rows: &[&str], cols: &[&str], cells: &[&[&str]]) -> RuleBlo
     for (r, row) in rows.iter().zip(cells) {
         for (c, out) in cols.iter().zip(row.iter()) {
             b = b.rule(
-                Rule::when(Expr::is(DISTANCE, *r).and(Expr::is(AFFINITY, *c))).then(CAPABILITY, *out),
+                Rule::when(Expr::is(DISTANCE, *r).and(Expr::is(AFFINITY, *c)))
+                    .then(CAPABILITY, *out),
             );
         }
     }

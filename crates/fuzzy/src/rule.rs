@@ -108,11 +108,7 @@ fn join(f: &mut fmt::Formatter<'_>, v: &[Expr], sep: &str, is_and: bool) -> fmt:
         }
         // Parenthesise nested conjunctions inside conjunctions too, so the text keeps the
         // tree exactly.
-        if is_and && matches!(e, Expr::And(_)) {
-            f.write_str("(")?;
-            e.fmt_prec(f, false)?;
-            f.write_str(")")?;
-        } else if !is_and && matches!(e, Expr::Or(_)) {
+        if (is_and && matches!(e, Expr::And(_))) || (!is_and && matches!(e, Expr::Or(_))) {
             f.write_str("(")?;
             e.fmt_prec(f, false)?;
             f.write_str(")")?;
@@ -331,7 +327,9 @@ impl<'a> Parser<'a> {
         let column = self
             .toks
             .get(self.pos)
-            .map_or(self.text.chars().count(), |t| self.text[..t.0].chars().count())
+            .map_or(self.text.chars().count(), |t| {
+                self.text[..t.0].chars().count()
+            })
             + 1;
         FuzzyError::RuleSyntax {
             text: self.text.to_owned(),
@@ -351,7 +349,8 @@ impl<'a> Parser<'a> {
         } else {
             Err(self.err(format!(
                 "expected '{kw}', found {}",
-                self.peek().map_or("end of rule".to_owned(), |t| format!("'{t}'"))
+                self.peek()
+                    .map_or("end of rule".to_owned(), |t| format!("'{t}'"))
             )))
         }
     }
@@ -389,12 +388,10 @@ impl<'a> Parser<'a> {
         if self.peek() == Some("with") {
             self.pos += 1;
             let tok = self.name("a weight")?;
-            weight = tok
-                .parse::<f64>()
-                .map_err(|_| {
-                    self.pos -= 1;
-                    self.err(format!("weight '{tok}' is not a number"))
-                })?;
+            weight = tok.parse::<f64>().map_err(|_| {
+                self.pos -= 1;
+                self.err(format!("weight '{tok}' is not a number"))
+            })?;
         }
         if self.pos < self.toks.len() {
             return Err(self.err("unexpected text after the rule"));

@@ -52,8 +52,9 @@ pub enum NoFirePolicy {
     /// Return [`FuzzyError::NoRuleFired`](crate::FuzzyError::NoRuleFired) (the default).
     #[default]
     Error,
-    /// Return this value instead (it may be NaN, as fuzzylite's `default: nan`).
-    Value(f64),
+    /// Return this value instead (it may be NaN, as fuzzylite's `default: nan`; serialised
+    /// as the string `"nan"` since JSON has no NaN).
+    Value(#[cfg_attr(feature = "serde", serde(with = "crate::serde_f64"))] f64),
 }
 
 /// An input variable: a name, a closed range `[min, max]` and its terms.

@@ -60,8 +60,14 @@ fn table_d_surface_matches_the_spec_exact_and_sampled() {
             let want = TABLE_D[i][j];
             let a = exact.eval_one(&[*d, *q]).expect("covered");
             let b = sampled.eval_one(&[*d, *q]).expect("covered");
-            assert!((a - want).abs() < 1e-3, "exact C({d}, {q}) = {a}, spec {want}");
-            assert!((b - want).abs() < 1e-3, "sampled C({d}, {q}) = {b}, spec {want}");
+            assert!(
+                (a - want).abs() < 1e-3,
+                "exact C({d}, {q}) = {a}, spec {want}"
+            );
+            assert!(
+                (b - want).abs() < 1e-3,
+                "sampled C({d}, {q}) = {b}, spec {want}"
+            );
             assert!((a - b).abs() < 1e-4, "exact {a} vs 10 001-point {b}");
         }
     }
@@ -70,31 +76,62 @@ fn table_d_surface_matches_the_spec_exact_and_sampled() {
 #[test]
 fn fia_reference_values() {
     let e = presets::fia();
-    for (d, q, want) in [(0.0, 1.0, 0.917), (0.25, 0.5, 0.634), (0.5, 0.5, 0.500), (1.0, 1.0, 0.250)] {
+    for (d, q, want) in [
+        (0.0, 1.0, 0.917),
+        (0.25, 0.5, 0.634),
+        (0.5, 0.5, 0.500),
+        (1.0, 1.0, 0.250),
+    ] {
         let c = e.eval_one(&[d, q]).expect("covered");
-        assert!((c - want).abs() < 1e-3, "FIA C({d}, {q}) = {c}, spec {want}");
+        assert!(
+            (c - want).abs() < 1e-3,
+            "FIA C({d}, {q}) = {c}, spec {want}"
+        );
     }
 }
 
 #[test]
 fn ifis_reference_values() {
     let e = presets::ifis();
-    for (d, q, want) in [(0.0, 1.0, 0.917), (0.25, 0.5, 0.625), (0.5, 1.0, 0.750), (1.0, 1.0, 0.500)] {
+    for (d, q, want) in [
+        (0.0, 1.0, 0.917),
+        (0.25, 0.5, 0.625),
+        (0.5, 1.0, 0.750),
+        (1.0, 1.0, 0.500),
+    ] {
         let c = e.eval_one(&[d, q]).expect("covered");
-        assert!((c - want).abs() < 1e-3, "IFIS C({d}, {q}) = {c}, spec {want}");
+        assert!(
+            (c - want).abs() < 1e-3,
+            "IFIS C({d}, {q}) = {c}, spec {want}"
+        );
     }
 }
 
 #[test]
 fn presets_cover_the_unit_square() {
-    for e in [presets::frta(), presets::frta_table_d(), presets::fia(), presets::ifis().engine().clone()] {
-        assert!(e.no_fire_regions(41).expect("small grid").is_empty(), "{}", e.name());
+    for e in [
+        presets::frta(),
+        presets::frta_table_d(),
+        presets::fia(),
+        presets::ifis().engine().clone(),
+    ] {
+        assert!(
+            e.no_fire_regions(41).expect("small grid").is_empty(),
+            "{}",
+            e.name()
+        );
     }
 }
 
 #[test]
 fn calibrated_rule_table_matches_the_spec() {
-    let want = [["c5", "c6", "c6"], ["c4", "c4", "c5"], ["c3", "c3", "c3"], ["c1", "c2", "c2"], ["c0", "c0", "c1"]];
+    let want = [
+        ["c5", "c6", "c6"],
+        ["c4", "c4", "c5"],
+        ["c3", "c3", "c3"],
+        ["c1", "c2", "c2"],
+        ["c0", "c0", "c1"],
+    ];
     let def = presets::frta_builder();
     let rules = &def.rule_blocks[0].rules;
     assert_eq!(rules.len(), 15);

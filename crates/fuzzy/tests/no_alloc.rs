@@ -1,0 +1,70 @@
+//! `Engine::eval` performs no heap allocation per call (after a thread's first call).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY-free wrapper: forwards to the system allocator and counts calls.
+#[allow(unsafe_code)]
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+// One test in this binary, so no other test thread allocates while we count.
+#[test]
+fn eval_does_not_allocate() {
+    let frta = frta_fuzzy::presets::frta();
+    let table_d = frta_fuzzy::presets::frta_table_d();
+    let ifis = frta_fuzzy::presets::ifis();
+    let mut out = [0.0];
+    let mut scratch = frta_fuzzy::Scratch::new();
+    // Warm up: the thread-local and explicit scratch buffers grow once.
+    frta.eval(&[0.3, 0.7], &mut out).expect("in range");
+    table_d.eval(&[0.3, 0.7], &mut out).expect("in range");
+    ifis.eval(&[0.3, 0.7], &mut out).expect("in range");
+    frta.eval_with(&mut scratch, &[0.3, 0.7], &mut out)
+        .expect("in range");
+    let inputs: Vec<[f64; 2]> = (0..2000)
+        .map(|k| [f64::from(k % 41) / 40.0, f64::from(k % 37) / 36.0])
+        .collect();
+    let mut batch_out = vec![0.0; 2000];
+    let flat: Vec<f64> = inputs.iter().flatten().copied().collect();
+    frta.eval_batch(&flat, &mut batch_out).expect("in range");
+
+    let before = ALLOCS.load(Ordering::SeqCst);
+    let mut sum = 0.0;
+    for x in &inputs {
+        frta.eval(x, &mut out).expect("in range");
+        sum += out[0];
+        table_d.eval(x, &mut out).expect("in range");
+        sum += out[0];
+        ifis.eval(x, &mut out).expect("in range");
+        sum += out[0];
+        frta.eval_with(&mut scratch, x, &mut out).expect("in range");
+        sum += out[0];
+        sum += frta.eval_one(x).expect("in range");
+    }
+    frta.eval_batch(&flat, &mut batch_out).expect("in range");
+    let after = ALLOCS.load(Ordering::SeqCst);
+    assert!(sum > 0.0);
+    assert_eq!(after - before, 0, "eval allocated {} times", after - before);
+}
