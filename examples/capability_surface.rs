@@ -8,7 +8,10 @@ use frta::fuzzy::presets;
 const D: [f64; 9] = [0.0, 0.1, 0.25, 0.4, 0.5, 0.6, 0.75, 0.9, 1.0];
 const Q: [f64; 4] = [0.2, 0.3, 0.5, 1.0];
 
-fn table(name: &str, f: &dyn Fn(f64, f64) -> Result<f64, frta::fuzzy::FuzzyError>) -> Result<(), frta::fuzzy::FuzzyError> {
+fn table(
+    name: &str,
+    f: &dyn Fn(f64, f64) -> Result<f64, frta::fuzzy::FuzzyError>,
+) -> Result<(), frta::fuzzy::FuzzyError> {
     println!("\n{name}");
     print!("{:>8}", "d \\ q");
     for q in Q {
@@ -30,11 +33,23 @@ fn main() -> Result<(), frta::fuzzy::FuzzyError> {
     let table_d = presets::frta_table_d();
     let fia = presets::fia();
     let ifis = presets::ifis();
-    table("FRTA capability (calibrated 7-term system, exact centroid)", &|d, q| frta.eval_one(&[d, q]))?;
-    table("FRTA table D (5-term output, exact centroid)", &|d, q| table_d.eval_one(&[d, q]))?;
-    table("FIA (3x3 rules, exact centroid)", &|d, q| fia.eval_one(&[d, q]))?;
-    table("IFIS (intuitionistic, Sugeno lambda = 1)", &|d, q| ifis.eval_one(&[d, q]))?;
+    table(
+        "FRTA capability (calibrated 7-term system, exact centroid)",
+        &|d, q| frta.eval_one(&[d, q]),
+    )?;
+    table("FRTA table D (5-term output, exact centroid)", &|d, q| {
+        table_d.eval_one(&[d, q])
+    })?;
+    table("FIA (3x3 rules, exact centroid)", &|d, q| {
+        fia.eval_one(&[d, q])
+    })?;
+    table("IFIS (intuitionistic, Sugeno lambda = 1)", &|d, q| {
+        ifis.eval_one(&[d, q])
+    })?;
     let gaps = frta.no_fire_regions(101)?;
-    println!("\nInput regions where no FRTA rule fires (101-point grid): {}", gaps.len());
+    println!(
+        "\nInput regions where no FRTA rule fires (101-point grid): {}",
+        gaps.len()
+    );
     Ok(())
 }
