@@ -3,3 +3,7 @@
 
 #[doc(inline)]
 pub use frta_fuzzy as fuzzy;
+#[doc(inline)]
+pub use frta_threshold as threshold;
+#[doc(inline)]
+pub use frta_token as token;

@@ -1,0 +1,13 @@
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+
+mod error;
+mod ids;
+#[cfg(feature = "serde")]
+mod serde_impl;
+mod token;
+
+pub use error::TokenError;
+pub use ids::{RobotId, RobotStatus, TaskId};
+pub use rand_core;
+pub use token::{FailureReport, MissionToken, NextHolderPolicy, SmallestId, UniformRandom};
