@@ -142,3 +142,42 @@ impl Engine {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::{Engine, InputVariable, Membership, OutputVariable, RuleBlock};
+
+    #[test]
+    fn gaps_in_two_dimensions_are_merged_along_the_last_input() {
+        let tri = |a, b, c| Membership::Triangle { a, b, c };
+        let e = Engine::builder("g")
+            .input(
+                InputVariable::new("x", 0.0, 1.0)
+                    .term("lo", tri(0.0, 0.0, 0.5))
+                    .term("hi", tri(0.5, 1.0, 1.0)),
+            )
+            .input(InputVariable::new("y", 0.0, 1.0).term(
+                "every",
+                Membership::Rectangle {
+                    start: 0.0,
+                    end: 1.0,
+                },
+            ))
+            .output(OutputVariable::new("z", 0.0, 1.0).term("t", tri(0.0, 0.5, 1.0)))
+            .rule_block(
+                RuleBlock::new("r")
+                    .parse_rule("if x is lo and y is every then z is t")
+                    .expect("parses")
+                    .parse_rule("if x is hi then z is t")
+                    .expect("parses"),
+            )
+            .build()
+            .expect("valid");
+        let gaps = e.no_fire_regions(5).expect("small");
+        // x = 0.5 is the only uncovered x; the whole y range there is one region.
+        assert_eq!(gaps.len(), 1);
+        assert_eq!(gaps[0].lower, vec![0.5, 0.0]);
+        assert_eq!(gaps[0].upper, vec![0.5, 1.0]);
+        assert_eq!(gaps[0].output, "z");
+    }
+}

@@ -90,3 +90,28 @@ pub enum Aggregation {
     /// Pointwise `min(1, sum)`.
     BoundedSum,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn operators_on_known_values() {
+        assert_eq!(TNorm::Minimum.apply(0.3, 0.7), 0.3);
+        assert!((TNorm::AlgebraicProduct.apply(0.5, 0.4) - 0.2).abs() < 1e-15);
+        assert_eq!(SNorm::Maximum.apply(0.3, 0.7), 0.7);
+        assert!((SNorm::AlgebraicSum.apply(0.5, 0.4) - 0.7).abs() < 1e-15);
+        assert_eq!(Implication::Minimum.apply(0.4, 0.9), 0.4);
+        assert!((Implication::AlgebraicProduct.apply(0.5, 0.9) - 0.45).abs() < 1e-15);
+    }
+
+    #[test]
+    fn norms_have_their_identities() {
+        for x in [0.0, 0.25, 1.0] {
+            assert_eq!(TNorm::Minimum.apply(x, 1.0), x);
+            assert_eq!(TNorm::AlgebraicProduct.apply(x, 1.0), x);
+            assert_eq!(SNorm::Maximum.apply(x, 0.0), x);
+            assert_eq!(SNorm::AlgebraicSum.apply(x, 0.0), x);
+        }
+    }
+}

@@ -206,3 +206,19 @@ pub fn ifis() -> IntuitionisticEngine {
         .expect("the IFIS preset is valid (checked by the crate's tests)");
     IntuitionisticEngine::new(engine, IFIS_LAMBDA).expect("lambda = 1 is valid")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_build_with_the_documented_shape() {
+        let e = frta();
+        assert_eq!((e.num_inputs(), e.num_outputs()), (2, 1));
+        assert_eq!(e.definition().outputs[0].terms.len(), 7);
+        assert_eq!(e.definition().rule_blocks[0].rules.len(), 15);
+        assert_eq!(frta_table_d().definition().outputs[0].terms.len(), 5);
+        assert_eq!(fia().definition().rule_blocks[0].rules.len(), 9);
+        assert_eq!(ifis().lambda(), IFIS_LAMBDA);
+    }
+}

@@ -177,3 +177,37 @@ impl OutputVariable {
         self
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builders_set_their_fields() {
+        let o = OutputVariable::new("y", -1.0, 2.0)
+            .term(
+                "t",
+                Membership::Ramp {
+                    start: 0.0,
+                    end: 1.0,
+                },
+            )
+            .aggregation(Aggregation::BoundedSum)
+            .defuzzifier(Defuzzifier::Bisector)
+            .no_fire(NoFirePolicy::Value(0.5));
+        assert_eq!((o.min, o.max, o.terms.len()), (-1.0, 2.0, 1));
+        assert_eq!(o.aggregation, Aggregation::BoundedSum);
+        assert_eq!(o.defuzzifier, Defuzzifier::Bisector);
+        assert_eq!(o.no_fire, NoFirePolicy::Value(0.5));
+        let i = InputVariable::new("x", 0.0, 1.0);
+        assert_eq!(
+            i.range_policy,
+            RangePolicy::Error,
+            "out of range is an error by default"
+        );
+        assert_eq!(
+            OutputVariable::new("z", 0.0, 1.0).no_fire,
+            NoFirePolicy::Error
+        );
+    }
+}

@@ -183,3 +183,20 @@ impl ResponseThreshold {
         Ok(self.tendency(Stimulus::new(s)?, Threshold::new(theta)?))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exponent_two_matches_the_formula() {
+        let rt = ResponseThreshold::default();
+        for (s, t) in [(0.6, 0.4), (0.6, 1.0), (0.1, 0.9), (2.0, 0.5)] {
+            let want: f64 = s * s / (s * s + t * t);
+            assert!((rt.tendency_of(s, t).expect("valid") - want).abs() < 1e-15);
+        }
+        let r3 = ResponseThreshold::new(3.0).expect("valid");
+        let want = 0.6f64.powi(3) / (0.6f64.powi(3) + 0.4f64.powi(3));
+        assert!((r3.tendency_of(0.6, 0.4).expect("valid") - want).abs() < 1e-15);
+    }
+}

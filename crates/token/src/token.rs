@@ -798,3 +798,43 @@ impl MissionToken {
         Ok(k)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Fixed(u64);
+    impl rand_core::TryRng for Fixed {
+        type Error = core::convert::Infallible;
+        fn try_next_u32(&mut self) -> Result<u32, Self::Error> {
+            Ok(self.0 as u32)
+        }
+        fn try_next_u64(&mut self) -> Result<u64, Self::Error> {
+            Ok(self.0)
+        }
+        fn try_fill_bytes(&mut self, dst: &mut [u8]) -> Result<(), Self::Error> {
+            dst.fill(0);
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn uniform_index_covers_the_range() {
+        assert_eq!(uniform_index(10, &mut Fixed(0)), 0);
+        assert_eq!(uniform_index(10, &mut Fixed(u64::MAX)), 9);
+        assert_eq!(uniform_index(10, &mut Fixed(u64::MAX / 2)), 4);
+        assert_eq!(uniform_index(1, &mut Fixed(12345)), 0);
+    }
+
+    #[test]
+    fn removal_keeps_positions_consistent() {
+        let mut k = MissionToken::new((0..5).map(RobotId), []).expect("distinct");
+        k.mark_failed(RobotId(1)).expect("alive");
+        k.mark_unavailable(RobotId(4)).expect("alive");
+        k.check_invariants().expect("consistent");
+        assert_eq!(k.unvisited().len(), 3);
+        k.reset_round();
+        assert_eq!(k.unvisited().len(), 4);
+        k.check_invariants().expect("consistent");
+    }
+}

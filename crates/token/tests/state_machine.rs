@@ -56,6 +56,8 @@ struct Model {
     done: bool,
     messages: u64,
     rounds: u64,
+    /// Failed robots whose tasks have been released.
+    released: BTreeSet<u32>,
     /// Whether the last transition had to be accepted.
     last_ok: bool,
 }
@@ -115,6 +117,7 @@ impl Model {
         true
     }
     fn release(&mut self, r: u32) {
+        self.released.insert(r);
         let completed = &self.completed;
         self.claims.retain(|t, c| *c != r || completed.contains(t));
     }
@@ -135,6 +138,7 @@ impl ReferenceStateMachine for TokenMachine {
             done: false,
             messages: 0,
             rounds: 0,
+            released: BTreeSet::new(),
             last_ok: true,
         })
         .boxed()
@@ -383,6 +387,14 @@ impl StateMachineTest for TokenTest {
         // A failed robot holds no uncompleted claims once released, and never the token.
         for f in k.failed() {
             assert_ne!(k.holder(), Some(f));
+            if m.released.contains(&f.0) {
+                for t in k.claims_of(f).expect("known") {
+                    assert!(
+                        k.is_completed(t).expect("known"),
+                        "released {f} still claims {t}"
+                    );
+                }
+            }
         }
     }
 }
