@@ -2,6 +2,8 @@
 #![warn(missing_docs)]
 
 #[doc(inline)]
+pub use frta_alloc as alloc;
+#[doc(inline)]
 pub use frta_fuzzy as fuzzy;
 #[doc(inline)]
 pub use frta_threshold as threshold;

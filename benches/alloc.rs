@@ -1,0 +1,76 @@
+//! Benchmarks of `frta-alloc`: one `select` per algorithm over the paper's largest instance
+//! size (500 candidate tasks), and a sweep of candidate counts for FRTA.
+#![allow(missing_docs)]
+
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use frta::alloc::{
+    AffinityTable, Allocator, Frta, Point, RobotView, Selection, TaskView, Workspace,
+    paper_algorithms,
+};
+use frta::token::{RobotId, TaskId};
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::{Rng, SeedableRng};
+
+fn tasks(n: u32, seed: u64) -> Vec<TaskView> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut u = move || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+    (0..n)
+        .map(|k| TaskView {
+            id: TaskId(k),
+            position: Point::new((750.0 * u()).round(), (750.0 * u()).round()),
+            target_type: (u() * 4.0) as usize,
+            execution_ticks: 10,
+            stimulus: 0.6,
+        })
+        .collect()
+}
+
+fn select(c: &mut Criterion) {
+    let affinity = AffinityTable::paper()
+        .robot_affinity(&[0, 3])
+        .expect("known");
+    let robot = RobotView {
+        id: RobotId(0),
+        position: Point::new(375.0, 375.0),
+        planned: Point::new(375.0, 375.0),
+        available: 500,
+        busy: false,
+        affinity: &affinity,
+    };
+    let cands = tasks(500, 3);
+    let mut g = c.benchmark_group("select_500");
+    for a in paper_algorithms() {
+        g.bench_function(a.name(), |b| {
+            let mut rng = ChaCha8Rng::seed_from_u64(1);
+            let mut ws = Workspace::new();
+            let mut out = Selection::new();
+            b.iter(|| {
+                a.select_into(&robot, black_box(&cands), &mut rng, &mut ws, &mut out)
+                    .expect("valid");
+                black_box(out.len())
+            });
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("frta_select");
+    for n in [50u32, 500, 5_000] {
+        let cands = tasks(n, 4);
+        let frta = Frta::new();
+        g.bench_with_input(BenchmarkId::from_parameter(n), &cands, |b, cands| {
+            let mut rng = ChaCha8Rng::seed_from_u64(1);
+            let mut ws = Workspace::new();
+            let mut out = Selection::new();
+            b.iter(|| {
+                frta.select_into(&robot, black_box(cands), &mut rng, &mut ws, &mut out)
+                    .expect("valid");
+                black_box(out.len())
+            });
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, select);
+criterion_main!(benches);

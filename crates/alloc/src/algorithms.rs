@@ -1,0 +1,248 @@
+//! FRTA and the five baselines of the paper, as named allocators.
+
+use frta_fuzzy::presets;
+use rand_core::Rng;
+
+use crate::config::{
+    Acceptance, Builder, CostBasis, Evaluation, FromConfig, Order, ResourceTest, StimulusSource,
+    ThresholdMap,
+};
+use crate::procedure::Procedure;
+use crate::{
+    AllocError, Allocator, Capability, Config, CostModel, RobotView, Selection, TaskView, Workspace,
+};
+
+fn base(name: &str, capability: Capability) -> Config {
+    Config {
+        name: name.to_owned(),
+        capability,
+        order: Order::Tendency,
+        acceptance: Acceptance::Threshold,
+        evaluation: Evaluation::Once,
+        max_picks: None,
+        cost_basis: CostBasis::CurrentPlan,
+        resource_test: ResourceTest::AtMost,
+        cost: CostModel::default(),
+        stimulus: StimulusSource::PerTask,
+        exponent: frta_threshold::DEFAULT_EXPONENT,
+        threshold: ThresholdMap::OneMinus,
+    }
+}
+
+macro_rules! allocator {
+    ($(#[$doc:meta])* $ty:ident, $default:expr) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone)]
+        pub struct $ty {
+            p: Procedure,
+        }
+
+        impl $ty {
+            /// The allocator with the specification's defaults.
+            #[must_use]
+            pub fn new() -> Self {
+                Self::from_validated(Self::default_config())
+            }
+
+            /// A builder starting from the defaults; every parameter can be changed.
+            #[must_use]
+            pub fn builder() -> Builder<Self> {
+                Builder::new()
+            }
+
+            /// The configuration in use.
+            #[must_use]
+            pub fn config(&self) -> &Config {
+                &self.p.cfg
+            }
+        }
+
+        impl Default for $ty {
+            fn default() -> Self {
+                Self::new()
+            }
+        }
+
+        impl FromConfig for $ty {
+            fn default_config() -> Config {
+                $default
+            }
+            fn from_validated(cfg: Config) -> Self {
+                Self { p: Procedure::new(cfg) }
+            }
+        }
+
+        impl Allocator for $ty {
+            fn name(&self) -> &str {
+                &self.p.cfg.name
+            }
+            fn max_picks(&self) -> Option<usize> {
+                self.p.cfg.max_picks
+            }
+            fn select_into(
+                &self,
+                robot: &RobotView<'_>,
+                candidates: &[TaskView],
+                rng: &mut dyn Rng,
+                ws: &mut Workspace,
+                out: &mut Selection,
+            ) -> Result<(), AllocError> {
+                self.p.visit(robot, candidates, rng, ws, out)
+            }
+        }
+    };
+}
+
+allocator! {
+    /// **FRTA**, the hybrid Fuzzy Response Threshold Allocation of the paper: Algorithm 1
+    /// (spec §4).
+    ///
+    /// On each visit, up to two times: take `J_i` (unallocated tasks with non-zero affinity),
+    /// compute `D` from the planned position (with the [48] offsets), normalise (Eq. 9),
+    /// capability `C = FIS(d̂, q̂)` from [`frta_fuzzy::presets::frta`], threshold `θ = 1 - C`,
+    /// tendency `T = s^n / (s^n + θ^n)`; shuffle `J_i` and sort it by `T`, highest first; walk
+    /// it drawing one `u` per task and take the first with `u < T` and `r = D + E <= R_avail`;
+    /// then re-evaluate from that task's location. Reward: `C`.
+    ///
+    /// Origin and reconstruction: the paper gives the structure (FIS, threshold, token, two
+    /// picks); its equations, Table 1, Fig. 2 and Algorithm 1 are lost and are RECONSTRUCTED
+    /// in the spec. Defaults, each a builder parameter: the calibrated 7-term fuzzy system
+    /// (`capability`), the task's stimulus (0.6 in the paper's data; `fixed_stimulus`),
+    /// `n = 2` (`exponent`), `θ = 1 - C` (`threshold_map`), two picks (`max_picks`),
+    /// re-evaluation after the first pick (`evaluate_once(true)` evaluates once and walks one
+    /// list), `r <= R_avail` (`resource_test`), offsets on (`cost_model`).
+    Frta,
+    Config {
+        evaluation: Evaluation::PerPick,
+        max_picks: Some(2),
+        ..base("FRTA", Capability::Fuzzy(presets::frta()))
+    }
+}
+
+allocator! {
+    /// **SAL** (Sorting and Allocation Loop) of Schwarzrock et al. 2018 (spec §6.1, FOUND in
+    /// their NetLogo model).
+    ///
+    /// Linear capability `k = 0.6 (1 - d̂) + 0.4 q̂` and tendency computed once per visit from the
+    /// planned position, list shuffled and sorted by tendency, the *whole* list walked with one
+    /// draw per task; a task is taken if `u < T` and `R_avail > r` (strict), its cost measured
+    /// from the planned position as it moves. No limit per visit, so a robot usually fills its
+    /// resource on its first visit. Reward: `k`.
+    ///
+    /// Defaults (builder parameters): `alpha = 0.6`, `n = 2`, task stimulus, strict test
+    /// (`resource_test(ResourceTest::Below)`), no limit, offsets on.
+    Sal,
+    Config {
+        resource_test: ResourceTest::Below,
+        ..base("SAL", Capability::linear())
+    }
+}
+
+allocator! {
+    /// **LAL** (Limit and Allocation Loop) of Schwarzrock et al. 2018 (spec §6.2, FOUND).
+    ///
+    /// As SAL, but it stops after one allocation, the cost uses the distance computed at
+    /// tendency time, and the test is `R_avail >= r`. Messages therefore grow with completed
+    /// tasks. Reward: `k`.
+    ///
+    /// Defaults (builder parameters): `alpha = 0.6`, `n = 2`, one pick, `r <= R_avail`,
+    /// `cost_basis(CostBasis::VisitStart)`, offsets on.
+    Lal,
+    Config {
+        max_picks: Some(1),
+        cost_basis: CostBasis::VisitStart,
+        ..base("LAL", Capability::linear())
+    }
+}
+
+allocator! {
+    /// **FCFS** with the response threshold (spec §6.4, RECONSTRUCTED): [48]'s AL walking the
+    /// candidates in the token's order (pass them in token order) instead of a random one.
+    ///
+    /// Each task in turn gets the tendency roulette with the linear `k` (`alpha = 0.6`) and the
+    /// test `R_avail >= r` with the distance recomputed from the moving planned position; no
+    /// limit per visit. Reward: `k`. The paper says both that FCFS uses the response threshold
+    /// and that it "does not factor in capability"; this reading keeps the threshold (spec
+    /// Q8). `acceptance(Acceptance::Greedy)` gives the resource-only reading.
+    Fcfs,
+    Config {
+        order: Order::Token,
+        ..base("FCFS", Capability::linear())
+    }
+}
+
+allocator! {
+    /// **FIA**, fuzzy inference allocation after Butt and Akram's fuzzy CPU scheduler (spec
+    /// §6.5, RECONSTRUCTED): a fuzzy priority, the queue sorted by it, the head taken.
+    ///
+    /// Capability from [`frta_fuzzy::presets::fia`] (3 triangles per input, 9 rules), computed
+    /// once per visit; list shuffled (for ties) and sorted by capability; greedy, no threshold:
+    /// the first tasks that fit, at most two, costs from the moving planned position.
+    /// Reward: `C`.
+    Fia,
+    Config {
+        order: Order::Capability,
+        acceptance: Acceptance::Greedy,
+        max_picks: Some(2),
+        ..base("FIA", Capability::Fuzzy(presets::fia()))
+    }
+}
+
+allocator! {
+    /// **IFIS**, intuitionistic fuzzy inference allocation after Raheja et al. (spec §6.6,
+    /// RECONSTRUCTED).
+    ///
+    /// Capability from [`frta_fuzzy::presets::ifis`] (Sugeno non-membership with λ = 1,
+    /// vague-interval midpoint firing, balanced 3 x 3 rules); greedy, at most two tasks, with
+    /// re-evaluation from the first pick's location. Reward: `C`.
+    Ifis,
+    Config {
+        order: Order::Capability,
+        acceptance: Acceptance::Greedy,
+        evaluation: Evaluation::PerPick,
+        max_picks: Some(2),
+        ..base("IFIS", Capability::Intuitionistic(presets::ifis()))
+    }
+}
+
+allocator! {
+    /// An allocator made entirely from a [`Config`]: a seventh algorithm without writing code
+    /// (for example FRTA with the linear surrogate "FRTA-lin", or a three-pick LAL). Its
+    /// defaults are FRTA's, named "custom"; build it with
+    /// `Configured::builder()` or `Builder::<Configured>::from_config(cfg)`.
+    Configured,
+    Config {
+        evaluation: Evaluation::PerPick,
+        max_picks: Some(2),
+        ..base("custom", Capability::Fuzzy(presets::frta()))
+    }
+}
+
+/// The six algorithms of the paper with their default configurations, in the paper's order:
+/// FCFS, SAL, LAL, FIA, IFIS, FRTA.
+#[must_use]
+pub fn paper_algorithms() -> Vec<Box<dyn Allocator>> {
+    vec![
+        Box::new(Fcfs::new()),
+        Box::new(Sal::new()),
+        Box::new(Lal::new()),
+        Box::new(Fia::new()),
+        Box::new(Ifis::new()),
+        Box::new(Frta::new()),
+    ]
+}
+
+/// The paper's algorithm with this name (`"FCFS"`, `"SAL"`, `"LAL"`, `"FIA"`, `"IFIS"`,
+/// `"FRTA"`, case-insensitive), with its defaults.
+#[must_use]
+pub fn by_name(name: &str) -> Option<Box<dyn Allocator>> {
+    Some(match name.to_ascii_uppercase().as_str() {
+        "FCFS" => Box::new(Fcfs::new()),
+        "SAL" => Box::new(Sal::new()),
+        "LAL" => Box::new(Lal::new()),
+        "FIA" => Box::new(Fia::new()),
+        "IFIS" => Box::new(Ifis::new()),
+        "FRTA" => Box::new(Frta::new()),
+        _ => return None,
+    })
+}

@@ -1,0 +1,151 @@
+//! The `Allocator` trait and the reusable buffers it works in.
+
+use rand_core::Rng;
+
+use crate::{AllocError, RobotView, Selection, TaskView};
+
+/// Reusable buffers for [`Allocator::select_into`]: pass the same one to every call and a
+/// visit performs no heap allocation once the buffers have grown to the largest candidate set.
+#[derive(Debug, Default, Clone)]
+pub struct Workspace {
+    /// Candidate indices (`J_i`, then the walking order).
+    pub(crate) idx: Vec<u32>,
+    /// Per candidate: travel distance `D` from the evaluation position.
+    pub(crate) dist: Vec<f64>,
+    /// Per candidate: capability.
+    pub(crate) cap: Vec<f64>,
+    /// Per candidate: the sort key (tendency or capability).
+    pub(crate) key: Vec<f64>,
+    /// `(key, shuffled rank, candidate)` sorted for walking.
+    pub(crate) order: Vec<(f64, u32, u32)>,
+    /// Per candidate: already picked on this visit.
+    pub(crate) taken: Vec<bool>,
+}
+
+impl Workspace {
+    /// Empty buffers.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+/// A task-allocation algorithm: "this robot holds the token; which of these unallocated tasks
+/// does it take now, in which order, with what capability?"
+///
+/// An allocator owns no loop, no clock and no token bookkeeping: the caller (a simulator, or a
+/// real robot's controller) applies the selection to the token and the robot's schedule.
+/// Allocators are immutable configuration, `Send + Sync`, usable as `Box<dyn Allocator>`, and
+/// take all their randomness from the RNG passed in.
+///
+/// # Contract
+///
+/// Every implementation must satisfy, for every valid input (the conformance suite in
+/// `frta_alloc::testing`, feature `testing`, checks them):
+///
+/// * picks are a subset of the candidates, without duplicates;
+/// * no task with zero affinity for the robot is picked (Eq. 5);
+/// * the picks' total cost is within `robot.available` (Eq. 7), each cost computed from where
+///   the robot will be when it starts that task;
+/// * at most [`max_picks`](Self::max_picks) picks;
+/// * the same RNG state gives the same selection;
+/// * [`name`](Self::name) is non-empty.
+///
+/// # Example: a complete toy allocator
+///
+/// ```
+/// use frta_alloc::{Allocator, AllocError, CostModel, Pick, RobotView, Selection, TaskView, Workspace};
+/// use frta_alloc::rand_core::Rng;
+///
+/// /// Takes the nearest task the robot can do and afford.
+/// struct Nearest(CostModel);
+///
+/// impl Allocator for Nearest {
+///     fn name(&self) -> &str {
+///         "nearest"
+///     }
+///     fn max_picks(&self) -> Option<usize> {
+///         Some(1)
+///     }
+///     fn select_into(
+///         &self,
+///         robot: &RobotView<'_>,
+///         candidates: &[TaskView],
+///         _rng: &mut dyn Rng,
+///         _ws: &mut Workspace,
+///         out: &mut Selection,
+///     ) -> Result<(), AllocError> {
+///         frta_alloc::validate_views(robot, candidates)?;
+///         out.clear();
+///         let best = candidates
+///             .iter()
+///             .filter(|t| robot.affinity[t.target_type] > 0.0)
+///             .map(|t| (self.0.cost(robot.planned, t.position, robot.busy, t.execution_ticks), t))
+///             .filter(|(cost, _)| *cost <= robot.available)
+///             .min_by_key(|(cost, t)| (*cost, t.id));
+///         if let Some((cost, t)) = best {
+///             out.picks.push(Pick { task: t.id, capability: robot.affinity[t.target_type], cost });
+///         }
+///         Ok(())
+///     }
+/// }
+///
+/// # use frta_alloc::Point;
+/// # use frta_token::{RobotId, TaskId};
+/// let affinity = [1.0, 0.0];
+/// let robot = RobotView {
+///     id: RobotId(0), position: Point::new(0.0, 0.0), planned: Point::new(0.0, 0.0),
+///     available: 100, busy: false, affinity: &affinity,
+/// };
+/// let task = |id, x, target_type| TaskView {
+///     id: TaskId(id), position: Point::new(x, 0.0), target_type, execution_ticks: 10, stimulus: 0.6,
+/// };
+/// let tasks = [task(0, 30.0, 0), task(1, 5.0, 1), task(2, 20.0, 0)];
+/// let boxed: Box<dyn Allocator> = Box::new(Nearest(CostModel::default()));
+/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+/// # use rand_chacha::rand_core::SeedableRng;
+/// let s = boxed.select(&robot, &tasks, &mut rng)?;
+/// assert_eq!(s.tasks().collect::<Vec<_>>(), vec![TaskId(2)]); // task 1 has zero affinity
+/// # #[cfg(feature = "testing")]
+/// let conforms = frta_alloc::testing::check(boxed.as_ref(), 200, 7);
+/// # #[cfg(feature = "testing")]
+/// conforms.expect("the toy allocator conforms");
+/// # Ok::<(), AllocError>(())
+/// ```
+pub trait Allocator: Send + Sync {
+    /// A short name (`"FRTA"`, `"SAL"`, ...), non-empty.
+    fn name(&self) -> &str;
+
+    /// The most tasks one visit may take (`None`: no limit).
+    fn max_picks(&self) -> Option<usize>;
+
+    /// Decides the visit of `robot` among `candidates` (the token's unallocated tasks, in token
+    /// order), writing the picks to `out` (cleared first) and using `ws` for scratch.
+    ///
+    /// # Errors
+    /// [`AllocError`] for views that break the model (non-finite positions, unknown target
+    /// types, ...) or a failing capability system. `out` is then unspecified.
+    fn select_into(
+        &self,
+        robot: &RobotView<'_>,
+        candidates: &[TaskView],
+        rng: &mut dyn Rng,
+        ws: &mut Workspace,
+        out: &mut Selection,
+    ) -> Result<(), AllocError>;
+
+    /// [`select_into`](Self::select_into) with fresh buffers.
+    ///
+    /// # Errors
+    /// As [`select_into`](Self::select_into).
+    fn select(
+        &self,
+        robot: &RobotView<'_>,
+        candidates: &[TaskView],
+        rng: &mut dyn Rng,
+    ) -> Result<Selection, AllocError> {
+        let mut out = Selection::new();
+        self.select_into(robot, candidates, rng, &mut Workspace::new(), &mut out)?;
+        Ok(out)
+    }
+}
