@@ -98,7 +98,7 @@ allocator! {
     /// (spec §4).
     ///
     /// On each visit, up to two times: take `J_i` (unallocated tasks with non-zero affinity),
-    /// compute `D` from the planned position (with the [48] offsets), normalise (Eq. 9),
+    /// compute `D` from the planned position (with the \[48\] offsets), normalise (Eq. 9),
     /// capability `C = FIS(d̂, q̂)` from [`frta_fuzzy::presets::frta`], threshold `θ = 1 - C`,
     /// tendency `T = s^n / (s^n + θ^n)`; shuffle `J_i` and sort it by `T`, highest first; walk
     /// it drawing one `u` per task and take the first with `u < T` and `r = D + E <= R_avail`;
@@ -156,7 +156,7 @@ allocator! {
 }
 
 allocator! {
-    /// **FCFS** with the response threshold (spec §6.4, RECONSTRUCTED): [48]'s AL walking the
+    /// **FCFS** with the response threshold (spec §6.4, RECONSTRUCTED): \[48\]'s AL walking the
     /// candidates in the token's order (pass them in token order) instead of a random one.
     ///
     /// Each task in turn gets the tendency roulette with the linear `k` (`alpha = 0.6`) and the

@@ -5,7 +5,7 @@ use frta_fuzzy::{Engine, FuzzyError};
 
 use crate::AllocError;
 
-/// The weight on distance of the baselines' linear capability (spec Eq. 3, FOUND in [48]).
+/// The weight on distance of the baselines' linear capability (spec Eq. 3, FOUND in \[48\]).
 pub const LINEAR_ALPHA: f64 = 0.6;
 
 /// A capability model `C(d̂, q̂) ∈ [0, 1]` over the normalised inputs of Eq. (9).
@@ -19,7 +19,7 @@ pub enum Capability {
     Fuzzy(Engine),
     /// An intuitionistic engine with inputs `(d̂, q̂)` (e.g. `frta_fuzzy::presets::ifis()`).
     Intuitionistic(IntuitionisticEngine),
-    /// `α (1 - d̂) + (1 - α) q̂`, the [48] linear capability (`α = 0.6` there).
+    /// `α (1 - d̂) + (1 - α) q̂`, the \[48\] linear capability (`α = 0.6` there).
     Linear {
         /// Weight on distance, in `[0, 1]`.
         alpha: f64,

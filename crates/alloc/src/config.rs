@@ -58,9 +58,9 @@ pub enum CostBasis {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum ResourceTest {
-    /// `r <= R` (FRTA's line 13, [48]'s LAL and AL).
+    /// `r <= R` (FRTA's line 13, \[48\]'s LAL and AL).
     AtMost,
-    /// `r < R` ([48]'s SAL: `Ravail > r`).
+    /// `r < R` (\[48\]'s SAL: `Ravail > r`).
     Below,
 }
 
@@ -133,7 +133,7 @@ pub struct Config {
     pub cost_basis: CostBasis,
     /// Resource test.
     pub resource_test: ResourceTest,
-    /// Cost model (Eq. 4, with the [48] offsets by default).
+    /// Cost model (Eq. 4, with the \[48\] offsets by default).
     pub cost: CostModel,
     /// Stimulus source.
     pub stimulus: StimulusSource,

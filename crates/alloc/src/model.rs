@@ -196,9 +196,9 @@ pub struct TaskView {
 pub struct CostModel {
     /// Speed `v` in pixels per tick (1 in the paper). Travel ticks are `ceil(D / v)`.
     pub speed: f64,
-    /// Ticks added for turning towards a task (1 in [48]; 0 turns the offset off).
+    /// Ticks added for turning towards a task (1 in \[48\]; 0 turns the offset off).
     pub turn_ticks: u32,
-    /// Ticks added when the robot already has a current or scheduled task (1 in [48]).
+    /// Ticks added when the robot already has a current or scheduled task (1 in \[48\]).
     pub busy_ticks: u32,
 }
 
@@ -213,7 +213,7 @@ impl Default for CostModel {
 }
 
 impl CostModel {
-    /// The model without the [48] offsets: `D = round_half_up(distance)`.
+    /// The model without the \[48\] offsets: `D = round_half_up(distance)`.
     #[must_use]
     pub fn without_offsets() -> Self {
         Self {
@@ -274,7 +274,7 @@ impl CostModel {
     }
 
     /// Algorithm 1 line 15: whether the robot can still afford some candidate with non-zero
-    /// affinity, `D + E < available` (strict, as in [48]). A robot for which this is false is
+    /// affinity, `D + E < available` (strict, as in \[48\]). A robot for which this is false is
     /// marked unavailable in the token.
     #[must_use]
     pub fn any_affordable(&self, robot: &RobotView<'_>, candidates: &[TaskView]) -> bool {
