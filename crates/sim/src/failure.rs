@@ -1,0 +1,69 @@
+//! Robot failures of the dynamic scenario: Eq. (8) and scheduled failures.
+
+use serde::{Deserialize, Serialize};
+
+use crate::SimError;
+
+/// The default rate parameter of Eq. (8) (spec §2: calibrated on one of the paper's claims).
+pub const DEFAULT_H: f64 = 150_000.0;
+
+/// How robots fail. Failures are drawn at the start of each tick `t >= 1`, before the token
+/// pass (spec §2 Eq. 8, RECONSTRUCTED; the paper gives only the shape: very unlikely early,
+/// growing as the mission proceeds, with `p` robots and an integer `h`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum FailureModel {
+    /// No random failures (the static scenario); scheduled failures still apply.
+    #[default]
+    None,
+    /// Each alive robot fails at tick `t` with probability `t / h` (the default form):
+    /// expected team failures per tick `p_alive t / h`; by the end of a mission of `T` ticks
+    /// about `1 - exp(-T^2 / 2h)` of the robots have failed.
+    PerRobot {
+        /// The rate parameter.
+        h: f64,
+    },
+    /// Each alive robot fails at tick `t` with probability `t / (h p)`, `p` the team size.
+    PDivided {
+        /// The rate parameter.
+        h: f64,
+    },
+    /// At tick `t`, with probability `t / (h p)`, one uniformly random alive robot fails.
+    Event {
+        /// The rate parameter.
+        h: f64,
+    },
+}
+
+impl FailureModel {
+    /// The paper's dynamic scenario: per-robot failures with `h = 150 000`.
+    #[must_use]
+    pub fn paper_dynamic() -> Self {
+        FailureModel::PerRobot { h: DEFAULT_H }
+    }
+
+    /// Checks the rate parameter.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] unless `h` is finite and positive.
+    pub fn validate(&self) -> Result<(), SimError> {
+        match *self {
+            FailureModel::None => Ok(()),
+            FailureModel::PerRobot { h }
+            | FailureModel::PDivided { h }
+            | FailureModel::Event { h } => {
+                if h.is_finite() && h > 0.0 {
+                    Ok(())
+                } else {
+                    Err(SimError::InvalidParameter {
+                        name: "h",
+                        reason: format!(
+                            "the failure rate parameter must be finite and > 0, got {h}"
+                        ),
+                    })
+                }
+            }
+        }
+    }
+}

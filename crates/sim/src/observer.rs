@@ -1,0 +1,53 @@
+//! Hooks into a running simulation.
+
+use frta_alloc::Selection;
+use frta_token::{MissionToken, RobotId};
+
+use crate::scenario::TaskSpec;
+use crate::sim::RobotState;
+
+/// What an observer sees of the world after each tick.
+#[derive(Debug, Clone, Copy)]
+pub struct WorldView<'a> {
+    /// Every robot.
+    pub robots: &'a [RobotState],
+    /// The scenario's tasks, by index.
+    pub tasks: &'a [TaskSpec],
+    /// The mission token.
+    pub token: &'a MissionToken,
+}
+
+/// One token visit.
+#[derive(Debug, Clone, Copy)]
+pub struct PassEvent<'a> {
+    /// The robot that held the token.
+    pub holder: RobotId,
+    /// What it took.
+    pub selection: &'a Selection,
+    /// Whether it was marked unavailable afterwards.
+    pub unavailable: bool,
+}
+
+/// Called during a run; every method has a no-op default.
+pub trait Observer {
+    /// After every tick (failures, token visit, movement).
+    fn on_tick(&mut self, tick: u32, world: &WorldView<'_>) {
+        let _ = (tick, world);
+    }
+
+    /// After every token visit.
+    fn on_pass(&mut self, tick: u32, pass: &PassEvent<'_>) {
+        let _ = (tick, pass);
+    }
+
+    /// When a robot fails.
+    fn on_failure(&mut self, tick: u32, robot: RobotId, released: &[frta_token::TaskId]) {
+        let _ = (tick, robot, released);
+    }
+}
+
+/// The observer that does nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoObserver;
+
+impl Observer for NoObserver {}

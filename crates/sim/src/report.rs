@@ -1,0 +1,74 @@
+//! What one run measures (spec §7, and more).
+
+use serde::{Deserialize, Serialize};
+
+/// Completion of one target type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TypeCompletion {
+    /// The target type.
+    pub target_type: usize,
+    /// Tasks of this type completed.
+    pub completed: u32,
+    /// Tasks of this type.
+    pub total: u32,
+}
+
+/// The metrics of one run.
+///
+/// Everything here is a deterministic function of the scenario, the allocator, the
+/// configuration and the run seed, except `runtime_ms` (wall time).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunReport {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The allocator's name.
+    pub algorithm: String,
+    /// The run's index in its experiment.
+    pub run: u64,
+    /// The seed the run's streams were derived from.
+    pub seed: u64,
+    /// Tasks completed.
+    pub completed: u32,
+    /// Tasks in the scenario.
+    pub tasks: u32,
+    /// `completed / tasks x 100` (100 for a scenario without tasks).
+    pub completed_pct: f64,
+    /// Mean over completed tasks of the responsible robot's affinity (Eq. 2); 0 if none.
+    pub normalized_affinity: f64,
+    /// Sum over completed tasks of the capability with which each was allocated.
+    pub reward_sum: f64,
+    /// Ticks at termination / mission ticks (as in [48]).
+    pub resource_utilization: f64,
+    /// Exchanged messages: token receipts (issue, passes, re-issues).
+    pub messages: u64,
+    /// Wall time spent inside the allocator, in milliseconds (hardware-dependent; 0 when not
+    /// measured).
+    pub runtime_ms: f64,
+    /// Completion per target type.
+    pub per_type: Vec<TypeCompletion>,
+    /// Total distance travelled by all robots, in pixels (wandering included).
+    pub distance_travelled: f64,
+    /// Robot-ticks spent idle (wandering, no task).
+    pub idle_ticks: u64,
+    /// Robots that failed.
+    pub failures: u32,
+    /// Tasks released by failed robots (each release counted).
+    pub released_tasks: u32,
+    /// Released tasks claimed again afterwards.
+    pub reallocated_tasks: u32,
+    /// The tick of the last completion, if any.
+    pub last_completion_tick: Option<u32>,
+    /// Ticks until termination.
+    pub ticks: u32,
+}
+
+impl RunReport {
+    /// The report with `runtime_ms` zeroed, for comparisons that must ignore wall time.
+    #[must_use]
+    pub fn without_runtime(&self) -> RunReport {
+        RunReport {
+            runtime_ms: 0.0,
+            ..self.clone()
+        }
+    }
+}

@@ -1,0 +1,386 @@
+//! Scenarios as data: the JSON format, validation, and the paper's built-in instances.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use frta_alloc::{AffinityTable, Point};
+use serde::{Deserialize, Serialize};
+
+use crate::SimError;
+
+/// The world: the closed box `[0, width] x [0, height]` in pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WorldSize {
+    /// Width in pixels.
+    pub width: f64,
+    /// Height in pixels.
+    pub height: f64,
+}
+
+impl WorldSize {
+    /// Whether `p` is inside the closed box.
+    #[must_use]
+    pub fn contains(&self, p: Point) -> bool {
+        p.x >= 0.0 && p.y >= 0.0 && p.x <= self.width && p.y <= self.height
+    }
+}
+
+/// A robot of a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotSpec {
+    /// Unique id.
+    pub id: u32,
+    /// Its AS combinations (rows of the affinity table).
+    pub as_combinations: Vec<usize>,
+    /// Start x.
+    pub x: f64,
+    /// Start y.
+    pub y: f64,
+    /// Speed in pixels per tick (1 if absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
+    /// A tick at which the robot fails (scheduled failure), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fail_at: Option<u32>,
+}
+
+/// A task of a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TaskSpec {
+    /// Unique id.
+    pub id: u32,
+    /// Target type (column of the affinity table).
+    pub target_type: usize,
+    /// x.
+    pub x: f64,
+    /// y.
+    pub y: f64,
+    /// Execution time in ticks.
+    pub execution_ticks: u32,
+    /// Stimulus (0.6 in the paper).
+    pub stimulus: f64,
+}
+
+/// A validated scenario. See `docs/scenario-format.md` for the JSON layout.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Scenario {
+    /// Name used in reports.
+    pub name: String,
+    /// Free text.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// Where the data comes from.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
+    /// The world.
+    pub world: WorldSize,
+    /// Mission length in ticks: every robot's resource.
+    pub mission_ticks: u32,
+    /// The affinity table.
+    #[serde(serialize_with = "ser_table")]
+    pub affinity: AffinityTable,
+    /// The robots, in file order.
+    pub robots: Vec<RobotSpec>,
+    /// The tasks, in file order (the token's order).
+    pub tasks: Vec<TaskSpec>,
+}
+
+fn ser_table<S: serde::Serializer>(t: &AffinityTable, s: S) -> Result<S::Ok, S::Error> {
+    RawTable {
+        rows: Some(serde_json::Value::String("AS combination".into())),
+        columns: Some(serde_json::Value::String("target type".into())),
+        values: t.rows().to_vec(),
+    }
+    .serialize(s)
+}
+
+#[derive(Serialize, Deserialize)]
+struct RawTable {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    rows: Option<serde_json::Value>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    columns: Option<serde_json::Value>,
+    values: Vec<Vec<f64>>,
+}
+
+/// The file layout, with loose number types so that bad values get our own messages.
+#[derive(Deserialize)]
+struct RawScenario {
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
+    description: Option<String>,
+    #[serde(default)]
+    source: Option<String>,
+    world: RawWorld,
+    mission_ticks: f64,
+    affinity_table: RawTable,
+    robots: Vec<RawRobot>,
+    tasks: Vec<RawTask>,
+}
+
+#[derive(Deserialize)]
+struct RawWorld {
+    width: f64,
+    height: f64,
+}
+
+#[derive(Deserialize)]
+struct RawRobot {
+    id: f64,
+    as_combinations: Vec<f64>,
+    x: f64,
+    y: f64,
+    #[serde(default)]
+    speed: Option<f64>,
+    #[serde(default)]
+    fail_at: Option<f64>,
+}
+
+#[derive(Deserialize)]
+struct RawTask {
+    id: f64,
+    target_type: f64,
+    x: f64,
+    y: f64,
+    execution_ticks: f64,
+    #[serde(default = "default_stimulus")]
+    stimulus: f64,
+}
+
+fn default_stimulus() -> f64 {
+    0.6
+}
+
+/// A whole number in `[0, max]`, or why not.
+fn whole(v: f64, max: f64) -> Result<u64, String> {
+    if !v.is_finite() {
+        Err(format!("{v} is not a finite number"))
+    } else if v < 0.0 {
+        Err(format!("{v} is negative"))
+    } else if v.fract() != 0.0 {
+        Err(format!("{v} is not a whole number"))
+    } else if v > max {
+        Err(format!("{v} is too large (at most {max})"))
+    } else {
+        Ok(v as u64)
+    }
+}
+
+impl Scenario {
+    /// Parses and validates a scenario; `fallback_name` names it when the file has no `name`
+    /// (typically the file stem).
+    ///
+    /// # Errors
+    /// [`SimError::Json`] with line and column for malformed JSON or a wrong layout;
+    /// [`SimError::Invalid`] naming the robot or task and why (outside the world, an AS index
+    /// missing from the affinity table, a negative execution time, duplicate ids, ...).
+    pub fn from_json(text: &str, fallback_name: &str) -> Result<Self, SimError> {
+        let raw: RawScenario = serde_json::from_str(text).map_err(|e| SimError::Json {
+            name: fallback_name.to_owned(),
+            line: e.line(),
+            column: e.column(),
+            reason: e.to_string(),
+        })?;
+        let name = raw.name.clone().unwrap_or_else(|| fallback_name.to_owned());
+        let bad = |what: String, reason: String| SimError::Invalid {
+            name: name.clone(),
+            what,
+            reason,
+        };
+        let world = WorldSize {
+            width: raw.world.width,
+            height: raw.world.height,
+        };
+        for (k, v) in [("width", world.width), ("height", world.height)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(
+                    "world".into(),
+                    format!("{k} must be finite and > 0, got {v}"),
+                ));
+            }
+        }
+        let mission_ticks = whole(raw.mission_ticks, f64::from(u32::MAX))
+            .map_err(|r| bad("mission_ticks".into(), r))? as u32;
+        if mission_ticks == 0 {
+            return Err(bad("mission_ticks".into(), "must be at least 1".into()));
+        }
+        let affinity = AffinityTable::new(raw.affinity_table.values)
+            .map_err(|e| bad("affinity_table".into(), e.to_string()))?;
+        let mut ids = BTreeSet::new();
+        let mut robots = Vec::with_capacity(raw.robots.len());
+        for (k, r) in raw.robots.iter().enumerate() {
+            let id = whole(r.id, f64::from(u32::MAX))
+                .map_err(|e| bad(format!("robot #{k}"), format!("id {e}")))?
+                as u32;
+            let what = format!("robot {id}");
+            if !ids.insert(id) {
+                return Err(bad(what, "duplicate id".into()));
+            }
+            if r.as_combinations.is_empty() {
+                return Err(bad(what, "it has no AS combination".into()));
+            }
+            let mut combos = Vec::with_capacity(r.as_combinations.len());
+            for &a in &r.as_combinations {
+                let a = whole(a, 1e9)
+                    .map_err(|e| bad(what.clone(), format!("AS combination {e}")))?
+                    as usize;
+                if a >= affinity.combinations() {
+                    return Err(bad(
+                        what,
+                        format!(
+                            "AS combination {a} is missing from the affinity table ({} rows)",
+                            affinity.combinations()
+                        ),
+                    ));
+                }
+                combos.push(a);
+            }
+            let p = Point::new(r.x, r.y);
+            if !p.is_finite() || !world.contains(p) {
+                return Err(bad(
+                    what,
+                    format!(
+                        "position ({}, {}) is outside the world {} x {}",
+                        r.x, r.y, world.width, world.height
+                    ),
+                ));
+            }
+            if let Some(s) = r.speed
+                && !(s.is_finite() && s > 0.0)
+            {
+                return Err(bad(what, format!("speed must be finite and > 0, got {s}")));
+            }
+            let fail_at = match r.fail_at {
+                Some(t) => Some(
+                    whole(t, f64::from(u32::MAX))
+                        .map_err(|e| bad(what.clone(), format!("fail_at {e}")))?
+                        as u32,
+                ),
+                None => None,
+            };
+            robots.push(RobotSpec {
+                id,
+                as_combinations: combos,
+                x: r.x,
+                y: r.y,
+                speed: r.speed,
+                fail_at,
+            });
+        }
+        let mut tids = BTreeSet::new();
+        let mut tasks = Vec::with_capacity(raw.tasks.len());
+        for (k, t) in raw.tasks.iter().enumerate() {
+            let id = whole(t.id, f64::from(u32::MAX))
+                .map_err(|e| bad(format!("task #{k}"), format!("id {e}")))?
+                as u32;
+            let what = format!("task {id}");
+            if !tids.insert(id) {
+                return Err(bad(what, "duplicate id".into()));
+            }
+            let ty = whole(t.target_type, 1e9)
+                .map_err(|e| bad(what.clone(), format!("target_type {e}")))?
+                as usize;
+            if ty >= affinity.target_types() {
+                return Err(bad(
+                    what,
+                    format!(
+                        "target type {ty} is missing from the affinity table ({} columns)",
+                        affinity.target_types()
+                    ),
+                ));
+            }
+            let p = Point::new(t.x, t.y);
+            if !p.is_finite() || !world.contains(p) {
+                return Err(bad(
+                    what,
+                    format!(
+                        "position ({}, {}) is outside the world {} x {}",
+                        t.x, t.y, world.width, world.height
+                    ),
+                ));
+            }
+            let execution_ticks = whole(t.execution_ticks, f64::from(u32::MAX))
+                .map_err(|e| bad(what.clone(), format!("execution_ticks {e}")))?
+                as u32;
+            if !(t.stimulus.is_finite() && t.stimulus >= 0.0) {
+                return Err(bad(
+                    what,
+                    format!("stimulus must be finite and >= 0, got {}", t.stimulus),
+                ));
+            }
+            tasks.push(TaskSpec {
+                id,
+                target_type: ty,
+                x: t.x,
+                y: t.y,
+                execution_ticks,
+                stimulus: t.stimulus,
+            });
+        }
+        if robots.is_empty() {
+            return Err(bad(
+                "robots".into(),
+                "a scenario needs at least one robot".into(),
+            ));
+        }
+        Ok(Scenario {
+            name,
+            description: raw.description,
+            source: raw.source,
+            world,
+            mission_ticks,
+            affinity,
+            robots,
+            tasks,
+        })
+    }
+
+    /// Reads a scenario file; a file without `name` is named by its stem.
+    ///
+    /// # Errors
+    /// [`SimError::Io`], or as [`from_json`](Self::from_json).
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Self, SimError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        let stem = path
+            .file_stem()
+            .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
+        Self::from_json(&text, &stem)
+    }
+
+    /// The scenario as JSON in the file layout (round-trips through [`from_json`](Self::from_json)).
+    #[must_use]
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// The paper's instance `n` (1 to 4), shipped inside the crate.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for another `n`.
+    pub fn paper_instance(n: u32) -> Result<Self, SimError> {
+        let text = match n {
+            1 => include_str!("../data/instance1.json"),
+            2 => include_str!("../data/instance2.json"),
+            3 => include_str!("../data/instance3.json"),
+            4 => include_str!("../data/instance4.json"),
+            _ => {
+                return Err(SimError::InvalidParameter {
+                    name: "instance",
+                    reason: format!("the paper has instances 1 to 4, not {n}"),
+                });
+            }
+        };
+        Self::from_json(text, &format!("instance{n}"))
+    }
+
+    /// The paper's FireBird V experiment (positions reconstructed; see [`crate::firebird`]).
+    #[must_use]
+    pub fn firebird() -> Self {
+        crate::firebird::scenario()
+    }
+}
