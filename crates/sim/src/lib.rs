@@ -2,6 +2,7 @@
 #![warn(missing_docs)]
 
 mod error;
+mod experiment;
 mod failure;
 pub mod firebird;
 mod observer;
@@ -11,6 +12,7 @@ mod scenario;
 mod sim;
 
 pub use error::SimError;
+pub use experiment::{Cell, CellResult, Experiment, ExperimentReport, Metrics, Stat};
 pub use failure::{DEFAULT_H, FailureModel};
 pub use observer::{NoObserver, Observer, PassEvent, WorldView};
 pub use report::{RunReport, TypeCompletion};

@@ -26,6 +26,9 @@ pub struct PassEvent<'a> {
     pub selection: &'a Selection,
     /// Whether it was marked unavailable afterwards.
     pub unavailable: bool,
+    /// Whether the token was passed (issued or handed over) for this visit; false when the
+    /// visit follows a base-station re-issue in the same tick, which was a message of its own.
+    pub received: bool,
 }
 
 /// Called during a run; every method has a no-op default.
@@ -40,9 +43,16 @@ pub trait Observer {
         let _ = (tick, pass);
     }
 
-    /// When a robot fails.
-    fn on_failure(&mut self, tick: u32, robot: RobotId, released: &[frta_token::TaskId]) {
-        let _ = (tick, robot, released);
+    /// When a robot fails: the tasks it released and, if it held the token, where the base
+    /// station re-issued it (one message).
+    fn on_failure(
+        &mut self,
+        tick: u32,
+        robot: RobotId,
+        released: &[frta_token::TaskId],
+        reissued_to: Option<RobotId>,
+    ) {
+        let _ = (tick, robot, released, reissued_to);
     }
 }
 

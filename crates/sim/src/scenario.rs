@@ -77,7 +77,7 @@ pub struct Scenario {
     /// Mission length in ticks: every robot's resource.
     pub mission_ticks: u32,
     /// The affinity table.
-    #[serde(serialize_with = "ser_table")]
+    #[serde(rename = "affinity_table", serialize_with = "ser_table")]
     pub affinity: AffinityTable,
     /// The robots, in file order.
     pub robots: Vec<RobotSpec>,

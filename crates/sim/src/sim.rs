@@ -291,29 +291,29 @@ pub fn simulate(
                     released_tasks += 1;
                 }
             }
-            observer.on_failure(t, r.id, &report.released);
+            observer.on_failure(t, r.id, &report.released, report.reissued_to);
         }
 
         // 2. At most one token pass, before movement, while tasks are unallocated.
         if token.num_unallocated() > 0 {
             let holder = match token.holder() {
-                Some(h) if !token.visit_done() => Some(h),
+                Some(h) if !token.visit_done() => Some((h, false)),
                 None => {
                     if token.unvisited().len() > 0 {
-                        Some(token.issue_random(&mut token_rng)?)
+                        Some((token.issue_random(&mut token_rng)?, true))
                     } else {
                         None
                     }
                 }
                 Some(_) => {
                     if token.unvisited().len() > 0 {
-                        Some(token.hand_over_random(&mut token_rng)?)
+                        Some((token.hand_over_random(&mut token_rng)?, true))
                     } else {
                         None
                     }
                 }
             };
-            if let Some(h) = holder {
+            if let Some((h, received)) = holder {
                 let ri = robot_of(&robots, h).ok_or(SimError::InvalidParameter {
                     name: "holder",
                     reason: format!("{h} is not in the scenario"),
@@ -378,6 +378,7 @@ pub fn simulate(
                         holder: h,
                         selection: &sel,
                         unavailable: !available,
+                        received,
                     },
                 );
             }
