@@ -37,7 +37,7 @@ pub struct RunReport {
     pub normalized_affinity: f64,
     /// Sum over completed tasks of the capability with which each was allocated.
     pub reward_sum: f64,
-    /// Ticks at termination / mission ticks (as in [48]).
+    /// Ticks at termination / mission ticks (as in Schwarzrock et al.'s code).
     pub resource_utilization: f64,
     /// Exchanged messages: token receipts (issue, passes, re-issues).
     pub messages: u64,
