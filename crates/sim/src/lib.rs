@@ -6,6 +6,7 @@ mod experiment;
 mod failure;
 pub mod firebird;
 mod observer;
+pub mod paper;
 mod report;
 pub mod rng;
 mod scenario;
