@@ -26,6 +26,7 @@ fn base(name: &str, capability: Capability) -> Config {
         stimulus: StimulusSource::PerTask,
         exponent: frta_threshold::DEFAULT_EXPONENT,
         threshold: ThresholdMap::OneMinus,
+        prune: true,
     }
 }
 

@@ -16,10 +16,12 @@ pub struct Workspace {
     pub(crate) cap: Vec<f64>,
     /// Per candidate: the sort key (tendency or capability).
     pub(crate) key: Vec<f64>,
-    /// `(key, shuffled rank, candidate)` sorted for walking.
-    pub(crate) order: Vec<(f64, u32, u32)>,
+    /// `(key, tie-break rank, candidate)` sorted for walking.
+    pub(crate) order: Vec<(f64, u64, u32)>,
     /// Per candidate: already picked on this visit.
     pub(crate) taken: Vec<bool>,
+    /// Capability evaluations performed with this workspace.
+    pub(crate) evaluations: u64,
 }
 
 impl Workspace {
@@ -27,6 +29,13 @@ impl Workspace {
     #[must_use]
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// How many capability evaluations the allocators have performed with this workspace
+    /// (pruning shows here: unreachable tasks are never evaluated).
+    #[must_use]
+    pub fn evaluations(&self) -> u64 {
+        self.evaluations
     }
 }
 

@@ -141,6 +141,9 @@ pub struct Config {
     pub exponent: f64,
     /// Capability-to-threshold mapping.
     pub threshold: ThresholdMap,
+    /// Skip the evaluation of tasks the robot cannot afford. Never changes a selection (see
+    /// the crate docs, Randomness); off only to measure what it saves.
+    pub prune: bool,
 }
 
 impl Config {
@@ -291,6 +294,14 @@ impl<A: FromConfig> Builder<A> {
     #[must_use]
     pub fn exponent(mut self, n: f64) -> Self {
         self.cfg.exponent = n;
+        self
+    }
+
+    /// Whether to skip the evaluation of unaffordable tasks (on by default; never changes a
+    /// selection).
+    #[must_use]
+    pub fn prune(mut self, on: bool) -> Self {
+        self.cfg.prune = on;
         self
     }
 

@@ -28,7 +28,10 @@ impl Point {
     #[inline]
     #[must_use]
     pub fn distance(self, other: Point) -> f64 {
-        (self.x - other.x).hypot(self.y - other.y)
+        // Not `hypot`: its overflow care costs several times a square root, and world
+        // coordinates are far from overflowing.
+        let (dx, dy) = (self.x - other.x, self.y - other.y);
+        (dx * dx + dy * dy).sqrt()
     }
 
     /// Whether both coordinates are finite.
@@ -242,7 +245,9 @@ impl CostModel {
     #[inline]
     #[must_use]
     pub fn distance(&self, from: Point, to: Point, busy: bool) -> f64 {
-        (from.distance(to) + 0.5).floor()
+        // Round half up; distances are finite and non-negative, so truncation is floor (and
+        // avoids a libm call on baseline x86-64).
+        ((from.distance(to) + 0.5) as u64) as f64
             + f64::from(self.turn_ticks)
             + if busy {
                 f64::from(self.busy_ticks)
@@ -289,12 +294,15 @@ impl CostModel {
 #[inline]
 fn ticks(x: f64) -> u32 {
     // Distances are finite and non-negative here; saturate rather than wrap on absurd worlds.
-    let c = x.ceil();
-    if c >= f64::from(u32::MAX) {
-        u32::MAX
-    } else {
-        c.max(0.0) as u32
+    if x >= f64::from(u32::MAX) {
+        return u32::MAX;
     }
+    if x <= 0.0 {
+        return 0;
+    }
+    // Ceiling without a libm call (baseline x86-64 has no rounding instruction).
+    let t = x as u32;
+    if f64::from(t) < x { t + 1 } else { t }
 }
 
 /// Checks that the views respect the model; run by every allocator before deciding.
@@ -303,8 +311,8 @@ fn ticks(x: f64) -> u32 {
 /// [`AllocError::NonFinitePosition`], [`AllocError::AffinityOutOfRange`] (a robot affinity
 /// outside `[0, 1]`, reported with `row: usize::MAX`), [`AllocError::UnknownTargetType`],
 /// [`AllocError::InvalidStimulus`], [`AllocError::DuplicateCandidate`] (the latter only checked
-/// for small candidate sets, where it is cheap; larger sets come from the token, which cannot
-/// hold duplicates).
+/// for up to 16 candidates, where it is cheap; larger sets come from the token, which cannot
+/// hold duplicates and refuses a claim that repeats a task).
 pub fn validate_views(robot: &RobotView<'_>, candidates: &[TaskView]) -> Result<(), AllocError> {
     for (what, p) in [
         ("robot", robot.position),
@@ -349,7 +357,7 @@ pub fn validate_views(robot: &RobotView<'_>, candidates: &[TaskView]) -> Result<
             });
         }
     }
-    if candidates.len() <= 64 {
+    if candidates.len() <= 16 {
         for (k, t) in candidates.iter().enumerate() {
             if candidates[..k].iter().any(|u| u.id == t.id) {
                 return Err(AllocError::DuplicateCandidate(t.id));

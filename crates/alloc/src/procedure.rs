@@ -1,6 +1,17 @@
 //! The token-visit procedure behind every named allocator.
+//!
+//! # Randomness
+//!
+//! Each visit takes exactly one `u64` from the caller's RNG: the *visit key*. Every other
+//! random value is a hash of `(visit key, evaluation round, task id, purpose)` (splitmix64):
+//! the tie-break rank that stands for the shuffle before the stable sort, and the accept draw
+//! `u ∈ [0, 1)` of each task walked. A task's values therefore do not depend on which other
+//! tasks were looked at, which is what makes pruning exact: a task the robot cannot afford is
+//! never evaluated, and skipping it changes nothing else (spec, conventions: counter-based
+//! draws, one contract for every allocator).
 
-use frta_threshold::{ResponseThreshold, Stimulus, uniform01};
+use frta_threshold::{ResponseThreshold, Stimulus};
+use frta_token::TaskId;
 use rand_core::Rng;
 
 use crate::config::{Acceptance, CostBasis, Evaluation, Order, StimulusSource};
@@ -8,11 +19,34 @@ use crate::{
     AllocError, Config, Pick, Point, RobotView, Selection, TaskView, Workspace, validate_views,
 };
 
-/// An index in `0..len` (`len > 0`) from one `u64`, by the multiply-high method (the same
-/// mapping the token uses for the next holder).
+/// The splitmix64 finaliser.
 #[inline]
-fn uniform_index(len: usize, rng: &mut dyn Rng) -> usize {
-    ((u128::from(rng.next_u64()) * len as u128) >> 64) as usize
+fn splitmix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+const RANK: u64 = 1;
+const DRAW: u64 = 2;
+
+/// The per-visit keyed random values.
+#[derive(Debug, Clone, Copy)]
+struct Keyed(u64);
+
+impl Keyed {
+    #[inline]
+    fn value(self, round: u32, task: TaskId, purpose: u64) -> u64 {
+        splitmix64(
+            self.0 ^ splitmix64(u64::from(task.0) | (u64::from(round) << 32) | (purpose << 56)),
+        )
+    }
+
+    #[inline]
+    fn unit(self, round: u32, task: TaskId) -> f64 {
+        (self.value(round, task, DRAW) >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
 }
 
 /// A validated configuration with its response-threshold function ready.
@@ -28,28 +62,57 @@ impl Procedure {
         Self { cfg, rt }
     }
 
-    /// Fills `ws.idx` with `J_i` (candidates with non-zero affinity not yet picked) and, for
-    /// each, its distance, capability and key from position `at`. Returns `|J_i|`.
+    /// Whether a task that costs `r` from the evaluation position can still be picked on this
+    /// visit. Exact for the per-pick and visit-start cost bases (the same cost is tested);
+    /// for costs measured from the moving plan, safe by the triangle inequality: after a pick,
+    /// the remaining resource shrinks by at least the travel saved (spec §2(4) offsets), so a
+    /// task out of reach stays out of reach; a margin of two ticks covers the rounding, and
+    /// pruning is off for speeds other than 1.
+    #[inline]
+    fn reachable(&self, r: u32, avail: u32, moving_plan: bool) -> bool {
+        if !self.cfg.prune {
+            return true;
+        }
+        if moving_plan {
+            self.cfg.cost.speed != 1.0 || r <= avail.saturating_add(2)
+        } else {
+            self.cfg.resource_test.fits(r, avail)
+        }
+    }
+
+    /// Fills `ws.idx` with the reachable part of `J_i` (candidates with non-zero affinity, not
+    /// yet picked) and, for each, its distance, capability and key from position `at`; the
+    /// normalisation (Eq. 9) is over all of `J_i`, unreachable tasks included. Returns `|J_i|`.
+    #[allow(clippy::too_many_arguments)]
     fn evaluate(
         &self,
         robot: &RobotView<'_>,
         cands: &[TaskView],
         at: Point,
         busy: bool,
-        taken: &[bool],
+        avail: u32,
+        moving_plan: bool,
         ws: &mut Workspace,
     ) -> Result<usize, AllocError> {
         let cfg = &self.cfg;
         ws.idx.clear();
         let (mut dmax, mut qmax) = (0.0_f64, 0.0_f64);
+        let mut n_j = 0;
         for (c, t) in cands.iter().enumerate() {
             let q = robot.affinity[t.target_type];
-            if q > 0.0 && !taken[c] {
+            if q > 0.0 && !ws.taken[c] {
                 let d = cfg.cost.distance(at, t.position, busy);
                 ws.dist[c] = d;
                 dmax = dmax.max(d);
                 qmax = qmax.max(q);
-                ws.idx.push(c as u32);
+                n_j += 1;
+                if self.reachable(
+                    cfg.cost.cost_from_distance(d, t.execution_ticks),
+                    avail,
+                    moving_plan,
+                ) {
+                    ws.idx.push(c as u32);
+                }
             }
         }
         let need_tendency = cfg.acceptance == Acceptance::Threshold || cfg.order == Order::Tendency;
@@ -60,50 +123,50 @@ impl Procedure {
             let d_hat = if dmax > 0.0 { ws.dist[c] / dmax } else { 0.0 };
             let q_hat = robot.affinity[t.target_type] / qmax;
             let cap = cfg.capability.eval(d_hat, q_hat)?;
+            ws.evaluations += 1;
             ws.cap[c] = cap;
             ws.key[c] = if need_tendency {
                 let s = match cfg.stimulus {
                     StimulusSource::PerTask => t.stimulus,
                     StimulusSource::Fixed(s) => s,
                 };
-                // Both validated (views and configuration), so these never fall back.
                 let s = Stimulus::new(s).map_err(AllocError::from)?;
                 self.rt.tendency(s, cfg.threshold.threshold(cap))
             } else {
                 cap
             };
         }
-        Ok(ws.idx.len())
+        Ok(n_j)
     }
 
-    /// Fills `ws.order` with `J_i` in walking order.
-    fn order(&self, ws: &mut Workspace, rng: &mut dyn Rng) {
+    /// Fills `ws.order` with the evaluated candidates in walking order.
+    fn order(&self, ws: &mut Workspace, cands: &[TaskView], keyed: Keyed, round: u32) {
         let sorted_by = match self.cfg.order {
             Order::Token => None,
             Order::Tendency => Some(true),
             Order::Capability => Some(false),
         };
-        if sorted_by.is_some() {
-            // Fisher-Yates: NetLogo's random `ask` order, so ties keep a random order.
-            for i in (1..ws.idx.len()).rev() {
-                let j = uniform_index(i + 1, rng);
-                ws.idx.swap(i, j);
-            }
-        }
         ws.order.clear();
-        for (rank, &c) in ws.idx.iter().enumerate() {
-            let key = match sorted_by {
-                Some(true) => ws.key[c as usize],
-                Some(false) => ws.cap[c as usize],
-                None => 0.0,
+        for &c in &ws.idx {
+            let (key, rank) = match sorted_by {
+                Some(by_tendency) => (
+                    if by_tendency {
+                        ws.key[c as usize]
+                    } else {
+                        ws.cap[c as usize]
+                    },
+                    keyed.value(round, cands[c as usize].id, RANK),
+                ),
+                None => (0.0, 0),
             };
-            ws.order.push((key, rank as u32, c));
+            ws.order.push((key, rank, c));
         }
         if sorted_by.is_some() {
-            // Highest key first; equal keys keep the shuffled order (a stable sort after the
-            // shuffle, done without the allocation of a stable sort).
-            ws.order
-                .sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+            // Highest key first; equal keys in the random order of their ranks (the shuffle
+            // before a stable sort), then in candidate order.
+            ws.order.sort_unstable_by(|a, b| {
+                b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2))
+            });
         }
     }
 
@@ -118,6 +181,7 @@ impl Procedure {
     ) -> Result<(), AllocError> {
         validate_views(robot, cands)?;
         out.clear();
+        let keyed = Keyed(rng.next_u64());
         let cfg = &self.cfg;
         let n = cands.len();
         if ws.dist.len() < n {
@@ -134,20 +198,18 @@ impl Procedure {
         let threshold = cfg.acceptance == Acceptance::Threshold;
         match cfg.evaluation {
             Evaluation::PerPick => {
+                let mut round = 0;
                 while !full(out) {
-                    let taken = std::mem::take(&mut ws.taken);
-                    let found = self.evaluate(robot, cands, at, busy, &taken, ws);
-                    ws.taken = taken;
-                    if found? == 0 {
+                    if self.evaluate(robot, cands, at, busy, avail, false, ws)? == 0 {
                         break;
                     }
-                    self.order(ws, rng);
+                    self.order(ws, cands, keyed, round);
                     let mut picked = false;
                     for k in 0..ws.order.len() {
                         let c = ws.order[k].2 as usize;
                         let t = &cands[c];
                         let cost = cfg.cost.cost_from_distance(ws.dist[c], t.execution_ticks);
-                        let accept = !threshold || uniform01(rng) < ws.key[c];
+                        let accept = !threshold || keyed.unit(round, t.id) < ws.key[c];
                         if accept && cfg.resource_test.fits(cost, avail) {
                             out.picks.push(Pick {
                                 task: t.id,
@@ -165,16 +227,15 @@ impl Procedure {
                     if !picked {
                         break;
                     }
+                    round += 1;
                 }
             }
             Evaluation::Once => {
-                let taken = std::mem::take(&mut ws.taken);
-                let found = self.evaluate(robot, cands, at, busy, &taken, ws);
-                ws.taken = taken;
-                if found? == 0 {
+                let moving = cfg.cost_basis == CostBasis::CurrentPlan;
+                if self.evaluate(robot, cands, at, busy, avail, moving, ws)? == 0 {
                     return Ok(());
                 }
-                self.order(ws, rng);
+                self.order(ws, cands, keyed, 0);
                 for k in 0..ws.order.len() {
                     if full(out) {
                         break;
@@ -189,7 +250,7 @@ impl Procedure {
                             cfg.cost.cost_from_distance(ws.dist[c], t.execution_ticks)
                         }
                     };
-                    let accept = !threshold || uniform01(rng) < ws.key[c];
+                    let accept = !threshold || keyed.unit(0, t.id) < ws.key[c];
                     if accept && cfg.resource_test.fits(cost, avail) {
                         out.picks.push(Pick {
                             task: t.id,

@@ -761,8 +761,28 @@ impl Engine {
                     s.nu[n + k] = m;
                 }
                 for (ri, r) in self.rules.iter().enumerate() {
-                    let ops = &self.ops[r.ops.0 as usize..r.ops.1 as usize];
-                    let (m, nu) = run_ops_ifs(ops, &s.mu, &s.nu, &mut s.stack, &mut s.stack_nu);
+                    let l0 = r.lits.0 as usize;
+                    let (m, nu) = match r.form {
+                        // Two propositions: intuitionistic AND is (min mu, max nu), OR the
+                        // reverse, whatever the block's operators.
+                        Form::Min2 | Form::Prod2 | Form::Max2 | Form::PSum2 => {
+                            let (a, b) = (self.lits[l0] as usize, self.lits[l0 + 1] as usize);
+                            let (ma, mb, na, nb) = (s.mu[a], s.mu[b], s.nu[a], s.nu[b]);
+                            if matches!(r.form, Form::Min2 | Form::Prod2) {
+                                (ma.min(mb), na.max(nb))
+                            } else {
+                                (ma.max(mb), na.min(nb))
+                            }
+                        }
+                        Form::Single => {
+                            let a = self.lits[l0] as usize;
+                            (s.mu[a], s.nu[a])
+                        }
+                        Form::FlatAnd | Form::FlatOr | Form::General => {
+                            let ops = &self.ops[r.ops.0 as usize..r.ops.1 as usize];
+                            run_ops_ifs(ops, &s.mu, &s.nu, &mut s.stack, &mut s.stack_nu)
+                        }
+                    };
                     // The midpoint of the vague interval [mu, 1 - nu].
                     s.strengths[ri] = r.weight * (0.5 * (1.0 + m - nu)).clamp(0.0, 1.0);
                 }

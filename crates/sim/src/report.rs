@@ -60,6 +60,9 @@ pub struct RunReport {
     pub last_completion_tick: Option<u32>,
     /// Ticks until termination.
     pub ticks: u32,
+    /// Capability evaluations the allocator performed (deterministic; shows pruning).
+    #[serde(default)]
+    pub evaluations: u64,
 }
 
 impl RunReport {

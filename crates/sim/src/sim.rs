@@ -231,11 +231,16 @@ pub fn simulate(
     let mut responsible: Vec<Option<usize>> = vec![None; m];
     let mut released_flag = vec![false; m];
     let (mut failures, mut released_tasks, mut reallocated) = (0u32, 0u32, 0u32);
+    // Claimed but not completed tasks, kept up to date for the termination test.
+    let mut in_progress: usize = 0;
+    let mut n_completed: usize = 0;
     let mut last_completion: Option<u32> = None;
     let mut runtime_ns: u128 = 0;
     let mut ws = Workspace::new();
     let mut sel = Selection::new();
+    // The unallocated tasks in token order, kept in step with the token.
     let mut cands: Vec<TaskView> = Vec::with_capacity(m);
+    let mut cands_stale = true;
     let mut failing: Vec<usize> = Vec::new();
     let mut t: u32 = 0;
     let limit = scenario.mission_ticks.saturating_add(1);
@@ -283,6 +288,8 @@ pub fn simulate(
             r.committed = 0;
             failures += 1;
             let report = token.handle_failure(r.id, &mut token_rng)?;
+            in_progress -= report.released.len();
+            cands_stale |= !report.released.is_empty();
             for &tid in &report.released {
                 if let Some(k) = index_of(tid) {
                     reward[k] = 0.0;
@@ -318,12 +325,13 @@ pub fn simulate(
                     name: "holder",
                     reason: format!("{h} is not in the scenario"),
                 })?;
-                cands.clear();
-                cands.extend(
-                    token
-                        .unallocated()
-                        .filter_map(|id| index_of(id).map(|k| views[k])),
-                );
+                if cands_stale {
+                    // The token was built from the scenario's tasks in order: positions are
+                    // indices. Rebuilt only after releases; visits keep it current below.
+                    cands.clear();
+                    cands.extend(token.unallocated_positions().map(|k| views[k]));
+                    cands_stale = false;
+                }
                 let r = &robots[ri];
                 let planned = planned_position(r, &views);
                 let view = RobotView {
@@ -341,6 +349,7 @@ pub fn simulate(
                 }
                 let ids: Vec<TaskId> = sel.tasks().collect();
                 token.claim_all(h, &ids)?;
+                in_progress += ids.len();
                 let mut after_planned = planned;
                 let mut after_available = view.available;
                 let r = &mut robots[ri];
@@ -363,7 +372,10 @@ pub fn simulate(
                     }
                 }
                 // Algorithm 1 line 15: can it still afford any remaining task?
-                cands.retain(|c| !sel.contains(c.id));
+                if !sel.is_empty() {
+                    cands.retain(|c| !sel.contains(c.id));
+                }
+                debug_assert!(cands.iter().map(|c| c.id).eq(token.unallocated()));
                 let after = RobotView {
                     planned: after_planned,
                     available: after_available,
@@ -452,6 +464,9 @@ pub fn simulate(
                     if arrived {
                         if task.execution_ticks == 0 {
                             complete(&mut token, r, job, t, &mut completed, &mut last_completion)?;
+                            in_progress -= 1;
+                            n_completed += 1;
+                            n_completed += 1;
                         } else {
                             r.current = Some((job, Phase::Executing(task.execution_ticks)));
                         }
@@ -460,6 +475,8 @@ pub fn simulate(
                 Phase::Executing(left) => {
                     if left <= 1 {
                         complete(&mut token, r, job, t, &mut completed, &mut last_completion)?;
+                        in_progress -= 1;
+                        n_completed += 1;
                     } else {
                         r.current = Some((job, Phase::Executing(left - 1)));
                     }
@@ -478,12 +495,18 @@ pub fn simulate(
 
         // 4. Termination (spec §1.1).
         let any_resource = robots.iter().any(|r| r.alive && r.resource > 0);
-        let all_done = completed.iter().all(|c| *c);
-        let claimed_incomplete =
-            scenario.tasks.iter().enumerate().any(|(k, tk)| {
-                !completed[k] && token.claimant(TaskId(tk.id)).ok().flatten().is_some()
-            });
-        let stuck = token.unvisited().len() == 0 && !claimed_incomplete;
+        let all_done = n_completed == m;
+        debug_assert_eq!(
+            in_progress,
+            scenario
+                .tasks
+                .iter()
+                .enumerate()
+                .filter(|(k, tk)| !completed[*k]
+                    && token.claimant(TaskId(tk.id)).ok().flatten().is_some())
+                .count()
+        );
+        let stuck = token.unvisited().len() == 0 && in_progress == 0;
         if !any_resource || all_done || stuck || t >= limit {
             break;
         }
@@ -538,6 +561,7 @@ pub fn simulate(
         reallocated_tasks: reallocated,
         last_completion_tick: last_completion,
         ticks: t,
+        evaluations: ws.evaluations(),
     })
 }
 

@@ -196,6 +196,81 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// Pruning (skipping tasks a robot cannot afford) never changes a result.
+    #[test]
+    fn pruned_and_unpruned_runs_are_identical(s in scenario(), seed in any::<u64>(), dynamic in any::<bool>()) {
+        use frta_alloc::{Allocator, Fcfs, Fia, Frta, Ifis, Lal, Sal};
+        let cfg = SimConfig {
+            failures: if dynamic { FailureModel::PerRobot { h: 2_000.0 } } else { FailureModel::None },
+            ..SimConfig::default()
+        };
+        let pairs: Vec<(Box<dyn Allocator>, Box<dyn Allocator>)> = vec![
+            (Box::new(Frta::new()), Box::new(Frta::builder().prune(false).build().expect("valid"))),
+            (Box::new(Sal::new()), Box::new(Sal::builder().prune(false).build().expect("valid"))),
+            (Box::new(Lal::new()), Box::new(Lal::builder().prune(false).build().expect("valid"))),
+            (Box::new(Fcfs::new()), Box::new(Fcfs::builder().prune(false).build().expect("valid"))),
+            (Box::new(Fia::new()), Box::new(Fia::builder().prune(false).build().expect("valid"))),
+            (Box::new(Ifis::new()), Box::new(Ifis::builder().prune(false).build().expect("valid"))),
+        ];
+        for (pruned, full) in &pairs {
+            let a = simulate(&s, pruned.as_ref(), &cfg, seed, 0, &mut frta_sim::NoObserver).expect("runs");
+            let b = simulate(&s, full.as_ref(), &cfg, seed, 0, &mut frta_sim::NoObserver).expect("runs");
+            prop_assert!(a.evaluations <= b.evaluations);
+            let strip = |r: &frta_sim::RunReport| frta_sim::RunReport { evaluations: 0, ..r.without_runtime() };
+            prop_assert_eq!(strip(&a), strip(&b), "{}", pruned.name());
+        }
+    }
+}
+
+#[test]
+fn pruning_on_a_paper_instance() {
+    let s = Scenario::paper_instance(3).expect("shipped");
+    let pruned = frta_alloc::Frta::new();
+    let full = frta_alloc::Frta::builder()
+        .prune(false)
+        .build()
+        .expect("valid");
+    for seed in 0..2 {
+        let a = simulate(
+            &s,
+            &pruned,
+            &SimConfig::dynamic_scenario(),
+            seed,
+            0,
+            &mut frta_sim::NoObserver,
+        )
+        .expect("runs");
+        let b = simulate(
+            &s,
+            &full,
+            &SimConfig::dynamic_scenario(),
+            seed,
+            0,
+            &mut frta_sim::NoObserver,
+        )
+        .expect("runs");
+        assert!(
+            a.evaluations < b.evaluations,
+            "{} vs {}",
+            a.evaluations,
+            b.evaluations
+        );
+        assert_eq!(
+            frta_sim::RunReport {
+                evaluations: 0,
+                ..a.without_runtime()
+            },
+            frta_sim::RunReport {
+                evaluations: 0,
+                ..b.without_runtime()
+            }
+        );
+    }
+}
+
 #[test]
 fn different_seeds_are_not_all_identical() {
     let s = Scenario::paper_instance(1).expect("shipped");

@@ -242,6 +242,12 @@ impl MissionToken {
         self.unallocated.iter().map(|&i| self.tasks[i as usize])
     }
 
+    /// The unallocated tasks as positions in [`tasks`](Self::tasks), in token order (no id
+    /// look-up needed by callers that keep their tasks in the same order).
+    pub fn unallocated_positions(&self) -> impl ExactSizeIterator<Item = usize> + '_ {
+        self.unallocated.iter().map(|&i| i as usize)
+    }
+
     /// Number of unallocated tasks.
     #[must_use]
     pub fn num_unallocated(&self) -> usize {
