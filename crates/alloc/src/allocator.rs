@@ -31,6 +31,21 @@ impl Workspace {
         Self::default()
     }
 
+    /// Makes room for visits over up to `candidates` tasks, so that no later visit allocates.
+    pub fn reserve(&mut self, candidates: usize) {
+        fn up<T>(v: &mut Vec<T>, n: usize) {
+            if v.capacity() < n {
+                v.reserve(n - v.len());
+            }
+        }
+        up(&mut self.idx, candidates);
+        up(&mut self.dist, candidates);
+        up(&mut self.cap, candidates);
+        up(&mut self.key, candidates);
+        up(&mut self.order, candidates);
+        up(&mut self.taken, candidates);
+    }
+
     /// How many capability evaluations the allocators have performed with this workspace
     /// (pruning shows here: unreachable tasks are never evaluated).
     #[must_use]

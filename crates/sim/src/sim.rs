@@ -189,7 +189,8 @@ pub fn simulate(
             committed: 0,
             affinity: scenario.affinity.robot_affinity(&r.as_combinations)?,
             current: None,
-            schedule: VecDeque::new(),
+            // Room for a few visits' picks, so that scheduling does not allocate per pass.
+            schedule: VecDeque::with_capacity(8),
             alive: true,
             travelled: 0.0,
             idle_ticks: 0,
@@ -237,10 +238,12 @@ pub fn simulate(
     let mut last_completion: Option<u32> = None;
     let mut runtime_ns: u128 = 0;
     let mut ws = Workspace::new();
+    ws.reserve(m);
     let mut sel = Selection::new();
     // The unallocated tasks in token order, kept in step with the token.
     let mut cands: Vec<TaskView> = Vec::with_capacity(m);
     let mut cands_stale = true;
+    let mut ids: Vec<TaskId> = Vec::with_capacity(16);
     let mut failing: Vec<usize> = Vec::new();
     let mut t: u32 = 0;
     let limit = scenario.mission_ticks.saturating_add(1);
@@ -321,7 +324,7 @@ pub fn simulate(
                 }
             };
             if let Some((h, received)) = holder {
-                let ri = robot_of(&robots, h).ok_or(SimError::InvalidParameter {
+                let ri = robot_of(&robots, h).ok_or_else(|| SimError::InvalidParameter {
                     name: "holder",
                     reason: format!("{h} is not in the scenario"),
                 })?;
@@ -347,7 +350,8 @@ pub fn simulate(
                 if let Some(s) = started {
                     runtime_ns += s.elapsed().as_nanos();
                 }
-                let ids: Vec<TaskId> = sel.tasks().collect();
+                ids.clear();
+                ids.extend(sel.tasks());
                 token.claim_all(h, &ids)?;
                 in_progress += ids.len();
                 let mut after_planned = planned;

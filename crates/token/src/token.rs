@@ -144,9 +144,10 @@ impl MissionToken {
             unvisited: (0..p as u32).collect(),
             unvisited_ids: robots.clone(),
             pos_u: (0..p as u32).collect(),
-            visited: Vec::new(),
-            unavailable: Vec::new(),
-            failed: Vec::new(),
+            // Full capacity up front: moving robots between lists never allocates.
+            visited: Vec::with_capacity(p),
+            unavailable: Vec::with_capacity(p),
+            failed: Vec::with_capacity(p),
             tasks,
             task_index,
             claims: vec![NONE; m],
@@ -331,8 +332,9 @@ impl MissionToken {
     /// As [`claim`](Self::claim), plus [`TokenError::DuplicateTask`] if `ts` repeats a task.
     pub fn claim_all(&mut self, r: RobotId, ts: &[TaskId]) -> Result<(), TokenError> {
         let i = self.active_holder(r)?;
-        let mut idx = Vec::with_capacity(ts.len());
-        for &t in ts {
+        // Check everything first (no allocation: a visit claims a handful of tasks), then
+        // apply, so a refused claim leaves the token unchanged.
+        for (n, &t) in ts.iter().enumerate() {
             let k = self.ti(t)?;
             let c = self.claims[k as usize];
             if c != NONE {
@@ -341,12 +343,12 @@ impl MissionToken {
                     by: self.robots[c as usize],
                 });
             }
-            if idx.contains(&k) {
+            if ts[..n].contains(&t) {
                 return Err(TokenError::DuplicateTask(t));
             }
-            idx.push(k);
         }
-        for k in idx {
+        for &t in ts {
+            let k = self.ti(t)?;
             self.claims[k as usize] = i;
             self.unallocated.remove(&k);
         }
@@ -442,10 +444,13 @@ impl MissionToken {
         if !self.unvisited.is_empty() {
             return false;
         }
-        let v = std::mem::take(&mut self.visited);
-        for i in v {
+        // Move V back to U, keeping V's buffer so that rounds do not allocate.
+        let mut v = std::mem::take(&mut self.visited);
+        for &i in &v {
             self.push_unvisited(i);
         }
+        v.clear();
+        self.visited = v;
         self.rounds += 1;
         true
     }
@@ -630,11 +635,15 @@ impl MissionToken {
 
     /// Resets the passing round (Algorithm 2 lines 4-5): X = ∅, V = ∅, U = every alive robot.
     pub fn reset_round(&mut self) {
-        let v = std::mem::take(&mut self.visited);
-        let x = std::mem::take(&mut self.unavailable);
-        for i in v.into_iter().chain(x) {
+        let mut v = std::mem::take(&mut self.visited);
+        let mut x = std::mem::take(&mut self.unavailable);
+        for &i in v.iter().chain(&x) {
             self.push_unvisited(i);
         }
+        v.clear();
+        x.clear();
+        self.visited = v;
+        self.unavailable = x;
     }
 
     /// Algorithm 2 in one call: mark `r` failed, release its uncompleted tasks, reset the

@@ -1,0 +1,420 @@
+//! A scaling study: builds a random scenario with the task-type mix, robot make-up and task
+//! density of the paper's instance 4 (unless told otherwise) and runs it once, reporting wall
+//! time, token passes per second, capability evaluations and peak memory.
+//!
+//! ```text
+//! cargo run --release --example scale -- --robots N --tasks M [--ticks T] [--algorithm FRTA]
+//!     [--seed S] [--density D] [--no-prune]
+//! cargo run --release --example scale -- --sweep [--ticks T] [--algorithm FRTA] [--out DIR]
+//! ```
+//!
+//! `--ticks` is the mission length (every robot's resource; 500 as in instance 4 by default).
+//! `--density` is tasks per square pixel (instance 4: 500 / 750²). `--sweep` runs the series
+//! of `docs/benchmarks.md` (robots 10 to 10 000 with ten tasks per robot, i.e. tasks 100 to
+//! 100 000; robots alone at 10 000 tasks; tasks alone at 1 000 robots; instance 4's density),
+//! prints a table with the fitted growth exponents, and writes `scaling.csv`,
+//! `scaling_tasks.svg` and `scaling_robots.svg` to `--out` (default `target/frta-scale`).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use frta::alloc::{Allocator, Frta};
+use frta::sim::{
+    NoObserver, RobotSpec, RunReport, Scenario, SimConfig, TaskSpec, WorldSize, simulate,
+};
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::{Rng, SeedableRng};
+
+struct Args {
+    robots: u32,
+    tasks: u32,
+    ticks: u32,
+    algorithm: String,
+    seed: u64,
+    density: f64,
+    prune: bool,
+    sweep: bool,
+    out: PathBuf,
+}
+
+fn parse() -> Result<Args, String> {
+    let mut a = Args {
+        robots: 0,
+        tasks: 0,
+        ticks: 500,
+        algorithm: "FRTA".into(),
+        seed: 1,
+        density: 500.0 / (750.0 * 750.0),
+        prune: true,
+        sweep: false,
+        out: PathBuf::from("target/frta-scale"),
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(f) = it.next() {
+        let mut v = |n: &str| it.next().ok_or_else(|| format!("{n} needs a value"));
+        let num = |s: String, n: &str| {
+            s.parse::<u64>()
+                .map_err(|_| format!("{n} needs a whole number"))
+        };
+        match f.as_str() {
+            "--robots" => a.robots = num(v("--robots")?, "--robots")? as u32,
+            "--tasks" => a.tasks = num(v("--tasks")?, "--tasks")? as u32,
+            "--ticks" => a.ticks = num(v("--ticks")?, "--ticks")? as u32,
+            "--seed" => a.seed = num(v("--seed")?, "--seed")?,
+            "--algorithm" => a.algorithm = v("--algorithm")?.to_ascii_uppercase(),
+            "--density" => {
+                a.density = v("--density")?.parse().map_err(|_| "--density needs a number".to_owned())?;
+                if !(a.density.is_finite() && a.density > 0.0) {
+                    return Err("--density must be positive".into());
+                }
+            }
+            "--no-prune" => a.prune = false,
+            "--sweep" => a.sweep = true,
+            "--out" => a.out = PathBuf::from(v("--out")?),
+            "-h" | "--help" => return Err("usage: scale --robots N --tasks M [--ticks T] [--algorithm FRTA] [--seed S] [--density D] [--no-prune] | scale --sweep [--out DIR]".into()),
+            other => return Err(format!("unknown option '{other}'")),
+        }
+    }
+    if !a.sweep && (a.robots == 0 || a.tasks == 0) {
+        return Err(
+            "--robots and --tasks are required and must be at least 1 (or use --sweep)".into(),
+        );
+    }
+    if a.ticks == 0 {
+        return Err("--ticks must be at least 1".into());
+    }
+    Ok(a)
+}
+
+/// A random scenario like instance 4: its robots' AS combinations and its task-type mix,
+/// sampled; positions uniform in a square world of the given task density.
+fn scenario(
+    robots: u32,
+    tasks: u32,
+    ticks: u32,
+    density: f64,
+    seed: u64,
+) -> Result<Scenario, frta::sim::SimError> {
+    let base = Scenario::paper_instance(4)?;
+    let side = (f64::from(tasks) / density).sqrt().round().max(1.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut pick = |n: usize| ((u128::from(rng.next_u64()) * n as u128) >> 64) as usize;
+    let coord = |rng_val: usize| (rng_val as f64 / 1e6 * side).round();
+    let robots = (0..robots)
+        .map(|k| {
+            let like = &base.robots[pick(base.robots.len())];
+            RobotSpec {
+                id: k,
+                as_combinations: like.as_combinations.clone(),
+                x: coord(pick(1_000_001)),
+                y: coord(pick(1_000_001)),
+                speed: None,
+                fail_at: None,
+            }
+        })
+        .collect();
+    let tasks = (0..tasks)
+        .map(|k| {
+            let like = &base.tasks[pick(base.tasks.len())];
+            TaskSpec {
+                id: k,
+                target_type: like.target_type,
+                x: coord(pick(1_000_001)),
+                y: coord(pick(1_000_001)),
+                execution_ticks: like.execution_ticks,
+                stimulus: like.stimulus,
+            }
+        })
+        .collect();
+    Ok(Scenario {
+        name: format!("random-{}x{}", base.robots.len(), base.tasks.len()),
+        description: Some("random scenario with instance 4's mix and density".into()),
+        source: None,
+        world: WorldSize {
+            width: side,
+            height: side,
+        },
+        mission_ticks: ticks,
+        affinity: base.affinity,
+        robots,
+        tasks,
+    })
+}
+
+fn peak_memory_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
+}
+
+fn allocator(a: &Args) -> Result<Box<dyn Allocator>, String> {
+    if a.algorithm == "FRTA" && !a.prune {
+        return Frta::builder()
+            .prune(false)
+            .build()
+            .map(|f| Box::new(f) as Box<dyn Allocator>)
+            .map_err(|e| e.to_string());
+    }
+    frta::alloc::by_name(&a.algorithm).ok_or_else(|| format!("unknown algorithm '{}'", a.algorithm))
+}
+
+fn one(a: &Args, robots: u32, tasks: u32) -> Result<(RunReport, f64), String> {
+    let s = scenario(robots, tasks, a.ticks, a.density, a.seed).map_err(|e| e.to_string())?;
+    let alg = allocator(a)?;
+    let cfg = SimConfig {
+        measure_runtime: true,
+        ..SimConfig::default()
+    };
+    let t0 = Instant::now();
+    let r =
+        simulate(&s, alg.as_ref(), &cfg, a.seed, 0, &mut NoObserver).map_err(|e| e.to_string())?;
+    Ok((r, t0.elapsed().as_secs_f64()))
+}
+
+fn main() -> ExitCode {
+    let a = match parse() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("scale: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if a.sweep {
+        return sweep(&a);
+    }
+    match one(&a, a.robots, a.tasks) {
+        Ok((r, wall)) => {
+            println!(
+                "{} robots, {} tasks, {} mission ticks, {}, seed {}",
+                a.robots, a.tasks, a.ticks, a.algorithm, a.seed
+            );
+            println!(
+                "wall time           {wall:.3} s (allocation {:.3} s)",
+                r.runtime_ms / 1e3
+            );
+            println!("ticks               {}", r.ticks);
+            println!(
+                "token passes        {} ({:.0} per second)",
+                r.messages,
+                r.messages as f64 / wall
+            );
+            println!("capability evals    {}", r.evaluations);
+            println!(
+                "completed           {} of {} ({:.2} %)",
+                r.completed, r.tasks, r.completed_pct
+            );
+            match peak_memory_mib() {
+                Some(m) => println!("peak memory         {m:.1} MiB"),
+                None => println!("peak memory         n/a"),
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("scale: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// Least-squares slope of log(y) on log(x).
+fn exponent(pts: &[(f64, f64)]) -> f64 {
+    let pts: Vec<(f64, f64)> = pts.iter().map(|p| (p.0.ln(), p.1.max(1e-6).ln())).collect();
+    let k = pts.len() as f64;
+    let (sx, sy) = pts
+        .iter()
+        .fold((0.0, 0.0), |acc, p| (acc.0 + p.0, acc.1 + p.1));
+    let (mx, my) = (sx / k, sy / k);
+    pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+        / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>()
+}
+
+fn sweep(a: &Args) -> ExitCode {
+    // Three series: robots and tasks together (ten tasks per robot), robots alone (10 000
+    // tasks), tasks alone (1 000 robots); all at instance 4's task density.
+    let joint: Vec<(u32, u32)> = [10u32, 30, 100, 300, 1_000, 3_000, 10_000]
+        .iter()
+        .map(|&n| (n, 10 * n))
+        .collect();
+    let by_robots: Vec<(u32, u32)> = [10u32, 100, 1_000, 10_000]
+        .iter()
+        .map(|&n| (n, 10_000))
+        .collect();
+    let by_tasks: Vec<(u32, u32)> = [100u32, 1_000, 10_000, 100_000]
+        .iter()
+        .map(|&m| (1_000, m))
+        .collect();
+    let mut csv = String::from("series,robots,tasks,wall_s,passes,evaluations,completed_pct\n");
+    let mut results: Vec<Vec<(u32, u32, f64)>> = Vec::new();
+    println!(
+        "{:<10} {:>8} {:>8} {:>10} {:>10} {:>12} {:>12} {:>8}",
+        "series", "robots", "tasks", "wall s", "passes", "passes/s", "evaluations", "done %"
+    );
+    for (name, series) in [
+        ("joint", &joint),
+        ("robots", &by_robots),
+        ("tasks", &by_tasks),
+    ] {
+        let mut out = Vec::new();
+        for &(n, m) in series {
+            match one(a, n, m) {
+                Ok((r, wall)) => {
+                    println!(
+                        "{name:<10} {n:>8} {m:>8} {wall:>10.3} {:>10} {:>12.0} {:>12} {:>8.2}",
+                        r.messages,
+                        r.messages as f64 / wall,
+                        r.evaluations,
+                        r.completed_pct
+                    );
+                    csv.push_str(&format!(
+                        "{name},{n},{m},{wall},{},{},{}\n",
+                        r.messages, r.evaluations, r.completed_pct
+                    ));
+                    out.push((n, m, wall));
+                }
+                Err(e) => {
+                    eprintln!("scale: {e}");
+                    return ExitCode::from(1);
+                }
+            }
+        }
+        results.push(out);
+    }
+    let fit = |rows: &[(u32, u32, f64)], by_tasks: bool, from: u32| {
+        let pts: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| (if by_tasks { r.1 } else { r.0 }) >= from)
+            .map(|r| (f64::from(if by_tasks { r.1 } else { r.0 }), r.2))
+            .collect();
+        exponent(&pts)
+    };
+    let k_joint = fit(&results[0], true, 1_000);
+    let k_robots = fit(&results[1], false, 10);
+    let k_tasks = fit(&results[2], true, 1_000);
+    println!("\nmeasured growth exponents (time ~ x^k):");
+    println!("  robots and tasks together, 1 000 to 100 000 tasks: k = {k_joint:.2}");
+    println!("  robots alone (10 000 tasks), 10 to 10 000 robots:  k = {k_robots:.2}");
+    println!("  tasks alone (1 000 robots), 1 000 to 100 000 tasks: k = {k_tasks:.2}");
+    let as_xy = |rows: &[(u32, u32, f64)], by_tasks: bool| -> Vec<(f64, f64)> {
+        rows.iter()
+            .map(|r| (f64::from(if by_tasks { r.1 } else { r.0 }), r.2))
+            .collect()
+    };
+    let tasks_svg = plot(
+        "One FRTA run, 1 000 mission ticks: wall time against tasks",
+        "tasks (log scale)",
+        &[
+            (
+                format!("robots = tasks / 10 (k = {k_joint:.2})"),
+                as_xy(&results[0], true),
+            ),
+            (
+                format!("1 000 robots (k = {k_tasks:.2})"),
+                as_xy(&results[2], true),
+            ),
+        ],
+    );
+    let robots_svg = plot(
+        "One FRTA run, 1 000 mission ticks, 10 000 tasks: wall time against robots",
+        "robots (log scale)",
+        &[(
+            format!("10 000 tasks (k = {k_robots:.2})"),
+            as_xy(&results[1], false),
+        )],
+    );
+    let written = std::fs::create_dir_all(&a.out)
+        .and_then(|()| std::fs::write(a.out.join("scaling.csv"), csv))
+        .and_then(|()| std::fs::write(a.out.join("scaling_tasks.svg"), tasks_svg))
+        .and_then(|()| std::fs::write(a.out.join("scaling_robots.svg"), robots_svg));
+    if let Err(e) = written {
+        eprintln!("scale: cannot write to {}: {e}", a.out.display());
+        return ExitCode::from(1);
+    }
+    println!(
+        "wrote scaling.csv, scaling_tasks.svg and scaling_robots.svg to {}",
+        a.out.display()
+    );
+    ExitCode::SUCCESS
+}
+
+/// A log-log plot of several series, with an `n log n` guide through the last point of the
+/// first series.
+fn plot(title: &str, xlabel: &str, series: &[(String, Vec<(f64, f64)>)]) -> String {
+    let (w, h, l, t, pw, ph) = (680.0, 440.0, 70.0, 40.0, 560.0, 320.0);
+    let all: Vec<(f64, f64)> = series.iter().flat_map(|s| s.1.iter().copied()).collect();
+    let lx: Vec<f64> = all.iter().map(|p| p.0.log10()).collect();
+    let ly: Vec<f64> = all.iter().map(|p| p.1.max(1e-4).log10()).collect();
+    let (x0, x1) = (
+        lx.iter().copied().fold(f64::INFINITY, f64::min).floor(),
+        lx.iter().copied().fold(f64::NEG_INFINITY, f64::max).ceil(),
+    );
+    let (y0, y1) = (
+        ly.iter().copied().fold(f64::INFINITY, f64::min).floor(),
+        ly.iter().copied().fold(f64::NEG_INFINITY, f64::max).ceil(),
+    );
+    let px = |v: f64| l + (v - x0) / (x1 - x0).max(1e-9) * pw;
+    let py = |v: f64| t + ph - (v - y0) / (y1 - y0).max(1e-9) * ph;
+    let colours = ["#4e79a7", "#f28e2b", "#59a14f"];
+    let mut s = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12"><rect width="100%" height="100%" fill="white"/>"#
+    );
+    s.push_str(&format!(
+        r#"<text x="{}" y="22" text-anchor="middle" font-size="14">{title}</text>"#,
+        w / 2.0
+    ));
+    s.push_str(&format!(
+        r#"<rect x="{l}" y="{t}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
+    ));
+    let mut e = x0;
+    while e <= x1 + 1e-9 {
+        let x = px(e);
+        s.push_str(&format!(r##"<line x1="{x:.1}" y1="{t}" x2="{x:.1}" y2="{}" stroke="#ddd"/><text x="{x:.1}" y="{}" text-anchor="middle">{}</text>"##, t + ph, t + ph + 16.0, 10f64.powf(e)));
+        e += 1.0;
+    }
+    let mut e = y0;
+    while e <= y1 + 1e-9 {
+        let y = py(e);
+        s.push_str(&format!(r##"<line x1="{l}" y1="{y:.1}" x2="{}" y2="{y:.1}" stroke="#ddd"/><text x="{}" y="{:.1}" text-anchor="end">{} s</text>"##, l + pw, l - 4.0, y + 4.0, 10f64.powf(e)));
+        e += 1.0;
+    }
+    for (k, (label, pts)) in series.iter().enumerate() {
+        let c = colours[k % colours.len()];
+        let coords: Vec<String> = pts
+            .iter()
+            .map(|p| format!("{:.1},{:.1}", px(p.0.log10()), py(p.1.max(1e-4).log10())))
+            .collect();
+        s.push_str(&format!(
+            r#"<polyline points="{}" fill="none" stroke="{c}" stroke-width="2"/>"#,
+            coords.join(" ")
+        ));
+        for p in pts {
+            s.push_str(&format!(
+                r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{c}"/>"#,
+                px(p.0.log10()),
+                py(p.1.max(1e-4).log10())
+            ));
+        }
+        s.push_str(&format!(r#"<rect x="{}" y="{}" width="12" height="12" fill="{c}"/><text x="{}" y="{}">{label}</text>"#, l + 10.0, t + 10.0 + 18.0 * k as f64, l + 26.0, t + 20.0 + 18.0 * k as f64));
+    }
+    if let Some((_, pts)) = series.first()
+        && let Some(&(xm, ym)) = pts.last()
+    {
+        let c = ym / (xm * xm.ln());
+        let guide: Vec<String> = (0..=40)
+            .filter_map(|k| {
+                let v = x0 + (x1 - x0) * f64::from(k) / 40.0;
+                let n = 10f64.powf(v);
+                let y = py((c * n * n.ln().max(1e-9)).max(1e-9).log10());
+                (y >= t && y <= t + ph).then(|| format!("{:.1},{y:.1}", px(v)))
+            })
+            .collect();
+        s.push_str(&format!(r##"<polyline points="{}" fill="none" stroke="#e15759" stroke-dasharray="5,4"/><text x="{}" y="{}" fill="#e15759">n log n (dashed)</text>"##, guide.join(" "), l + 10.0, t + 20.0 + 18.0 * series.len() as f64));
+    }
+    s.push_str(&format!(
+        r#"<text x="{}" y="{}" text-anchor="middle">{xlabel}</text></svg>"#,
+        l + pw / 2.0,
+        h - 8.0
+    ));
+    s
+}
