@@ -6,8 +6,7 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use frta::alloc::{
-    AffinityTable, Allocator, Frta, Point, RobotView, Selection, TaskView, Workspace,
-    paper_algorithms,
+    AffinityTable, Point, RobotView, Selection, TaskView, Workspace, paper_algorithms,
 };
 use frta::token::{RobotId, TaskId};
 use rand_chacha::ChaCha8Rng;
@@ -23,6 +22,23 @@ fn tasks(n: u32, seed: u64) -> Vec<TaskView> {
             target_type: (u() * 4.0) as usize,
             execution_ticks: 10,
             stimulus: 0.6,
+        })
+        .collect()
+}
+
+/// Tasks per square pixel in instance 4 (500 on 750 x 750).
+const DENSITY: f64 = 500.0 / (750.0 * 750.0);
+
+fn tasks_at_density(n: u32, seed: u64) -> Vec<TaskView> {
+    let side = (f64::from(n) / DENSITY).sqrt();
+    tasks(n, seed)
+        .into_iter()
+        .map(|mut t| {
+            t.position = Point::new(
+                (t.position.x / 750.0 * side).round(),
+                (t.position.y / 750.0 * side).round(),
+            );
+            t
         })
         .collect()
 }
@@ -54,20 +70,28 @@ fn select(c: &mut Criterion) {
         });
     }
     g.finish();
-    let mut g = c.benchmark_group("frta_select");
+    // Every allocator over growing candidate sets, in a world of instance 4's task density.
+    let mut g = c.benchmark_group("select");
     for n in [50u32, 500, 5_000] {
-        let cands = tasks(n, 4);
-        let frta = Frta::new();
-        g.bench_with_input(BenchmarkId::from_parameter(n), &cands, |b, cands| {
-            let mut rng = ChaCha8Rng::seed_from_u64(1);
-            let mut ws = Workspace::new();
-            let mut out = Selection::new();
-            b.iter(|| {
-                frta.select_into(&robot, black_box(cands), &mut rng, &mut ws, &mut out)
-                    .expect("valid");
-                black_box(out.len())
+        let cands = tasks_at_density(n, 4);
+        let side = (f64::from(n) / DENSITY).sqrt();
+        let centre = RobotView {
+            position: Point::new(side / 2.0, side / 2.0),
+            planned: Point::new(side / 2.0, side / 2.0),
+            ..robot
+        };
+        for a in paper_algorithms() {
+            g.bench_with_input(BenchmarkId::new(a.name(), n), &cands, |b, cands| {
+                let mut rng = ChaCha8Rng::seed_from_u64(1);
+                let mut ws = Workspace::new();
+                let mut out = Selection::new();
+                b.iter(|| {
+                    a.select_into(&centre, black_box(cands), &mut rng, &mut ws, &mut out)
+                        .expect("valid");
+                    black_box(out.len())
+                });
             });
-        });
+        }
     }
     g.finish();
 }
