@@ -105,20 +105,8 @@ fn parse() -> Result<Option<Args>, String> {
                     .collect::<Result<_, _>>()?;
             }
             "--algorithms" => {
-                a.algorithms = value("--algorithms")?
-                    .split(',')
-                    .map(|s| {
-                        let up = s.trim().to_ascii_uppercase();
-                        if ALGORITHMS.contains(&up.as_str()) {
-                            Ok(up)
-                        } else {
-                            Err(format!(
-                                "unknown algorithm '{s}' (expected some of {})",
-                                ALGORITHMS.join(",")
-                            ))
-                        }
-                    })
-                    .collect::<Result<_, _>>()?;
+                a.algorithms =
+                    paper::parse_algorithms(&value("--algorithms")?).map_err(|e| e.to_string())?;
             }
             other => return Err(format!("unknown option '{other}' (see --help)")),
         }

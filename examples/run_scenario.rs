@@ -48,17 +48,8 @@ fn parse() -> Result<Option<Args>, String> {
         match flag.as_str() {
             "-h" | "--help" => return Ok(None),
             "--algorithms" => {
-                a.algorithms = value("--algorithms")?
-                    .split(',')
-                    .map(|s| {
-                        let up = s.trim().to_ascii_uppercase();
-                        if ALGORITHMS.contains(&up.as_str()) {
-                            Ok(up)
-                        } else {
-                            Err(format!("unknown algorithm '{s}'"))
-                        }
-                    })
-                    .collect::<Result<_, _>>()?;
+                a.algorithms =
+                    paper::parse_algorithms(&value("--algorithms")?).map_err(|e| e.to_string())?;
             }
             "--runs" => {
                 a.runs = value("--runs")?

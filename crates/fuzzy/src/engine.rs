@@ -287,6 +287,30 @@ thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::new());
 }
 
+/// Runs `f` with this thread's scratch buffers (fresh ones if they are already in use).
+pub(crate) fn with_thread_scratch<R>(f: impl FnOnce(&mut Scratch) -> R) -> R {
+    SCRATCH.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut s) => f(&mut s),
+        Err(_) => f(&mut Scratch::new()),
+    })
+}
+
+/// Evaluates through `eval` and returns the first of `n` outputs, allocating only when the
+/// engine has several outputs.
+pub(crate) fn first_output(
+    n: usize,
+    eval: impl FnOnce(&mut [f64]) -> Result<(), FuzzyError>,
+) -> Result<f64, FuzzyError> {
+    if n == 1 {
+        let mut one = [0.0];
+        eval(&mut one)?;
+        return Ok(one[0]);
+    }
+    let mut out = vec![0.0; n];
+    eval(&mut out)?;
+    Ok(out[0])
+}
+
 /// What [`Engine::explain`] reports about one evaluation.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
@@ -608,10 +632,7 @@ impl Engine {
     /// O(terms + rule size) for firing; for the exact centroid, O(k² v log(kv)) per output
     /// with `k` active consequent terms of `v` vertices each.
     pub fn eval(&self, inputs: &[f64], outputs: &mut [f64]) -> Result<(), FuzzyError> {
-        SCRATCH.with(|cell| match cell.try_borrow_mut() {
-            Ok(mut s) => self.eval_with(&mut s, inputs, outputs),
-            Err(_) => self.eval_with(&mut Scratch::new(), inputs, outputs),
-        })
+        with_thread_scratch(|s| self.eval_with(s, inputs, outputs))
     }
 
     /// Evaluates and returns the first output (convenient for single-output engines).
@@ -619,14 +640,7 @@ impl Engine {
     /// # Errors
     /// As [`eval`](Self::eval).
     pub fn eval_one(&self, inputs: &[f64]) -> Result<f64, FuzzyError> {
-        if self.outputs.len() == 1 {
-            let mut out = [0.0];
-            self.eval(inputs, &mut out)?;
-            return Ok(out[0]);
-        }
-        let mut out = vec![0.0; self.outputs.len()];
-        self.eval(inputs, &mut out)?;
-        Ok(out[0])
+        first_output(self.outputs.len(), |out| self.eval(inputs, out))
     }
 
     /// [`eval`](Self::eval) with caller-owned buffers (no thread-local access).
@@ -880,19 +894,7 @@ impl Engine {
                 got: outputs.len(),
             });
         }
-        SCRATCH.with(|cell| {
-            let mut own;
-            let mut guard;
-            let s: &mut Scratch = match cell.try_borrow_mut() {
-                Ok(g) => {
-                    guard = g;
-                    &mut guard
-                }
-                Err(_) => {
-                    own = Scratch::new();
-                    &mut own
-                }
-            };
+        with_thread_scratch(|s| {
             for (row, (x, y)) in inputs
                 .chunks_exact(ni)
                 .zip(outputs.chunks_exact_mut(no))

@@ -9,7 +9,7 @@
 //! and defuzzified exactly as in the wrapped [`Engine`]. The block's t-norm and s-norm are not
 //! used: intuitionistic AND/OR are min/max on `mu` and max/min on `nu`.
 
-use crate::engine::Firing;
+use crate::engine::{Firing, first_output, with_thread_scratch};
 use crate::{Engine, Explanation, FuzzyError, Scratch};
 
 /// The Sugeno complement `(1 - mu) / (1 + lambda mu)`: the non-membership that goes with
@@ -89,19 +89,13 @@ impl IntuitionisticEngine {
         )
     }
 
-    /// Evaluates with a fresh scratch per call when called from several threads; prefer
-    /// [`eval_with`](Self::eval_with) in hot loops.
+    /// Evaluates with this thread's scratch buffers (no allocation after the first call on a
+    /// thread), as [`Engine::eval`].
     ///
     /// # Errors
     /// As [`Engine::eval`].
     pub fn eval(&self, inputs: &[f64], outputs: &mut [f64]) -> Result<(), FuzzyError> {
-        thread_local! {
-            static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::new());
-        }
-        SCRATCH.with(|cell| match cell.try_borrow_mut() {
-            Ok(mut s) => self.eval_with(&mut s, inputs, outputs),
-            Err(_) => self.eval_with(&mut Scratch::new(), inputs, outputs),
-        })
+        with_thread_scratch(|s| self.eval_with(s, inputs, outputs))
     }
 
     /// Evaluates and returns the first output.
@@ -109,14 +103,7 @@ impl IntuitionisticEngine {
     /// # Errors
     /// As [`Engine::eval`].
     pub fn eval_one(&self, inputs: &[f64]) -> Result<f64, FuzzyError> {
-        if self.engine.num_outputs() == 1 {
-            let mut one = [0.0];
-            self.eval(inputs, &mut one)?;
-            return Ok(one[0]);
-        }
-        let mut out = vec![0.0; self.engine.num_outputs()];
-        self.eval(inputs, &mut out)?;
-        Ok(out[0])
+        first_output(self.engine.num_outputs(), |out| self.eval(inputs, out))
     }
 
     /// Rule strengths, term activations and outputs, as [`Engine::explain`].

@@ -20,6 +20,31 @@ use crate::{Cell, Experiment, ExperimentReport, Scenario, SimConfig, SimError};
 /// The paper's algorithm names, in its order.
 pub const ALGORITHMS: [&str; 6] = ["FCFS", "SAL", "LAL", "FIA", "IFIS", "FRTA"];
 
+/// Parses a comma-separated list of the paper's algorithm names (case-insensitive) into their
+/// canonical spelling, e.g. `"frta,sal"` into `["FRTA", "SAL"]`.
+///
+/// # Errors
+/// [`SimError::InvalidParameter`] naming the first unknown name.
+pub fn parse_algorithms(list: &str) -> Result<Vec<String>, SimError> {
+    list.split(',')
+        .map(|s| {
+            let up = s.trim().to_ascii_uppercase();
+            if ALGORITHMS.contains(&up.as_str()) {
+                Ok(up)
+            } else {
+                Err(SimError::InvalidParameter {
+                    name: "algorithm",
+                    reason: format!(
+                        "unknown algorithm '{}' (expected some of {})",
+                        s.trim(),
+                        ALGORITHMS.join(",")
+                    ),
+                })
+            }
+        })
+        .collect()
+}
+
 /// The metrics of Tables 3 and 4: (key, column title).
 pub const TABLE_METRICS: [(&str, &str); 6] = [
     ("completed_pct", "completed %"),
