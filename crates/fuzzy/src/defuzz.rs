@@ -61,6 +61,28 @@ pub enum Defuzzifier {
     MeanOfMaximum,
     /// The largest `y` at which the set reaches its maximum.
     LargestOfMaximum,
+    /// fuzzylite 7's bisector on `resolution` midpoint samples: the mean of the samples where
+    /// the cumulative area is closest to half the total.
+    SampledBisector {
+        /// Number of samples (>= 1).
+        resolution: usize,
+    },
+    /// fuzzylite 7's smallest of maximum on `resolution` midpoint samples.
+    SampledSmallestOfMaximum {
+        /// Number of samples (>= 1).
+        resolution: usize,
+    },
+    /// fuzzylite 7's mean of maximum on `resolution` midpoint samples: the mean of every
+    /// sample at the maximal degree.
+    SampledMeanOfMaximum {
+        /// Number of samples (>= 1).
+        resolution: usize,
+    },
+    /// fuzzylite 7's largest of maximum on `resolution` midpoint samples.
+    SampledLargestOfMaximum {
+        /// Number of samples (>= 1).
+        resolution: usize,
+    },
 }
 
 /// One rule-consequent's share of an output's fuzzy set.
@@ -403,6 +425,54 @@ impl OutputShape {
                     acc += seg;
                 });
                 Some(found.unwrap_or(self.max).clamp(self.min, self.max))
+            }
+            Defuzzifier::SampledBisector { resolution: n } => {
+                let dx = (self.max - self.min) / n as f64;
+                let total: f64 = (0..n)
+                    .map(|i| self.degree(contribs, self.min + (i as f64 + 0.5) * dx))
+                    .sum();
+                if total <= 0.0 {
+                    return None;
+                }
+                let (mut cum, mut best, mut sum_x, mut count) = (0.0, f64::INFINITY, 0.0, 0.0);
+                for i in 0..n {
+                    let x = self.min + (i as f64 + 0.5) * dx;
+                    cum += self.degree(contribs, x);
+                    let d = (cum / total - 0.5).abs();
+                    if d < best {
+                        (best, sum_x, count) = (d, x, 1.0);
+                    } else if d == best {
+                        sum_x += x;
+                        count += 1.0;
+                    }
+                }
+                Some(sum_x / count)
+            }
+            Defuzzifier::SampledSmallestOfMaximum { resolution: n }
+            | Defuzzifier::SampledMeanOfMaximum { resolution: n }
+            | Defuzzifier::SampledLargestOfMaximum { resolution: n } => {
+                let dx = (self.max - self.min) / n as f64;
+                let (mut ymax, mut first, mut last, mut sum_x, mut count) =
+                    (f64::NEG_INFINITY, 0.0, 0.0, 0.0, 0.0);
+                for i in 0..n {
+                    let x = self.min + (i as f64 + 0.5) * dx;
+                    let y = self.degree(contribs, x);
+                    if y > ymax {
+                        (ymax, first, last, sum_x, count) = (y, x, x, x, 1.0);
+                    } else if y == ymax {
+                        last = x;
+                        sum_x += x;
+                        count += 1.0;
+                    }
+                }
+                if ymax <= 0.0 {
+                    return None;
+                }
+                Some(match method {
+                    Defuzzifier::SampledSmallestOfMaximum { .. } => first,
+                    Defuzzifier::SampledLargestOfMaximum { .. } => last,
+                    _ => sum_x / count,
+                })
             }
             Defuzzifier::SmallestOfMaximum
             | Defuzzifier::MeanOfMaximum

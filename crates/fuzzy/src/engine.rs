@@ -470,6 +470,17 @@ impl Engine {
                         });
                     }
                 }
+                Defuzzifier::SampledBisector { resolution }
+                | Defuzzifier::SampledSmallestOfMaximum { resolution }
+                | Defuzzifier::SampledMeanOfMaximum { resolution }
+                | Defuzzifier::SampledLargestOfMaximum { resolution } => {
+                    if resolution < 1 {
+                        return Err(FuzzyError::InvalidParameter {
+                            name: format!("resolution of output '{}'", v.name),
+                            reason: "must be at least 1, got 0".into(),
+                        });
+                    }
+                }
                 Defuzzifier::Centroid
                 | Defuzzifier::Bisector
                 | Defuzzifier::SmallestOfMaximum

@@ -156,6 +156,28 @@ pub enum FuzzyError {
         /// The row's error.
         source: Box<FuzzyError>,
     },
+    /// A fuzzylite (FLL) or MATLAB (FIS) file that cannot be read.
+    #[error("{format} line {line}, column {column}: {message}")]
+    Parse {
+        /// "FLL" or "FIS".
+        format: &'static str,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column (1 when the whole line is at fault).
+        column: usize,
+        /// What is wrong, in words a person can act on.
+        message: String,
+    },
+    /// A construct of a file format that this engine does not support.
+    #[error("{format} line {line}: unsupported: {feature}")]
+    Unsupported {
+        /// "FLL" or "FIS".
+        format: &'static str,
+        /// 1-based line (0 when writing).
+        line: usize,
+        /// The construct.
+        feature: String,
+    },
     /// An input grid for a coverage check would be too large.
     #[error("coverage grid of {points} points exceeds the limit of {limit}")]
     GridTooLarge {

@@ -5,6 +5,8 @@ mod coverage;
 mod defuzz;
 mod engine;
 mod error;
+pub mod fis;
+pub mod fll;
 pub mod intuitionistic;
 mod membership;
 mod ops;

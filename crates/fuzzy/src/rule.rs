@@ -89,13 +89,8 @@ impl Expr {
             }
             Expr::And(v) => join(f, v, " and ", true),
             Expr::Or(v) => {
-                if parent_is_and {
-                    f.write_str("(")?;
-                    join(f, v, " or ", false)?;
-                    f.write_str(")")
-                } else {
-                    join(f, v, " or ", false)
-                }
+                let _ = parent_is_and;
+                join(f, v, " or ", false)
             }
         }
     }
@@ -106,9 +101,9 @@ fn join(f: &mut fmt::Formatter<'_>, v: &[Expr], sep: &str, is_and: bool) -> fmt:
         if k > 0 {
             f.write_str(sep)?;
         }
-        // Parenthesise nested conjunctions inside conjunctions too, so the text keeps the
-        // tree exactly.
-        if (is_and && matches!(e, Expr::And(_))) || (!is_and && matches!(e, Expr::Or(_))) {
+        // Parenthesise every nested AND / OR, so the text keeps the tree exactly whatever
+        // precedence the reader gives `and` and `or`.
+        if matches!(e, Expr::And(_) | Expr::Or(_)) {
             f.write_str("(")?;
             e.fmt_prec(f, false)?;
             f.write_str(")")?;
@@ -144,7 +139,8 @@ pub struct Consequent {
 /// use frta_fuzzy::Rule;
 /// let r = Rule::parse("if d is near and not_used is x or q is high then c is good with 0.5")?;
 /// assert_eq!(r.weight, 0.5);
-/// assert_eq!(r.to_string(), "if d is near and not_used is x or q is high then c is good with 0.5");
+/// // Nested AND / OR are written with parentheses, whatever precedence a reader assumes.
+/// assert_eq!(r.to_string(), "if (d is near and not_used is x) or q is high then c is good with 0.5");
 /// # Ok::<(), frta_fuzzy::FuzzyError>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
