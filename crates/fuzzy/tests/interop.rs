@@ -526,3 +526,72 @@ proptest! {
         }
     }
 }
+
+/// Each fuzzylite defuzzifier read from a file, against its fuzzylite 7 definition written out
+/// here on the same aggregated set.
+#[test]
+fn fll_defuzzifiers_follow_fuzzylite() {
+    let base = "Engine: d\nInputVariable: x\n  range: 0 1\n  term: s Triangle 0 0 1\n  term: t Triangle 0 1 1\nOutputVariable: y\n  range: 0 10\n  defuzzifier: DEFUZZ\n  default: nan\n  term: a Trapezoid 0 2 4 6\n  term: b Triangle 4 8 10\nRuleBlock: r\n  rule: if x is s then y is a\n  rule: if x is t then y is b\n";
+    let x = 0.3;
+    let (ws, wt) = (0.7_f64, 0.3_f64);
+    let a = Membership::Trapezoid {
+        a: 0.0,
+        b: 2.0,
+        c: 4.0,
+        d: 6.0,
+    };
+    let b = tri(4.0, 8.0, 10.0);
+    let mu = |v: f64| ws.min(a.degree(v)).max(wt.min(b.degree(v)));
+    let n = 300;
+    let xs: Vec<f64> = (0..n)
+        .map(|i| (f64::from(i) + 0.5) * 10.0 / f64::from(n))
+        .collect();
+    let ys: Vec<f64> = xs.iter().map(|v| mu(*v)).collect();
+    let ymax = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let at_max: Vec<f64> = xs
+        .iter()
+        .zip(&ys)
+        .filter(|p| *p.1 == ymax)
+        .map(|p| *p.0)
+        .collect();
+    let total: f64 = ys.iter().sum();
+    let mut cum = 0.0;
+    let dist: Vec<f64> = ys
+        .iter()
+        .map(|y| {
+            cum += y;
+            (cum / total - 0.5).abs()
+        })
+        .collect();
+    let dmin = dist.iter().copied().fold(f64::INFINITY, f64::min);
+    let bis: Vec<f64> = xs
+        .iter()
+        .zip(&dist)
+        .filter(|p| *p.1 == dmin)
+        .map(|p| *p.0)
+        .collect();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    for (name, want) in [
+        ("Bisector", mean(&bis)),
+        ("SmallestOfMaximum", at_max[0]),
+        ("LargestOfMaximum", at_max[at_max.len() - 1]),
+        ("MeanOfMaximum", mean(&at_max)),
+        (
+            "Centroid",
+            xs.iter().zip(&ys).map(|(a, b)| a * b).sum::<f64>() / total,
+        ),
+    ] {
+        let e = Engine::from_fll(&base.replace("DEFUZZ", &format!("{name} {n}"))).expect("valid");
+        let got = e.eval_one(&[x]).expect("fires");
+        assert!((got - want).abs() < 1e-12, "{name}: {got} vs {want}");
+    }
+    // Without a resolution, fuzzylite's default.
+    let e = Engine::from_fll(&base.replace("DEFUZZ", "Centroid")).expect("valid");
+    assert_eq!(
+        e.definition().outputs[0].defuzzifier,
+        Defuzzifier::SampledCentroid {
+            resolution: frta_fuzzy::fll::FLL_DEFAULT_RESOLUTION,
+            grid: SampleGrid::Midpoint
+        }
+    );
+}
