@@ -336,6 +336,95 @@ impl Scenario {
         })
     }
 
+    /// Checks a scenario built in code (the fields are public): the same rules as
+    /// [`from_json`](Self::from_json) applies to files. [`crate::simulate`] calls it first.
+    ///
+    /// # Errors
+    /// [`SimError::Invalid`] naming the robot or task and why.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let bad = |what: String, reason: String| {
+            Err(SimError::Invalid {
+                name: self.name.clone(),
+                what,
+                reason,
+            })
+        };
+        let w = self.world;
+        if !(w.width.is_finite() && w.width > 0.0 && w.height.is_finite() && w.height > 0.0) {
+            return bad(
+                "world".into(),
+                format!("{} x {} is not a positive finite size", w.width, w.height),
+            );
+        }
+        if self.mission_ticks == 0 {
+            return bad("mission_ticks".into(), "must be at least 1".into());
+        }
+        if self.robots.is_empty() {
+            return bad(
+                "robots".into(),
+                "a scenario needs at least one robot".into(),
+            );
+        }
+        let mut ids = std::collections::BTreeSet::new();
+        for r in &self.robots {
+            let what = format!("robot {}", r.id);
+            if !ids.insert(r.id) {
+                return bad(what, "duplicate id".into());
+            }
+            if r.as_combinations.is_empty() {
+                return bad(what, "it has no AS combination".into());
+            }
+            if let Some(a) = r
+                .as_combinations
+                .iter()
+                .find(|a| **a >= self.affinity.combinations())
+            {
+                return bad(
+                    what,
+                    format!("AS combination {a} is missing from the affinity table"),
+                );
+            }
+            if !w.contains(Point::new(r.x, r.y)) {
+                return bad(
+                    what,
+                    format!("position ({}, {}) is outside the world", r.x, r.y),
+                );
+            }
+            if r.speed.is_some_and(|v| !(v.is_finite() && v > 0.0)) {
+                return bad(what, "speed must be finite and > 0".into());
+            }
+        }
+        let mut tids = std::collections::BTreeSet::new();
+        for t in &self.tasks {
+            let what = format!("task {}", t.id);
+            if !tids.insert(t.id) {
+                return bad(what, "duplicate id".into());
+            }
+            if t.target_type >= self.affinity.target_types() {
+                return bad(
+                    what,
+                    format!(
+                        "target type {} is missing from the affinity table",
+                        t.target_type
+                    ),
+                );
+            }
+            if !w.contains(Point::new(t.x, t.y)) {
+                return bad(
+                    what,
+                    format!("position ({}, {}) is outside the world", t.x, t.y),
+                );
+            }
+            if !(t.stimulus.is_finite() && t.stimulus >= 0.0) {
+                return bad(
+                    what,
+                    format!("stimulus must be finite and >= 0, got {}", t.stimulus),
+                );
+            }
+        }
+        Ok(())
+    }
+
     /// Reads a scenario file; a file without `name` is named by its stem.
     ///
     /// # Errors

@@ -157,6 +157,7 @@ fn round_half_up(v: f64) -> f64 {
 /// ```
 ///
 /// # Errors
+/// [`SimError::Invalid`] for a scenario that breaks the model (see [`Scenario::validate`]);
 /// [`SimError::InvalidParameter`] for an invalid failure model; [`SimError::Alloc`] if the
 /// allocator fails; [`SimError::Token`] if it picks outside the candidates.
 pub fn simulate(
@@ -167,6 +168,7 @@ pub fn simulate(
     run: u64,
     observer: &mut dyn Observer,
 ) -> Result<RunReport, SimError> {
+    scenario.validate()?;
     config.failures.validate()?;
     config.cost.validate()?;
     let mut token_rng = stream(run_seed, Stream::Token);

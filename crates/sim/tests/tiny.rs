@@ -262,3 +262,46 @@ fn paper_instances_and_firebird_load() {
     let back = Scenario::from_json(&f.to_json(), "x").expect("round trip");
     assert_eq!(back, f);
 }
+
+#[test]
+fn scenarios_built_in_code_are_validated_before_a_run() {
+    let mut s = Scenario::paper_instance(1).expect("shipped");
+    s.tasks[3].target_type = 9;
+    match simulate(
+        &s,
+        &Fia::new(),
+        &SimConfig::default(),
+        1,
+        0,
+        &mut NoObserver,
+    ) {
+        Err(e @ SimError::Invalid { .. }) => assert!(e.to_string().contains("task 3"), "{e}"),
+        other => panic!("{other:?}"),
+    }
+    let mut s = Scenario::paper_instance(1).expect("shipped");
+    s.robots[0].x = -5.0;
+    assert!(matches!(
+        simulate(
+            &s,
+            &Fia::new(),
+            &SimConfig::default(),
+            1,
+            0,
+            &mut NoObserver
+        ),
+        Err(SimError::Invalid { .. })
+    ));
+    let mut s = Scenario::paper_instance(1).expect("shipped");
+    s.tasks[1].id = s.tasks[0].id;
+    assert!(matches!(
+        simulate(
+            &s,
+            &Fia::new(),
+            &SimConfig::default(),
+            1,
+            0,
+            &mut NoObserver
+        ),
+        Err(SimError::Invalid { .. })
+    ));
+}
