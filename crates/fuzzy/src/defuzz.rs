@@ -61,27 +61,37 @@ pub enum Defuzzifier {
     MeanOfMaximum,
     /// The largest `y` at which the set reaches its maximum.
     LargestOfMaximum,
-    /// fuzzylite 7's bisector on `resolution` midpoint samples: the mean of the samples where
-    /// the cumulative area is closest to half the total.
+    /// A sampled bisector. On the midpoint grid, fuzzylite 7's: the mean of the samples where
+    /// the cumulative area is closest to half the total. On the inclusive grid, MATLAB's: the
+    /// first sample at which the cumulative area reaches half the total.
     SampledBisector {
-        /// Number of samples (>= 1).
+        /// Number of samples (>= 1 midpoint, >= 2 inclusive).
         resolution: usize,
+        /// The grid, which also selects the tool's algorithm.
+        grid: SampleGrid,
     },
-    /// fuzzylite 7's smallest of maximum on `resolution` midpoint samples.
+    /// The smallest sample at the maximal degree (on the inclusive grid, MATLAB's: the one of
+    /// smallest absolute value).
     SampledSmallestOfMaximum {
-        /// Number of samples (>= 1).
+        /// Number of samples.
         resolution: usize,
+        /// The grid.
+        grid: SampleGrid,
     },
-    /// fuzzylite 7's mean of maximum on `resolution` midpoint samples: the mean of every
-    /// sample at the maximal degree.
+    /// The mean of every sample at the maximal degree (fuzzylite 7 and MATLAB alike).
     SampledMeanOfMaximum {
-        /// Number of samples (>= 1).
+        /// Number of samples.
         resolution: usize,
+        /// The grid.
+        grid: SampleGrid,
     },
-    /// fuzzylite 7's largest of maximum on `resolution` midpoint samples.
+    /// The largest sample at the maximal degree (on the inclusive grid, MATLAB's: the one of
+    /// largest absolute value).
     SampledLargestOfMaximum {
-        /// Number of samples (>= 1).
+        /// Number of samples.
         resolution: usize,
+        /// The grid.
+        grid: SampleGrid,
     },
 }
 
@@ -340,6 +350,22 @@ impl OutputShape {
         }
     }
 
+    /// Sample `k` of `n` on `grid` over the output range.
+    #[inline]
+    fn sample(&self, k: usize, n: usize, grid: SampleGrid) -> f64 {
+        let span = self.max - self.min;
+        match grid {
+            SampleGrid::Midpoint => self.min + span * ((k as f64) + 0.5) / (n as f64),
+            SampleGrid::Inclusive => {
+                if k + 1 == n {
+                    self.max
+                } else {
+                    self.min + span * (k as f64) / ((n - 1) as f64)
+                }
+            }
+        }
+    }
+
     /// The aggregated degree at `y`, from the true term shapes.
     #[inline]
     pub(crate) fn degree(&self, contribs: &[Contribution], y: f64) -> f64 {
@@ -379,18 +405,8 @@ impl OutputShape {
             Defuzzifier::SampledCentroid { resolution, grid } => {
                 let (mut area, mut moment) = (0.0, 0.0);
                 let n = resolution;
-                let span = self.max - self.min;
                 for k in 0..n {
-                    let y = match grid {
-                        SampleGrid::Midpoint => self.min + span * ((k as f64) + 0.5) / (n as f64),
-                        SampleGrid::Inclusive => {
-                            if k + 1 == n {
-                                self.max
-                            } else {
-                                self.min + span * (k as f64) / ((n - 1) as f64)
-                            }
-                        }
-                    };
+                    let y = self.sample(k, n, grid);
                     let mu = self.degree(contribs, y);
                     area += mu;
                     moment += mu * y;
@@ -426,17 +442,31 @@ impl OutputShape {
                 });
                 Some(found.unwrap_or(self.max).clamp(self.min, self.max))
             }
-            Defuzzifier::SampledBisector { resolution: n } => {
-                let dx = (self.max - self.min) / n as f64;
+            Defuzzifier::SampledBisector {
+                resolution: n,
+                grid,
+            } => {
                 let total: f64 = (0..n)
-                    .map(|i| self.degree(contribs, self.min + (i as f64 + 0.5) * dx))
+                    .map(|i| self.degree(contribs, self.sample(i, n, grid)))
                     .sum();
                 if total <= 0.0 {
                     return None;
                 }
+                if grid == SampleGrid::Inclusive {
+                    // MATLAB: the first sample where the running area reaches half.
+                    let mut cum = 0.0;
+                    for i in 0..n {
+                        let x = self.sample(i, n, grid);
+                        cum += self.degree(contribs, x);
+                        if cum >= 0.5 * total {
+                            return Some(x);
+                        }
+                    }
+                    return Some(self.max);
+                }
                 let (mut cum, mut best, mut sum_x, mut count) = (0.0, f64::INFINITY, 0.0, 0.0);
                 for i in 0..n {
-                    let x = self.min + (i as f64 + 0.5) * dx;
+                    let x = self.sample(i, n, grid);
                     cum += self.degree(contribs, x);
                     let d = (cum / total - 0.5).abs();
                     if d < best {
@@ -448,29 +478,59 @@ impl OutputShape {
                 }
                 Some(sum_x / count)
             }
-            Defuzzifier::SampledSmallestOfMaximum { resolution: n }
-            | Defuzzifier::SampledMeanOfMaximum { resolution: n }
-            | Defuzzifier::SampledLargestOfMaximum { resolution: n } => {
-                let dx = (self.max - self.min) / n as f64;
+            Defuzzifier::SampledSmallestOfMaximum {
+                resolution: n,
+                grid,
+            }
+            | Defuzzifier::SampledMeanOfMaximum {
+                resolution: n,
+                grid,
+            }
+            | Defuzzifier::SampledLargestOfMaximum {
+                resolution: n,
+                grid,
+            } => {
                 let (mut ymax, mut first, mut last, mut sum_x, mut count) =
                     (f64::NEG_INFINITY, 0.0, 0.0, 0.0, 0.0);
+                // MATLAB picks the smallest / largest absolute value among the maxima.
+                let (mut small_abs, mut large_abs) = (0.0_f64, 0.0_f64);
                 for i in 0..n {
-                    let x = self.min + (i as f64 + 0.5) * dx;
+                    let x = self.sample(i, n, grid);
                     let y = self.degree(contribs, x);
                     if y > ymax {
                         (ymax, first, last, sum_x, count) = (y, x, x, x, 1.0);
+                        (small_abs, large_abs) = (x, x);
                     } else if y == ymax {
                         last = x;
                         sum_x += x;
                         count += 1.0;
+                        if x.abs() < small_abs.abs() {
+                            small_abs = x;
+                        }
+                        if x.abs() > large_abs.abs() {
+                            large_abs = x;
+                        }
                     }
                 }
                 if ymax <= 0.0 {
                     return None;
                 }
+                let matlab = grid == SampleGrid::Inclusive;
                 Some(match method {
-                    Defuzzifier::SampledSmallestOfMaximum { .. } => first,
-                    Defuzzifier::SampledLargestOfMaximum { .. } => last,
+                    Defuzzifier::SampledSmallestOfMaximum { .. } => {
+                        if matlab {
+                            small_abs
+                        } else {
+                            first
+                        }
+                    }
+                    Defuzzifier::SampledLargestOfMaximum { .. } => {
+                        if matlab {
+                            large_abs
+                        } else {
+                            last
+                        }
+                    }
                     _ => sum_x / count,
                 })
             }

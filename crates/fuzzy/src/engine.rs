@@ -470,14 +470,15 @@ impl Engine {
                         });
                     }
                 }
-                Defuzzifier::SampledBisector { resolution }
-                | Defuzzifier::SampledSmallestOfMaximum { resolution }
-                | Defuzzifier::SampledMeanOfMaximum { resolution }
-                | Defuzzifier::SampledLargestOfMaximum { resolution } => {
-                    if resolution < 1 {
+                Defuzzifier::SampledBisector { resolution, grid }
+                | Defuzzifier::SampledSmallestOfMaximum { resolution, grid }
+                | Defuzzifier::SampledMeanOfMaximum { resolution, grid }
+                | Defuzzifier::SampledLargestOfMaximum { resolution, grid } => {
+                    let least = if grid == SampleGrid::Inclusive { 2 } else { 1 };
+                    if resolution < least {
                         return Err(FuzzyError::InvalidParameter {
                             name: format!("resolution of output '{}'", v.name),
-                            reason: "must be at least 1, got 0".into(),
+                            reason: format!("must be at least {least}, got {resolution}"),
                         });
                     }
                 }

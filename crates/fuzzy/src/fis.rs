@@ -1,7 +1,9 @@
 //! MATLAB's Fuzzy Logic Toolbox `.fis` files: read and write Mamdani engines.
 //!
-//! Reading follows MATLAB: `DefuzzMethod='centroid'` is the sampled centroid on MATLAB's
-//! 101-point inclusive grid, inputs outside their range are clamped, and when no rule fires
+//! Reading follows MATLAB: `DefuzzMethod` `centroid`, `bisector`, `mom`, `som` and `lom` are
+//! MATLAB's algorithms on its 101-point inclusive grid (the first point where the running area
+//! reaches half for the bisector; the smallest / largest absolute value among the maxima for
+//! `som` / `lom`), inputs outside their range are clamped, and when no rule fires
 //! the output is the middle of its range. Rules are in indexed form
 //! (`1 2 0, 3 (0.5) : 1`: term indices per input, 0 for don't-care, negative for NOT; output
 //! terms; weight; 1 for AND, 2 for OR). Membership functions: `trimf`, `trapmf`, `gaussmf`,
@@ -15,7 +17,7 @@
 //! [`Engine::to_fis`] refuses, with [`FuzzyError::Unsupported`], what MATLAB cannot express:
 //! rectangle and ramp terms, several rule blocks with different operators, antecedents that
 //! are not a flat AND or OR of propositions (one per input at most), bounded-sum aggregation,
-//! defuzzifiers other than the centroid.
+//! midpoint-grid (fuzzylite) sampled defuzzifiers and the exact ones other than the centroid.
 
 use std::fmt::Write as _;
 
@@ -262,15 +264,30 @@ impl Engine {
                     }
                 }
                 (Sec::System, "DefuzzMethod") => {
+                    let (r, g) = (FIS_DEFAULT_POINTS, SampleGrid::Inclusive);
                     defuzz = match unquote(value) {
                         "centroid" => Defuzzifier::SampledCentroid {
-                            resolution: FIS_DEFAULT_POINTS,
-                            grid: SampleGrid::Inclusive,
+                            resolution: r,
+                            grid: g,
+                        },
+                        "bisector" => Defuzzifier::SampledBisector {
+                            resolution: r,
+                            grid: g,
+                        },
+                        "mom" => Defuzzifier::SampledMeanOfMaximum {
+                            resolution: r,
+                            grid: g,
+                        },
+                        "som" => Defuzzifier::SampledSmallestOfMaximum {
+                            resolution: r,
+                            grid: g,
+                        },
+                        "lom" => Defuzzifier::SampledLargestOfMaximum {
+                            resolution: r,
+                            grid: g,
                         },
                         "frta_exact_centroid" => Defuzzifier::Centroid,
-                        o => {
-                            return Err(unsup(line, format!("DefuzzMethod '{o}' (centroid only)")));
-                        }
+                        o => return Err(unsup(line, format!("DefuzzMethod '{o}'"))),
                     }
                 }
                 (Sec::System, "FrtaResolution") => {
@@ -375,16 +392,31 @@ impl Engine {
         if !saw_system {
             return Err(perr(1, "not a FIS file: no [System] section"));
         }
-        if let Defuzzifier::SampledCentroid {
-            grid: SampleGrid::Inclusive,
-            ..
-        } = defuzz
-        {
-            defuzz = Defuzzifier::SampledCentroid {
+        // A grid other than MATLAB's 101 points, for every sampled method.
+        let g = SampleGrid::Inclusive;
+        defuzz = match defuzz {
+            Defuzzifier::SampledCentroid { .. } => Defuzzifier::SampledCentroid {
                 resolution,
-                grid: SampleGrid::Inclusive,
-            };
-        }
+                grid: g,
+            },
+            Defuzzifier::SampledBisector { .. } => Defuzzifier::SampledBisector {
+                resolution,
+                grid: g,
+            },
+            Defuzzifier::SampledMeanOfMaximum { .. } => Defuzzifier::SampledMeanOfMaximum {
+                resolution,
+                grid: g,
+            },
+            Defuzzifier::SampledSmallestOfMaximum { .. } => Defuzzifier::SampledSmallestOfMaximum {
+                resolution,
+                grid: g,
+            },
+            Defuzzifier::SampledLargestOfMaximum { .. } => Defuzzifier::SampledLargestOfMaximum {
+                resolution,
+                grid: g,
+            },
+            other => other,
+        };
         let mut def = EngineBuilder::new(name);
         for (k, v) in inputs.iter().enumerate() {
             let (lo, hi) = v
@@ -516,13 +548,29 @@ impl Engine {
         if d.outputs.iter().any(|o| Some(o.defuzzifier) != defuzz) {
             return no("outputs with different defuzzifiers");
         }
+        let inc = SampleGrid::Inclusive;
         let (method, resolution) = match defuzz {
-            Some(Defuzzifier::SampledCentroid {
-                resolution,
-                grid: SampleGrid::Inclusive,
-            }) => ("centroid", resolution),
+            Some(Defuzzifier::SampledCentroid { resolution, grid }) if grid == inc => {
+                ("centroid", resolution)
+            }
+            Some(Defuzzifier::SampledBisector { resolution, grid }) if grid == inc => {
+                ("bisector", resolution)
+            }
+            Some(Defuzzifier::SampledMeanOfMaximum { resolution, grid }) if grid == inc => {
+                ("mom", resolution)
+            }
+            Some(Defuzzifier::SampledSmallestOfMaximum { resolution, grid }) if grid == inc => {
+                ("som", resolution)
+            }
+            Some(Defuzzifier::SampledLargestOfMaximum { resolution, grid }) if grid == inc => {
+                ("lom", resolution)
+            }
             Some(Defuzzifier::Centroid) | None => ("frta_exact_centroid", FIS_DEFAULT_POINTS),
-            Some(other) => return no(&format!("the defuzzifier {other:?}")),
+            Some(other) => {
+                return no(&format!(
+                    "the defuzzifier {other:?} (MATLAB samples on its inclusive grid)"
+                ));
+            }
         };
         if d.outputs
             .iter()

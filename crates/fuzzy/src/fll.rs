@@ -10,7 +10,7 @@
 //! What fuzzylite cannot say is written with extensions this reader understands and fuzzylite
 //! would refuse: the exact defuzzifiers (`ExactCentroid`, `ExactBisector`,
 //! `ExactSmallestOfMaximum`, `ExactMeanOfMaximum`, `ExactLargestOfMaximum`), MATLAB's
-//! inclusive grid (`InclusiveCentroid N`), the error policies (`lock-range: error`,
+//! inclusive grid and algorithms (`InclusiveCentroid N`, `InclusiveBisector N`, ...), the error policies (`lock-range: error`,
 //! `default: error`) and `frta-smooth-knots: N`.
 //!
 //! Not supported, refused with [`FuzzyError::Unsupported`]: Takagi-Sugeno outputs and
@@ -195,10 +195,38 @@ fn defuzzifier(line: usize, col: usize, v: &str) -> Result<Defuzzifier, FuzzyErr
             resolution: res,
             grid: SampleGrid::Inclusive,
         },
-        "Bisector" => Defuzzifier::SampledBisector { resolution: res },
-        "SmallestOfMaximum" => Defuzzifier::SampledSmallestOfMaximum { resolution: res },
-        "MeanOfMaximum" => Defuzzifier::SampledMeanOfMaximum { resolution: res },
-        "LargestOfMaximum" => Defuzzifier::SampledLargestOfMaximum { resolution: res },
+        "Bisector" => Defuzzifier::SampledBisector {
+            resolution: res,
+            grid: SampleGrid::Midpoint,
+        },
+        "SmallestOfMaximum" => Defuzzifier::SampledSmallestOfMaximum {
+            resolution: res,
+            grid: SampleGrid::Midpoint,
+        },
+        "MeanOfMaximum" => Defuzzifier::SampledMeanOfMaximum {
+            resolution: res,
+            grid: SampleGrid::Midpoint,
+        },
+        "LargestOfMaximum" => Defuzzifier::SampledLargestOfMaximum {
+            resolution: res,
+            grid: SampleGrid::Midpoint,
+        },
+        "InclusiveBisector" => Defuzzifier::SampledBisector {
+            resolution: res,
+            grid: SampleGrid::Inclusive,
+        },
+        "InclusiveSmallestOfMaximum" => Defuzzifier::SampledSmallestOfMaximum {
+            resolution: res,
+            grid: SampleGrid::Inclusive,
+        },
+        "InclusiveMeanOfMaximum" => Defuzzifier::SampledMeanOfMaximum {
+            resolution: res,
+            grid: SampleGrid::Inclusive,
+        },
+        "InclusiveLargestOfMaximum" => Defuzzifier::SampledLargestOfMaximum {
+            resolution: res,
+            grid: SampleGrid::Inclusive,
+        },
         "ExactCentroid" => Defuzzifier::Centroid,
         "ExactBisector" => Defuzzifier::Bisector,
         "ExactSmallestOfMaximum" => Defuzzifier::SmallestOfMaximum,
@@ -631,15 +659,17 @@ impl Engine {
                     grid: SampleGrid::Inclusive,
                 } => format!("InclusiveCentroid {resolution}"),
                 Defuzzifier::SampledCentroid { resolution, .. } => format!("Centroid {resolution}"),
-                Defuzzifier::SampledBisector { resolution } => format!("Bisector {resolution}"),
-                Defuzzifier::SampledSmallestOfMaximum { resolution } => {
-                    format!("SmallestOfMaximum {resolution}")
+                Defuzzifier::SampledBisector { resolution, grid } => {
+                    format!("{}Bisector {resolution}", prefix(grid))
                 }
-                Defuzzifier::SampledMeanOfMaximum { resolution } => {
-                    format!("MeanOfMaximum {resolution}")
+                Defuzzifier::SampledSmallestOfMaximum { resolution, grid } => {
+                    format!("{}SmallestOfMaximum {resolution}", prefix(grid))
                 }
-                Defuzzifier::SampledLargestOfMaximum { resolution } => {
-                    format!("LargestOfMaximum {resolution}")
+                Defuzzifier::SampledMeanOfMaximum { resolution, grid } => {
+                    format!("{}MeanOfMaximum {resolution}", prefix(grid))
+                }
+                Defuzzifier::SampledLargestOfMaximum { resolution, grid } => {
+                    format!("{}LargestOfMaximum {resolution}", prefix(grid))
                 }
                 Defuzzifier::Centroid => "ExactCentroid".into(),
                 Defuzzifier::Bisector => "ExactBisector".into(),
@@ -689,6 +719,15 @@ impl Engine {
             }
         }
         Ok(s)
+    }
+}
+
+/// The FLL name prefix of a sampled defuzzifier's grid (fuzzylite's is the default).
+fn prefix(grid: SampleGrid) -> &'static str {
+    if grid == SampleGrid::Inclusive {
+        "Inclusive"
+    } else {
+        ""
     }
 }
 

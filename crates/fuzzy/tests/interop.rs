@@ -416,9 +416,18 @@ fn engine(fis: bool) -> impl Strategy<Value = EngineBuilder> {
                         resolution: 101,
                         grid: SampleGrid::Inclusive,
                     },
-                    Defuzzifier::SampledBisector { resolution: 120 },
-                    Defuzzifier::SampledMeanOfMaximum { resolution: 90 },
-                    Defuzzifier::SampledLargestOfMaximum { resolution: 80 },
+                    Defuzzifier::SampledBisector {
+                        resolution: 120,
+                        grid: SampleGrid::Midpoint,
+                    },
+                    Defuzzifier::SampledMeanOfMaximum {
+                        resolution: 90,
+                        grid: SampleGrid::Inclusive,
+                    },
+                    Defuzzifier::SampledLargestOfMaximum {
+                        resolution: 80,
+                        grid: SampleGrid::Midpoint,
+                    },
                 ][d]
             };
             let no_fire = if flag2 {
@@ -594,4 +603,79 @@ fn fll_defuzzifiers_follow_fuzzylite() {
             grid: SampleGrid::Midpoint
         }
     );
+}
+
+/// MATLAB's sampled defuzzifiers read from a `.fis`, against their definitions on its
+/// 101-point inclusive grid.
+#[test]
+fn fis_defuzzifiers_follow_matlab() {
+    let base = "[System]\nName='d'\nType='mamdani'\nNumInputs=1\nNumOutputs=1\nAndMethod='min'\nOrMethod='max'\nImpMethod='min'\nAggMethod='max'\nDefuzzMethod='METHOD'\n\n[Input1]\nName='x'\nRange=[0 1]\nNumMFs=2\nMF1='s':'trimf',[0 0 1]\nMF2='t':'trimf',[0 1 1]\n\n[Output1]\nName='y'\nRange=[-4 6]\nNumMFs=2\nMF1='a':'trapmf',[-4 -3 -1 1]\nMF2='b':'trapmf',[2 3 4 6]\n\n[Rules]\n1, 1 (1) : 1\n2, 2 (1) : 1\n";
+    let (ws, wt) = (0.5_f64, 0.5_f64); // x = 0.5: two equal plateaus
+    let a = Membership::Trapezoid {
+        a: -4.0,
+        b: -3.0,
+        c: -1.0,
+        d: 1.0,
+    };
+    let b = Membership::Trapezoid {
+        a: 2.0,
+        b: 3.0,
+        c: 4.0,
+        d: 6.0,
+    };
+    let xs: Vec<f64> = (0..101)
+        .map(|k| {
+            if k == 100 {
+                6.0
+            } else {
+                -4.0 + 10.0 * f64::from(k) / 100.0
+            }
+        })
+        .collect();
+    let ys: Vec<f64> = xs
+        .iter()
+        .map(|v| ws.min(a.degree(*v)).max(wt.min(b.degree(*v))))
+        .collect();
+    let ymax = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let maxima: Vec<f64> = xs
+        .iter()
+        .zip(&ys)
+        .filter(|p| *p.1 == ymax)
+        .map(|p| *p.0)
+        .collect();
+    let total: f64 = ys.iter().sum();
+    let mut cum = 0.0;
+    let bisector = xs
+        .iter()
+        .zip(&ys)
+        .find(|p| {
+            cum += p.1;
+            cum >= total / 2.0
+        })
+        .map(|p| *p.0)
+        .expect("reached");
+    let by_abs = |pick_large: bool| {
+        maxima.iter().copied().fold(maxima[0], |acc, v| {
+            if (pick_large && v.abs() > acc.abs()) || (!pick_large && v.abs() < acc.abs()) {
+                v
+            } else {
+                acc
+            }
+        })
+    };
+    for (method, want) in [
+        ("bisector", bisector),
+        ("mom", maxima.iter().sum::<f64>() / maxima.len() as f64),
+        ("som", by_abs(false)),
+        ("lom", by_abs(true)),
+    ] {
+        let e = Engine::from_fis(&base.replace("METHOD", method)).expect("valid");
+        let got = e.eval_one(&[0.5]).expect("fires");
+        assert!((got - want).abs() < 1e-12, "{method}: {got} vs {want}");
+        let back = Engine::from_fis(&e.to_fis().expect("representable")).expect("reads back");
+        assert_eq!(
+            back.eval_one(&[0.5]).expect("fires").to_bits(),
+            got.to_bits()
+        );
+    }
 }
