@@ -95,6 +95,86 @@ pub enum Defuzzifier {
     },
 }
 
+/// The five defuzzification methods, each available exact or sampled (crate-internal: the file
+/// readers and writers map names through it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Method {
+    Centroid,
+    Bisector,
+    SmallestOfMaximum,
+    MeanOfMaximum,
+    LargestOfMaximum,
+}
+
+impl Method {
+    /// Every method, with its fuzzylite name.
+    pub(crate) const ALL: [(Method, &'static str); 5] = [
+        (Method::Centroid, "Centroid"),
+        (Method::Bisector, "Bisector"),
+        (Method::SmallestOfMaximum, "SmallestOfMaximum"),
+        (Method::MeanOfMaximum, "MeanOfMaximum"),
+        (Method::LargestOfMaximum, "LargestOfMaximum"),
+    ];
+
+    /// The fuzzylite name.
+    pub(crate) fn name(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|m| m.0 == self)
+            .map_or("Centroid", |m| m.1)
+    }
+}
+
+impl Defuzzifier {
+    /// The exact defuzzifier of `m`.
+    pub(crate) fn exact(m: Method) -> Self {
+        match m {
+            Method::Centroid => Defuzzifier::Centroid,
+            Method::Bisector => Defuzzifier::Bisector,
+            Method::SmallestOfMaximum => Defuzzifier::SmallestOfMaximum,
+            Method::MeanOfMaximum => Defuzzifier::MeanOfMaximum,
+            Method::LargestOfMaximum => Defuzzifier::LargestOfMaximum,
+        }
+    }
+
+    /// The sampled defuzzifier of `m`.
+    pub(crate) fn sampled(m: Method, resolution: usize, grid: SampleGrid) -> Self {
+        match m {
+            Method::Centroid => Defuzzifier::SampledCentroid { resolution, grid },
+            Method::Bisector => Defuzzifier::SampledBisector { resolution, grid },
+            Method::SmallestOfMaximum => Defuzzifier::SampledSmallestOfMaximum { resolution, grid },
+            Method::MeanOfMaximum => Defuzzifier::SampledMeanOfMaximum { resolution, grid },
+            Method::LargestOfMaximum => Defuzzifier::SampledLargestOfMaximum { resolution, grid },
+        }
+    }
+
+    /// The method, and `(resolution, grid)` for a sampled defuzzifier.
+    pub(crate) fn parts(self) -> (Method, Option<(usize, SampleGrid)>) {
+        match self {
+            Defuzzifier::Centroid => (Method::Centroid, None),
+            Defuzzifier::Bisector => (Method::Bisector, None),
+            Defuzzifier::SmallestOfMaximum => (Method::SmallestOfMaximum, None),
+            Defuzzifier::MeanOfMaximum => (Method::MeanOfMaximum, None),
+            Defuzzifier::LargestOfMaximum => (Method::LargestOfMaximum, None),
+            Defuzzifier::SampledCentroid { resolution, grid } => {
+                (Method::Centroid, Some((resolution, grid)))
+            }
+            Defuzzifier::SampledBisector { resolution, grid } => {
+                (Method::Bisector, Some((resolution, grid)))
+            }
+            Defuzzifier::SampledSmallestOfMaximum { resolution, grid } => {
+                (Method::SmallestOfMaximum, Some((resolution, grid)))
+            }
+            Defuzzifier::SampledMeanOfMaximum { resolution, grid } => {
+                (Method::MeanOfMaximum, Some((resolution, grid)))
+            }
+            Defuzzifier::SampledLargestOfMaximum { resolution, grid } => {
+                (Method::LargestOfMaximum, Some((resolution, grid)))
+            }
+        }
+    }
+}
+
 /// One rule-consequent's share of an output's fuzzy set.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Contribution {

@@ -21,6 +21,7 @@
 
 use std::fmt::Write as _;
 
+use crate::defuzz::Method;
 use crate::fll::{num, parse_num};
 use crate::{
     Aggregation, Defuzzifier, Engine, EngineBuilder, Expr, FuzzyError, Implication, InputVariable,
@@ -29,6 +30,15 @@ use crate::{
 };
 
 const FIS: &str = "FIS";
+
+/// MATLAB's `DefuzzMethod` names.
+const MATLAB_METHODS: [(Method, &str); 5] = [
+    (Method::Centroid, "centroid"),
+    (Method::Bisector, "bisector"),
+    (Method::SmallestOfMaximum, "som"),
+    (Method::MeanOfMaximum, "mom"),
+    (Method::LargestOfMaximum, "lom"),
+];
 
 /// MATLAB's sampling grid for the centroid.
 pub const FIS_DEFAULT_POINTS: usize = 101;
@@ -264,30 +274,13 @@ impl Engine {
                     }
                 }
                 (Sec::System, "DefuzzMethod") => {
-                    let (r, g) = (FIS_DEFAULT_POINTS, SampleGrid::Inclusive);
-                    defuzz = match unquote(value) {
-                        "centroid" => Defuzzifier::SampledCentroid {
-                            resolution: r,
-                            grid: g,
-                        },
-                        "bisector" => Defuzzifier::SampledBisector {
-                            resolution: r,
-                            grid: g,
-                        },
-                        "mom" => Defuzzifier::SampledMeanOfMaximum {
-                            resolution: r,
-                            grid: g,
-                        },
-                        "som" => Defuzzifier::SampledSmallestOfMaximum {
-                            resolution: r,
-                            grid: g,
-                        },
-                        "lom" => Defuzzifier::SampledLargestOfMaximum {
-                            resolution: r,
-                            grid: g,
-                        },
-                        "frta_exact_centroid" => Defuzzifier::Centroid,
-                        o => return Err(unsup(line, format!("DefuzzMethod '{o}'"))),
+                    let m = MATLAB_METHODS.iter().find(|(_, n)| *n == unquote(value));
+                    defuzz = match (m, unquote(value)) {
+                        (Some(&(m, _)), _) => {
+                            Defuzzifier::sampled(m, FIS_DEFAULT_POINTS, SampleGrid::Inclusive)
+                        }
+                        (None, "frta_exact_centroid") => Defuzzifier::Centroid,
+                        (None, o) => return Err(unsup(line, format!("DefuzzMethod '{o}'"))),
                     }
                 }
                 (Sec::System, "FrtaResolution") => {
@@ -393,30 +386,9 @@ impl Engine {
             return Err(perr(1, "not a FIS file: no [System] section"));
         }
         // A grid other than MATLAB's 101 points, for every sampled method.
-        let g = SampleGrid::Inclusive;
-        defuzz = match defuzz {
-            Defuzzifier::SampledCentroid { .. } => Defuzzifier::SampledCentroid {
-                resolution,
-                grid: g,
-            },
-            Defuzzifier::SampledBisector { .. } => Defuzzifier::SampledBisector {
-                resolution,
-                grid: g,
-            },
-            Defuzzifier::SampledMeanOfMaximum { .. } => Defuzzifier::SampledMeanOfMaximum {
-                resolution,
-                grid: g,
-            },
-            Defuzzifier::SampledSmallestOfMaximum { .. } => Defuzzifier::SampledSmallestOfMaximum {
-                resolution,
-                grid: g,
-            },
-            Defuzzifier::SampledLargestOfMaximum { .. } => Defuzzifier::SampledLargestOfMaximum {
-                resolution,
-                grid: g,
-            },
-            other => other,
-        };
+        if let (m, Some(_)) = defuzz.parts() {
+            defuzz = Defuzzifier::sampled(m, resolution, SampleGrid::Inclusive);
+        }
         let mut def = EngineBuilder::new(name);
         for (k, v) in inputs.iter().enumerate() {
             let (lo, hi) = v
@@ -548,27 +520,19 @@ impl Engine {
         if d.outputs.iter().any(|o| Some(o.defuzzifier) != defuzz) {
             return no("outputs with different defuzzifiers");
         }
-        let inc = SampleGrid::Inclusive;
-        let (method, resolution) = match defuzz {
-            Some(Defuzzifier::SampledCentroid { resolution, grid }) if grid == inc => {
-                ("centroid", resolution)
+        let (method, resolution) = match defuzz.map(Defuzzifier::parts) {
+            Some((m, Some((resolution, SampleGrid::Inclusive)))) => {
+                let name = MATLAB_METHODS
+                    .iter()
+                    .find(|x| x.0 == m)
+                    .map_or("centroid", |x| x.1);
+                (name, resolution)
             }
-            Some(Defuzzifier::SampledBisector { resolution, grid }) if grid == inc => {
-                ("bisector", resolution)
-            }
-            Some(Defuzzifier::SampledMeanOfMaximum { resolution, grid }) if grid == inc => {
-                ("mom", resolution)
-            }
-            Some(Defuzzifier::SampledSmallestOfMaximum { resolution, grid }) if grid == inc => {
-                ("som", resolution)
-            }
-            Some(Defuzzifier::SampledLargestOfMaximum { resolution, grid }) if grid == inc => {
-                ("lom", resolution)
-            }
-            Some(Defuzzifier::Centroid) | None => ("frta_exact_centroid", FIS_DEFAULT_POINTS),
-            Some(other) => {
+            Some((Method::Centroid, None)) | None => ("frta_exact_centroid", FIS_DEFAULT_POINTS),
+            Some(_) => {
                 return no(&format!(
-                    "the defuzzifier {other:?} (MATLAB samples on its inclusive grid)"
+                    "the defuzzifier {:?} (MATLAB samples on its inclusive grid; the only exact one is the centroid)",
+                    defuzz
                 ));
             }
         };

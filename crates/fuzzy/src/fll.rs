@@ -24,6 +24,7 @@
 use std::collections::HashMap;
 use std::fmt::Write as _;
 
+use crate::defuzz::Method;
 use crate::{
     Aggregation, DEFAULT_SMOOTH_KNOTS, Defuzzifier, Engine, EngineBuilder, FuzzyError, Implication,
     InputVariable, Membership, NoFirePolicy, OutputVariable, RangePolicy, Rule, RuleBlock, SNorm,
@@ -186,66 +187,24 @@ fn defuzzifier(line: usize, col: usize, v: &str) -> Result<Defuzzifier, FuzzyErr
             "a defuzzifier takes at most a resolution",
         ));
     }
-    Ok(match name {
-        "Centroid" => Defuzzifier::SampledCentroid {
-            resolution: res,
-            grid: SampleGrid::Midpoint,
-        },
-        "InclusiveCentroid" => Defuzzifier::SampledCentroid {
-            resolution: res,
-            grid: SampleGrid::Inclusive,
-        },
-        "Bisector" => Defuzzifier::SampledBisector {
-            resolution: res,
-            grid: SampleGrid::Midpoint,
-        },
-        "SmallestOfMaximum" => Defuzzifier::SampledSmallestOfMaximum {
-            resolution: res,
-            grid: SampleGrid::Midpoint,
-        },
-        "MeanOfMaximum" => Defuzzifier::SampledMeanOfMaximum {
-            resolution: res,
-            grid: SampleGrid::Midpoint,
-        },
-        "LargestOfMaximum" => Defuzzifier::SampledLargestOfMaximum {
-            resolution: res,
-            grid: SampleGrid::Midpoint,
-        },
-        "InclusiveBisector" => Defuzzifier::SampledBisector {
-            resolution: res,
-            grid: SampleGrid::Inclusive,
-        },
-        "InclusiveSmallestOfMaximum" => Defuzzifier::SampledSmallestOfMaximum {
-            resolution: res,
-            grid: SampleGrid::Inclusive,
-        },
-        "InclusiveMeanOfMaximum" => Defuzzifier::SampledMeanOfMaximum {
-            resolution: res,
-            grid: SampleGrid::Inclusive,
-        },
-        "InclusiveLargestOfMaximum" => Defuzzifier::SampledLargestOfMaximum {
-            resolution: res,
-            grid: SampleGrid::Inclusive,
-        },
-        "ExactCentroid" => Defuzzifier::Centroid,
-        "ExactBisector" => Defuzzifier::Bisector,
-        "ExactSmallestOfMaximum" => Defuzzifier::SmallestOfMaximum,
-        "ExactMeanOfMaximum" => Defuzzifier::MeanOfMaximum,
-        "ExactLargestOfMaximum" => Defuzzifier::LargestOfMaximum,
+    // `Name`, `InclusiveName` (MATLAB's grid) or `ExactName` for each method.
+    let (base, kind) = match (name.strip_prefix("Exact"), name.strip_prefix("Inclusive")) {
+        (Some(b), _) => (b, None),
+        (_, Some(b)) => (b, Some(SampleGrid::Inclusive)),
+        _ => (name, Some(SampleGrid::Midpoint)),
+    };
+    if let Some(&(m, _)) = Method::ALL.iter().find(|(_, n)| *n == base) {
+        return Ok(match kind {
+            None => Defuzzifier::exact(m),
+            Some(grid) => Defuzzifier::sampled(m, res, grid),
+        });
+    }
+    Err(match name {
         "WeightedAverage" | "WeightedSum" => {
-            return Err(unsupported(
-                line,
-                format!("Takagi-Sugeno defuzzifier '{name}'"),
-            ));
+            unsupported(line, format!("Takagi-Sugeno defuzzifier '{name}'"))
         }
-        "" | "none" => {
-            return Err(parse_err(
-                line,
-                col,
-                "an output variable needs a defuzzifier",
-            ));
-        }
-        other => return Err(unsupported(line, format!("defuzzifier '{other}'"))),
+        "" | "none" => parse_err(line, col, "an output variable needs a defuzzifier"),
+        other => unsupported(line, format!("defuzzifier '{other}'")),
     })
 }
 
@@ -653,29 +612,11 @@ impl Engine {
                 _ => "Maximum",
             };
             let _ = writeln!(s, "  aggregation: {agg}");
-            let defuzz = match v.defuzzifier {
-                Defuzzifier::SampledCentroid {
-                    resolution,
-                    grid: SampleGrid::Inclusive,
-                } => format!("InclusiveCentroid {resolution}"),
-                Defuzzifier::SampledCentroid { resolution, .. } => format!("Centroid {resolution}"),
-                Defuzzifier::SampledBisector { resolution, grid } => {
-                    format!("{}Bisector {resolution}", prefix(grid))
+            let defuzz = match v.defuzzifier.parts() {
+                (m, None) => format!("Exact{}", m.name()),
+                (m, Some((resolution, grid))) => {
+                    format!("{}{} {resolution}", prefix(grid), m.name())
                 }
-                Defuzzifier::SampledSmallestOfMaximum { resolution, grid } => {
-                    format!("{}SmallestOfMaximum {resolution}", prefix(grid))
-                }
-                Defuzzifier::SampledMeanOfMaximum { resolution, grid } => {
-                    format!("{}MeanOfMaximum {resolution}", prefix(grid))
-                }
-                Defuzzifier::SampledLargestOfMaximum { resolution, grid } => {
-                    format!("{}LargestOfMaximum {resolution}", prefix(grid))
-                }
-                Defuzzifier::Centroid => "ExactCentroid".into(),
-                Defuzzifier::Bisector => "ExactBisector".into(),
-                Defuzzifier::SmallestOfMaximum => "ExactSmallestOfMaximum".into(),
-                Defuzzifier::MeanOfMaximum => "ExactMeanOfMaximum".into(),
-                Defuzzifier::LargestOfMaximum => "ExactLargestOfMaximum".into(),
             };
             let _ = writeln!(s, "  defuzzifier: {defuzz}");
             let default = match v.no_fire {
