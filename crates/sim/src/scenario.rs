@@ -1,6 +1,5 @@
 //! Scenarios as data: the JSON format, validation, and the paper's built-in instances.
 
-use std::collections::BTreeSet;
 use std::path::Path;
 
 use frta_alloc::{AffinityTable, Point};
@@ -192,65 +191,27 @@ impl Scenario {
             width: raw.world.width,
             height: raw.world.height,
         };
-        for (k, v) in [("width", world.width), ("height", world.height)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(bad(
-                    "world".into(),
-                    format!("{k} must be finite and > 0, got {v}"),
-                ));
-            }
-        }
+        // Here only what the file's loose number types need (whole numbers, ids); the
+        // model's rules are `validate`'s, shared with scenarios built in code.
         let mission_ticks = whole(raw.mission_ticks, f64::from(u32::MAX))
             .map_err(|r| bad("mission_ticks".into(), r))? as u32;
-        if mission_ticks == 0 {
-            return Err(bad("mission_ticks".into(), "must be at least 1".into()));
-        }
         let affinity = AffinityTable::new(raw.affinity_table.values)
             .map_err(|e| bad("affinity_table".into(), e.to_string()))?;
-        let mut ids = BTreeSet::new();
         let mut robots = Vec::with_capacity(raw.robots.len());
         for (k, r) in raw.robots.iter().enumerate() {
             let id = whole(r.id, f64::from(u32::MAX))
                 .map_err(|e| bad(format!("robot #{k}"), format!("id {e}")))?
                 as u32;
             let what = format!("robot {id}");
-            if !ids.insert(id) {
-                return Err(bad(what, "duplicate id".into()));
-            }
-            if r.as_combinations.is_empty() {
-                return Err(bad(what, "it has no AS combination".into()));
-            }
-            let mut combos = Vec::with_capacity(r.as_combinations.len());
-            for &a in &r.as_combinations {
-                let a = whole(a, 1e9)
-                    .map_err(|e| bad(what.clone(), format!("AS combination {e}")))?
-                    as usize;
-                if a >= affinity.combinations() {
-                    return Err(bad(
-                        what,
-                        format!(
-                            "AS combination {a} is missing from the affinity table ({} rows)",
-                            affinity.combinations()
-                        ),
-                    ));
-                }
-                combos.push(a);
-            }
-            let p = Point::new(r.x, r.y);
-            if !p.is_finite() || !world.contains(p) {
-                return Err(bad(
-                    what,
-                    format!(
-                        "position ({}, {}) is outside the world {} x {}",
-                        r.x, r.y, world.width, world.height
-                    ),
-                ));
-            }
-            if let Some(s) = r.speed
-                && !(s.is_finite() && s > 0.0)
-            {
-                return Err(bad(what, format!("speed must be finite and > 0, got {s}")));
-            }
+            let as_combinations = r
+                .as_combinations
+                .iter()
+                .map(|&a| {
+                    whole(a, 1e9)
+                        .map(|a| a as usize)
+                        .map_err(|e| bad(what.clone(), format!("AS combination {e}")))
+                })
+                .collect::<Result<_, _>>()?;
             let fail_at = match r.fail_at {
                 Some(t) => Some(
                     whole(t, f64::from(u32::MAX))
@@ -261,70 +222,35 @@ impl Scenario {
             };
             robots.push(RobotSpec {
                 id,
-                as_combinations: combos,
+                as_combinations,
                 x: r.x,
                 y: r.y,
                 speed: r.speed,
                 fail_at,
             });
         }
-        let mut tids = BTreeSet::new();
         let mut tasks = Vec::with_capacity(raw.tasks.len());
         for (k, t) in raw.tasks.iter().enumerate() {
             let id = whole(t.id, f64::from(u32::MAX))
                 .map_err(|e| bad(format!("task #{k}"), format!("id {e}")))?
                 as u32;
             let what = format!("task {id}");
-            if !tids.insert(id) {
-                return Err(bad(what, "duplicate id".into()));
-            }
-            let ty = whole(t.target_type, 1e9)
+            let target_type = whole(t.target_type, 1e9)
                 .map_err(|e| bad(what.clone(), format!("target_type {e}")))?
                 as usize;
-            if ty >= affinity.target_types() {
-                return Err(bad(
-                    what,
-                    format!(
-                        "target type {ty} is missing from the affinity table ({} columns)",
-                        affinity.target_types()
-                    ),
-                ));
-            }
-            let p = Point::new(t.x, t.y);
-            if !p.is_finite() || !world.contains(p) {
-                return Err(bad(
-                    what,
-                    format!(
-                        "position ({}, {}) is outside the world {} x {}",
-                        t.x, t.y, world.width, world.height
-                    ),
-                ));
-            }
             let execution_ticks = whole(t.execution_ticks, f64::from(u32::MAX))
                 .map_err(|e| bad(what.clone(), format!("execution_ticks {e}")))?
                 as u32;
-            if !(t.stimulus.is_finite() && t.stimulus >= 0.0) {
-                return Err(bad(
-                    what,
-                    format!("stimulus must be finite and >= 0, got {}", t.stimulus),
-                ));
-            }
             tasks.push(TaskSpec {
                 id,
-                target_type: ty,
+                target_type,
                 x: t.x,
                 y: t.y,
                 execution_ticks,
                 stimulus: t.stimulus,
             });
         }
-        if robots.is_empty() {
-            return Err(bad(
-                "robots".into(),
-                "a scenario needs at least one robot".into(),
-            ));
-        }
-        Ok(Scenario {
+        let scenario = Scenario {
             name,
             description: raw.description,
             source: raw.source,
@@ -333,7 +259,9 @@ impl Scenario {
             affinity,
             robots,
             tasks,
-        })
+        };
+        scenario.validate()?;
+        Ok(scenario)
     }
 
     /// Checks a scenario built in code (the fields are public): the same rules as
@@ -350,21 +278,23 @@ impl Scenario {
             })
         };
         let w = self.world;
-        if !(w.width.is_finite() && w.width > 0.0 && w.height.is_finite() && w.height > 0.0) {
-            return bad(
-                "world".into(),
-                format!("{} x {} is not a positive finite size", w.width, w.height),
-            );
+        for (k, v) in [("width", w.width), ("height", w.height)] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(
+                    "world".into(),
+                    format!("{k} must be finite and > 0, got {v}"),
+                );
+            }
         }
         if self.mission_ticks == 0 {
             return bad("mission_ticks".into(), "must be at least 1".into());
         }
-        if self.robots.is_empty() {
-            return bad(
-                "robots".into(),
-                "a scenario needs at least one robot".into(),
-            );
-        }
+        let outside = |x: f64, y: f64| {
+            format!(
+                "position ({x}, {y}) is outside the world {} x {}",
+                w.width, w.height
+            )
+        };
         let mut ids = std::collections::BTreeSet::new();
         for r in &self.robots {
             let what = format!("robot {}", r.id);
@@ -381,17 +311,19 @@ impl Scenario {
             {
                 return bad(
                     what,
-                    format!("AS combination {a} is missing from the affinity table"),
+                    format!(
+                        "AS combination {a} is missing from the affinity table ({} rows)",
+                        self.affinity.combinations()
+                    ),
                 );
             }
             if !w.contains(Point::new(r.x, r.y)) {
-                return bad(
-                    what,
-                    format!("position ({}, {}) is outside the world", r.x, r.y),
-                );
+                return bad(what, outside(r.x, r.y));
             }
-            if r.speed.is_some_and(|v| !(v.is_finite() && v > 0.0)) {
-                return bad(what, "speed must be finite and > 0".into());
+            if let Some(v) = r.speed
+                && !(v.is_finite() && v > 0.0)
+            {
+                return bad(what, format!("speed must be finite and > 0, got {v}"));
             }
         }
         let mut tids = std::collections::BTreeSet::new();
@@ -404,16 +336,14 @@ impl Scenario {
                 return bad(
                     what,
                     format!(
-                        "target type {} is missing from the affinity table",
-                        t.target_type
+                        "target type {} is missing from the affinity table ({} columns)",
+                        t.target_type,
+                        self.affinity.target_types()
                     ),
                 );
             }
             if !w.contains(Point::new(t.x, t.y)) {
-                return bad(
-                    what,
-                    format!("position ({}, {}) is outside the world", t.x, t.y),
-                );
+                return bad(what, outside(t.x, t.y));
             }
             if !(t.stimulus.is_finite() && t.stimulus >= 0.0) {
                 return bad(
@@ -421,6 +351,12 @@ impl Scenario {
                     format!("stimulus must be finite and >= 0, got {}", t.stimulus),
                 );
             }
+        }
+        if self.robots.is_empty() {
+            return bad(
+                "robots".into(),
+                "a scenario needs at least one robot".into(),
+            );
         }
         Ok(())
     }
