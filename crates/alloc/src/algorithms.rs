@@ -174,16 +174,34 @@ allocator! {
 
 allocator! {
     /// **FIA**, fuzzy inference allocation after Butt and Akram's fuzzy CPU scheduler (spec
-    /// §6.5, RECONSTRUCTED): a fuzzy priority, the queue sorted by it, the head taken.
+    /// §6.5, RECONSTRUCTED, revised 2026-12-14).
     ///
     /// Capability from [`frta_fuzzy::presets::fia`] (3 triangles per input, 9 rules), computed
-    /// once per visit; list shuffled (for ties) and sorted by capability; greedy, no threshold:
-    /// the first tasks that fit, at most two, costs from the moving planned position.
-    /// Reward: `C`.
+    /// once per visit from the planned position; then the response threshold as every other
+    /// algorithm of the paper uses it: `θ = 1 - C`, tendency `T = s^n / (s^n + θ^n)` with the
+    /// task's stimulus and `n = 2`, the list shuffled and sorted by `T`, one draw `u` per task
+    /// walked, a task taken when `u < T` and `r <= R_avail`, at most two, costs from the
+    /// moving planned position. Reward: `C`.
+    ///
+    /// Why the threshold is the default: the paper names the membership functions as what
+    /// sets FIA apart, applies the response threshold even to FCFS, and gives FRTA, FIA and
+    /// IFIS the same limit of two tasks per visit: one framework (capability, then threshold)
+    /// with different capability systems (spec §6.5 and §10 Q10).
+    ///
+    /// The earlier, greedy reading (Butt and Akram's run queue sorted by priority: sort by
+    /// `C`, take the first tasks that fit, no draws) is [`Fia::greedy`], or the builder's
+    /// `order(Order::Capability)` and `acceptance(Acceptance::Greedy)`.
+    ///
+    /// ```
+    /// use frta_alloc::{Acceptance, Allocator, Fia, Order};
+    /// let fia = Fia::new();
+    /// assert_eq!(fia.config().acceptance, Acceptance::Threshold);
+    /// let greedy = Fia::greedy();
+    /// assert_eq!(greedy.config().order, Order::Capability);
+    /// assert_eq!(greedy.name(), "FIA-greedy");
+    /// ```
     Fia,
     Config {
-        order: Order::Capability,
-        acceptance: Acceptance::Greedy,
         max_picks: Some(2),
         ..base("FIA", Capability::Fuzzy(presets::fia()))
     }
@@ -191,18 +209,58 @@ allocator! {
 
 allocator! {
     /// **IFIS**, intuitionistic fuzzy inference allocation after Raheja et al. (spec §6.6,
-    /// RECONSTRUCTED).
+    /// RECONSTRUCTED, revised 2026-12-14).
     ///
     /// Capability from [`frta_fuzzy::presets::ifis`] (Sugeno non-membership with λ = 1,
-    /// vague-interval midpoint firing, balanced 3 x 3 rules); greedy, at most two tasks, with
-    /// re-evaluation from the first pick's location. Reward: `C`.
+    /// vague-interval midpoint firing, balanced 3 x 3 rules); the response threshold as for
+    /// [`Fia`] (`θ = 1 - C`, tendency-sorted walk, one draw per task), at most two tasks, with
+    /// re-evaluation from the first pick's location. Reward: `C`. The reason for the
+    /// threshold default is FIA's (spec §6.5, §6.6 and §10 Q10).
+    ///
+    /// The greedy reading (sort by `C`, take the first that fits, re-evaluated after the
+    /// first pick) is [`Ifis::greedy`], or the builder's `order(Order::Capability)` and
+    /// `acceptance(Acceptance::Greedy)`.
+    ///
+    /// ```
+    /// use frta_alloc::{Acceptance, Allocator, Evaluation, Ifis, Order};
+    /// let ifis = Ifis::new();
+    /// assert_eq!(ifis.config().order, Order::Tendency);
+    /// assert_eq!(ifis.config().evaluation, Evaluation::PerPick);
+    /// assert_eq!(Ifis::greedy().config().acceptance, Acceptance::Greedy);
+    /// ```
     Ifis,
     Config {
-        order: Order::Capability,
-        acceptance: Acceptance::Greedy,
         evaluation: Evaluation::PerPick,
         max_picks: Some(2),
         ..base("IFIS", Capability::Intuitionistic(presets::ifis()))
+    }
+}
+
+/// The greedy reading of a fuzzy-priority allocator: walk the candidates sorted by capability
+/// and take the first that fit, with no threshold draw (spec §6.5 and §6.6, the alternative).
+fn greedy(mut cfg: Config) -> Config {
+    cfg.name.push_str("-greedy");
+    cfg.order = Order::Capability;
+    cfg.acceptance = Acceptance::Greedy;
+    cfg
+}
+
+impl Fia {
+    /// FIA in its greedy reading, named "FIA-greedy": the candidates sorted by capability
+    /// (shuffled first, for ties), the first tasks that fit taken, at most two, no draws
+    /// (spec §6.5, the alternative to the threshold default).
+    #[must_use]
+    pub fn greedy() -> Self {
+        Self::from_validated(greedy(Self::default_config()))
+    }
+}
+
+impl Ifis {
+    /// IFIS in its greedy reading, named "IFIS-greedy": as [`Fia::greedy`], re-evaluated
+    /// after the first pick (spec §6.6, the alternative to the threshold default).
+    #[must_use]
+    pub fn greedy() -> Self {
+        Self::from_validated(greedy(Self::default_config()))
     }
 }
 

@@ -12,9 +12,10 @@ use crate::{AllocError, Capability, CostModel};
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Order {
-    /// Shuffled, then stably sorted by tendency, highest first (FRTA, SAL, LAL).
+    /// Shuffled, then stably sorted by tendency, highest first (FRTA, SAL, LAL, FIA, IFIS).
     Tendency,
-    /// Shuffled, then stably sorted by capability, highest first (FIA, IFIS).
+    /// Shuffled, then stably sorted by capability, highest first (`Fia::greedy`,
+    /// `Ifis::greedy`).
     Capability,
     /// The token's order, i.e. the candidates as given (FCFS).
     Token,

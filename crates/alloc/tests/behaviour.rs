@@ -132,9 +132,10 @@ fn frta_re_evaluates_after_its_first_pick() {
     assert!(differs, "re-evaluation must change some selections");
 }
 
-/// FIA is greedy: its first pick is the affordable candidate of highest capability.
+/// In their greedy reading, FIA and IFIS take the affordable candidate of highest capability
+/// first, whatever the seed.
 #[test]
-fn fia_and_ifis_are_greedy() {
+fn greedy_fia_and_ifis_take_the_most_capable_first() {
     let (aff, tasks) = golden();
     let r = robot(&aff, 0.0, 0.0, 150);
     let cost = CostModel::default();
@@ -154,16 +155,89 @@ fn fia_and_ifis_are_greedy() {
     let fia_eval = |x: &[f64]| fia.eval_one(x).expect("in range");
     let ifis_eval = |x: &[f64]| ifis.eval_one(x).expect("in range");
     for seed in 0..10 {
-        let s = Fia::new()
+        let s = Fia::greedy()
             .select(&r, &tasks, &mut ChaCha8Rng::seed_from_u64(seed))
             .expect("valid");
         assert_eq!(s.picks[0].task, best(&fia_eval));
         assert_eq!(s.len(), 2);
-        let s = Ifis::new()
+        let s = Ifis::greedy()
             .select(&r, &tasks, &mut ChaCha8Rng::seed_from_u64(seed))
             .expect("valid");
         assert_eq!(s.picks[0].task, best(&ifis_eval));
         assert_eq!(s.len(), 2);
+    }
+}
+
+/// By default FIA and IFIS take a task through the response threshold: a lone affordable
+/// candidate of capability `C` is taken with probability `T = s^2 / (s^2 + (1 - C)^2)`, where
+/// the greedy reading always takes it.
+#[test]
+fn fia_and_ifis_take_tasks_through_the_threshold() {
+    let aff = [1.0];
+    let r = robot(&aff, 0.0, 0.0, 1000);
+    let lone = [task(0, 30.0, 40.0, 0)]; // d̂ = 1 (the only distance is the largest), q̂ = 1
+    let tendency = |c: f64| 0.36 / (0.36 + (1.0 - c) * (1.0 - c));
+    type Case = (Box<dyn Allocator>, Box<dyn Allocator>, f64); // threshold form, greedy form, C
+    let cases: [Case; 2] = [
+        (
+            Box::new(Fia::new()),
+            Box::new(Fia::greedy()),
+            presets::fia().eval_one(&[1.0, 1.0]).expect("in range"),
+        ),
+        (
+            Box::new(Ifis::new()),
+            Box::new(Ifis::greedy()),
+            presets::ifis().eval_one(&[1.0, 1.0]).expect("in range"),
+        ),
+    ];
+    let n = 4000;
+    for (threshold, greedy, c) in &cases {
+        let taken = |a: &dyn Allocator| {
+            (0..n)
+                .filter(|&seed| {
+                    !a.select(&r, &lone, &mut ChaCha8Rng::seed_from_u64(seed))
+                        .expect("valid")
+                        .is_empty()
+                })
+                .count()
+        };
+        let p = tendency(*c);
+        let got = taken(threshold.as_ref()) as f64 / n as f64;
+        let sd = (p * (1.0 - p) / n as f64).sqrt();
+        assert!(
+            (got - p).abs() < 4.0 * sd,
+            "{}: taken {got}, tendency {p} (C = {c})",
+            threshold.name()
+        );
+        assert!(p < 0.9, "the case must tell the readings apart");
+        assert_eq!(taken(greedy.as_ref()), n as usize, "{}", greedy.name());
+    }
+}
+
+/// The threshold default walks the list sorted by tendency, so with several candidates the
+/// first pick is not always the most capable one; IFIS re-evaluates after its first pick.
+#[test]
+fn threshold_fia_and_ifis_vary_with_the_seed() {
+    let tasks = many();
+    let r = robot(&A0, 50.0, 30.0, 500);
+    for a in [
+        Box::new(Fia::new()) as Box<dyn Allocator>,
+        Box::new(Ifis::new()),
+    ] {
+        let firsts: std::collections::BTreeSet<u32> = (0..40)
+            .map(|seed| {
+                let s = a
+                    .select(&r, &tasks, &mut ChaCha8Rng::seed_from_u64(seed))
+                    .expect("valid");
+                assert!(s.len() <= 2, "{}: at most two picks", a.name());
+                s.picks[0].task.0
+            })
+            .collect();
+        assert!(
+            firsts.len() > 1,
+            "{}: the first pick never varied",
+            a.name()
+        );
     }
 }
 

@@ -59,6 +59,16 @@ fn variants_conform() {
                 .expect("valid"),
         ),
         Box::new(Ifis::builder().max_picks(None).build().expect("valid")),
+        Box::new(Fia::greedy()),
+        Box::new(Ifis::greedy()),
+        Box::new(
+            Ifis::builder()
+                .order(Order::Capability)
+                .acceptance(Acceptance::Greedy)
+                .max_picks(None)
+                .build()
+                .expect("valid"),
+        ),
         Box::new(
             Configured::builder()
                 .name("FRTA-lin")

@@ -3,7 +3,7 @@
 
 mod common;
 
-use frta_alloc::{Allocator, paper_algorithms};
+use frta_alloc::{Allocator, Fia, Ifis, paper_algorithms};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
@@ -22,7 +22,11 @@ fn run(a: &dyn Allocator, seed: u64) -> Vec<(u32, u32, String)> {
 #[test]
 fn golden_selections() {
     let mut got = String::new();
-    for a in paper_algorithms() {
+    // The paper's six, then the greedy readings of FIA and IFIS (spec §6.5, §6.6).
+    let mut all = paper_algorithms();
+    all.push(Box::new(Fia::greedy()));
+    all.push(Box::new(Ifis::greedy()));
+    for a in all {
         for seed in [1u64, 2, 3] {
             got.push_str(&format!(
                 "{} {seed}: {:?}\n",
