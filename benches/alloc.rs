@@ -10,11 +10,11 @@ use frta::alloc::{
 };
 use frta::token::{RobotId, TaskId};
 use rand_chacha::ChaCha8Rng;
-use rand_chacha::rand_core::{Rng, SeedableRng};
+use rand_chacha::rand_core::SeedableRng;
 
 fn tasks(n: u32, seed: u64) -> Vec<TaskView> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut u = move || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+    let mut u = move || frta_rng::uniform01(&mut rng);
     (0..n)
         .map(|k| TaskView {
             id: TaskId(k),

@@ -6,13 +6,11 @@ use std::hint::black_box;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use frta::fuzzy::{Defuzzifier, SampleGrid, presets};
 use rand_chacha::ChaCha8Rng;
-use rand_chacha::rand_core::{Rng, SeedableRng};
+use rand_chacha::rand_core::SeedableRng;
 
 fn points(n: usize, seed: u64) -> Vec<f64> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    (0..2 * n)
-        .map(|_| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-        .collect()
+    (0..2 * n).map(|_| frta_rng::uniform01(&mut rng)).collect()
 }
 
 fn eval(c: &mut Criterion) {

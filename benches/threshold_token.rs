@@ -7,13 +7,11 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use frta::threshold::{OneMinusCapability, ResponseThreshold, Stimulus, ThresholdMapping, accept};
 use frta::token::{MissionToken, RobotId, TaskId};
 use rand_chacha::ChaCha8Rng;
-use rand_chacha::rand_core::{Rng, SeedableRng};
+use rand_chacha::rand_core::SeedableRng;
 
 fn tendency(c: &mut Criterion) {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let caps: Vec<f64> = (0..1024)
-        .map(|_| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-        .collect();
+    let caps: Vec<f64> = (0..1024).map(|_| frta_rng::uniform01(&mut rng)).collect();
     let s = Stimulus::new(0.6).expect("valid");
     let mut g = c.benchmark_group("threshold");
     for n in [2.0, 2.5] {

@@ -84,14 +84,25 @@ fn main() -> ExitCode {
             }
         }
     }
+    match report(seed) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("firebird: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn report(seed: u64) -> Result<(), frta::sim::SimError> {
     let frta = frta::alloc::Frta::new();
+    let scenario = firebird::scenario()?;
     // How often do the first picks match the paper's over many seeds?
     let mut matching = 0;
     let mut complete = 0;
     for k in 0..100u64 {
         let mut log = Log::default();
         if let Ok(r) = simulate(
-            &firebird::scenario(),
+            &scenario,
             &frta,
             &SimConfig::default(),
             k,
@@ -109,19 +120,13 @@ fn main() -> ExitCode {
         "Over seeds 0-99: first picks as in the paper (MR1 R1, MR2 B3, MR3 R3) in {matching} runs; all 12 tasks done in {complete}.\n"
     );
     for (title, s) in [
-        ("Static", firebird::scenario()),
-        ("Dynamic (MR3 fails at 15 s)", firebird::dynamic_scenario()),
+        ("Static", firebird::scenario()?),
+        ("Dynamic (MR3 fails at 15 s)", firebird::dynamic_scenario()?),
     ] {
         println!("== {title}: FireBird V experiment, FRTA, seed {seed}\n");
         println!("{}", picture(&s));
         let mut log = Log::default();
-        let r = match simulate(&s, &frta, &SimConfig::default(), seed, 0, &mut log) {
-            Ok(r) => r,
-            Err(e) => {
-                eprintln!("firebird: {e}");
-                return ExitCode::from(1);
-            }
-        };
+        let r = simulate(&s, &frta, &SimConfig::default(), seed, 0, &mut log)?;
         println!("  robot tasks in allocation order (allocated at / completed at, seconds)");
         for (id, name) in ROBOT_NAMES.iter().enumerate() {
             let tasks: Vec<String> = log
@@ -169,5 +174,5 @@ fn main() -> ExitCode {
             first[2]
         );
     }
-    ExitCode::SUCCESS
+    Ok(())
 }

@@ -24,7 +24,7 @@ use frta::sim::{
     NoObserver, RobotSpec, RunReport, Scenario, SimConfig, TaskSpec, WorldSize, simulate,
 };
 use rand_chacha::ChaCha8Rng;
-use rand_chacha::rand_core::{Rng, SeedableRng};
+use rand_chacha::rand_core::SeedableRng;
 
 struct Args {
     robots: u32,
@@ -99,7 +99,7 @@ fn scenario(
     let base = Scenario::paper_instance(4)?;
     let side = (f64::from(tasks) / density).sqrt().round().max(1.0);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut pick = |n: usize| ((u128::from(rng.next_u64()) * n as u128) >> 64) as usize;
+    let mut pick = |n: usize| frta_rng::uniform_index(n, &mut rng);
     let coord = |rng_val: usize| (rng_val as f64 / 1e6 * side).round();
     let robots = (0..robots)
         .map(|k| {

@@ -19,14 +19,7 @@ use crate::{
     AllocError, Config, Pick, Point, RobotView, Selection, TaskView, Workspace, validate_views,
 };
 
-/// The splitmix64 finaliser.
-#[inline]
-fn splitmix64(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
+use frta_rng::{splitmix64, unit_from_bits};
 
 const RANK: u64 = 1;
 const DRAW: u64 = 2;
@@ -45,7 +38,7 @@ impl Keyed {
 
     #[inline]
     fn unit(self, round: u32, task: TaskId) -> f64 {
-        (self.value(round, task, DRAW) >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+        unit_from_bits(self.value(round, task, DRAW))
     }
 }
 

@@ -70,11 +70,11 @@ impl Situation {
 }
 
 fn unit(rng: &mut ChaCha8Rng) -> f64 {
-    frta_threshold::uniform01(rng)
+    frta_rng::uniform01(rng)
 }
 
 fn below(rng: &mut ChaCha8Rng, n: u64) -> u64 {
-    ((u128::from(rng.next_u64()) * u128::from(n)) >> 64) as u64
+    frta_rng::index_from_bits(rng.next_u64(), n)
 }
 
 /// A random situation: up to 60 tasks in a world of up to 750 x 750, affinities from the

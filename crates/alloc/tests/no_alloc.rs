@@ -2,44 +2,13 @@
 //! worth of visits of every paper algorithm, counted by a counting global allocator.
 #![cfg(feature = "testing")]
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use frta_alloc::testing::{Situation, random_situation};
 use frta_alloc::{Selection, Workspace, paper_algorithms};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocs() -> usize {
-    ALLOCS.with(Cell::get)
-}
+static GLOBAL: frta_testkit::CountingAlloc = frta_testkit::CountingAlloc;
 
 #[test]
 fn visits_do_not_allocate_after_warm_up() {
@@ -67,7 +36,7 @@ fn visits_do_not_allocate_after_warm_up() {
                 .expect("valid");
         }
         out.picks.reserve(64);
-        let before = allocs();
+        let before = frta_testkit::allocations();
         let mut picked = 0;
         for s in &situations {
             alloc
@@ -75,7 +44,7 @@ fn visits_do_not_allocate_after_warm_up() {
                 .expect("valid");
             picked += out.len();
         }
-        let n = allocs() - before;
+        let n = frta_testkit::allocations() - before;
         assert_eq!(
             n,
             0,
@@ -89,7 +58,7 @@ fn visits_do_not_allocate_after_warm_up() {
             alloc.name()
         );
     }
-    let b = allocs();
+    let b = frta_testkit::allocations();
     drop(std::hint::black_box(vec![0u8; 32]));
-    assert!(allocs() > b, "the counter works");
+    assert!(frta_testkit::allocations() > b, "the counter works");
 }

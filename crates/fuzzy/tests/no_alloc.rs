@@ -1,45 +1,7 @@
 //! `Engine::eval` performs no heap allocation per call (after a thread's first call).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    // Only this thread's allocations count: the test harness's other threads may allocate
-    // while we measure. `const` initialisation keeps the allocator from allocating itself.
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn count() {
-    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-}
-
-fn allocs() -> usize {
-    ALLOCS.with(Cell::get)
-}
-
-// SAFETY-free wrapper: forwards to the system allocator and counts calls.
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: frta_testkit::CountingAlloc = frta_testkit::CountingAlloc;
 
 #[test]
 fn eval_does_not_allocate() {
@@ -61,7 +23,7 @@ fn eval_does_not_allocate() {
     let flat: Vec<f64> = inputs.iter().flatten().copied().collect();
     frta.eval_batch(&flat, &mut batch_out).expect("in range");
 
-    let before = allocs();
+    let before = frta_testkit::allocations();
     let mut sum = 0.0;
     for x in &inputs {
         frta.eval(x, &mut out).expect("in range");
@@ -75,11 +37,11 @@ fn eval_does_not_allocate() {
         sum += frta.eval_one(x).expect("in range");
     }
     frta.eval_batch(&flat, &mut batch_out).expect("in range");
-    let after = allocs();
+    let after = frta_testkit::allocations();
     assert!(sum > 0.0);
     assert_eq!(after - before, 0, "eval allocated {} times", after - before);
     // The counter does see this thread's allocations.
-    let b = allocs();
+    let b = frta_testkit::allocations();
     drop(std::hint::black_box(vec![1u8; 16]));
-    assert!(allocs() > b);
+    assert!(frta_testkit::allocations() > b);
 }

@@ -49,6 +49,12 @@ pub enum SimError {
     /// An allocator refused its input or failed.
     #[error("allocation: {0}")]
     Alloc(#[from] AllocError),
+    /// [`crate::World::step`] was called on a run that has ended.
+    #[error("the run ended at tick {tick}; it cannot be stepped further")]
+    Finished {
+        /// The run's last tick.
+        tick: u32,
+    },
     /// The token refused an operation: a bug in an allocator (picking outside the
     /// candidates) or in the simulator.
     #[error("token: {0}")]

@@ -1,8 +1,10 @@
-//! Robot failures of the dynamic scenario: Eq. (8) and scheduled failures.
+//! Robot failures of the dynamic scenario: Eq. (8), scheduled failures, and their draws.
 
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::SimError;
+use crate::{RobotState, SimError};
 
 /// The default rate parameter of Eq. (8) (spec §2: calibrated on one of the paper's claims).
 pub const DEFAULT_H: f64 = 150_000.0;
@@ -65,5 +67,55 @@ impl FailureModel {
                 }
             }
         }
+    }
+}
+
+impl FailureModel {
+    /// Pushes onto `out` the indices of the robots that fail at tick `t`, in increasing order:
+    /// the model's random failures drawn from `rng` (the run's failure stream), then the
+    /// scenario's failures scheduled for `t`.
+    ///
+    /// The draws depend only on the tick and on which robots are alive, so the failure stream
+    /// is consumed the same way whatever the allocator does.
+    pub(crate) fn draw(
+        &self,
+        t: u32,
+        robots: &[RobotState],
+        rng: &mut ChaCha8Rng,
+        out: &mut Vec<usize>,
+    ) {
+        out.clear();
+        let tf = f64::from(t);
+        let p = robots.len() as f64;
+        match *self {
+            FailureModel::None => {}
+            FailureModel::PerRobot { h } | FailureModel::PDivided { h } => {
+                let prob = match self {
+                    FailureModel::PerRobot { .. } => tf / h,
+                    _ => tf / (h * p),
+                };
+                for (i, r) in robots.iter().enumerate() {
+                    if r.alive && frta_rng::uniform01(rng) < prob {
+                        out.push(i);
+                    }
+                }
+            }
+            FailureModel::Event { h } => {
+                let alive = robots.iter().filter(|r| r.alive).count();
+                if alive > 0 && frta_rng::uniform01(rng) < tf / (h * p) {
+                    let k = frta_rng::index_from_bits(rng.next_u64(), alive as u64) as usize;
+                    if let Some((i, _)) = robots.iter().enumerate().filter(|(_, r)| r.alive).nth(k)
+                    {
+                        out.push(i);
+                    }
+                }
+            }
+        }
+        for (i, r) in robots.iter().enumerate() {
+            if r.alive && r.fail_at == Some(t) && !out.contains(&i) {
+                out.push(i);
+            }
+        }
+        out.sort_unstable();
     }
 }

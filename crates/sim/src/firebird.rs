@@ -18,7 +18,7 @@
 
 use frta_alloc::AffinityTable;
 
-use crate::scenario::{RobotSpec, Scenario, TaskSpec, WorldSize};
+use crate::{RobotSpec, Scenario, SimError, TaskSpec, WorldSize};
 
 /// Ticks per second of the FireBird experiment (1 tick = 0.2 s).
 pub const TICKS_PER_SECOND: u32 = 5;
@@ -39,8 +39,10 @@ const BLUE: usize = 2;
 const RED: usize = 3;
 
 /// The static FireBird scenario.
-#[must_use]
-pub fn scenario() -> Scenario {
+///
+/// # Errors
+/// [`SimError::Invalid`] if the built-in data broke the model (a build defect, tested).
+pub fn scenario() -> Result<Scenario, SimError> {
     // Cell (col, row) centre in pixels.
     let c = |col: u32, row: u32| {
         (
@@ -90,8 +92,12 @@ pub fn scenario() -> Scenario {
         vec![1.0, 0.0, 1.0, 0.0], // MR2: pink, blue
         vec![0.0, 1.0, 0.0, 1.0], // MR3: green, red
     ])
-    .unwrap_or_else(|_| AffinityTable::paper());
-    Scenario {
+    .map_err(|e| SimError::Invalid {
+        name: "firebird".into(),
+        what: "affinity_table".into(),
+        reason: e.to_string(),
+    })?;
+    let scenario = Scenario {
         name: "firebird".into(),
         description: Some(
             "The FireBird V experiment: 3 robots, 12 tasks in 4 colours on a 12 x 12 grid of 20 cm cells (positions reconstructed)."
@@ -103,14 +109,30 @@ pub fn scenario() -> Scenario {
         affinity,
         robots: vec![robot(0, 0, c(0, 0)), robot(1, 1, c(11, 0)), robot(2, 2, c(0, 11))],
         tasks,
-    }
+    };
+    scenario.validate()?;
+    Ok(scenario)
 }
 
 /// The dynamic variant: MR3 fails at 15 s (tick 75).
-#[must_use]
-pub fn dynamic_scenario() -> Scenario {
-    let mut s = scenario();
+///
+/// # Errors
+/// As [`scenario`].
+pub fn dynamic_scenario() -> Result<Scenario, SimError> {
+    let mut s = scenario()?;
     s.name = "firebird-dynamic".into();
-    s.robots[2].fail_at = Some(MR3_FAILS_AT);
-    s
+    if let Some(mr3) = s.robots.get_mut(2) {
+        mr3.fail_at = Some(MR3_FAILS_AT);
+    }
+    Ok(s)
+}
+
+impl Scenario {
+    /// The paper's FireBird V experiment (positions reconstructed; see [`crate::firebird`]).
+    ///
+    /// # Errors
+    /// As [`scenario`].
+    pub fn firebird() -> Result<Self, SimError> {
+        scenario()
+    }
 }

@@ -1,21 +1,32 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+mod config;
 mod error;
 mod experiment;
 mod failure;
 pub mod firebird;
+mod instances;
+mod ledger;
+mod metrics;
 mod observer;
 pub mod paper;
+mod pass;
 mod report;
 pub mod rng;
+mod robot;
 mod scenario;
 mod sim;
+mod world;
 
+pub use config::{Arrival, SimConfig};
 pub use error::SimError;
 pub use experiment::{Cell, CellResult, Experiment, ExperimentReport, Metrics, Stat};
 pub use failure::{DEFAULT_H, FailureModel};
+pub use ledger::TaskStatus;
 pub use observer::{NoObserver, Observer, PassEvent, WorldView};
 pub use report::{RunReport, TypeCompletion};
+pub use robot::{Job, Phase, RobotState};
 pub use scenario::{RobotSpec, Scenario, TaskSpec, WorldSize};
-pub use sim::{Arrival, Job, Phase, RobotState, SimConfig, simulate};
+pub use sim::simulate;
+pub use world::{StepOutcome, World};

@@ -3,8 +3,7 @@
 use frta_alloc::Selection;
 use frta_token::{MissionToken, RobotId};
 
-use crate::scenario::TaskSpec;
-use crate::sim::RobotState;
+use crate::{RobotState, TaskSpec};
 
 /// What an observer sees of the world after each tick.
 #[derive(Debug, Clone, Copy)]

@@ -22,14 +22,7 @@ pub enum Stream {
     Failure = 4,
 }
 
-/// The splitmix64 finaliser: a bijective 64-bit mix.
-#[must_use]
-pub fn splitmix64(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
+pub use frta_rng::splitmix64;
 
 /// The seed of run `run` of an experiment with master seed `master`.
 #[must_use]
@@ -41,4 +34,24 @@ pub fn run_seed(master: u64, run: u64) -> u64 {
 #[must_use]
 pub fn stream(run_seed: u64, stream: Stream) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(splitmix64(run_seed ^ splitmix64(stream as u64)))
+}
+
+/// The four streams of one run.
+#[derive(Debug, Clone)]
+pub(crate) struct Streams {
+    pub(crate) token: ChaCha8Rng,
+    pub(crate) allocation: ChaCha8Rng,
+    pub(crate) wander: ChaCha8Rng,
+    pub(crate) failure: ChaCha8Rng,
+}
+
+impl Streams {
+    pub(crate) fn new(run_seed: u64) -> Self {
+        Streams {
+            token: stream(run_seed, Stream::Token),
+            allocation: stream(run_seed, Stream::Allocation),
+            wander: stream(run_seed, Stream::Wander),
+            failure: stream(run_seed, Stream::Failure),
+        }
+    }
 }

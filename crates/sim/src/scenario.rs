@@ -2,7 +2,8 @@
 
 use std::path::Path;
 
-use frta_alloc::{AffinityTable, Point};
+use frta_alloc::{AffinityTable, Point, TaskView};
+use frta_token::TaskId;
 use serde::{Deserialize, Serialize};
 
 use crate::SimError;
@@ -58,6 +59,20 @@ pub struct TaskSpec {
     pub execution_ticks: u32,
     /// Stimulus (0.6 in the paper).
     pub stimulus: f64,
+}
+
+impl TaskSpec {
+    /// The task as allocators see it.
+    #[must_use]
+    pub fn view(&self) -> TaskView {
+        TaskView {
+            id: TaskId(self.id),
+            position: Point::new(self.x, self.y),
+            target_type: self.target_type,
+            execution_ticks: self.execution_ticks,
+            stimulus: self.stimulus,
+        }
+    }
 }
 
 /// A validated scenario. See `docs/scenario-format.md` for the JSON layout.
@@ -381,31 +396,5 @@ impl Scenario {
     #[must_use]
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).unwrap_or_default()
-    }
-
-    /// The paper's instance `n` (1 to 4), shipped inside the crate.
-    ///
-    /// # Errors
-    /// [`SimError::InvalidParameter`] for another `n`.
-    pub fn paper_instance(n: u32) -> Result<Self, SimError> {
-        let text = match n {
-            1 => include_str!("../data/instance1.json"),
-            2 => include_str!("../data/instance2.json"),
-            3 => include_str!("../data/instance3.json"),
-            4 => include_str!("../data/instance4.json"),
-            _ => {
-                return Err(SimError::InvalidParameter {
-                    name: "instance",
-                    reason: format!("the paper has instances 1 to 4, not {n}"),
-                });
-            }
-        };
-        Self::from_json(text, &format!("instance{n}"))
-    }
-
-    /// The paper's FireBird V experiment (positions reconstructed; see [`crate::firebird`]).
-    #[must_use]
-    pub fn firebird() -> Self {
-        crate::firebird::scenario()
     }
 }

@@ -1,42 +1,11 @@
 //! A run performs no heap allocation per token pass once warm: allocations are counted
 //! between consecutive passes by an observer (which itself does not allocate).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use frta_alloc::{Allocator, Frta, Ifis, Lal};
 use frta_sim::{Observer, PassEvent, Scenario, SimConfig, simulate};
 
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocs() -> usize {
-    ALLOCS.with(Cell::get)
-}
+static GLOBAL: frta_testkit::CountingAlloc = frta_testkit::CountingAlloc;
 
 struct PerPass {
     passes: usize,
@@ -46,7 +15,7 @@ struct PerPass {
 
 impl Observer for PerPass {
     fn on_pass(&mut self, _t: u32, _p: &PassEvent<'_>) {
-        let now = allocs();
+        let now = frta_testkit::allocations();
         self.passes += 1;
         if self.passes > 3 {
             self.after_warm_up += now - self.last;

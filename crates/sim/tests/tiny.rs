@@ -254,7 +254,7 @@ fn paper_instances_and_firebird_load() {
         assert_eq!(back, s);
     }
     assert!(Scenario::paper_instance(5).is_err());
-    let f = Scenario::firebird();
+    let f = Scenario::firebird().expect("built-in data is valid");
     assert_eq!(
         (f.robots.len(), f.tasks.len(), f.mission_ticks),
         (3, 12, 1500)

@@ -2,8 +2,9 @@
 
 use rand_core::Rng;
 
-/// A uniform draw in `[0, 1)` from the top 53 bits of one `u64`: every value is a multiple of
-/// 2^-53, the same on every platform for the same generator state.
+/// A uniform draw in `[0, 1)` from the top 53 bits of one `u64` (defined once, in
+/// `frta-rng`): every value is a multiple of 2^-53, the same on every platform for the same
+/// generator state.
 ///
 /// ```
 /// use rand_chacha::{ChaCha8Rng, rand_core::SeedableRng};
@@ -11,10 +12,7 @@ use rand_core::Rng;
 /// let u = frta_threshold::uniform01(&mut rng);
 /// assert!((0.0..1.0).contains(&u));
 /// ```
-#[inline]
-pub fn uniform01<R: Rng + ?Sized>(rng: &mut R) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-}
+pub use frta_rng::uniform01;
 
 /// Accepts with probability `tendency`: draws one `u ∈ [0, 1)` from `rng` and returns
 /// `u < tendency`.

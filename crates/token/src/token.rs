@@ -35,12 +35,7 @@ impl NextHolderPolicy for SmallestId {
     }
 }
 
-/// An index in `0..len` from one `u64` (`len > 0`), by the multiply-high method: the same on
-/// every platform, bias at most `len / 2^64`.
-#[inline]
-pub(crate) fn uniform_index<R: Rng + ?Sized>(len: usize, rng: &mut R) -> usize {
-    ((u128::from(rng.next_u64()) * len as u128) >> 64) as usize
-}
+pub(crate) use frta_rng::uniform_index;
 
 /// What [`MissionToken::handle_failure`] did.
 #[derive(Debug, Clone, PartialEq, Eq)]

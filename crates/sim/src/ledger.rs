@@ -1,0 +1,122 @@
+//! What has become of each task during a run, and the counters derived from it.
+//!
+//! The ledger is the one place where a task's state changes (claimed, completed, released),
+//! and every count the run needs (in progress, completed, released, re-allocated) changes
+//! with it in the same method, so that no count can drift from the states it counts.
+
+/// The state of one task in a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TaskStatus {
+    /// Unallocated: in the token, claimed by nobody.
+    Open,
+    /// Claimed and not yet completed.
+    Claimed {
+        /// Index of the claiming robot in the scenario.
+        robot: usize,
+        /// The capability it was claimed with (its reward once completed).
+        capability: f64,
+    },
+    /// Completed.
+    Completed {
+        /// Index of the robot that completed it.
+        robot: usize,
+        /// The capability it was claimed with: its reward.
+        capability: f64,
+        /// The tick of its completion.
+        tick: u32,
+    },
+}
+
+/// Per-task states and their counts.
+#[derive(Debug, Clone)]
+pub(crate) struct Ledger {
+    status: Vec<TaskStatus>,
+    /// Released by a failed robot and not claimed since.
+    awaiting_reclaim: Vec<bool>,
+    in_progress: usize,
+    completed: usize,
+    released: u32,
+    reallocated: u32,
+    last_completion: Option<u32>,
+}
+
+impl Ledger {
+    pub(crate) fn new(tasks: usize) -> Self {
+        Ledger {
+            status: vec![TaskStatus::Open; tasks],
+            awaiting_reclaim: vec![false; tasks],
+            in_progress: 0,
+            completed: 0,
+            released: 0,
+            reallocated: 0,
+            last_completion: None,
+        }
+    }
+
+    pub(crate) fn status(&self) -> &[TaskStatus] {
+        &self.status
+    }
+
+    /// Task `k` claimed by robot `robot` with `capability`.
+    pub(crate) fn claim(&mut self, k: usize, robot: usize, capability: f64) {
+        debug_assert_eq!(self.status[k], TaskStatus::Open);
+        self.status[k] = TaskStatus::Claimed { robot, capability };
+        self.in_progress += 1;
+        if std::mem::take(&mut self.awaiting_reclaim[k]) {
+            self.reallocated += 1;
+        }
+    }
+
+    /// Task `k` completed at `tick` by its claimant.
+    pub(crate) fn complete(&mut self, k: usize, tick: u32) {
+        if let TaskStatus::Claimed { robot, capability } = self.status[k] {
+            self.status[k] = TaskStatus::Completed {
+                robot,
+                capability,
+                tick,
+            };
+            self.in_progress -= 1;
+            self.completed += 1;
+            self.last_completion = Some(tick);
+        } else {
+            debug_assert!(false, "task {k} completed from {:?}", self.status[k]);
+        }
+    }
+
+    /// Task `k`, claimed by a robot that failed, is unallocated again.
+    pub(crate) fn release(&mut self, k: usize) {
+        if let TaskStatus::Claimed { .. } = self.status[k] {
+            self.status[k] = TaskStatus::Open;
+            self.in_progress -= 1;
+            self.awaiting_reclaim[k] = true;
+            self.released += 1;
+        } else {
+            debug_assert!(false, "task {k} released from {:?}", self.status[k]);
+        }
+    }
+
+    /// Claimed and not completed.
+    pub(crate) fn in_progress(&self) -> usize {
+        self.in_progress
+    }
+
+    /// Completed.
+    pub(crate) fn completed(&self) -> usize {
+        self.completed
+    }
+
+    /// Releases (each counted).
+    pub(crate) fn released(&self) -> u32 {
+        self.released
+    }
+
+    /// Released tasks claimed again.
+    pub(crate) fn reallocated(&self) -> u32 {
+        self.reallocated
+    }
+
+    /// The tick of the last completion.
+    pub(crate) fn last_completion(&self) -> Option<u32> {
+        self.last_completion
+    }
+}

@@ -1,0 +1,70 @@
+//! The run's metrics (spec §7, and more), read off a [`World`].
+
+use crate::ledger::TaskStatus;
+use crate::{RunReport, TypeCompletion, World};
+
+impl World<'_> {
+    /// The report of the run so far (of the whole run once [`is_done`](Self::is_done)).
+    #[must_use]
+    pub fn report(&self) -> RunReport {
+        let scenario = self.scenario;
+        let m = scenario.tasks.len();
+        let mut per_type: Vec<TypeCompletion> = (0..scenario.affinity.target_types())
+            .map(|y| TypeCompletion {
+                target_type: y,
+                completed: 0,
+                total: 0,
+            })
+            .collect();
+        let (mut affinity_sum, mut reward_sum) = (0.0, 0.0);
+        for (task, status) in scenario.tasks.iter().zip(self.ledger.status()) {
+            per_type[task.target_type].total += 1;
+            if let TaskStatus::Completed {
+                robot, capability, ..
+            } = *status
+            {
+                per_type[task.target_type].completed += 1;
+                reward_sum += capability;
+                affinity_sum += self.robots[robot].affinity[task.target_type];
+            }
+        }
+        let done = self.ledger.completed() as u32;
+        RunReport {
+            scenario: scenario.name.clone(),
+            algorithm: self.allocator.name().to_owned(),
+            run: self.run,
+            seed: self.seed,
+            completed: done,
+            tasks: m as u32,
+            completed_pct: if m == 0 {
+                100.0
+            } else {
+                100.0 * f64::from(done) / m as f64
+            },
+            normalized_affinity: if done == 0 {
+                0.0
+            } else {
+                affinity_sum / f64::from(done)
+            },
+            reward_sum,
+            resource_utilization: f64::from(self.tick) / f64::from(scenario.mission_ticks),
+            messages: self.token.messages(),
+            runtime_ms: self.visit.runtime_ns as f64 / 1e6,
+            per_type,
+            distance_travelled: self.robots.iter().map(|r| r.travelled).sum(),
+            idle_ticks: self.robots.iter().map(|r| r.idle_ticks).sum(),
+            failures: self.robots.iter().filter(|r| !r.alive).count() as u32,
+            released_tasks: self.ledger.released(),
+            reallocated_tasks: self.ledger.reallocated(),
+            last_completion_tick: self.ledger.last_completion(),
+            ticks: self.tick,
+            evaluations: self.visit.ws.evaluations(),
+        }
+    }
+
+    /// The report of the finished run.
+    #[must_use]
+    pub fn into_report(self) -> RunReport {
+        self.report()
+    }
+}

@@ -1,0 +1,177 @@
+//! The failure and token-visit phases of a tick (Algorithms 2 and 1).
+
+use std::time::Instant;
+
+use frta_alloc::RobotView;
+use frta_token::RobotId;
+
+use crate::observer::{Observer, PassEvent};
+use crate::{Job, SimError, World};
+
+impl World<'_> {
+    /// Failures, before the token visit: the model's draws and the scheduled ones, then
+    /// Algorithm 2 for each failed robot (its tasks released, the token re-issued if it held
+    /// it). Returns the number of robots that failed.
+    pub(crate) fn failure_phase(&mut self, observer: &mut dyn Observer) -> Result<usize, SimError> {
+        let mut failing = std::mem::take(&mut self.failing);
+        self.config.failures.draw(
+            self.tick,
+            &self.robots,
+            &mut self.streams.failure,
+            &mut failing,
+        );
+        for &i in &failing {
+            let r = &mut self.robots[i];
+            r.fail();
+            let id = r.id;
+            let report = self.token.handle_failure(id, &mut self.streams.token)?;
+            self.visit.stale |= !report.released.is_empty();
+            for &tid in &report.released {
+                if let Some(k) = self.index_of(tid) {
+                    self.ledger.release(k);
+                }
+            }
+            observer.on_failure(self.tick, id, &report.released, report.reissued_to);
+        }
+        let n = failing.len();
+        self.failing = failing;
+        Ok(n)
+    }
+
+    /// At most one token visit, before movement, while tasks are unallocated: the holder (or
+    /// the robot the token is issued or handed to) decides with the allocator, the token
+    /// records the claims and whether the robot can still afford anything (Algorithm 1 line
+    /// 15). Returns the number of tasks claimed, or `None` when no visit took place.
+    pub(crate) fn visit_phase(
+        &mut self,
+        observer: &mut dyn Observer,
+    ) -> Result<Option<usize>, SimError> {
+        if self.token.num_unallocated() == 0 {
+            return Ok(None);
+        }
+        let Some((holder, received)) = self.next_holder()? else {
+            return Ok(None);
+        };
+        let ri = self
+            .robots
+            .iter()
+            .position(|r| r.id == holder)
+            .ok_or_else(|| SimError::InvalidParameter {
+                name: "holder",
+                reason: format!("{holder} is not in the scenario"),
+            })?;
+        self.decide(ri)?;
+        let claimed = self.visit.selection.len();
+        self.record_claims(ri)?;
+        let available = self.still_affordable(ri);
+        self.token.finish_visit(holder, available)?;
+        observer.on_pass(
+            self.tick,
+            &PassEvent {
+                holder,
+                selection: &self.visit.selection,
+                unavailable: !available,
+                received,
+            },
+        );
+        Ok(Some(claimed))
+    }
+
+    /// Who visits this tick, and whether the token was passed to it for the visit: the
+    /// holder if its visit is pending, else an issue (no holder) or a hand-over to a random
+    /// unvisited robot.
+    fn next_holder(&mut self) -> Result<Option<(RobotId, bool)>, SimError> {
+        let rng = &mut self.streams.token;
+        Ok(match self.token.holder() {
+            Some(h) if !self.token.visit_done() => Some((h, false)),
+            _ if (self.token.unvisited().len() == 0) => None,
+            None => Some((self.token.issue_random(rng)?, true)),
+            Some(_) => Some((self.token.hand_over_random(rng)?, true)),
+        })
+    }
+
+    /// The allocator's decision for robot `ri` over the unallocated tasks, into the scratch
+    /// selection.
+    fn decide(&mut self, ri: usize) -> Result<(), SimError> {
+        let v = &mut self.visit;
+        if v.stale {
+            // The token was built from the scenario's tasks in order: positions are indices.
+            // Rebuilt only after releases; visits keep it current in `record_claims`.
+            v.candidates.clear();
+            v.candidates
+                .extend(self.token.unallocated_positions().map(|k| self.tasks[k]));
+            v.stale = false;
+        }
+        let r = &self.robots[ri];
+        let view = RobotView {
+            id: r.id,
+            position: r.position,
+            planned: r.planned_position(&self.tasks),
+            available: r.available(),
+            busy: r.busy(),
+            affinity: &r.affinity,
+        };
+        let started = self.config.measure_runtime.then(Instant::now);
+        self.allocator.select_into(
+            &view,
+            &v.candidates,
+            &mut self.streams.allocation,
+            &mut v.ws,
+            &mut v.selection,
+        )?;
+        if let Some(s) = started {
+            v.runtime_ns += s.elapsed().as_nanos();
+        }
+        Ok(())
+    }
+
+    /// The token claims the selection for robot `ri`, which schedules it and commits its
+    /// resource; the candidate list drops the claimed tasks.
+    fn record_claims(&mut self, ri: usize) -> Result<(), SimError> {
+        self.visit.ids.clear();
+        self.visit.ids.extend(self.visit.selection.tasks());
+        self.token.claim_all(self.robots[ri].id, &self.visit.ids)?;
+        for p in 0..self.visit.selection.len() {
+            let pick = self.visit.selection.picks[p];
+            let Some(k) = self.index_of(pick.task) else {
+                continue;
+            };
+            let r = &mut self.robots[ri];
+            r.schedule.push_back(Job {
+                task: k,
+                capability: pick.capability,
+            });
+            r.committed = r.committed.saturating_add(pick.cost);
+            self.ledger.claim(k, ri, pick.capability);
+        }
+        let v = &mut self.visit;
+        if !v.selection.is_empty() {
+            let sel = &v.selection;
+            v.candidates.retain(|c| !sel.contains(c.id));
+        }
+        debug_assert!(
+            v.candidates
+                .iter()
+                .map(|c| c.id)
+                .eq(self.token.unallocated())
+        );
+        Ok(())
+    }
+
+    /// Algorithm 1 line 15: whether robot `ri`, with its new schedule, can still afford any
+    /// unallocated task.
+    fn still_affordable(&self, ri: usize) -> bool {
+        let r = &self.robots[ri];
+        let view = RobotView {
+            id: r.id,
+            position: r.position,
+            planned: r.planned_position(&self.tasks),
+            available: r.available(),
+            busy: r.busy(),
+            affinity: &r.affinity,
+        };
+        self.config
+            .cost
+            .any_affordable(&view, &self.visit.candidates)
+    }
+}

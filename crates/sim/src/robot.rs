@@ -1,0 +1,232 @@
+//! A robot during a run: its state, and how it spends one tick (start, move, execute, wander).
+
+use std::collections::VecDeque;
+
+use frta_alloc::{Point, TaskView};
+use frta_token::RobotId;
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::Rng;
+
+use crate::{Arrival, RobotSpec, WorldSize};
+
+/// What a robot is doing with its current task.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Travelling to the task.
+    Moving,
+    /// Executing; ticks left.
+    Executing(u32),
+}
+
+/// A task a robot has taken.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Job {
+    /// Index of the task in the scenario.
+    pub task: usize,
+    /// The capability it was allocated with (its reward).
+    pub capability: f64,
+}
+
+/// A robot during a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotState {
+    /// Its id.
+    pub id: RobotId,
+    /// Where it is.
+    pub position: Point,
+    /// Heading in degrees, NetLogo convention (0 = +y, clockwise).
+    pub heading: f64,
+    /// Pixels per tick.
+    pub speed: f64,
+    /// Resource left, in ticks.
+    pub resource: u32,
+    /// Resource committed to its schedule.
+    pub committed: u32,
+    /// Affinity per target type.
+    pub affinity: Vec<f64>,
+    /// The task under way and its phase.
+    pub current: Option<(Job, Phase)>,
+    /// Tasks taken but not started, in order.
+    pub schedule: VecDeque<Job>,
+    /// False once failed.
+    pub alive: bool,
+    /// Pixels travelled.
+    pub travelled: f64,
+    /// Ticks spent idle.
+    pub idle_ticks: u64,
+    pub(crate) fail_at: Option<u32>,
+}
+
+/// A random integer heading in `[0, 360)` degrees (NetLogo's `random 360`).
+pub(crate) fn random_heading(rng: &mut ChaCha8Rng) -> f64 {
+    frta_rng::index_from_bits(rng.next_u64(), 360) as f64
+}
+
+fn round_half_up(v: f64) -> f64 {
+    (v + 0.5).floor()
+}
+
+impl RobotState {
+    /// The robot of `spec` at the start of a run: full resource, a random heading.
+    pub(crate) fn new(
+        spec: &RobotSpec,
+        affinity: Vec<f64>,
+        resource: u32,
+        wander: &mut ChaCha8Rng,
+    ) -> Self {
+        RobotState {
+            id: RobotId(spec.id),
+            position: Point::new(spec.x, spec.y),
+            heading: random_heading(wander),
+            speed: spec.speed.unwrap_or(1.0),
+            resource,
+            committed: 0,
+            affinity,
+            current: None,
+            // Room for a few visits' picks, so that scheduling does not allocate per pass.
+            schedule: VecDeque::with_capacity(8),
+            alive: true,
+            travelled: 0.0,
+            idle_ticks: 0,
+            fail_at: spec.fail_at,
+        }
+    }
+
+    /// Whether it has a current or scheduled task.
+    #[must_use]
+    pub fn busy(&self) -> bool {
+        self.current.is_some() || !self.schedule.is_empty()
+    }
+
+    /// Resource it can still commit.
+    #[must_use]
+    pub fn available(&self) -> u32 {
+        self.resource.saturating_sub(self.committed)
+    }
+
+    /// Where it will be after its last scheduled task (its position if it has none).
+    #[must_use]
+    pub fn planned_position(&self, tasks: &[TaskView]) -> Point {
+        if let Some(j) = self.schedule.back() {
+            tasks[j.task].position
+        } else if let Some((j, _)) = self.current {
+            tasks[j.task].position
+        } else {
+            self.position
+        }
+    }
+
+    /// Whether it can act this tick: alive with resource left.
+    pub(crate) fn active(&self) -> bool {
+        self.alive && self.resource > 0
+    }
+
+    /// Stops it: it holds and plans nothing any more.
+    pub(crate) fn fail(&mut self) {
+        self.alive = false;
+        self.current = None;
+        self.schedule.clear();
+        self.committed = 0;
+    }
+
+    /// One tick of an active robot: spends one unit of resource and starts, moves towards,
+    /// executes or wanders. Returns the job it completed this tick, if any.
+    pub(crate) fn work(
+        &mut self,
+        tasks: &[TaskView],
+        world: WorldSize,
+        arrival: Arrival,
+        wander: &mut ChaCha8Rng,
+    ) -> Option<Job> {
+        self.resource -= 1;
+        let Some((job, phase)) = self.current else {
+            self.start_or_wander(tasks, world, wander);
+            return None;
+        };
+        self.committed = self.committed.saturating_sub(1);
+        let task = &tasks[job.task];
+        let next = match phase {
+            Phase::Moving if !self.advance(task.position, arrival) => Some(Phase::Moving),
+            Phase::Moving if task.execution_ticks > 0 => {
+                Some(Phase::Executing(task.execution_ticks))
+            }
+            Phase::Moving => None,
+            Phase::Executing(left) if left > 1 => Some(Phase::Executing(left - 1)),
+            Phase::Executing(_) => None,
+        };
+        match next {
+            Some(phase) => {
+                self.current = Some((job, phase));
+                None
+            }
+            None => {
+                self.current = None;
+                if self.schedule.is_empty() {
+                    self.committed = 0;
+                }
+                Some(job)
+            }
+        }
+    }
+
+    /// With no task under way: start the next scheduled one (the tick a robot starts a task it
+    /// only turns to face it), or wander one step along its heading, turning at the edge.
+    fn start_or_wander(&mut self, tasks: &[TaskView], world: WorldSize, wander: &mut ChaCha8Rng) {
+        if let Some(job) = self.schedule.pop_front() {
+            let to = tasks[job.task].position;
+            if to != self.position {
+                self.heading = (to.x - self.position.x)
+                    .atan2(to.y - self.position.y)
+                    .to_degrees();
+            }
+            self.current = Some((job, Phase::Moving));
+            self.committed = self.committed.saturating_sub(1);
+            return;
+        }
+        self.idle_ticks += 1;
+        self.committed = 0;
+        let next = self.step_along_heading();
+        if world.contains(next) {
+            self.position = next;
+            self.travelled += self.speed;
+        } else {
+            self.heading = random_heading(wander);
+        }
+    }
+
+    fn step_along_heading(&self) -> Point {
+        let rad = self.heading.to_radians();
+        Point::new(
+            self.position.x + self.speed * rad.sin(),
+            self.position.y + self.speed * rad.cos(),
+        )
+    }
+
+    /// One step towards `to`; whether it has arrived.
+    fn advance(&mut self, to: Point, arrival: Arrival) -> bool {
+        let dist = self.position.distance(to);
+        match arrival {
+            Arrival::Land if dist <= self.speed => {
+                self.position = to;
+                self.travelled += dist;
+                true
+            }
+            Arrival::Land => {
+                let f = self.speed / dist;
+                self.position = Point::new(
+                    self.position.x + (to.x - self.position.x) * f,
+                    self.position.y + (to.y - self.position.y) * f,
+                );
+                self.travelled += self.speed;
+                false
+            }
+            Arrival::NetLogo => {
+                if dist > 0.0 {
+                    self.position = self.step_along_heading();
+                    self.travelled += self.speed;
+                }
+                round_half_up(self.position.x) == to.x && round_half_up(self.position.y) == to.y
+            }
+        }
+    }
+}
