@@ -101,14 +101,7 @@ fn report(seed: u64) -> Result<(), frta::sim::SimError> {
     let mut complete = 0;
     for k in 0..100u64 {
         let mut log = Log::default();
-        if let Ok(r) = simulate(
-            &scenario,
-            &frta,
-            &SimConfig::default(),
-            k,
-            0,
-            &mut log,
-        ) {
+        if let Ok(r) = simulate(&scenario, &frta, &SimConfig::default(), k, 0, &mut log) {
             let first = |id: u32| log.picks.get(&id).and_then(|v| v.first()).map(|(t, _)| t.0);
             // R1 is task 0, B3 task 5, R3 task 2.
             matching +=

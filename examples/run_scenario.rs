@@ -114,7 +114,7 @@ fn main() -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    let (label, config) = if a.dynamic {
+    let (condition, config) = if a.dynamic {
         (
             "dynamic",
             SimConfig {
@@ -131,7 +131,7 @@ fn main() -> ExitCode {
         .filter_map(|n| frta::alloc::by_name(n))
         .map(|alg| Cell {
             scenario: scenario.clone(),
-            label: label.into(),
+            condition: condition.into(),
             config: config.clone(),
             algorithm: alg.into(),
         })
@@ -150,7 +150,7 @@ fn main() -> ExitCode {
         }
     };
     println!(
-        "{} ({} robots, {} tasks, {} mission ticks), {label} scenario, {} runs, seed {}\n",
+        "{} ({} robots, {} tasks, {} mission ticks), {condition} scenario, {} runs, seed {}\n",
         scenario.name,
         scenario.robots.len(),
         scenario.tasks.len(),
@@ -158,7 +158,7 @@ fn main() -> ExitCode {
         a.runs,
         a.seed
     );
-    print!("{}", paper::table(&report, label));
+    print!("{}", paper::table(&report, condition));
     if let Some(dir) = &a.out {
         let agg = report.without_runs();
         let written = std::fs::create_dir_all(dir)

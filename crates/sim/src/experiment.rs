@@ -10,13 +10,14 @@ use serde::{Deserialize, Serialize};
 use crate::rng::run_seed;
 use crate::{NoObserver, RunReport, Scenario, SimConfig, SimError, simulate};
 
-/// One cell of an experiment: a scenario under a configuration, with one allocator.
+/// One cell of an experiment: a scenario under a condition (a configuration), with one
+/// allocator.
 #[derive(Clone)]
 pub struct Cell {
     /// The scenario.
     pub scenario: Arc<Scenario>,
-    /// A label for the configuration, e.g. `"static"` or `"dynamic"`.
-    pub label: String,
+    /// The condition's name, e.g. `"static"` or `"dynamic"`.
+    pub condition: String,
     /// The configuration.
     pub config: SimConfig,
     /// The allocator.
@@ -27,7 +28,7 @@ impl std::fmt::Debug for Cell {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Cell")
             .field("scenario", &self.scenario.name)
-            .field("label", &self.label)
+            .field("condition", &self.condition)
             .field("algorithm", &self.algorithm.name())
             .finish_non_exhaustive()
     }
@@ -173,10 +174,10 @@ impl Metrics {
 /// The result of one cell.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CellResult {
-    /// The scenario's name.
-    pub instance: String,
-    /// The configuration label.
+    /// The scenario's name (e.g. `"instance1"`).
     pub scenario: String,
+    /// The condition's name (e.g. `"static"`).
+    pub condition: String,
     /// The allocator's name.
     pub algorithm: String,
     /// Runs.
@@ -220,7 +221,7 @@ impl ExperimentReport {
     /// The aggregates as CSV: one row per cell, `mean`, `sd` and `ci95` columns per metric.
     #[must_use]
     pub fn to_csv(&self) -> String {
-        let mut out = String::from("instance,scenario,algorithm,runs");
+        let mut out = String::from("scenario,condition,algorithm,runs");
         let names = self
             .results
             .first()
@@ -234,8 +235,8 @@ impl ExperimentReport {
         for c in &self.results {
             out.push_str(&format!(
                 "{},{},{},{}",
-                csv(&c.instance),
                 csv(&c.scenario),
+                csv(&c.condition),
                 csv(&c.algorithm),
                 c.runs
             ));
@@ -247,12 +248,12 @@ impl ExperimentReport {
         out
     }
 
-    /// The cell for `(instance, scenario, algorithm)`, if any.
+    /// The cell for `(scenario, condition, algorithm)`, if any.
     #[must_use]
-    pub fn cell(&self, instance: &str, scenario: &str, algorithm: &str) -> Option<&CellResult> {
-        self.results
-            .iter()
-            .find(|c| c.instance == instance && c.scenario == scenario && c.algorithm == algorithm)
+    pub fn cell(&self, scenario: &str, condition: &str, algorithm: &str) -> Option<&CellResult> {
+        self.results.iter().find(|c| {
+            c.scenario == scenario && c.condition == condition && c.algorithm == algorithm
+        })
     }
 }
 
@@ -323,8 +324,8 @@ impl Experiment {
         {
             let cell = &self.cells[c];
             results.push(CellResult {
-                instance: cell.scenario.name.clone(),
-                scenario: cell.label.clone(),
+                scenario: cell.scenario.name.clone(),
+                condition: cell.condition.clone(),
                 algorithm: cell.algorithm.name().to_owned(),
                 runs: self.runs,
                 metrics: Metrics::of(chunk),
@@ -334,8 +335,8 @@ impl Experiment {
         if per == 0 {
             for cell in &self.cells {
                 results.push(CellResult {
-                    instance: cell.scenario.name.clone(),
-                    scenario: cell.label.clone(),
+                    scenario: cell.scenario.name.clone(),
+                    condition: cell.condition.clone(),
                     algorithm: cell.algorithm.name().to_owned(),
                     runs: 0,
                     metrics: Metrics::of(&[]),

@@ -99,7 +99,7 @@ pub fn experiment(
             for a in &algos {
                 cells.push(Cell {
                     scenario: s.clone(),
-                    label: sc.to_owned(),
+                    condition: sc.to_owned(),
                     config: config.clone(),
                     algorithm: a.clone(),
                 });
@@ -133,12 +133,12 @@ pub fn table(report: &ExperimentReport, scenario: &str) -> String {
     }
     out.push('\n');
     let mut last = String::new();
-    for c in report.results.iter().filter(|c| c.scenario == scenario) {
-        if c.instance != last && !last.is_empty() {
+    for c in report.results.iter().filter(|c| c.condition == scenario) {
+        if c.scenario != last && !last.is_empty() {
             out.push('\n');
         }
-        last.clone_from(&c.instance);
-        let _ = write!(out, "{:<11} {:<6}", c.instance, c.algorithm);
+        last.clone_from(&c.scenario);
+        let _ = write!(out, "{:<11} {:<6}", c.scenario, c.algorithm);
         for (key, _) in TABLE_METRICS {
             let s = metric(c, key).unwrap_or(crate::Stat {
                 mean: 0.0,
@@ -271,7 +271,7 @@ pub fn check_claims(report: &ExperimentReport, claims: &[Claim]) -> Vec<ClaimRes
         report
             .results
             .iter()
-            .find(|c| c.instance == inst)
+            .find(|c| c.scenario == inst)
             .and_then(|c| c.reports.first().map(|r| f64::from(r.tasks)))
             .or_else(|| {
                 inst.strip_prefix("instance")
@@ -571,8 +571,8 @@ pub fn format_claims(results: &[ClaimResult]) -> String {
 /// instance (one bar per algorithm), error bars of one standard deviation. SVG text.
 #[must_use]
 pub fn figure_svg(report: &ExperimentReport, key: &str, title: &str) -> String {
-    let scenarios: Vec<String> = dedup(report.results.iter().map(|c| c.scenario.clone()));
-    let instances: Vec<String> = dedup(report.results.iter().map(|c| c.instance.clone()));
+    let scenarios: Vec<String> = dedup(report.results.iter().map(|c| c.condition.clone()));
+    let instances: Vec<String> = dedup(report.results.iter().map(|c| c.scenario.clone()));
     let algos: Vec<String> = dedup(report.results.iter().map(|c| c.algorithm.clone()));
     let colours = [
         "#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f", "#edc948", "#b07aa1", "#9c755f",

@@ -10,14 +10,14 @@ fn experiment(threads: Option<usize>) -> Experiment {
     let s = Arc::new(Scenario::paper_instance(1).expect("shipped"));
     let algos: Vec<Arc<dyn Allocator>> = vec![Arc::new(Frta::new()), Arc::new(Lal::new())];
     let mut cells = Vec::new();
-    for (label, cfg) in [
+    for (condition, cfg) in [
         ("static", SimConfig::static_scenario()),
         ("dynamic", SimConfig::dynamic_scenario()),
     ] {
         for a in &algos {
             cells.push(Cell {
                 scenario: s.clone(),
-                label: label.into(),
+                condition: condition.into(),
                 config: cfg.clone(),
                 algorithm: a.clone(),
             });
@@ -85,7 +85,7 @@ fn report_layout_and_aggregates() {
     assert_eq!(lines.len(), 5);
     assert!(
         lines[0]
-            .starts_with("instance,scenario,algorithm,runs,completed_pct_mean,completed_pct_sd")
+            .starts_with("scenario,condition,algorithm,runs,completed_pct_mean,completed_pct_sd")
     );
     assert!(lines[1].starts_with("instance1,static,FRTA,6,"));
     // Dynamic runs fail robots; static ones never do.

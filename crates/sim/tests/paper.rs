@@ -58,7 +58,7 @@ fn judging_rules() {
         let c = r
             .results
             .iter_mut()
-            .find(|c| c.algorithm == algo && c.scenario == sc)
+            .find(|c| c.algorithm == algo && c.condition == sc)
             .expect("cell");
         c.metrics.completed_pct.mean = v;
     };
