@@ -178,7 +178,7 @@ fn run(a: &Args) -> Result<(), Box<dyn std::error::Error>> {
             print!("{}", paper::table(&report, sc));
         }
     }
-    let results = paper::check_claims(&report, &paper::claims());
+    let results = paper::check_claims(&report, &paper::claims()?);
     let claims_text = paper::format_claims(&results);
     println!("\nThe paper's stated comparisons\n");
     print!("{claims_text}");

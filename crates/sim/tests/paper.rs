@@ -1,6 +1,6 @@
 //! The paper module: experiment plan, tables, claim judging, figures.
 
-use frta_sim::paper::{self, Claim};
+use frta_sim::paper::{self, Claim, ClaimKind};
 
 fn small() -> frta_sim::ExperimentReport {
     paper::experiment(
@@ -29,7 +29,7 @@ fn tables_claims_and_figures() {
     let t = paper::table(&r, "static");
     assert_eq!(t.lines().count(), 7, "header + six algorithms:\n{t}");
     assert!(t.contains("instance1   FRTA"));
-    let claims = paper::claims();
+    let claims = paper::claims().expect("the bundled claims file is valid");
     assert_eq!(claims.len(), 47);
     let results = paper::check_claims(&r, &claims);
     assert_eq!(results.len(), 47);
@@ -66,16 +66,21 @@ fn judging_rules() {
     set(&mut r, "LAL", "static", 60.0); // FRTA is +10 % over LAL
     let claim = |kind: &str, value: f64| Claim {
         id: "T".into(),
-        scenario: "static".into(),
+        condition: "static".into(),
         metric: "completed_pct".into(),
-        kind: kind.into(),
+        kind: if kind == "relative" {
+            ClaimKind::Relative {
+                vs: "LAL".into(),
+                value,
+            }
+        } else {
+            ClaimKind::RelativeAtLeast {
+                vs: "LAL".into(),
+                value,
+            }
+        },
         text: "test".into(),
-        vs: Some("LAL".into()),
-        algorithm: None,
-        algorithms: vec![],
-        vs_all: vec![],
         instances: vec!["instance1".into()],
-        value: Some(value),
     };
     let verdict = |c: Claim| paper::check_claims(&r, &[c])[0].reproduced();
     // Relative: within max(half the magnitude, 1 point).
@@ -91,4 +96,21 @@ fn judging_rules() {
     assert_eq!(verdict(claim("relative_at_least", 7.0)), Some(true));
     assert_eq!(verdict(claim("relative_at_least", 0.0)), Some(true));
     assert_eq!(verdict(claim("relative_at_least", 30.0)), Some(false));
+}
+
+/// A claim of an unknown kind, or missing what its kind needs, is refused when read.
+#[test]
+fn malformed_claims_are_refused() {
+    let read = |kind: &str| {
+        serde_json::from_str::<Claim>(&format!(
+            r#"{{"id": "X", "scenario": "static", "metric": "completed_pct", "text": "t",
+                "instances": ["instance1"], {kind}}}"#
+        ))
+    };
+    assert!(read(r#""kind": "relative", "vs": "LAL", "value": 1.0"#).is_ok());
+    assert!(read(r#""kind": "sideways""#).is_err());
+    assert!(
+        read(r#""kind": "relative", "vs": "LAL""#).is_err(),
+        "no value"
+    );
 }
