@@ -1,0 +1,411 @@
+//! Validation and compilation of a definition into an [`Engine`], stage by stage: settings,
+//! inputs, outputs, rules (antecedent programs and consequent links), buffer sizes.
+
+use std::collections::HashSet;
+
+use super::compiled::{CCons, CInput, COutput, CRule, Form, Op};
+use crate::defuzz::{OutputShape, PlTerm};
+use crate::{
+    Aggregation, Defuzzifier, Engine, EngineBuilder, Expr, FuzzyError, Implication, Rule,
+    RuleBlock, SNorm, SampleGrid, TNorm, Term,
+};
+
+fn valid_name(s: &str) -> bool {
+    !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_alphanumeric() || c == '_' || c == '.')
+}
+
+impl Engine {
+    pub(crate) fn compile(def: EngineBuilder) -> Result<Engine, FuzzyError> {
+        check_settings(&def)?;
+        let mut names = HashSet::new();
+        let (inputs, n_mu) = compile_inputs(&def, &mut names)?;
+        let mut outputs = compile_outputs(&def, &mut names)?;
+        let mut p = Program::default();
+        for (bi, b) in def.rule_blocks.iter().enumerate() {
+            p.block(&def, n_mu, bi, b, &mut outputs)?;
+        }
+        let (max_terms, max_contribs, max_xs) = buffer_sizes(&outputs);
+        Ok(Engine {
+            def,
+            inputs,
+            n_mu,
+            ops: p.ops,
+            lits: p.lits,
+            max_stack: p.max_stack,
+            rules: p.rules,
+            cons: p.cons,
+            blocks: p.blocks,
+            outputs,
+            max_terms,
+            max_contribs,
+            max_xs,
+        })
+    }
+}
+
+/// At least one input and one output, and a usable knot count.
+fn check_settings(def: &EngineBuilder) -> Result<(), FuzzyError> {
+    if def.inputs.is_empty() {
+        return Err(FuzzyError::MissingVariables("input"));
+    }
+    if def.outputs.is_empty() {
+        return Err(FuzzyError::MissingVariables("output"));
+    }
+    if def.smooth_knots < 2 {
+        return Err(FuzzyError::InvalidParameter {
+            name: "smooth_knots".into(),
+            reason: format!("must be at least 2, got {}", def.smooth_knots),
+        });
+    }
+    Ok(())
+}
+
+/// A variable's name (valid, unique among all variables), range and terms.
+fn check_variable(
+    name: &str,
+    min: f64,
+    max: f64,
+    terms: &[Term],
+    names: &mut HashSet<String>,
+) -> Result<(), FuzzyError> {
+    if !valid_name(name) {
+        return Err(FuzzyError::InvalidName {
+            kind: "variable".into(),
+            name: name.into(),
+        });
+    }
+    if !names.insert(name.to_owned()) {
+        return Err(FuzzyError::DuplicateName {
+            kind: "variable".into(),
+            name: name.into(),
+        });
+    }
+    if !(min.is_finite() && max.is_finite() && min < max) {
+        return Err(FuzzyError::InvalidRange {
+            variable: name.into(),
+            min,
+            max,
+        });
+    }
+    if terms.is_empty() {
+        return Err(FuzzyError::NoTerms {
+            variable: name.into(),
+        });
+    }
+    let mut term_names = HashSet::new();
+    for t in terms {
+        if !valid_name(&t.name) {
+            return Err(FuzzyError::InvalidName {
+                kind: format!("term of '{name}'"),
+                name: t.name.clone(),
+            });
+        }
+        if !term_names.insert(t.name.as_str()) {
+            return Err(FuzzyError::DuplicateName {
+                kind: format!("term of '{name}'"),
+                name: t.name.clone(),
+            });
+        }
+        t.membership
+            .check()
+            .map_err(|reason| FuzzyError::InvalidTerm {
+                variable: name.into(),
+                term: t.name.clone(),
+                reason,
+            })?;
+    }
+    Ok(())
+}
+
+/// The inputs, each with its offset in the fuzzified array; and the array's half length.
+fn compile_inputs(
+    def: &EngineBuilder,
+    names: &mut HashSet<String>,
+) -> Result<(Vec<CInput>, usize), FuzzyError> {
+    let mut inputs = Vec::with_capacity(def.inputs.len());
+    let mut n_mu = 0;
+    for v in &def.inputs {
+        check_variable(&v.name, v.min, v.max, &v.terms, names)?;
+        inputs.push(CInput {
+            min: v.min,
+            max: v.max,
+            policy: v.range_policy,
+            offset: n_mu,
+            shapes: v.terms.iter().map(|t| t.membership).collect(),
+        });
+        n_mu += v.terms.len();
+    }
+    Ok((inputs, n_mu))
+}
+
+/// A sampled defuzzifier needs at least one sample (two on the inclusive grid).
+fn check_defuzzifier(output: &str, d: Defuzzifier) -> Result<(), FuzzyError> {
+    let (resolution, grid) = match d {
+        Defuzzifier::SampledCentroid { resolution, grid }
+        | Defuzzifier::SampledBisector { resolution, grid }
+        | Defuzzifier::SampledSmallestOfMaximum { resolution, grid }
+        | Defuzzifier::SampledMeanOfMaximum { resolution, grid }
+        | Defuzzifier::SampledLargestOfMaximum { resolution, grid } => (resolution, grid),
+        Defuzzifier::Centroid
+        | Defuzzifier::Bisector
+        | Defuzzifier::SmallestOfMaximum
+        | Defuzzifier::MeanOfMaximum
+        | Defuzzifier::LargestOfMaximum => return Ok(()),
+    };
+    let least = if grid == SampleGrid::Inclusive { 2 } else { 1 };
+    if resolution < least {
+        return Err(FuzzyError::InvalidParameter {
+            name: format!("resolution of output '{output}'"),
+            reason: format!("must be at least {least}, got {resolution}"),
+        });
+    }
+    Ok(())
+}
+
+/// The outputs with their shapes linearised; consequents are linked later, rule by rule.
+fn compile_outputs(
+    def: &EngineBuilder,
+    names: &mut HashSet<String>,
+) -> Result<Vec<COutput>, FuzzyError> {
+    let mut outputs = Vec::with_capacity(def.outputs.len());
+    for v in &def.outputs {
+        check_variable(&v.name, v.min, v.max, &v.terms, names)?;
+        check_defuzzifier(&v.name, v.defuzzifier)?;
+        outputs.push(COutput {
+            shape: OutputShape {
+                min: v.min,
+                max: v.max,
+                shapes: v.terms.iter().map(|t| t.membership).collect(),
+                pl: v
+                    .terms
+                    .iter()
+                    .map(|t| PlTerm::new(&t.membership, v.min, v.max, def.smooth_knots))
+                    .collect(),
+                aggregation: v.aggregation,
+            },
+            defuzzifier: v.defuzzifier,
+            no_fire: v.no_fire,
+            cons: Vec::new(),
+            slots: Vec::new(),
+        });
+    }
+    Ok(outputs)
+}
+
+/// The rules compiled so far: antecedent programs, flat literal lists, consequents.
+#[derive(Default)]
+struct Program {
+    ops: Vec<Op>,
+    lits: Vec<u32>,
+    rules: Vec<CRule>,
+    cons: Vec<CCons>,
+    blocks: Vec<(TNorm, SNorm)>,
+    max_stack: usize,
+    block_names: HashSet<String>,
+}
+
+impl Program {
+    /// Rule block `bi`: a unique name (or none), then each rule.
+    fn block(
+        &mut self,
+        def: &EngineBuilder,
+        n_mu: usize,
+        bi: usize,
+        b: &RuleBlock,
+        outputs: &mut [COutput],
+    ) -> Result<(), FuzzyError> {
+        if !b.name.is_empty() && !self.block_names.insert(b.name.clone()) {
+            return Err(FuzzyError::DuplicateName {
+                kind: "rule block".into(),
+                name: b.name.clone(),
+            });
+        }
+        self.blocks.push((b.conjunction, b.disjunction));
+        for (ri, r) in b.rules.iter().enumerate() {
+            self.rule(def, n_mu, bi, b, ri, r, outputs)?;
+        }
+        Ok(())
+    }
+
+    /// One rule: its weight and consequents checked, its antecedent compiled to a program
+    /// (and a flat form where it has one), its consequents linked to their outputs.
+    #[allow(clippy::too_many_arguments)]
+    fn rule(
+        &mut self,
+        def: &EngineBuilder,
+        n_mu: usize,
+        bi: usize,
+        b: &RuleBlock,
+        ri: usize,
+        r: &Rule,
+        outputs: &mut [COutput],
+    ) -> Result<(), FuzzyError> {
+        let rule_err = |reason: String| FuzzyError::InvalidRule {
+            block: b.name.clone(),
+            rule: ri,
+            reason,
+        };
+        if !(r.weight.is_finite() && (0.0..=1.0).contains(&r.weight)) {
+            return Err(rule_err(format!("weight {} is outside [0, 1]", r.weight)));
+        }
+        if r.consequents.is_empty() {
+            return Err(rule_err("it has no consequent".into()));
+        }
+        let start = self.ops.len();
+        let depth = compile_expr(&r.antecedent, def, n_mu, &mut self.ops, &b.name, ri)?;
+        self.max_stack = self.max_stack.max(depth);
+        let prog = &self.ops[start..];
+        let form = form_of(prog, b);
+        let lstart = self.lits.len();
+        if form != Form::General {
+            self.lits.extend(prog.iter().filter_map(|op| match op {
+                Op::Lit(i) => Some(*i),
+                Op::And(_) | Op::Or(_) => None,
+            }));
+        }
+        let rule = self.rules.len() as u32;
+        for c in &r.consequents {
+            let Some(oi) = def.outputs.iter().position(|o| o.name == c.variable) else {
+                return Err(FuzzyError::UnknownVariable {
+                    block: b.name.clone(),
+                    rule: ri,
+                    role: "output",
+                    variable: c.variable.clone(),
+                });
+            };
+            let Some(ti) = def.outputs[oi].terms.iter().position(|t| t.name == c.term) else {
+                return Err(FuzzyError::UnknownTerm {
+                    block: b.name.clone(),
+                    rule: ri,
+                    variable: c.variable.clone(),
+                    term: c.term.clone(),
+                });
+            };
+            outputs[oi].cons.push(self.cons.len() as u32);
+            let slot = 2 * ti + usize::from(b.implication != Implication::Minimum);
+            outputs[oi].slots.push((rule, slot as u32));
+            self.cons.push(CCons {
+                term: ti as u32,
+                imp: b.implication,
+                rule,
+            });
+        }
+        self.rules.push(CRule {
+            ops: (start as u32, self.ops.len() as u32),
+            lits: (lstart as u32, self.lits.len() as u32),
+            form,
+            weight: r.weight,
+            block: bi as u32,
+        });
+        Ok(())
+    }
+}
+
+/// The form of an antecedent program, so that the common forms skip the stack machine.
+fn form_of(prog: &[Op], b: &RuleBlock) -> Form {
+    match prog {
+        [_] => Form::Single,
+        [_, _, Op::And(2)] => match b.conjunction {
+            TNorm::Minimum => Form::Min2,
+            TNorm::AlgebraicProduct => Form::Prod2,
+        },
+        [_, _, Op::Or(2)] => match b.disjunction {
+            SNorm::Maximum => Form::Max2,
+            SNorm::AlgebraicSum => Form::PSum2,
+        },
+        [l @ .., Op::And(n)] if *n as usize == l.len() => Form::FlatAnd,
+        [l @ .., Op::Or(n)] if *n as usize == l.len() => Form::FlatOr,
+        _ => Form::General,
+    }
+}
+
+/// The largest output term count, consequent contribution count and sweep length, so that
+/// evaluation buffers can be sized once.
+fn buffer_sizes(outputs: &[COutput]) -> (usize, usize, usize) {
+    let max_terms = outputs
+        .iter()
+        .map(|o| o.shape.shapes.len())
+        .max()
+        .unwrap_or(0);
+    let mut max_contribs = 0;
+    let mut max_xs = 0;
+    for o in outputs {
+        let n = match o.shape.aggregation {
+            Aggregation::Maximum => o.cons.len().min(2 * o.shape.shapes.len()),
+            Aggregation::BoundedSum => o.cons.len(),
+        };
+        let verts = o.shape.pl.iter().map(|t| t.pts.len()).max().unwrap_or(0);
+        max_contribs = max_contribs.max(n);
+        // Each implied polyline holds the term's vertices plus at most one clip point per
+        // segment.
+        max_xs = max_xs.max(n * 2 * verts + 2);
+    }
+    (max_terms, max_contribs, max_xs)
+}
+
+fn compile_expr(
+    e: &Expr,
+    def: &EngineBuilder,
+    n_mu: usize,
+    ops: &mut Vec<Op>,
+    block: &str,
+    rule: usize,
+) -> Result<usize, FuzzyError> {
+    match e {
+        Expr::Is {
+            variable,
+            term,
+            negated,
+        } => {
+            let mut offset = 0;
+            for v in &def.inputs {
+                if v.name == *variable {
+                    let Some(k) = v.terms.iter().position(|t| t.name == *term) else {
+                        return Err(FuzzyError::UnknownTerm {
+                            block: block.into(),
+                            rule,
+                            variable: variable.clone(),
+                            term: term.clone(),
+                        });
+                    };
+                    let idx = offset + k + if *negated { n_mu } else { 0 };
+                    ops.push(Op::Lit(idx as u32));
+                    return Ok(1);
+                }
+                offset += v.terms.len();
+            }
+            Err(FuzzyError::UnknownVariable {
+                block: block.into(),
+                rule,
+                role: if def.outputs.iter().any(|o| o.name == *variable) {
+                    "input (outputs in antecedents are not supported)"
+                } else {
+                    "input"
+                },
+                variable: variable.clone(),
+            })
+        }
+        Expr::And(items) | Expr::Or(items) => {
+            if items.is_empty() {
+                return Err(FuzzyError::InvalidRule {
+                    block: block.into(),
+                    rule,
+                    reason: "an empty AND/OR".into(),
+                });
+            }
+            let mut depth = 0;
+            for (k, it) in items.iter().enumerate() {
+                depth = depth.max(k + compile_expr(it, def, n_mu, ops, block, rule)?);
+            }
+            let n = items.len() as u32;
+            ops.push(if matches!(e, Expr::And(_)) {
+                Op::And(n)
+            } else {
+                Op::Or(n)
+            });
+            Ok(depth)
+        }
+    }
+}

@@ -1,0 +1,76 @@
+//! The compiled form of an engine: flat arrays that evaluation walks without allocating.
+
+use crate::defuzz::OutputShape;
+use crate::{Defuzzifier, Implication, Membership, NoFirePolicy, RangePolicy};
+
+/// One step of a rule's antecedent program (postfix).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Op {
+    /// Push a degree: index into the fuzzified array, which holds every input term's `mu`
+    /// followed by every `1 - mu` (so `not` costs nothing at evaluation).
+    Lit(u32),
+    And(u32),
+    Or(u32),
+}
+
+/// The form of a rule's antecedent, so the common forms skip the stack machine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Form {
+    Single,
+    /// Two propositions, operator resolved at build time (the shape of every rule-table rule).
+    Min2,
+    Prod2,
+    Max2,
+    PSum2,
+    FlatAnd,
+    FlatOr,
+    General,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct CInput {
+    pub(super) min: f64,
+    pub(super) max: f64,
+    pub(super) policy: RangePolicy,
+    pub(super) offset: usize,
+    pub(super) shapes: Vec<Membership>,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CRule {
+    pub(super) ops: (u32, u32),
+    /// For the flat forms: the literal indices, in `Engine::lits`.
+    pub(super) lits: (u32, u32),
+    pub(super) form: Form,
+    pub(super) weight: f64,
+    pub(super) block: u32,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CCons {
+    pub(super) term: u32,
+    pub(super) imp: Implication,
+    pub(super) rule: u32,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct COutput {
+    pub(super) shape: OutputShape,
+    pub(super) defuzzifier: Defuzzifier,
+    pub(super) no_fire: NoFirePolicy,
+    /// Indices into `Engine::cons` of the consequents that target this output.
+    pub(super) cons: Vec<u32>,
+    /// The same consequents as `(rule, activation slot)`, the slot being
+    /// `2 * term + (implication is product)`.
+    pub(super) slots: Vec<(u32, u32)>,
+}
+
+/// How rule strengths are computed from memberships.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Firing {
+    Standard,
+    /// Intuitionistic (vague) firing with the Sugeno complement of parameter `lambda`.
+    Intuitionistic {
+        lambda: f64,
+    },
+}

@@ -1,0 +1,268 @@
+//! Fuzzification, rule firing and the collection of each output's contributions.
+
+use super::compiled::{Firing, Form, Op};
+use super::scratch::Scratch;
+use crate::defuzz::Contribution;
+use crate::{Aggregation, Engine, FuzzyError, Implication, RangePolicy, SNorm, TNorm};
+
+impl Engine {
+    /// Fuzzifies the inputs and computes every rule's strength into `s.strengths`.
+    pub(super) fn fire(
+        &self,
+        s: &mut Scratch,
+        inputs: &[f64],
+        firing: Firing,
+    ) -> Result<(), FuzzyError> {
+        self.fuzzify(s, inputs)?;
+        match firing {
+            Firing::Standard => self.fire_standard(s),
+            Firing::Intuitionistic { lambda } => self.fire_intuitionistic(s, lambda),
+        }
+        Ok(())
+    }
+
+    /// Every input term's degree into `s.mu[..n]` and its complement into `s.mu[n..2n]`,
+    /// after the arity, finiteness and range checks.
+    fn fuzzify(&self, s: &mut Scratch, inputs: &[f64]) -> Result<(), FuzzyError> {
+        if inputs.len() != self.inputs.len() {
+            return Err(FuzzyError::Arity {
+                what: "inputs",
+                expected: self.inputs.len(),
+                got: inputs.len(),
+            });
+        }
+        for (i, (v, &x)) in self.inputs.iter().zip(inputs).enumerate() {
+            if !x.is_finite() {
+                return Err(FuzzyError::NonFiniteInput {
+                    variable: self.def.inputs[i].name.clone(),
+                    value: x,
+                });
+            }
+            let x = if x < v.min || x > v.max {
+                match v.policy {
+                    RangePolicy::Error => {
+                        return Err(FuzzyError::InputOutOfRange {
+                            variable: self.def.inputs[i].name.clone(),
+                            value: x,
+                            min: v.min,
+                            max: v.max,
+                        });
+                    }
+                    RangePolicy::Clamp => x.clamp(v.min, v.max),
+                    RangePolicy::AsGiven => x,
+                }
+            } else {
+                x
+            };
+            for (k, m) in v.shapes.iter().enumerate() {
+                s.mu[v.offset + k] = m.degree(x);
+            }
+        }
+        let n = self.n_mu;
+        let (mu, neg) = s.mu.split_at_mut(n);
+        for (d, m) in neg[..n].iter_mut().zip(mu.iter()) {
+            *d = 1.0 - *m;
+        }
+        Ok(())
+    }
+
+    /// Mamdani firing: each rule's antecedent under its block's operators, times its weight.
+    fn fire_standard(&self, s: &mut Scratch) {
+        let mu = &s.mu[..2 * self.n_mu];
+        for (ri, r) in self.rules.iter().enumerate() {
+            let (l0, l1) = (r.lits.0 as usize, r.lits.1 as usize);
+            let lit = |k: usize| mu[self.lits[k] as usize];
+            let v = match r.form {
+                Form::Single => lit(l0),
+                Form::Min2 => {
+                    let (a, b) = (lit(l0), lit(l0 + 1));
+                    if b < a { b } else { a }
+                }
+                Form::Prod2 => lit(l0) * lit(l0 + 1),
+                Form::Max2 => {
+                    let (a, b) = (lit(l0), lit(l0 + 1));
+                    if b > a { b } else { a }
+                }
+                Form::PSum2 => {
+                    let (a, b) = (lit(l0), lit(l0 + 1));
+                    a + b - a * b
+                }
+                Form::FlatAnd => {
+                    let and = self.blocks[r.block as usize].0;
+                    fold(&self.lits[l0..l1], mu, |a, b| and.apply(a, b))
+                }
+                Form::FlatOr => {
+                    let or = self.blocks[r.block as usize].1;
+                    fold(&self.lits[l0..l1], mu, |a, b| or.apply(a, b))
+                }
+                Form::General => {
+                    let (and, or) = self.blocks[r.block as usize];
+                    let ops = &self.ops[r.ops.0 as usize..r.ops.1 as usize];
+                    run_ops(ops, mu, &mut s.stack, and, or)
+                }
+            };
+            s.strengths[ri] = r.weight * v;
+        }
+    }
+
+    /// Intuitionistic (vague) firing: non-membership by the Sugeno complement, AND as
+    /// (min mu, max nu) and OR the reverse, the strength the midpoint of `[mu, 1 - nu]`.
+    fn fire_intuitionistic(&self, s: &mut Scratch, lambda: f64) {
+        let n = self.n_mu;
+        for k in 0..n {
+            let m = s.mu[k];
+            let nu = (1.0 - m) / (1.0 + lambda * m);
+            s.nu[k] = nu;
+            // A negated proposition swaps membership and non-membership.
+            s.mu[n + k] = nu;
+            s.nu[n + k] = m;
+        }
+        for (ri, r) in self.rules.iter().enumerate() {
+            let l0 = r.lits.0 as usize;
+            let (m, nu) = match r.form {
+                // Two propositions: intuitionistic AND is (min mu, max nu), OR the reverse,
+                // whatever the block's operators.
+                Form::Min2 | Form::Prod2 | Form::Max2 | Form::PSum2 => {
+                    let (a, b) = (self.lits[l0] as usize, self.lits[l0 + 1] as usize);
+                    let (ma, mb, na, nb) = (s.mu[a], s.mu[b], s.nu[a], s.nu[b]);
+                    if matches!(r.form, Form::Min2 | Form::Prod2) {
+                        (ma.min(mb), na.max(nb))
+                    } else {
+                        (ma.max(mb), na.min(nb))
+                    }
+                }
+                Form::Single => {
+                    let a = self.lits[l0] as usize;
+                    (s.mu[a], s.nu[a])
+                }
+                Form::FlatAnd | Form::FlatOr | Form::General => {
+                    let ops = &self.ops[r.ops.0 as usize..r.ops.1 as usize];
+                    run_ops_ifs(ops, &s.mu, &s.nu, &mut s.stack, &mut s.stack_nu)
+                }
+            };
+            // The midpoint of the vague interval [mu, 1 - nu].
+            s.strengths[ri] = r.weight * (0.5 * (1.0 + m - nu)).clamp(0.0, 1.0);
+        }
+    }
+
+    /// Collects output `oi`'s contributions into `s.contribs` (and per-term activations into
+    /// `s.slots`).
+    pub(super) fn collect(&self, s: &mut Scratch, oi: usize) {
+        let o = &self.outputs[oi];
+        s.contribs.clear();
+        let nt = o.shape.shapes.len();
+        match o.shape.aggregation {
+            Aggregation::Maximum => {
+                let slots = &mut s.slots[..2 * nt];
+                slots.fill(0.0);
+                for &(ri, k) in &o.slots {
+                    let w = s.strengths[ri as usize];
+                    let k = k as usize;
+                    if w > slots[k] {
+                        slots[k] = w;
+                    }
+                }
+                for (k, &w) in slots.iter().enumerate() {
+                    if w > 0.0 {
+                        s.contribs.push(Contribution {
+                            term: k / 2,
+                            w,
+                            imp: if k % 2 == 0 {
+                                Implication::Minimum
+                            } else {
+                                Implication::AlgebraicProduct
+                            },
+                        });
+                    }
+                }
+            }
+            Aggregation::BoundedSum => {
+                for &ci in &o.cons {
+                    let c = self.cons[ci as usize];
+                    let w = s.strengths[self.rule_of(ci)];
+                    if w > 0.0 {
+                        s.contribs.push(Contribution {
+                            term: c.term as usize,
+                            w,
+                            imp: c.imp,
+                        });
+                    }
+                }
+            }
+        }
+    }
+
+    #[inline]
+    pub(super) fn rule_of(&self, ci: u32) -> usize {
+        self.cons[ci as usize].rule as usize
+    }
+}
+
+#[inline]
+fn fold(lits: &[u32], mu: &[f64], f: impl Fn(f64, f64) -> f64) -> f64 {
+    let mut acc = mu[lits[0] as usize];
+    for &i in &lits[1..] {
+        acc = f(acc, mu[i as usize]);
+    }
+    acc
+}
+
+fn run_ops(ops: &[Op], mu: &[f64], stack: &mut Vec<f64>, and: TNorm, or: SNorm) -> f64 {
+    stack.clear();
+    for op in ops {
+        match *op {
+            Op::Lit(i) => stack.push(mu[i as usize]),
+            Op::And(n) | Op::Or(n) => {
+                let at = stack.len() - n as usize;
+                let mut acc = stack[at];
+                for &v in &stack[at + 1..] {
+                    acc = if matches!(op, Op::And(_)) {
+                        and.apply(acc, v)
+                    } else {
+                        or.apply(acc, v)
+                    };
+                }
+                stack.truncate(at);
+                stack.push(acc);
+            }
+        }
+    }
+    stack.pop().unwrap_or(0.0)
+}
+
+fn run_ops_ifs(
+    ops: &[Op],
+    mu: &[f64],
+    nu: &[f64],
+    sm: &mut Vec<f64>,
+    sn: &mut Vec<f64>,
+) -> (f64, f64) {
+    sm.clear();
+    sn.clear();
+    for op in ops {
+        match *op {
+            Op::Lit(i) => {
+                sm.push(mu[i as usize]);
+                sn.push(nu[i as usize]);
+            }
+            Op::And(n) | Op::Or(n) => {
+                let at = sm.len() - n as usize;
+                let (mut am, mut an) = (sm[at], sn[at]);
+                for k in at + 1..sm.len() {
+                    if matches!(op, Op::And(_)) {
+                        am = am.min(sm[k]);
+                        an = an.max(sn[k]);
+                    } else {
+                        am = am.max(sm[k]);
+                        an = an.min(sn[k]);
+                    }
+                }
+                sm.truncate(at);
+                sn.truncate(at);
+                sm.push(am);
+                sn.push(an);
+            }
+        }
+    }
+    (sm.pop().unwrap_or(0.0), sn.pop().unwrap_or(1.0))
+}
