@@ -1,6 +1,27 @@
 //! The one error type of this crate.
 
+use std::borrow::Cow;
+
 use thiserror::Error;
+
+use crate::limits::MAX_QUOTED_CHARS;
+
+/// "rule 3 of block 'name'" (or "of rule block 2" when unnamed), counting from 1.
+fn rule_at(block: &str, block_index: usize, rule: usize) -> String {
+    if block.is_empty() {
+        format!("rule {} of rule block {}", rule + 1, block_index + 1)
+    } else {
+        format!("rule {} of block '{block}'", rule + 1)
+    }
+}
+
+/// `s`, cut to [`MAX_QUOTED_CHARS`] characters with an ellipsis when longer.
+pub(crate) fn short(s: &str) -> Cow<'_, str> {
+    match s.char_indices().nth(MAX_QUOTED_CHARS) {
+        None => Cow::Borrowed(s),
+        Some((at, _)) => Cow::Owned(format!("{}…", &s[..at])),
+    }
+}
 
 /// Everything that can go wrong when building or evaluating a fuzzy engine.
 ///
@@ -58,42 +79,73 @@ pub enum FuzzyError {
     /// The engine has no input or no output variable.
     #[error("the engine needs at least one {0} variable")]
     MissingVariables(&'static str),
-    /// A rule names a variable the engine does not have (or names an output in an antecedent).
-    #[error("rule {rule} of block '{block}': unknown {role} variable '{variable}'")]
+    /// A rule names a variable the engine does not have.
+    #[error("{}: unknown {role} variable '{variable}'", rule_at(block, *block_index, *rule))]
     UnknownVariable {
-        /// The rule block.
+        /// The rule block's name (may be empty).
         block: String,
-        /// The rule's index within its block (0-based).
+        /// The rule block's index in the engine (0-based).
+        block_index: usize,
+        /// The rule's index within its block (0-based; messages count from 1).
         rule: usize,
         /// "input" or "output".
         role: &'static str,
         /// The name that was not found.
         variable: String,
     },
-    /// A rule names a term its variable does not have.
-    #[error("rule {rule} of block '{block}': variable '{variable}' has no term '{term}'")]
-    UnknownTerm {
-        /// The rule block.
+    /// A rule's antecedent names an output variable (a chained system), which this engine
+    /// does not evaluate.
+    #[error(
+        "{}: output variable '{variable}' in an antecedent is not supported (chained systems)",
+        rule_at(block, *block_index, *rule)
+    )]
+    OutputInAntecedent {
+        /// The rule block's name (may be empty).
         block: String,
-        /// The rule's index within its block (0-based).
+        /// The rule block's index in the engine (0-based).
+        block_index: usize,
+        /// The rule's index within its block (0-based; messages count from 1).
+        rule: usize,
+        /// The output variable.
+        variable: String,
+    },
+    /// A rule names a term its variable does not have.
+    #[error("{}: variable '{variable}' has no term '{term}'", rule_at(block, *block_index, *rule))]
+    UnknownTerm {
+        /// The rule block's name (may be empty).
+        block: String,
+        /// The rule block's index in the engine (0-based).
+        block_index: usize,
+        /// The rule's index within its block (0-based; messages count from 1).
         rule: usize,
         /// The variable.
         variable: String,
         /// The term that was not found.
         term: String,
     },
-    /// A rule is structurally invalid (no consequent, empty AND/OR, bad weight).
-    #[error("rule {rule} of block '{block}': {reason}")]
+    /// A rule is structurally invalid (no consequent, empty AND/OR, bad weight, too deep).
+    #[error("{}: {reason}", rule_at(block, *block_index, *rule))]
     InvalidRule {
-        /// The rule block.
+        /// The rule block's name (may be empty).
         block: String,
-        /// The rule's index within its block (0-based).
+        /// The rule block's index in the engine (0-based).
+        block_index: usize,
+        /// The rule's index within its block (0-based; messages count from 1).
         rule: usize,
         /// What is wrong.
         reason: String,
     },
+    /// A variable or term is named by a keyword of the rule language, so no rule could name
+    /// it and no FLL file could hold it.
+    #[error("'{name}' cannot name a {kind}: it is a keyword of the rule language")]
+    ReservedName {
+        /// "variable" or "term of 'x'".
+        kind: String,
+        /// The keyword.
+        name: String,
+    },
     /// A rule's text could not be parsed.
-    #[error("cannot parse rule at column {column}: {reason} (in '{text}')")]
+    #[error("cannot parse rule at column {column}: {reason} (in '{}')", short(.text))]
     RuleSyntax {
         /// The rule text.
         text: String,
@@ -101,6 +153,17 @@ pub enum FuzzyError {
         column: usize,
         /// What was expected.
         reason: String,
+    },
+    /// A rule uses a construct of the fuzzylite language this engine does not support (a
+    /// hedge other than `not`).
+    #[error("rule at column {column}: unsupported: {construct} (in '{}')", short(.text))]
+    RuleUnsupported {
+        /// The rule text.
+        text: String,
+        /// 1-based column of the construct.
+        column: usize,
+        /// What is not supported.
+        construct: String,
     },
     /// A configuration parameter outside its domain (resolution 0, non-finite default, ...).
     #[error("invalid parameter {name}: {reason}")]

@@ -8,6 +8,7 @@ mod error;
 pub mod fis;
 pub mod fll;
 pub mod intuitionistic;
+pub mod limits;
 mod membership;
 mod ops;
 pub mod presets;

@@ -5,6 +5,7 @@ use std::fmt;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
+use crate::limits::MAX_RULE_DEPTH;
 use crate::{FuzzyError, Implication, SNorm, TNorm};
 
 /// An antecedent expression: propositions joined by AND and OR.
@@ -52,71 +53,103 @@ impl Expr {
 
     /// `self and other`, flattening nested conjunctions.
     #[must_use]
-    pub fn and(self, other: Expr) -> Self {
-        match self {
-            Expr::And(mut v) => {
-                v.push(other);
-                Expr::And(v)
-            }
-            e => Expr::And(vec![e, other]),
+    pub fn and(mut self, other: Expr) -> Self {
+        if let Expr::And(v) = &mut self {
+            v.push(other);
+            self
+        } else {
+            Expr::And(vec![self, other])
         }
     }
 
     /// `self or other`, flattening nested disjunctions.
     #[must_use]
-    pub fn or(self, other: Expr) -> Self {
-        match self {
-            Expr::Or(mut v) => {
-                v.push(other);
-                Expr::Or(v)
-            }
-            e => Expr::Or(vec![e, other]),
+    pub fn or(mut self, other: Expr) -> Self {
+        if let Expr::Or(v) = &mut self {
+            v.push(other);
+            self
+        } else {
+            Expr::Or(vec![self, other])
         }
     }
 
-    fn fmt_prec(&self, f: &mut fmt::Formatter<'_>, parent_is_and: bool) -> fmt::Result {
-        match self {
-            Expr::Is {
-                variable,
-                term,
-                negated,
-            } => {
-                if *negated {
-                    write!(f, "{variable} is not {term}")
-                } else {
-                    write!(f, "{variable} is {term}")
-                }
-            }
-            Expr::And(v) => join(f, v, " and ", true),
-            Expr::Or(v) => {
-                let _ = parent_is_and;
-                join(f, v, " or ", false)
+    /// The depth of the tree: 1 for a proposition, one more for each AND / OR level. Computed
+    /// without recursion, so it is safe on any tree.
+    #[must_use]
+    pub fn depth(&self) -> usize {
+        let mut deepest = 0;
+        let mut stack = vec![(self, 1usize)];
+        while let Some((e, d)) = stack.pop() {
+            deepest = deepest.max(d);
+            if let Expr::And(v) | Expr::Or(v) = e {
+                stack.extend(v.iter().map(|c| (c, d + 1)));
             }
         }
+        deepest
     }
 }
 
-fn join(f: &mut fmt::Formatter<'_>, v: &[Expr], sep: &str, is_and: bool) -> fmt::Result {
-    for (k, e) in v.iter().enumerate() {
-        if k > 0 {
-            f.write_str(sep)?;
-        }
-        // Parenthesise every nested AND / OR, so the text keeps the tree exactly whatever
-        // precedence the reader gives `and` and `or`.
-        if matches!(e, Expr::And(_) | Expr::Or(_)) {
-            f.write_str("(")?;
-            e.fmt_prec(f, false)?;
-            f.write_str(")")?;
-        } else {
-            e.fmt_prec(f, is_and)?;
-        }
-    }
-    Ok(())
+/// A piece of an expression's text: a sub-expression still to write, or literal text.
+enum Piece<'a> {
+    Expr(&'a Expr),
+    Text(&'static str),
 }
 
 impl fmt::Display for Expr {
+    /// Every nested AND / OR is parenthesised, so the text keeps the tree exactly whatever
+    /// precedence the reader gives `and` and `or`. Written with an explicit stack: any depth
+    /// is safe.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        self.fmt_prec(f, false)
+        let mut stack = vec![Piece::Expr(self)];
+        while let Some(p) = stack.pop() {
+            match p {
+                Piece::Text(t) => f.write_str(t)?,
+                Piece::Expr(Expr::Is {
+                    variable,
+                    term,
+                    negated,
+                }) => {
+                    let not = if *negated { "not " } else { "" };
+                    write!(f, "{variable} is {not}{term}")?;
+                }
+                Piece::Expr(e @ (Expr::And(v) | Expr::Or(v))) => {
+                    let sep = if matches!(e, Expr::And(_)) {
+                        " and "
+                    } else {
+                        " or "
+                    };
+                    for (k, c) in v.iter().enumerate().rev() {
+                        let nested = matches!(c, Expr::And(_) | Expr::Or(_));
+                        if nested {
+                            stack.push(Piece::Text(")"));
+                        }
+                        stack.push(Piece::Expr(c));
+                        if nested {
+                            stack.push(Piece::Text("("));
+                        }
+                        if k > 0 {
+                            stack.push(Piece::Text(sep));
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Expr {
+    /// Drops the tree without recursion, so that a tree of any depth is safe to drop.
+    fn drop(&mut self) {
+        let mut stack = match self {
+            Expr::And(v) | Expr::Or(v) => std::mem::take(v),
+            Expr::Is { .. } => return,
+        };
+        while let Some(mut e) = stack.pop() {
+            if let Expr::And(v) | Expr::Or(v) = &mut e {
+                stack.append(v);
+            }
+        }
     }
 }
 
@@ -290,6 +323,8 @@ struct Parser<'a> {
     text: &'a str,
     toks: Vec<(usize, &'a str)>,
     pos: usize,
+    /// Open parentheses around the current position.
+    depth: usize,
 }
 
 impl<'a> Parser<'a> {
@@ -316,20 +351,28 @@ impl<'a> Parser<'a> {
                 toks.push((start, &text[start..i]));
             }
         }
-        Self { text, toks, pos: 0 }
+        Self {
+            text,
+            toks,
+            pos: 0,
+            depth: 0,
+        }
     }
 
-    fn err(&self, reason: impl Into<String>) -> FuzzyError {
-        let column = self
-            .toks
+    /// The 1-based column (in characters) of the current token, or one past the end.
+    fn column(&self) -> usize {
+        self.toks
             .get(self.pos)
             .map_or(self.text.chars().count(), |t| {
                 self.text[..t.0].chars().count()
             })
-            + 1;
+            + 1
+    }
+
+    fn err(&self, reason: impl Into<String>) -> FuzzyError {
         FuzzyError::RuleSyntax {
             text: self.text.to_owned(),
-            column,
+            column: self.column(),
             reason: reason.into(),
         }
     }
@@ -392,6 +435,13 @@ impl<'a> Parser<'a> {
         if self.pos < self.toks.len() {
             return Err(self.err("unexpected text after the rule"));
         }
+        let depth = antecedent.depth();
+        if depth > MAX_RULE_DEPTH {
+            self.pos = 0;
+            return Err(self.err(format!(
+                "the antecedent is nested {depth} deep, more than {MAX_RULE_DEPTH} (frta_fuzzy::limits::MAX_RULE_DEPTH)"
+            )));
+        }
         Ok(Rule {
             antecedent,
             consequents,
@@ -427,9 +477,16 @@ impl<'a> Parser<'a> {
 
     fn atom(&mut self) -> Result<Expr, FuzzyError> {
         if self.peek() == Some("(") {
+            if self.depth >= MAX_RULE_DEPTH {
+                return Err(self.err(format!(
+                    "parentheses nested deeper than {MAX_RULE_DEPTH} (frta_fuzzy::limits::MAX_RULE_DEPTH)"
+                )));
+            }
             self.pos += 1;
+            self.depth += 1;
             let e = self.or_expr()?;
             self.expect(")")?;
+            self.depth -= 1;
             return Ok(e);
         }
         let variable = self.name("an input variable or '('")?;
@@ -441,7 +498,12 @@ impl<'a> Parser<'a> {
             false
         };
         if let Some(h) = self.peek().filter(|t| is_unsupported_hedge(t)) {
-            return Err(self.err(format!("the hedge '{h}' is not supported (only 'not' is)")));
+            let column = self.column();
+            return Err(FuzzyError::RuleUnsupported {
+                text: self.text.to_owned(),
+                column,
+                construct: format!("the hedge '{h}' (only 'not' is supported)"),
+            });
         }
         let term = self.name("a term")?;
         Ok(Expr::Is {
@@ -451,6 +513,13 @@ impl<'a> Parser<'a> {
         })
     }
 }
+
+/// The words of the rule language: keywords and hedges. No variable or term may be named by
+/// one (a rule could not name it).
+pub(crate) const RESERVED_WORDS: [&str; 12] = [
+    "if", "then", "is", "and", "or", "with", "not", "very", "somewhat", "seldom", "extremely",
+    "any",
+];
 
 fn is_keyword(t: &str) -> bool {
     matches!(t, "if" | "then" | "is" | "and" | "or" | "with" | "not")

@@ -208,7 +208,10 @@ proptest! {
         let e = s.engine(Defuzzifier::Centroid);
         let got = e.eval_one(&[s.x]).expect("no error under the NaN policy");
         if let Some(want) = s.brute_centroid(400_000) {
-            prop_assert!((got - want).abs() < 1e-9 * s.span.max(1.0), "exact {got} brute {want}");
+            // The midpoint rule's own error at a kink is about (h^2 / 8) x the slope jump,
+            // with h = span / 400 000; narrow terms have steep slopes: 1e-7 of the span bounds
+            // it, and still separates exact from sampled (about 1e-4 at 1 000 points).
+            prop_assert!((got - want).abs() < 1e-7 * s.span.max(1.0), "exact {got} brute {want}");
         }
     }
 

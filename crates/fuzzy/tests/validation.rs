@@ -124,7 +124,7 @@ fn rejects_unknown_variables_terms_and_bad_rules() {
     let d =
         base().rule_block(RuleBlock::new("s").rule(Rule::when(Expr::is("y", "a")).then("y", "a")));
     match d.build() {
-        Err(e @ FuzzyError::UnknownVariable { .. }) => {
+        Err(e @ FuzzyError::OutputInAntecedent { .. }) => {
             assert!(e.to_string().contains("not supported"), "{e}")
         }
         other => panic!("{other:?}"),

@@ -9,11 +9,30 @@ use crate::{
     Aggregation, Defuzzifier, Engine, EngineBuilder, Expr, FuzzyError, Implication, Rule,
     RuleBlock, SNorm, SampleGrid, TNorm, Term,
 };
+use crate::limits::{MAX_RESOLUTION, MAX_RULE_DEPTH, MAX_SMOOTH_KNOTS};
+use crate::rule::RESERVED_WORDS;
 
 fn valid_name(s: &str) -> bool {
     !s.is_empty()
         && s.chars()
             .all(|c| c.is_alphanumeric() || c == '_' || c == '.')
+}
+
+/// A variable's or term's name: valid characters, and not a word of the rule language.
+fn check_name(kind: impl Fn() -> String, name: &str) -> Result<(), FuzzyError> {
+    if !valid_name(name) {
+        return Err(FuzzyError::InvalidName {
+            kind: kind(),
+            name: name.into(),
+        });
+    }
+    if RESERVED_WORDS.contains(&name) {
+        return Err(FuzzyError::ReservedName {
+            kind: kind(),
+            name: name.into(),
+        });
+    }
+    Ok(())
 }
 
 impl Engine {
@@ -53,10 +72,23 @@ fn check_settings(def: &EngineBuilder) -> Result<(), FuzzyError> {
     if def.outputs.is_empty() {
         return Err(FuzzyError::MissingVariables("output"));
     }
-    if def.smooth_knots < 2 {
+    if !(2..=MAX_SMOOTH_KNOTS).contains(&def.smooth_knots) {
         return Err(FuzzyError::InvalidParameter {
             name: "smooth_knots".into(),
-            reason: format!("must be at least 2, got {}", def.smooth_knots),
+            reason: format!(
+                "must be from 2 to {MAX_SMOOTH_KNOTS} (frta_fuzzy::limits::MAX_SMOOTH_KNOTS), got {}",
+                def.smooth_knots
+            ),
+        });
+    }
+    let bad_char = |c: char| c.is_control() || matches!(c, '#' | '%' | '\'');
+    if def.name.contains(bad_char) || def.name.trim() != def.name {
+        return Err(FuzzyError::InvalidParameter {
+            name: "engine name".into(),
+            reason: format!(
+                "'{}' has a control character, '#', '%', a quote, or space at an end: FLL and FIS files could not hold it",
+                crate::error::short(&def.name).escape_debug()
+            ),
         });
     }
     Ok(())
@@ -70,12 +102,7 @@ fn check_variable(
     terms: &[Term],
     names: &mut HashSet<String>,
 ) -> Result<(), FuzzyError> {
-    if !valid_name(name) {
-        return Err(FuzzyError::InvalidName {
-            kind: "variable".into(),
-            name: name.into(),
-        });
-    }
+    check_name(|| "variable".into(), name)?;
     if !names.insert(name.to_owned()) {
         return Err(FuzzyError::DuplicateName {
             kind: "variable".into(),
@@ -96,12 +123,7 @@ fn check_variable(
     }
     let mut term_names = HashSet::new();
     for t in terms {
-        if !valid_name(&t.name) {
-            return Err(FuzzyError::InvalidName {
-                kind: format!("term of '{name}'"),
-                name: t.name.clone(),
-            });
-        }
+        check_name(|| format!("term of '{name}'"), &t.name)?;
         if !term_names.insert(t.name.as_str()) {
             return Err(FuzzyError::DuplicateName {
                 kind: format!("term of '{name}'"),
@@ -155,10 +177,12 @@ fn check_defuzzifier(output: &str, d: Defuzzifier) -> Result<(), FuzzyError> {
         | Defuzzifier::LargestOfMaximum => return Ok(()),
     };
     let least = if grid == SampleGrid::Inclusive { 2 } else { 1 };
-    if resolution < least {
+    if !(least..=MAX_RESOLUTION).contains(&resolution) {
         return Err(FuzzyError::InvalidParameter {
             name: format!("resolution of output '{output}'"),
-            reason: format!("must be at least {least}, got {resolution}"),
+            reason: format!(
+                "must be from {least} to {MAX_RESOLUTION} (frta_fuzzy::limits::MAX_RESOLUTION), got {resolution}"
+            ),
         });
     }
     Ok(())
@@ -244,6 +268,7 @@ impl Program {
     ) -> Result<(), FuzzyError> {
         let rule_err = |reason: String| FuzzyError::InvalidRule {
             block: b.name.clone(),
+            block_index: bi,
             rule: ri,
             reason,
         };
@@ -253,8 +278,20 @@ impl Program {
         if r.consequents.is_empty() {
             return Err(rule_err("it has no consequent".into()));
         }
+        // Checked before the recursive compilation below, so that it cannot overflow.
+        let nesting = r.antecedent.depth();
+        if nesting > MAX_RULE_DEPTH {
+            return Err(rule_err(format!(
+                "its antecedent is nested {nesting} deep, more than {MAX_RULE_DEPTH} (frta_fuzzy::limits::MAX_RULE_DEPTH)"
+            )));
+        }
         let start = self.ops.len();
-        let depth = compile_expr(&r.antecedent, def, n_mu, &mut self.ops, &b.name, ri)?;
+        let at = RuleAt {
+            block: &b.name,
+            block_index: bi,
+            rule: ri,
+        };
+        let depth = compile_expr(&r.antecedent, def, n_mu, &mut self.ops, &at)?;
         self.max_stack = self.max_stack.max(depth);
         let prog = &self.ops[start..];
         let form = form_of(prog, b);
@@ -270,6 +307,7 @@ impl Program {
             let Some(oi) = def.outputs.iter().position(|o| o.name == c.variable) else {
                 return Err(FuzzyError::UnknownVariable {
                     block: b.name.clone(),
+                    block_index: bi,
                     rule: ri,
                     role: "output",
                     variable: c.variable.clone(),
@@ -278,6 +316,7 @@ impl Program {
             let Some(ti) = def.outputs[oi].terms.iter().position(|t| t.name == c.term) else {
                 return Err(FuzzyError::UnknownTerm {
                     block: b.name.clone(),
+                    block_index: bi,
                     rule: ri,
                     variable: c.variable.clone(),
                     term: c.term.clone(),
@@ -345,13 +384,21 @@ fn buffer_sizes(outputs: &[COutput]) -> (usize, usize, usize) {
     (max_terms, max_contribs, max_xs)
 }
 
+/// Where a rule is, for its errors.
+struct RuleAt<'a> {
+    block: &'a str,
+    block_index: usize,
+    rule: usize,
+}
+
+/// Appends the postfix program of `e` to `ops`; returns its stack depth. Recursive: callers
+/// check the tree's depth first.
 fn compile_expr(
     e: &Expr,
     def: &EngineBuilder,
     n_mu: usize,
     ops: &mut Vec<Op>,
-    block: &str,
-    rule: usize,
+    at: &RuleAt<'_>,
 ) -> Result<usize, FuzzyError> {
     match e {
         Expr::Is {
@@ -364,8 +411,9 @@ fn compile_expr(
                 if v.name == *variable {
                     let Some(k) = v.terms.iter().position(|t| t.name == *term) else {
                         return Err(FuzzyError::UnknownTerm {
-                            block: block.into(),
-                            rule,
+                            block: at.block.into(),
+                            block_index: at.block_index,
+                            rule: at.rule,
                             variable: variable.clone(),
                             term: term.clone(),
                         });
@@ -376,28 +424,34 @@ fn compile_expr(
                 }
                 offset += v.terms.len();
             }
+            if def.outputs.iter().any(|o| o.name == *variable) {
+                return Err(FuzzyError::OutputInAntecedent {
+                    block: at.block.into(),
+                    block_index: at.block_index,
+                    rule: at.rule,
+                    variable: variable.clone(),
+                });
+            }
             Err(FuzzyError::UnknownVariable {
-                block: block.into(),
-                rule,
-                role: if def.outputs.iter().any(|o| o.name == *variable) {
-                    "input (outputs in antecedents are not supported)"
-                } else {
-                    "input"
-                },
+                block: at.block.into(),
+                block_index: at.block_index,
+                rule: at.rule,
+                role: "input",
                 variable: variable.clone(),
             })
         }
         Expr::And(items) | Expr::Or(items) => {
             if items.is_empty() {
                 return Err(FuzzyError::InvalidRule {
-                    block: block.into(),
-                    rule,
+                    block: at.block.into(),
+                    block_index: at.block_index,
+                    rule: at.rule,
                     reason: "an empty AND/OR".into(),
                 });
             }
             let mut depth = 0;
             for (k, it) in items.iter().enumerate() {
-                depth = depth.max(k + compile_expr(it, def, n_mu, ops, block, rule)?);
+                depth = depth.max(k + compile_expr(it, def, n_mu, ops, at)?);
             }
             let n = items.len() as u32;
             ops.push(if matches!(e, Expr::And(_)) {
