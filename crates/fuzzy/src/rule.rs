@@ -517,7 +517,17 @@ impl<'a> Parser<'a> {
 /// The words of the rule language: keywords and hedges. No variable or term may be named by
 /// one (a rule could not name it).
 pub(crate) const RESERVED_WORDS: [&str; 12] = [
-    "if", "then", "is", "and", "or", "with", "not", "very", "somewhat", "seldom", "extremely",
+    "if",
+    "then",
+    "is",
+    "and",
+    "or",
+    "with",
+    "not",
+    "very",
+    "somewhat",
+    "seldom",
+    "extremely",
     "any",
 ];
 

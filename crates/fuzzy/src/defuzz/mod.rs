@@ -245,4 +245,3 @@ pub(crate) struct Maxima {
     pub(crate) largest: f64,
     pub(crate) mean: f64,
 }
-

@@ -5,12 +5,12 @@ use std::collections::HashSet;
 
 use super::compiled::{CCons, CInput, COutput, CRule, Form, Op};
 use crate::defuzz::{OutputShape, PlTerm};
+use crate::limits::{MAX_RESOLUTION, MAX_RULE_DEPTH, MAX_SMOOTH_KNOTS};
+use crate::rule::RESERVED_WORDS;
 use crate::{
     Aggregation, Defuzzifier, Engine, EngineBuilder, Expr, FuzzyError, Implication, Rule,
     RuleBlock, SNorm, SampleGrid, TNorm, Term,
 };
-use crate::limits::{MAX_RESOLUTION, MAX_RULE_DEPTH, MAX_SMOOTH_KNOTS};
-use crate::rule::RESERVED_WORDS;
 
 fn valid_name(s: &str) -> bool {
     !s.is_empty()

@@ -21,7 +21,6 @@
 //! rule blocks, `lock-previous: true` (it needs state an immutable engine does not keep), and
 //! output variables in antecedents (chained systems).
 
-
 mod read;
 mod write;
 
@@ -68,4 +67,3 @@ pub(crate) fn parse_num(s: &str) -> Option<f64> {
         _ => s.parse::<f64>().ok().filter(|v| v.is_finite()),
     }
 }
-

@@ -324,21 +324,27 @@ impl Reader {
                 block.conjunction = match v {
                     "Minimum" | "none" | "" => TNorm::Minimum,
                     "AlgebraicProduct" => TNorm::AlgebraicProduct,
-                    other => return Err(unsupported(line, format!("conjunction '{}'", short(other)))),
+                    other => {
+                        return Err(unsupported(line, format!("conjunction '{}'", short(other))));
+                    }
                 };
             }
             "disjunction" => {
                 block.disjunction = match v {
                     "Maximum" | "none" | "" => SNorm::Maximum,
                     "AlgebraicSum" => SNorm::AlgebraicSum,
-                    other => return Err(unsupported(line, format!("disjunction '{}'", short(other)))),
+                    other => {
+                        return Err(unsupported(line, format!("disjunction '{}'", short(other))));
+                    }
                 };
             }
             "implication" => {
                 block.implication = match v {
                     "Minimum" | "none" | "" => Implication::Minimum,
                     "AlgebraicProduct" => Implication::AlgebraicProduct,
-                    other => return Err(unsupported(line, format!("implication '{}'", short(other)))),
+                    other => {
+                        return Err(unsupported(line, format!("implication '{}'", short(other))));
+                    }
                 };
             }
             "activation" => {
@@ -459,9 +465,10 @@ fn no_fire(e: &Entry<'_>) -> Result<NoFirePolicy, FuzzyError> {
     Ok(match e.value {
         "error" => NoFirePolicy::Error,
         "nan" | "NaN" => NoFirePolicy::Value(f64::NAN),
-        v => NoFirePolicy::Value(parse_num(v).ok_or_else(|| {
-            e.err(format!("default '{}' is not a number or nan", short(v)))
-        })?),
+        v => NoFirePolicy::Value(
+            parse_num(v)
+                .ok_or_else(|| e.err(format!("default '{}' is not a number or nan", short(v))))?,
+        ),
     })
 }
 

@@ -128,4 +128,3 @@ fn prefix(grid: SampleGrid) -> &'static str {
         ""
     }
 }
-

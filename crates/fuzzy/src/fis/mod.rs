@@ -1,0 +1,122 @@
+//! MATLAB's Fuzzy Logic Toolbox `.fis` files: read and write Mamdani engines.
+//!
+//! Reading follows MATLAB: `DefuzzMethod` `centroid`, `bisector`, `mom`, `som` and `lom` are
+//! MATLAB's algorithms on its 101-point inclusive grid (the first point where the running area
+//! reaches half for the bisector; the smallest / largest absolute value among the maxima for
+//! `som` / `lom`), inputs outside their range are clamped, and when no rule fires
+//! the output is the middle of its range. Rules are in indexed form
+//! (`1 2 0, 3 (0.5) : 1`: term indices per input, 0 for don't-care, negative for NOT; output
+//! terms; weight; 1 for AND, 2 for OR). Membership functions: `trimf`, `trapmf`, `gaussmf`,
+//! `gbellmf`, `sigmf`. Numbers are written at full precision.
+//!
+//! Extensions (MATLAB would ignore or refuse them, this reader understands them):
+//! `DefuzzMethod='frta_exact_centroid'`, `FrtaResolution=N` (a centroid grid other than 101),
+//! `FrtaDefault=x` / `FrtaDefault='error'` and `FrtaRangePolicy='error'|'asgiven'` on a
+//! variable, so that engines round-trip exactly.
+//!
+//! [`Engine::to_fis`] refuses, with [`FuzzyError::Unsupported`], what MATLAB cannot express:
+//! rectangle and ramp terms, several rule blocks with different operators, antecedents that
+//! are not a flat AND or OR of propositions (one per input at most), bounded-sum aggregation,
+//! midpoint-grid (fuzzylite) sampled defuzzifiers and the exact ones other than the centroid.
+
+mod read;
+mod write;
+
+use crate::defuzz::Method;
+use crate::error::short;
+use crate::{FuzzyError, Membership};
+
+const FIS: &str = "FIS";
+
+/// MATLAB's `DefuzzMethod` names.
+const MATLAB_METHODS: [(Method, &str); 5] = [
+    (Method::Centroid, "centroid"),
+    (Method::Bisector, "bisector"),
+    (Method::SmallestOfMaximum, "som"),
+    (Method::MeanOfMaximum, "mom"),
+    (Method::LargestOfMaximum, "lom"),
+];
+
+/// MATLAB's sampling grid for the centroid.
+pub const FIS_DEFAULT_POINTS: usize = 101;
+
+fn perr(line: usize, message: impl Into<String>) -> FuzzyError {
+    FuzzyError::Parse {
+        format: FIS,
+        line,
+        column: 1,
+        message: message.into(),
+    }
+}
+
+fn unsup(line: usize, feature: impl Into<String>) -> FuzzyError {
+    FuzzyError::Unsupported {
+        format: FIS,
+        line,
+        feature: feature.into(),
+    }
+}
+
+fn unquote(v: &str) -> &str {
+    v.trim().trim_matches('\'')
+}
+
+fn mf(line: usize, kind: &str, p: &[f64]) -> Result<Membership, FuzzyError> {
+    let need = |n: usize| {
+        if p.len() == n {
+            Ok(())
+        } else {
+            Err(perr(
+                line,
+                format!("'{kind}' takes {n} parameters, got {}", p.len()),
+            ))
+        }
+    };
+    Ok(match kind {
+        "trimf" => {
+            need(3)?;
+            Membership::Triangle {
+                a: p[0],
+                b: p[1],
+                c: p[2],
+            }
+        }
+        "trapmf" => {
+            need(4)?;
+            Membership::Trapezoid {
+                a: p[0],
+                b: p[1],
+                c: p[2],
+                d: p[3],
+            }
+        }
+        "gaussmf" => {
+            need(2)?;
+            Membership::Gaussian {
+                sigma: p[0],
+                mean: p[1],
+            }
+        }
+        "gbellmf" => {
+            need(3)?;
+            Membership::Bell {
+                width: p[0],
+                slope: p[1],
+                center: p[2],
+            }
+        }
+        "sigmf" => {
+            need(2)?;
+            Membership::Sigmoid {
+                slope: p[0],
+                inflection: p[1],
+            }
+        }
+        other => {
+            return Err(unsup(
+                line,
+                format!("membership function '{}'", short(other)),
+            ));
+        }
+    })
+}

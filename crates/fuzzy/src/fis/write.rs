@@ -1,0 +1,225 @@
+//! Writing FIS: what MATLAB can express, checked first; then the sections.
+
+use std::fmt::Write as _;
+
+use super::{FIS_DEFAULT_POINTS, MATLAB_METHODS, unsup};
+use crate::defuzz::Method;
+use crate::fll::num;
+use crate::{
+    Aggregation, Defuzzifier, Engine, EngineBuilder, Expr, FuzzyError, Implication, Membership,
+    NoFirePolicy, RangePolicy, Rule, SNorm, SampleGrid, TNorm, Term,
+};
+
+fn no<T>(feature: impl Into<String>) -> Result<T, FuzzyError> {
+    Err(unsup(0, feature))
+}
+
+impl Engine {
+    /// Writes the engine as a MATLAB `.fis` file (see the [module docs](crate::fis)).
+    ///
+    /// # Errors
+    /// [`FuzzyError::Unsupported`] for what `.fis` cannot express.
+    pub fn to_fis(&self) -> Result<String, FuzzyError> {
+        let d = self.definition();
+        let (and, or, imp) = operators(d)?;
+        let (method, resolution) = defuzzifier(d)?;
+        if d.outputs
+            .iter()
+            .any(|o| o.aggregation != Aggregation::Maximum)
+        {
+            return no("aggregation other than max");
+        }
+        let mut s = String::new();
+        let n_rules: usize = d.rule_blocks.iter().map(|b| b.rules.len()).sum();
+        let _ = writeln!(
+            s,
+            "[System]\nName='{}'\nType='mamdani'\nVersion=2.0",
+            d.name
+        );
+        let _ = writeln!(
+            s,
+            "NumInputs={}\nNumOutputs={}\nNumRules={n_rules}",
+            d.inputs.len(),
+            d.outputs.len()
+        );
+        let pick = |alt: bool, a: &'static str, b: &'static str| if alt { a } else { b };
+        let _ = writeln!(
+            s,
+            "AndMethod='{}'",
+            pick(and == TNorm::AlgebraicProduct, "prod", "min")
+        );
+        let _ = writeln!(
+            s,
+            "OrMethod='{}'",
+            pick(or == SNorm::AlgebraicSum, "probor", "max")
+        );
+        let _ = writeln!(
+            s,
+            "ImpMethod='{}'",
+            pick(imp == Implication::AlgebraicProduct, "prod", "min")
+        );
+        let _ = writeln!(s, "AggMethod='max'\nDefuzzMethod='{method}'");
+        if resolution != FIS_DEFAULT_POINTS {
+            let _ = writeln!(s, "FrtaResolution={resolution}");
+        }
+        variables(&mut s, d)?;
+        s.push_str("\n[Rules]\n");
+        for r in d.rule_blocks.iter().flat_map(|b| &b.rules) {
+            rule(&mut s, d, r)?;
+        }
+        Ok(s)
+    }
+}
+
+/// The one set of operators of every rule block.
+fn operators(d: &EngineBuilder) -> Result<(TNorm, SNorm, Implication), FuzzyError> {
+    let ops = d.rule_blocks.first().map_or(
+        (TNorm::Minimum, SNorm::Maximum, Implication::Minimum),
+        |b| (b.conjunction, b.disjunction, b.implication),
+    );
+    if d.rule_blocks
+        .iter()
+        .any(|b| (b.conjunction, b.disjunction, b.implication) != ops)
+    {
+        return no("rule blocks with different operators");
+    }
+    Ok(ops)
+}
+
+/// MATLAB's name and grid size of the one defuzzifier of every output.
+fn defuzzifier(d: &EngineBuilder) -> Result<(&'static str, usize), FuzzyError> {
+    let defuzz = d.outputs.first().map(|o| o.defuzzifier);
+    if d.outputs.iter().any(|o| Some(o.defuzzifier) != defuzz) {
+        return no("outputs with different defuzzifiers");
+    }
+    match defuzz.map(Defuzzifier::parts) {
+        Some((m, Some((resolution, SampleGrid::Inclusive)))) => {
+            let name = MATLAB_METHODS
+                .iter()
+                .find(|x| x.0 == m)
+                .map_or("centroid", |x| x.1);
+            Ok((name, resolution))
+        }
+        Some((Method::Centroid, None)) | None => Ok(("frta_exact_centroid", FIS_DEFAULT_POINTS)),
+        Some(_) => no(format!(
+            "the defuzzifier {defuzz:?} (MATLAB samples on its inclusive grid; the only exact one is the centroid)"
+        )),
+    }
+}
+
+/// `NumMFs` and the `MFk=` lines of a variable.
+fn mfs(s: &mut String, terms: &[Term]) -> Result<(), FuzzyError> {
+    let _ = writeln!(s, "NumMFs={}", terms.len());
+    for (k, t) in terms.iter().enumerate() {
+        let (kind, p) = match t.membership {
+            Membership::Triangle { a, b, c } => ("trimf", vec![a, b, c]),
+            Membership::Trapezoid { a, b, c, d } => ("trapmf", vec![a, b, c, d]),
+            Membership::Gaussian { mean, sigma } => ("gaussmf", vec![sigma, mean]),
+            Membership::Bell {
+                center,
+                width,
+                slope,
+            } => ("gbellmf", vec![width, slope, center]),
+            Membership::Sigmoid { inflection, slope } => ("sigmf", vec![slope, inflection]),
+            other => return no(format!("{} terms (term '{}')", other.kind(), t.name)),
+        };
+        let p: Vec<String> = p.into_iter().map(num).collect();
+        let _ = writeln!(s, "MF{}='{}':'{kind}',[{}]", k + 1, t.name, p.join(" "));
+    }
+    Ok(())
+}
+
+/// The `[InputN]` and `[OutputN]` sections.
+fn variables(s: &mut String, d: &EngineBuilder) -> Result<(), FuzzyError> {
+    for (k, v) in d.inputs.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "\n[Input{}]\nName='{}'\nRange=[{} {}]",
+            k + 1,
+            v.name,
+            num(v.min),
+            num(v.max)
+        );
+        match v.range_policy {
+            RangePolicy::Clamp => {}
+            RangePolicy::AsGiven => s.push_str("FrtaRangePolicy='asgiven'\n"),
+            _ => s.push_str("FrtaRangePolicy='error'\n"),
+        }
+        mfs(s, &v.terms)?;
+    }
+    for (k, v) in d.outputs.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "\n[Output{}]\nName='{}'\nRange=[{} {}]",
+            k + 1,
+            v.name,
+            num(v.min),
+            num(v.max)
+        );
+        match v.no_fire {
+            NoFirePolicy::Value(x) if x == 0.5 * (v.min + v.max) => {}
+            NoFirePolicy::Value(x) => {
+                let _ = writeln!(s, "FrtaDefault={}", num(x));
+            }
+            _ => s.push_str("FrtaDefault='error'\n"),
+        }
+        mfs(s, &v.terms)?;
+    }
+    Ok(())
+}
+
+/// One rule in indexed form, if its antecedent is a flat AND or OR with one proposition per
+/// input at most.
+fn rule(s: &mut String, d: &EngineBuilder, r: &Rule) -> Result<(), FuzzyError> {
+    let (props, conn) = match &r.antecedent {
+        e @ Expr::Is { .. } => (vec![e], 1),
+        Expr::And(v) => (v.iter().collect(), 1),
+        Expr::Or(v) => (v.iter().collect(), 2),
+    };
+    let mut ins = vec![0i64; d.inputs.len()];
+    for p in props {
+        let Expr::Is {
+            variable,
+            term,
+            negated,
+        } = p
+        else {
+            return no("nested AND / OR in an antecedent");
+        };
+        let Some(i) = d.inputs.iter().position(|v| &v.name == variable) else {
+            return no("an antecedent on an output variable");
+        };
+        let t = d.inputs[i]
+            .terms
+            .iter()
+            .position(|x| &x.name == term)
+            .map_or(0, |t| t as i64 + 1);
+        if ins[i] != 0 {
+            return no("two propositions on one input in a rule");
+        }
+        ins[i] = if *negated { -t } else { t };
+    }
+    let mut outs = vec![0i64; d.outputs.len()];
+    for c in &r.consequents {
+        let Some(o) = d.outputs.iter().position(|v| v.name == c.variable) else {
+            return no("a consequent on an unknown output");
+        };
+        if outs[o] != 0 {
+            return no("two consequents on one output in a rule");
+        }
+        outs[o] = d.outputs[o]
+            .terms
+            .iter()
+            .position(|x| x.name == c.term)
+            .map_or(0, |t| t as i64 + 1);
+    }
+    let join = |v: &[i64]| v.iter().map(i64::to_string).collect::<Vec<_>>().join(" ");
+    let _ = writeln!(
+        s,
+        "{}, {} ({}) : {conn}",
+        join(&ins),
+        join(&outs),
+        num(r.weight)
+    );
+    Ok(())
+}
