@@ -1,11 +1,14 @@
 //! Reading and writing fuzzylite (FLL) and MATLAB (FIS) files.
 
 use frta_fuzzy::{
-    Aggregation, Defuzzifier, Engine, EngineBuilder, Expr, FuzzyError, Implication, InputVariable,
-    Membership, NoFirePolicy, OutputVariable, RangePolicy, Rule, RuleBlock, SNorm, SampleGrid,
-    TNorm, presets,
+    Aggregation, Defuzzifier, Engine, Expr, FuzzyError, Implication, InputVariable, Membership,
+    NoFirePolicy, OutputVariable, RangePolicy, Rule, RuleBlock, SampleGrid, TNorm, presets,
 };
 use proptest::prelude::*;
+
+mod common;
+
+use common::{agree, engine};
 
 const EVERY: &str = include_str!("data/every_construct.fll");
 
@@ -231,30 +234,6 @@ fn bad_files_are_refused_with_line_and_reason() {
     }
 }
 
-fn same(a: f64, b: f64) -> bool {
-    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
-}
-
-fn agree(a: &Engine, b: &Engine, points: &[Vec<f64>]) -> Result<(), String> {
-    let mut oa = vec![0.0; a.num_outputs()];
-    let mut ob = vec![0.0; b.num_outputs()];
-    for p in points {
-        match (a.eval(p, &mut oa), b.eval(p, &mut ob)) {
-            (Ok(()), Ok(())) => {
-                if !oa.iter().zip(&ob).all(|(x, y)| same(*x, *y)) {
-                    return Err(format!("at {p:?}: {oa:?} vs {ob:?}"));
-                }
-            }
-            (ra, rb) => {
-                if ra != rb {
-                    return Err(format!("at {p:?}: {ra:?} vs {rb:?}"));
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
 #[test]
 fn presets_round_trip_through_fll_and_fis() {
     let grid: Vec<Vec<f64>> = (0..=20)
@@ -327,161 +306,6 @@ fn hand_written_fis_matches_matlab_conventions() {
         matches!(rect.to_fis(), Err(FuzzyError::Unsupported { .. })),
         "MATLAB has no rectangle"
     );
-}
-
-/// Every shape (rectangles and ramps are turned into shoulders for `.fis`, which lacks them).
-fn membership() -> impl Strategy<Value = Membership> {
-    (0.0f64..0.3, 0.0f64..0.3, 0.05f64..0.4, 0usize..7).prop_map(|(a, w1, w2, k)| {
-        let (b, c) = (a + w1, a + w1 + w2);
-        match k {
-            0 => Membership::Triangle { a, b, c },
-            1 => Membership::Trapezoid { a, b, c, d: c + w2 },
-            2 => Membership::Gaussian { mean: b, sigma: w2 },
-            3 => Membership::Bell {
-                center: b,
-                width: w2,
-                slope: 1.0 + w1,
-            },
-            4 => Membership::Sigmoid {
-                inflection: b,
-                slope: -10.0 * w2,
-            },
-            5 => Membership::Rectangle { start: a, end: c },
-            _ => Membership::Ramp { start: c, end: a },
-        }
-    })
-}
-
-/// Random engines: two inputs, one or two outputs, random operators and defuzzifiers. With
-/// `fis`, only what `.fis` can express.
-fn engine(fis: bool) -> impl Strategy<Value = EngineBuilder> {
-    (
-        proptest::collection::vec(membership(), 1..4),
-        proptest::collection::vec(membership(), 1..4),
-        proptest::collection::vec(membership(), 1..4),
-        proptest::collection::vec(
-            (
-                0usize..4,
-                0usize..4,
-                0usize..4,
-                any::<bool>(),
-                any::<bool>(),
-                0.0f64..=1.0,
-            ),
-            1..6,
-        ),
-        (0usize..8, any::<bool>(), any::<bool>(), 0usize..3),
-    )
-        .prop_map(move |(i1, i2, o1, rules, (d, flag, flag2, pol))| {
-            let fixup = |m: Membership| match m {
-                Membership::Rectangle { start, end } if fis => Membership::Triangle {
-                    a: start,
-                    b: start,
-                    c: end,
-                },
-                Membership::Ramp { start, end } if fis => Membership::Triangle {
-                    a: end,
-                    b: end,
-                    c: start,
-                },
-                other => other,
-            };
-            let policy = [RangePolicy::Error, RangePolicy::Clamp, RangePolicy::AsGiven][pol];
-            let mut a = InputVariable::new("a", 0.0, 1.0).range_policy(policy);
-            for (k, m) in i1.iter().enumerate() {
-                a = a.term(format!("a{k}"), fixup(*m));
-            }
-            let mut b = InputVariable::new("b", 0.0, 1.0).range_policy(policy);
-            for (k, m) in i2.iter().enumerate() {
-                b = b.term(format!("b{k}"), fixup(*m));
-            }
-            let defuzz = if fis {
-                [
-                    Defuzzifier::Centroid,
-                    Defuzzifier::SampledCentroid {
-                        resolution: 101,
-                        grid: SampleGrid::Inclusive,
-                    },
-                ][d % 2]
-            } else {
-                [
-                    Defuzzifier::Centroid,
-                    Defuzzifier::Bisector,
-                    Defuzzifier::MeanOfMaximum,
-                    Defuzzifier::SampledCentroid {
-                        resolution: 150,
-                        grid: SampleGrid::Midpoint,
-                    },
-                    Defuzzifier::SampledCentroid {
-                        resolution: 101,
-                        grid: SampleGrid::Inclusive,
-                    },
-                    Defuzzifier::SampledBisector {
-                        resolution: 120,
-                        grid: SampleGrid::Midpoint,
-                    },
-                    Defuzzifier::SampledMeanOfMaximum {
-                        resolution: 90,
-                        grid: SampleGrid::Inclusive,
-                    },
-                    Defuzzifier::SampledLargestOfMaximum {
-                        resolution: 80,
-                        grid: SampleGrid::Midpoint,
-                    },
-                ][d]
-            };
-            let no_fire = if flag2 {
-                NoFirePolicy::Value(f64::NAN)
-            } else if flag {
-                NoFirePolicy::Value(0.25)
-            } else {
-                NoFirePolicy::Error
-            };
-            let mut y = OutputVariable::new("y", 0.0, 1.0)
-                .defuzzifier(defuzz)
-                .no_fire(no_fire);
-            if !fis && flag {
-                y = y.aggregation(Aggregation::BoundedSum);
-            }
-            for (k, m) in o1.iter().enumerate() {
-                y = y.term(format!("y{k}"), fixup(*m));
-            }
-            let mut block = RuleBlock::new("r")
-                .conjunction(if flag {
-                    TNorm::AlgebraicProduct
-                } else {
-                    TNorm::Minimum
-                })
-                .disjunction(if flag2 {
-                    SNorm::AlgebraicSum
-                } else {
-                    SNorm::Maximum
-                })
-                .implication(if flag {
-                    Implication::AlgebraicProduct
-                } else {
-                    Implication::Minimum
-                });
-            for (ta, tb, to, neg, or, w) in rules {
-                let pa = if neg {
-                    Expr::is_not("a", format!("a{}", ta % i1.len()))
-                } else {
-                    Expr::is("a", format!("a{}", ta % i1.len()))
-                };
-                let pb = Expr::is("b", format!("b{}", tb % i2.len()));
-                let ante = if or { pa.or(pb) } else { pa.and(pb) };
-                block = block.rule(
-                    Rule::when(ante)
-                        .then("y", format!("y{}", to % o1.len()))
-                        .weight(w),
-                );
-            }
-            Engine::builder("random")
-                .input(a)
-                .input(b)
-                .output(y)
-                .rule_block(block)
-        })
 }
 
 proptest! {

@@ -2,7 +2,6 @@
 
 use std::time::Instant;
 
-use frta_alloc::RobotView;
 use frta_token::RobotId;
 
 use crate::observer::{Observer, PassEvent};
@@ -102,15 +101,7 @@ impl World<'_> {
                 .extend(self.token.unallocated_positions().map(|k| self.tasks[k]));
             v.stale = false;
         }
-        let r = &self.robots[ri];
-        let view = RobotView {
-            id: r.id,
-            position: r.position,
-            planned: r.planned_position(&self.tasks),
-            available: r.available(),
-            busy: r.busy(),
-            affinity: &r.affinity,
-        };
+        let view = self.robots[ri].view(&self.tasks);
         let started = self.config.measure_runtime.then(Instant::now);
         self.allocator.select_into(
             &view,
@@ -161,15 +152,7 @@ impl World<'_> {
     /// Algorithm 1 line 15: whether robot `ri`, with its new schedule, can still afford any
     /// unallocated task.
     fn still_affordable(&self, ri: usize) -> bool {
-        let r = &self.robots[ri];
-        let view = RobotView {
-            id: r.id,
-            position: r.position,
-            planned: r.planned_position(&self.tasks),
-            available: r.available(),
-            busy: r.busy(),
-            affinity: &r.affinity,
-        };
+        let view = self.robots[ri].view(&self.tasks);
         self.config
             .cost
             .any_affordable(&view, &self.visit.candidates)

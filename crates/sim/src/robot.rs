@@ -2,7 +2,7 @@
 
 use std::collections::VecDeque;
 
-use frta_alloc::{Point, TaskView};
+use frta_alloc::{Point, RobotView, TaskView};
 use frta_token::RobotId;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::Rng;
@@ -113,6 +113,19 @@ impl RobotState {
             tasks[j.task].position
         } else {
             self.position
+        }
+    }
+
+    /// The robot as allocators see it: position, plan, available resource, affinities.
+    #[must_use]
+    pub fn view<'a>(&'a self, tasks: &[TaskView]) -> RobotView<'a> {
+        RobotView {
+            id: self.id,
+            position: self.position,
+            planned: self.planned_position(tasks),
+            available: self.available(),
+            busy: self.busy(),
+            affinity: &self.affinity,
         }
     }
 
