@@ -53,6 +53,7 @@ fn select(c: &mut Criterion) {
         planned: Point::new(375.0, 375.0),
         available: 500,
         busy: false,
+        speed: 1.0,
         affinity: &affinity,
     };
     let cands = tasks(500, 3);

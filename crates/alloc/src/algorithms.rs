@@ -5,7 +5,7 @@ use rand_core::Rng;
 
 use crate::config::{
     Acceptance, Builder, CostBasis, Evaluation, FromConfig, Order, ResourceTest, StimulusSource,
-    ThresholdMap,
+    ThresholdMap, ValidConfig,
 };
 use crate::procedure::Procedure;
 use crate::{
@@ -18,9 +18,8 @@ fn base(name: &str, capability: Capability) -> Config {
         capability,
         order: Order::Tendency,
         acceptance: Acceptance::Threshold,
-        evaluation: Evaluation::Once,
+        evaluation: Evaluation::ONCE,
         max_picks: None,
-        cost_basis: CostBasis::CurrentPlan,
         resource_test: ResourceTest::AtMost,
         cost: CostModel::default(),
         stimulus: StimulusSource::PerTask,
@@ -42,7 +41,7 @@ macro_rules! allocator {
             /// The allocator with the specification's defaults.
             #[must_use]
             pub fn new() -> Self {
-                Self::from_validated(Self::default_config())
+                Self::from_checked(ValidConfig::of_defaults(Self::default_config()))
             }
 
             /// A builder starting from the defaults; every parameter can be changed.
@@ -54,7 +53,7 @@ macro_rules! allocator {
             /// The configuration in use.
             #[must_use]
             pub fn config(&self) -> &Config {
-                &self.p.cfg
+                self.p.cfg.config()
             }
         }
 
@@ -68,17 +67,17 @@ macro_rules! allocator {
             fn default_config() -> Config {
                 $default
             }
-            fn from_validated(cfg: Config) -> Self {
+            fn from_checked(cfg: ValidConfig) -> Self {
                 Self { p: Procedure::new(cfg) }
             }
         }
 
         impl Allocator for $ty {
             fn name(&self) -> &str {
-                &self.p.cfg.name
+                &self.p.cfg.config().name
             }
             fn max_picks(&self) -> Option<usize> {
-                self.p.cfg.max_picks
+                self.p.cfg.config().max_picks
             }
             fn select_into(
                 &self,
@@ -151,7 +150,7 @@ allocator! {
     Lal,
     Config {
         max_picks: Some(1),
-        cost_basis: CostBasis::VisitStart,
+        evaluation: Evaluation::Once { cost_basis: CostBasis::VisitStart },
         ..base("LAL", Capability::linear())
     }
 }
@@ -251,7 +250,7 @@ impl Fia {
     /// (spec §6.5, the alternative to the threshold default).
     #[must_use]
     pub fn greedy() -> Self {
-        Self::from_validated(greedy(Self::default_config()))
+        Self::from_checked(ValidConfig::of_defaults(greedy(Self::default_config())))
     }
 }
 
@@ -260,7 +259,7 @@ impl Ifis {
     /// after the first pick (spec §6.6, the alternative to the threshold default).
     #[must_use]
     pub fn greedy() -> Self {
-        Self::from_validated(greedy(Self::default_config()))
+        Self::from_checked(ValidConfig::of_defaults(greedy(Self::default_config())))
     }
 }
 

@@ -104,7 +104,10 @@ impl Workspace {
 ///         let best = candidates
 ///             .iter()
 ///             .filter(|t| robot.affinity[t.target_type] > 0.0)
-///             .map(|t| (self.0.cost(robot.planned, t.position, robot.busy, t.execution_ticks), t))
+///             .map(|t| {
+///                 let cost = self.0.cost(robot.planned, t.position, robot.busy, robot.speed, t.execution_ticks);
+///                 (cost, t)
+///             })
 ///             .filter(|(cost, _)| *cost <= robot.available)
 ///             .min_by_key(|(cost, t)| (*cost, t.id));
 ///         if let Some((cost, t)) = best {
@@ -115,11 +118,11 @@ impl Workspace {
 /// }
 ///
 /// # use frta_alloc::Point;
-/// # use frta_token::{RobotId, TaskId};
+/// # use frta_alloc::{RobotId, TaskId};
 /// let affinity = [1.0, 0.0];
 /// let robot = RobotView {
 ///     id: RobotId(0), position: Point::new(0.0, 0.0), planned: Point::new(0.0, 0.0),
-///     available: 100, busy: false, affinity: &affinity,
+///     available: 100, busy: false, speed: 1.0, affinity: &affinity,
 /// };
 /// let task = |id, x, target_type| TaskView {
 ///     id: TaskId(id), position: Point::new(x, 0.0), target_type, execution_ticks: 10, stimulus: 0.6,

@@ -37,11 +37,22 @@ pub enum Acceptance {
 #[non_exhaustive]
 pub enum Evaluation {
     /// Recompute `J_i`, distances, normalisation, capabilities and the walking order from the
-    /// last pick's location before each further pick (FRTA's Algorithm 1 loop, IFIS).
+    /// last pick's location before each further pick (FRTA's Algorithm 1 loop, IFIS). Each
+    /// pick's cost is measured from the previous pick.
     PerPick,
     /// Compute once, from the planned position at the start of the visit, and walk that one
     /// list (SAL, LAL, FCFS, FIA; FRTA's `evaluate_once` option).
-    Once,
+    Once {
+        /// From where a walked task's cost is measured.
+        cost_basis: CostBasis,
+    },
+}
+
+impl Evaluation {
+    /// Once per visit, costs from the moving plan (SAL, FCFS, FIA).
+    pub const ONCE: Evaluation = Evaluation::Once {
+        cost_basis: CostBasis::CurrentPlan,
+    };
 }
 
 /// With [`Evaluation::Once`], from where a walked task's cost is measured.
@@ -102,16 +113,11 @@ pub enum ThresholdMap {
     },
 }
 
-impl ThresholdMap {
-    #[inline]
-    pub(crate) fn threshold(&self, c: f64) -> Threshold {
-        match *self {
-            ThresholdMap::OneMinus => OneMinusCapability.threshold_for(c),
-            ThresholdMap::Power { scale, power } => {
-                PowerMapping::new(scale, power).map_or(Threshold::ZERO, |m| m.threshold_for(c))
-            }
-        }
-    }
+/// A [`ThresholdMap`] whose parameters have been checked.
+#[derive(Debug, Clone, Copy)]
+enum Mapping {
+    OneMinus,
+    Power(PowerMapping),
 }
 
 /// Every parameter of a visit. The named allocators are this procedure with the spec's
@@ -126,12 +132,10 @@ pub struct Config {
     pub order: Order,
     /// Acceptance rule.
     pub acceptance: Acceptance,
-    /// Evaluation mode.
+    /// Evaluation mode (and, when once per visit, the cost basis).
     pub evaluation: Evaluation,
     /// Most picks per visit (`None`: unlimited).
     pub max_picks: Option<usize>,
-    /// Cost basis with [`Evaluation::Once`].
-    pub cost_basis: CostBasis,
     /// Resource test.
     pub resource_test: ResourceTest,
     /// Cost model (Eq. 4, with the \[48\] offsets by default).
@@ -148,13 +152,14 @@ pub struct Config {
 }
 
 impl Config {
-    /// Checks every parameter.
+    /// Checks every parameter and returns the configuration in a form that cannot be invalid:
+    /// the allocators are built from a [`ValidConfig`] only.
     ///
     /// # Errors
-    /// [`AllocError::InvalidParameter`] (empty name, zero `max_picks`, a fixed stimulus that is
-    /// negative or not finite, an invalid power mapping, an invalid speed, a capability model
-    /// of the wrong shape).
-    pub fn validate(&self) -> Result<(), AllocError> {
+    /// [`AllocError::InvalidParameter`] (empty name, zero `max_picks`, a capability model of
+    /// the wrong shape) or [`AllocError::Threshold`] (a fixed stimulus that is negative or not
+    /// finite, an invalid power mapping or exponent).
+    pub fn check(self) -> Result<ValidConfig, AllocError> {
         if self.name.trim().is_empty() {
             return Err(AllocError::InvalidParameter {
                 name: "name",
@@ -170,12 +175,68 @@ impl Config {
         if let StimulusSource::Fixed(s) = self.stimulus {
             Stimulus::new(s)?;
         }
-        if let ThresholdMap::Power { scale, power } = self.threshold {
-            PowerMapping::new(scale, power)?;
+        let mapping = match self.threshold {
+            ThresholdMap::OneMinus => Mapping::OneMinus,
+            ThresholdMap::Power { scale, power } => {
+                Mapping::Power(PowerMapping::new(scale, power)?)
+            }
+        };
+        let rt = ResponseThreshold::new(self.exponent)?;
+        self.capability.validate()?;
+        Ok(ValidConfig {
+            cfg: self,
+            rt,
+            mapping,
+        })
+    }
+}
+
+/// A [`Config`] that [`Config::check`] accepted, with its response-threshold function and
+/// threshold mapping ready. The only way to build an allocator from a configuration.
+#[derive(Debug, Clone)]
+pub struct ValidConfig {
+    cfg: Config,
+    rt: ResponseThreshold,
+    mapping: Mapping,
+}
+
+impl ValidConfig {
+    /// The configuration.
+    #[must_use]
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+
+    /// The configuration, to change and check again.
+    #[must_use]
+    pub fn into_config(self) -> Config {
+        self.cfg
+    }
+
+    /// A named allocator's defaults (the specification's values: exponent 2, `θ = 1 - C`),
+    /// valid by construction; a test checks each against [`Config::check`].
+    pub(crate) fn of_defaults(cfg: Config) -> Self {
+        debug_assert!(cfg.clone().check().is_ok(), "{} defaults", cfg.name);
+        ValidConfig {
+            cfg,
+            rt: ResponseThreshold::default(),
+            mapping: Mapping::OneMinus,
         }
-        ResponseThreshold::new(self.exponent)?;
-        self.cost.validate()?;
-        self.capability.validate()
+    }
+
+    /// The response-threshold function (`n` from the configuration).
+    #[inline]
+    pub(crate) fn response(&self) -> ResponseThreshold {
+        self.rt
+    }
+
+    /// The threshold for capability `c`.
+    #[inline]
+    pub(crate) fn threshold(&self, c: f64) -> Threshold {
+        match self.mapping {
+            Mapping::OneMinus => OneMinusCapability.threshold_for(c),
+            Mapping::Power(m) => m.threshold_for(c),
+        }
     }
 }
 
@@ -190,8 +251,8 @@ pub struct Builder<A> {
 pub trait FromConfig: Sized {
     /// The configuration with this allocator's defaults.
     fn default_config() -> Config;
-    /// Wraps a validated configuration.
-    fn from_validated(cfg: Config) -> Self;
+    /// The allocator of a checked configuration (see [`Config::check`]).
+    fn from_checked(cfg: ValidConfig) -> Self;
 }
 
 impl<A: FromConfig> Builder<A> {
@@ -239,11 +300,12 @@ impl<A: FromConfig> Builder<A> {
         self
     }
 
-    /// Shorthand for `evaluation(Evaluation::Once)` / `evaluation(Evaluation::PerPick)`.
+    /// Shorthand for `evaluation(Evaluation::ONCE)` (costs from the moving plan) /
+    /// `evaluation(Evaluation::PerPick)`.
     #[must_use]
     pub fn evaluate_once(self, once: bool) -> Self {
         self.evaluation(if once {
-            Evaluation::Once
+            Evaluation::ONCE
         } else {
             Evaluation::PerPick
         })
@@ -263,10 +325,11 @@ impl<A: FromConfig> Builder<A> {
         self
     }
 
-    /// Where costs are measured from with [`Evaluation::Once`].
+    /// Evaluate once per visit, measuring costs from `b`: shorthand for
+    /// `evaluation(Evaluation::Once { cost_basis: b })`.
     #[must_use]
     pub fn cost_basis(mut self, b: CostBasis) -> Self {
-        self.cfg.cost_basis = b;
+        self.cfg.evaluation = Evaluation::Once { cost_basis: b };
         self
     }
 
@@ -277,7 +340,7 @@ impl<A: FromConfig> Builder<A> {
         self
     }
 
-    /// The cost model (speed, turn and busy offsets).
+    /// The cost model (turn and busy offsets).
     #[must_use]
     pub fn cost_model(mut self, c: CostModel) -> Self {
         self.cfg.cost = c;
@@ -331,8 +394,7 @@ impl<A: FromConfig> Builder<A> {
     /// # Errors
     /// [`AllocError::InvalidParameter`] or [`AllocError::Threshold`] for an invalid parameter.
     pub fn build(self) -> Result<A, AllocError> {
-        self.cfg.validate()?;
-        Ok(A::from_validated(self.cfg))
+        Ok(A::from_checked(self.cfg.check()?))
     }
 }
 
@@ -350,11 +412,45 @@ mod tests {
 
     #[test]
     fn threshold_maps() {
-        assert_eq!(ThresholdMap::OneMinus.threshold(0.25).get(), 0.75);
-        let p = ThresholdMap::Power {
+        let with = |threshold| {
+            let mut cfg = <crate::Frta as FromConfig>::default_config();
+            cfg.threshold = threshold;
+            cfg.check()
+        };
+        let one_minus = with(ThresholdMap::OneMinus).expect("valid");
+        assert_eq!(one_minus.threshold(0.25).get(), 0.75);
+        let p = with(ThresholdMap::Power {
             scale: 2.0,
             power: 2.0,
-        };
+        })
+        .expect("valid");
         assert!((p.threshold(0.5).get() - 0.5).abs() < 1e-15);
+        // No silent fallback: an invalid mapping is an error, not θ = 0.
+        assert!(
+            with(ThresholdMap::Power {
+                scale: -1.0,
+                power: 2.0
+            })
+            .is_err()
+        );
+    }
+
+    #[test]
+    fn every_named_default_checks() {
+        for cfg in [
+            <crate::Frta as FromConfig>::default_config(),
+            <crate::Sal as FromConfig>::default_config(),
+            <crate::Lal as FromConfig>::default_config(),
+            <crate::Fcfs as FromConfig>::default_config(),
+            <crate::Fia as FromConfig>::default_config(),
+            <crate::Ifis as FromConfig>::default_config(),
+            <crate::Configured as FromConfig>::default_config(),
+        ] {
+            let name = cfg.name.clone();
+            let checked = cfg.clone().check().expect("the defaults are valid");
+            let trusted = ValidConfig::of_defaults(cfg);
+            assert_eq!(checked.response(), trusted.response(), "{name}");
+            assert_eq!(checked.threshold(0.3), trusted.threshold(0.3), "{name}");
+        }
     }
 }

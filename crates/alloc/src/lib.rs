@@ -17,9 +17,11 @@ pub use allocator::{Allocator, Workspace};
 pub use capability::{Capability, LINEAR_ALPHA};
 pub use config::{
     Acceptance, Builder, Config, CostBasis, Evaluation, FromConfig, Order, ResourceTest,
-    StimulusSource, ThresholdMap,
+    StimulusSource, ThresholdMap, ValidConfig,
 };
 pub use error::AllocError;
+/// The robot and task ids, from `frta-token`, so that a user of this crate needs no other.
+pub use frta_token::{RobotId, TaskId};
 pub use model::{AffinityTable, CostModel, Point, RobotView, TaskView, validate_views};
 pub use rand_core;
 pub use selection::{Pick, Selection};

@@ -160,6 +160,9 @@ pub struct RobotView<'a> {
     pub available: u32,
     /// Whether it has a current or scheduled task (adds the busy offset of the cost model).
     pub busy: bool,
+    /// Its speed `v` in pixels per tick (1 for every robot of the paper): travel takes
+    /// `ceil(D / v)` ticks of its resource.
+    pub speed: f64,
     /// Its affinity per target type (Eq. 2), e.g. from [`AffinityTable::robot_affinity`].
     pub affinity: &'a [f64],
 }
@@ -181,7 +184,7 @@ pub struct TaskView {
 }
 
 /// The resource-cost model of Eq. (4): `r = D / v + E`, with the travel distance `D` measured
-/// from the robot's planned position.
+/// from the robot's planned position and `v` the robot's own speed ([`RobotView::speed`]).
 ///
 /// Following Schwarzrock et al.'s code (spec §2(4), FOUND), `D = round_half_up(distance)` plus a
 /// turn tick, plus one more tick when the robot already has a current or scheduled task; these
@@ -190,15 +193,15 @@ pub struct TaskView {
 /// ```
 /// use frta_alloc::{CostModel, Point};
 /// let c = CostModel::default();
-/// // 3-4-5 triangle: D = 5 + 1 (turn) + 1 (busy) = 7; r = 7 + 10.
-/// assert_eq!(c.travel(Point::new(0.0, 0.0), Point::new(3.0, 4.0), true), 7);
-/// assert_eq!(c.cost(Point::new(0.0, 0.0), Point::new(3.0, 4.0), true, 10), 17);
+/// // 3-4-5 triangle: D = 5 + 1 (turn) + 1 (busy) = 7; r = 7 + 10 at speed 1.
+/// assert_eq!(c.travel(Point::new(0.0, 0.0), Point::new(3.0, 4.0), true, 1.0), 7);
+/// assert_eq!(c.cost(Point::new(0.0, 0.0), Point::new(3.0, 4.0), true, 1.0, 10), 17);
+/// // A robot twice as fast: ceil(7 / 2) = 4 ticks of travel.
+/// assert_eq!(c.cost(Point::new(0.0, 0.0), Point::new(3.0, 4.0), true, 2.0, 10), 14);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct CostModel {
-    /// Speed `v` in pixels per tick (1 in the paper). Travel ticks are `ceil(D / v)`.
-    pub speed: f64,
     /// Ticks added for turning towards a task (1 in \[48\]; 0 turns the offset off).
     pub turn_ticks: u32,
     /// Ticks added when the robot already has a current or scheduled task (1 in \[48\]).
@@ -208,7 +211,6 @@ pub struct CostModel {
 impl Default for CostModel {
     fn default() -> Self {
         Self {
-            speed: 1.0,
             turn_ticks: 1,
             busy_ticks: 1,
         }
@@ -220,24 +222,8 @@ impl CostModel {
     #[must_use]
     pub fn without_offsets() -> Self {
         Self {
-            speed: 1.0,
             turn_ticks: 0,
             busy_ticks: 0,
-        }
-    }
-
-    /// Checks the speed.
-    ///
-    /// # Errors
-    /// [`AllocError::InvalidParameter`] unless the speed is finite and positive.
-    pub fn validate(&self) -> Result<(), AllocError> {
-        if self.speed.is_finite() && self.speed > 0.0 {
-            Ok(())
-        } else {
-            Err(AllocError::InvalidParameter {
-                name: "speed",
-                reason: format!("must be finite and > 0, got {}", self.speed),
-            })
         }
     }
 
@@ -256,26 +242,34 @@ impl CostModel {
             }
     }
 
-    /// Travel ticks `ceil(D / v)`.
+    /// Travel ticks `ceil(D / v)` at speed `v` (pixels per tick, finite and > 0).
     #[inline]
     #[must_use]
-    pub fn travel(&self, from: Point, to: Point, busy: bool) -> u32 {
-        ticks(self.distance(from, to, busy) / self.speed)
+    pub fn travel(&self, from: Point, to: Point, busy: bool, speed: f64) -> u32 {
+        ticks(self.distance(from, to, busy) / speed)
     }
 
     /// `ceil(D / v) + E` for a travel distance `D` already computed by
     /// [`distance`](Self::distance).
     #[inline]
     #[must_use]
-    pub fn cost_from_distance(&self, d: f64, execution_ticks: u32) -> u32 {
-        ticks(d / self.speed).saturating_add(execution_ticks)
+    pub fn cost_from_distance(&self, d: f64, speed: f64, execution_ticks: u32) -> u32 {
+        ticks(d / speed).saturating_add(execution_ticks)
     }
 
     /// The resource needed `r = ceil(D / v) + E` (Eq. 4), in ticks.
     #[inline]
     #[must_use]
-    pub fn cost(&self, from: Point, to: Point, busy: bool, execution_ticks: u32) -> u32 {
-        self.travel(from, to, busy).saturating_add(execution_ticks)
+    pub fn cost(
+        &self,
+        from: Point,
+        to: Point,
+        busy: bool,
+        speed: f64,
+        execution_ticks: u32,
+    ) -> u32 {
+        self.travel(from, to, busy, speed)
+            .saturating_add(execution_ticks)
     }
 
     /// Algorithm 1 line 15: whether the robot can still afford some candidate with non-zero
@@ -285,8 +279,13 @@ impl CostModel {
     pub fn any_affordable(&self, robot: &RobotView<'_>, candidates: &[TaskView]) -> bool {
         candidates.iter().any(|t| {
             robot.affinity.get(t.target_type).copied().unwrap_or(0.0) > 0.0
-                && self.cost(robot.planned, t.position, robot.busy, t.execution_ticks)
-                    < robot.available
+                && self.cost(
+                    robot.planned,
+                    t.position,
+                    robot.busy,
+                    robot.speed,
+                    t.execution_ticks,
+                ) < robot.available
         })
     }
 }
@@ -325,6 +324,15 @@ pub fn validate_views(robot: &RobotView<'_>, candidates: &[TaskView]) -> Result<
                 y: p.y,
             });
         }
+    }
+    if !(robot.speed.is_finite() && robot.speed > 0.0) {
+        return Err(AllocError::InvalidParameter {
+            name: "speed",
+            reason: format!(
+                "the robot's speed must be finite and > 0, got {}",
+                robot.speed
+            ),
+        });
     }
     for (y, &q) in robot.affinity.iter().enumerate() {
         if !(q.is_finite() && (0.0..=1.0).contains(&q)) {
@@ -382,11 +390,7 @@ mod tests {
             CostModel::without_offsets().distance(o, Point::new(2.5, 0.0), true),
             3.0
         );
-        let slow = CostModel {
-            speed: 2.0,
-            ..CostModel::default()
-        };
-        assert_eq!(slow.travel(o, Point::new(4.0, 0.0), false), 3); // ceil(5 / 2)
+        assert_eq!(c.travel(o, Point::new(4.0, 0.0), false, 2.0), 3); // ceil(5 / 2)
     }
 
     #[test]

@@ -10,14 +10,12 @@
 //! never evaluated, and skipping it changes nothing else (spec, conventions: counter-based
 //! draws, one contract for every allocator).
 
-use frta_threshold::{ResponseThreshold, Stimulus};
+use frta_threshold::Stimulus;
 use frta_token::TaskId;
 use rand_core::Rng;
 
-use crate::config::{Acceptance, CostBasis, Evaluation, Order, StimulusSource};
-use crate::{
-    AllocError, Config, Pick, Point, RobotView, Selection, TaskView, Workspace, validate_views,
-};
+use crate::config::{Acceptance, CostBasis, Evaluation, Order, StimulusSource, ValidConfig};
+use crate::{AllocError, Pick, Point, RobotView, Selection, TaskView, Workspace, validate_views};
 
 use frta_rng::{splitmix64, unit_from_bits};
 
@@ -42,17 +40,37 @@ impl Keyed {
     }
 }
 
-/// A validated configuration with its response-threshold function ready.
+/// A checked configuration, run as the token-visit procedure.
 #[derive(Debug, Clone)]
 pub(crate) struct Procedure {
-    pub(crate) cfg: Config,
-    rt: ResponseThreshold,
+    pub(crate) cfg: ValidConfig,
+}
+
+/// Where the robot's plan stands during a visit: the evaluation position, the resource left,
+/// whether it is busy.
+#[derive(Debug, Clone, Copy)]
+struct Plan {
+    at: Point,
+    avail: u32,
+    busy: bool,
+}
+
+impl Plan {
+    fn take(&mut self, out: &mut Selection, t: &TaskView, capability: f64, cost: u32) {
+        out.picks.push(Pick {
+            task: t.id,
+            capability,
+            cost,
+        });
+        self.at = t.position;
+        self.avail -= cost;
+        self.busy = true;
+    }
 }
 
 impl Procedure {
-    pub(crate) fn new(cfg: Config) -> Self {
-        let rt = ResponseThreshold::new(cfg.exponent).unwrap_or_default();
-        Self { cfg, rt }
+    pub(crate) fn new(cfg: ValidConfig) -> Self {
+        Self { cfg }
     }
 
     /// Whether a task that costs `r` from the evaluation position can still be picked on this
@@ -60,50 +78,48 @@ impl Procedure {
     /// for costs measured from the moving plan, safe by the triangle inequality: after a pick,
     /// the remaining resource shrinks by at least the travel saved (spec §2(4) offsets), so a
     /// task out of reach stays out of reach; a margin of two ticks covers the rounding, and
-    /// pruning is off for speeds other than 1.
+    /// pruning is off for robot speeds other than 1.
     #[inline]
-    fn reachable(&self, r: u32, avail: u32, moving_plan: bool) -> bool {
-        if !self.cfg.prune {
+    fn reachable(&self, r: u32, avail: u32, speed: f64, moving_plan: bool) -> bool {
+        let cfg = self.cfg.config();
+        if !cfg.prune {
             return true;
         }
         if moving_plan {
-            self.cfg.cost.speed != 1.0 || r <= avail.saturating_add(2)
+            speed != 1.0 || r <= avail.saturating_add(2)
         } else {
-            self.cfg.resource_test.fits(r, avail)
+            cfg.resource_test.fits(r, avail)
         }
     }
 
     /// Fills `ws.idx` with the reachable part of `J_i` (candidates with non-zero affinity, not
-    /// yet picked) and, for each, its distance, capability and key from position `at`; the
-    /// normalisation (Eq. 9) is over all of `J_i`, unreachable tasks included. Returns `|J_i|`.
-    #[allow(clippy::too_many_arguments)]
+    /// yet picked) and, for each, its distance, capability and key from the plan's position;
+    /// the normalisation (Eq. 9) is over all of `J_i`, unreachable tasks included. Returns
+    /// `|J_i|`.
     fn evaluate(
         &self,
         robot: &RobotView<'_>,
         cands: &[TaskView],
-        at: Point,
-        busy: bool,
-        avail: u32,
+        plan: Plan,
         moving_plan: bool,
         ws: &mut Workspace,
     ) -> Result<usize, AllocError> {
-        let cfg = &self.cfg;
+        let cfg = self.cfg.config();
         ws.idx.clear();
         let (mut dmax, mut qmax) = (0.0_f64, 0.0_f64);
         let mut n_j = 0;
         for (c, t) in cands.iter().enumerate() {
             let q = robot.affinity[t.target_type];
             if q > 0.0 && !ws.taken[c] {
-                let d = cfg.cost.distance(at, t.position, busy);
+                let d = cfg.cost.distance(plan.at, t.position, plan.busy);
                 ws.dist[c] = d;
                 dmax = dmax.max(d);
                 qmax = qmax.max(q);
                 n_j += 1;
-                if self.reachable(
-                    cfg.cost.cost_from_distance(d, t.execution_ticks),
-                    avail,
-                    moving_plan,
-                ) {
+                let r = cfg
+                    .cost
+                    .cost_from_distance(d, robot.speed, t.execution_ticks);
+                if self.reachable(r, plan.avail, robot.speed, moving_plan) {
                     ws.idx.push(c as u32);
                 }
             }
@@ -124,7 +140,7 @@ impl Procedure {
                     StimulusSource::Fixed(s) => s,
                 };
                 let s = Stimulus::new(s).map_err(AllocError::from)?;
-                self.rt.tendency(s, cfg.threshold.threshold(cap))
+                self.cfg.response().tendency(s, self.cfg.threshold(cap))
             } else {
                 cap
             };
@@ -134,7 +150,7 @@ impl Procedure {
 
     /// Fills `ws.order` with the evaluated candidates in walking order.
     fn order(&self, ws: &mut Workspace, cands: &[TaskView], keyed: Keyed, round: u32) {
-        let sorted_by = match self.cfg.order {
+        let sorted_by = match self.cfg.config().order {
             Order::Token => None,
             Order::Tendency => Some(true),
             Order::Capability => Some(false),
@@ -163,6 +179,13 @@ impl Procedure {
         }
     }
 
+    /// Whether the walked candidate `c` is accepted in evaluation round `round`: always when
+    /// greedy, else by its keyed draw `u < T`.
+    #[inline]
+    fn accepts(&self, keyed: Keyed, round: u32, t: &TaskView, tendency: f64) -> bool {
+        self.cfg.config().acceptance != Acceptance::Threshold || keyed.unit(round, t.id) < tendency
+    }
+
     /// One token visit.
     pub(crate) fn visit(
         &self,
@@ -175,7 +198,6 @@ impl Procedure {
         validate_views(robot, cands)?;
         out.clear();
         let keyed = Keyed(rng.next_u64());
-        let cfg = &self.cfg;
         let n = cands.len();
         if ws.dist.len() < n {
             ws.dist.resize(n, 0.0);
@@ -184,77 +206,105 @@ impl Procedure {
         }
         ws.taken.clear();
         ws.taken.resize(n, false);
-        let mut at = robot.planned;
-        let mut avail = robot.available;
-        let mut busy = robot.busy;
-        let full = |out: &Selection| cfg.max_picks.is_some_and(|m| out.len() >= m);
-        let threshold = cfg.acceptance == Acceptance::Threshold;
-        match cfg.evaluation {
-            Evaluation::PerPick => {
-                let mut round = 0;
-                while !full(out) {
-                    if self.evaluate(robot, cands, at, busy, avail, false, ws)? == 0 {
-                        break;
-                    }
-                    self.order(ws, cands, keyed, round);
-                    let mut picked = false;
-                    for k in 0..ws.order.len() {
-                        let c = ws.order[k].2 as usize;
-                        let t = &cands[c];
-                        let cost = cfg.cost.cost_from_distance(ws.dist[c], t.execution_ticks);
-                        let accept = !threshold || keyed.unit(round, t.id) < ws.key[c];
-                        if accept && cfg.resource_test.fits(cost, avail) {
-                            out.picks.push(Pick {
-                                task: t.id,
-                                capability: ws.cap[c],
-                                cost,
-                            });
-                            ws.taken[c] = true;
-                            at = t.position;
-                            avail -= cost;
-                            busy = true;
-                            picked = true;
-                            break;
-                        }
-                    }
-                    if !picked {
-                        break;
-                    }
-                    round += 1;
+        let plan = Plan {
+            at: robot.planned,
+            avail: robot.available,
+            busy: robot.busy,
+        };
+        match self.cfg.config().evaluation {
+            Evaluation::PerPick => self.visit_per_pick(robot, cands, keyed, plan, ws, out),
+            Evaluation::Once { cost_basis } => {
+                self.visit_once(robot, cands, keyed, plan, cost_basis, ws, out)
+            }
+        }
+    }
+
+    fn full(&self, out: &Selection) -> bool {
+        self.cfg.config().max_picks.is_some_and(|m| out.len() >= m)
+    }
+
+    /// Algorithm 1's loop: evaluate from the plan, walk, take the first accepted task that
+    /// fits, re-evaluate from its location; until the limit or no pick.
+    fn visit_per_pick(
+        &self,
+        robot: &RobotView<'_>,
+        cands: &[TaskView],
+        keyed: Keyed,
+        mut plan: Plan,
+        ws: &mut Workspace,
+        out: &mut Selection,
+    ) -> Result<(), AllocError> {
+        let cfg = self.cfg.config();
+        let mut round = 0;
+        while !self.full(out) {
+            if self.evaluate(robot, cands, plan, false, ws)? == 0 {
+                break;
+            }
+            self.order(ws, cands, keyed, round);
+            let mut picked = false;
+            for k in 0..ws.order.len() {
+                let c = ws.order[k].2 as usize;
+                let t = &cands[c];
+                let cost = cfg
+                    .cost
+                    .cost_from_distance(ws.dist[c], robot.speed, t.execution_ticks);
+                if self.accepts(keyed, round, t, ws.key[c])
+                    && cfg.resource_test.fits(cost, plan.avail)
+                {
+                    plan.take(out, t, ws.cap[c], cost);
+                    ws.taken[c] = true;
+                    picked = true;
+                    break;
                 }
             }
-            Evaluation::Once => {
-                let moving = cfg.cost_basis == CostBasis::CurrentPlan;
-                if self.evaluate(robot, cands, at, busy, avail, moving, ws)? == 0 {
-                    return Ok(());
+            if !picked {
+                break;
+            }
+            round += 1;
+        }
+        Ok(())
+    }
+
+    /// One evaluation from the visit's start; the list walked once, each accepted task taken
+    /// if it fits, its cost measured from `basis`.
+    #[allow(clippy::too_many_arguments)]
+    fn visit_once(
+        &self,
+        robot: &RobotView<'_>,
+        cands: &[TaskView],
+        keyed: Keyed,
+        mut plan: Plan,
+        basis: CostBasis,
+        ws: &mut Workspace,
+        out: &mut Selection,
+    ) -> Result<(), AllocError> {
+        let cfg = self.cfg.config();
+        let moving = basis == CostBasis::CurrentPlan;
+        if self.evaluate(robot, cands, plan, moving, ws)? == 0 {
+            return Ok(());
+        }
+        self.order(ws, cands, keyed, 0);
+        for k in 0..ws.order.len() {
+            if self.full(out) {
+                break;
+            }
+            let c = ws.order[k].2 as usize;
+            let t = &cands[c];
+            let cost = match basis {
+                CostBasis::CurrentPlan => cfg.cost.cost(
+                    plan.at,
+                    t.position,
+                    plan.busy,
+                    robot.speed,
+                    t.execution_ticks,
+                ),
+                CostBasis::VisitStart => {
+                    cfg.cost
+                        .cost_from_distance(ws.dist[c], robot.speed, t.execution_ticks)
                 }
-                self.order(ws, cands, keyed, 0);
-                for k in 0..ws.order.len() {
-                    if full(out) {
-                        break;
-                    }
-                    let c = ws.order[k].2 as usize;
-                    let t = &cands[c];
-                    let cost = match cfg.cost_basis {
-                        CostBasis::CurrentPlan => {
-                            cfg.cost.cost(at, t.position, busy, t.execution_ticks)
-                        }
-                        CostBasis::VisitStart => {
-                            cfg.cost.cost_from_distance(ws.dist[c], t.execution_ticks)
-                        }
-                    };
-                    let accept = !threshold || keyed.unit(0, t.id) < ws.key[c];
-                    if accept && cfg.resource_test.fits(cost, avail) {
-                        out.picks.push(Pick {
-                            task: t.id,
-                            capability: ws.cap[c],
-                            cost,
-                        });
-                        at = t.position;
-                        avail -= cost;
-                        busy = true;
-                    }
-                }
+            };
+            if self.accepts(keyed, 0, t, ws.key[c]) && cfg.resource_test.fits(cost, plan.avail) {
+                plan.take(out, t, ws.cap[c], cost);
             }
         }
         Ok(())

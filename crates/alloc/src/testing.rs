@@ -2,12 +2,39 @@
 //!
 //! [`check`] runs an allocator on many random, seeded situations and verifies the contract of
 //! [`Allocator`]: picks are a subset of the candidates without duplicates, no zero-affinity
-//! task (Eq. 5), total cost within the available resource (Eq. 7), the per-visit limit, the
-//! same RNG state gives the same selection (with fresh or reused buffers), and a non-empty
-//! name. Use it in your own tests when you write a new allocator:
+//! task (Eq. 5), each pick's cost equal to the cost model's, measured along the chain of picks
+//! (from the planned position, then from each previous pick, busy after the first), the total
+//! within the available resource (Eq. 7), the per-visit limit, the same RNG state gives the
+//! same selection (with fresh or reused buffers), and a non-empty name. The suite does not
+//! trust the costs an allocator reports: it recomputes them.
+//!
+//! Use it in your own tests when you write a new allocator; [`Check`] sets the cost model your
+//! allocator uses (the paper's, with the \[48\] offsets, by default):
 //!
 //! ```
-//! frta_alloc::testing::check(&frta_alloc::Frta::new(), 100, 1).expect("FRTA conforms");
+//! use frta_alloc::testing::{Check, check};
+//! check(&frta_alloc::Frta::new(), 100, 1).expect("FRTA conforms");
+//! let no_offsets = frta_alloc::Frta::builder()
+//!     .cost_model(frta_alloc::CostModel::without_offsets())
+//!     .build()?;
+//! Check::new(&no_offsets)
+//!     .cost_model(frta_alloc::CostModel::without_offsets())
+//!     .cases(50)
+//!     .run()
+//!     .expect("conforms under its own cost model");
+//! # Ok::<(), frta_alloc::AllocError>(())
+//! ```
+//!
+//! A [`Violation`] carries the situation and the seed of the draw, so that a failure is one
+//! call to reproduce:
+//!
+//! ```
+//! # use frta_alloc::testing::check;
+//! # let alloc = frta_alloc::Lal::new();
+//! if let Err(v) = check(&alloc, 20, 3) {
+//!     let again = v.replay(&alloc); // the same selection, to inspect or debug
+//!     println!("{v}\n{again:?}");
+//! }
 //! ```
 
 use std::fmt;
@@ -16,22 +43,66 @@ use frta_token::{RobotId, TaskId};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 
-use crate::{AffinityTable, Allocator, Point, RobotView, Selection, TaskView, Workspace};
+use crate::{
+    AffinityTable, AllocError, Allocator, CostModel, Point, RobotView, Selection, TaskView,
+    Workspace,
+};
 
-/// A broken contract.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// A broken contract, with what it takes to reproduce it.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Violation {
-    /// The case number (reproducible from the seed).
+    /// The case number (reproducible from the suite's seed).
     pub case: usize,
     /// The property broken.
     pub property: &'static str,
     /// What happened.
     pub detail: String,
+    /// The situation of the case (`None` for a property of the allocator itself, such as its
+    /// name).
+    pub situation: Option<Situation>,
+    /// The seed of the `ChaCha8Rng` the allocator drew from in this case.
+    pub draw_seed: u64,
+}
+
+impl Violation {
+    /// Runs `alloc` again on the violating situation with the same draws: the one call that
+    /// reproduces the failure.
+    ///
+    /// # Errors
+    /// What the allocator returns; [`AllocError::InvalidParameter`] if the violation has no
+    /// situation.
+    pub fn replay(&self, alloc: &dyn Allocator) -> Result<Selection, AllocError> {
+        let Some(sit) = &self.situation else {
+            return Err(AllocError::InvalidParameter {
+                name: "violation",
+                reason: format!("'{}' has no situation to replay", self.property),
+            });
+        };
+        alloc.select(
+            &sit.robot(),
+            &sit.tasks,
+            &mut ChaCha8Rng::seed_from_u64(self.draw_seed),
+        )
+    }
 }
 
 impl fmt::Display for Violation {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "case {}: {}: {}", self.case, self.property, self.detail)
+        write!(f, "case {}: {}: {}", self.case, self.property, self.detail)?;
+        if let Some(s) = &self.situation {
+            write!(
+                f,
+                " (robot at {:?}, planned {:?}, available {}, busy {}, speed {}, {} candidates, draw seed {}; Violation::replay reproduces it)",
+                (s.position.x, s.position.y),
+                (s.planned.x, s.planned.y),
+                s.available,
+                s.busy,
+                s.speed,
+                s.tasks.len(),
+                self.draw_seed
+            )?;
+        }
+        Ok(())
     }
 }
 
@@ -50,6 +121,8 @@ pub struct Situation {
     pub available: u32,
     /// Whether it has scheduled work.
     pub busy: bool,
+    /// Its speed, pixels per tick.
+    pub speed: f64,
     /// The candidates, in token order.
     pub tasks: Vec<TaskView>,
 }
@@ -64,6 +137,7 @@ impl Situation {
             planned: self.planned,
             available: self.available,
             busy: self.busy,
+            speed: self.speed,
             affinity: &self.affinity,
         }
     }
@@ -78,7 +152,8 @@ fn below(rng: &mut ChaCha8Rng, n: u64) -> u64 {
 }
 
 /// A random situation: up to 60 tasks in a world of up to 750 x 750, affinities from the
-/// paper's table or random (zeros included), any resource from 0 to 1 000 ticks.
+/// paper's table or random (zeros included), any resource from 0 to 1 000 ticks, speed 1
+/// (the paper's) half of the time, else from 0.25 to 4.
 #[must_use]
 pub fn random_situation(rng: &mut ChaCha8Rng) -> Situation {
     let table = AffinityTable::paper();
@@ -119,94 +194,180 @@ pub fn random_situation(rng: &mut ChaCha8Rng) -> Situation {
         planned,
         available: below(rng, 1001) as u32,
         busy: below(rng, 2) == 0,
+        speed: if below(rng, 2) == 0 {
+            1.0
+        } else {
+            0.25 + 3.75 * unit(rng)
+        },
         tasks,
     }
 }
 
-/// Checks `alloc` on `cases` random situations derived from `seed`.
+/// Checks `alloc` on `cases` random situations derived from `seed`, under the paper's cost
+/// model ([`CostModel::default`]); [`Check`] sets another.
 ///
 /// # Errors
 /// The first [`Violation`] found.
 pub fn check(alloc: &dyn Allocator, cases: usize, seed: u64) -> Result<(), Violation> {
-    let fail = |case, property, detail: String| {
-        Err(Violation {
-            case,
-            property,
-            detail,
-        })
-    };
-    if alloc.name().trim().is_empty() {
-        return fail(0, "non-empty name", "name() is empty".into());
+    Check::new(alloc).cases(cases).seed(seed).run()
+}
+
+/// The conformance suite with its settings.
+#[derive(Clone, Copy)]
+pub struct Check<'a> {
+    alloc: &'a dyn Allocator,
+    cases: usize,
+    seed: u64,
+    cost: CostModel,
+}
+
+impl fmt::Debug for Check<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Check")
+            .field("alloc", &self.alloc.name())
+            .field("cases", &self.cases)
+            .field("seed", &self.seed)
+            .field("cost", &self.cost)
+            .finish()
     }
-    let mut cases_rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut reused = Workspace::new();
-    let mut out = Selection::new();
-    for case in 0..cases {
-        let sit = random_situation(&mut cases_rng);
-        let robot = sit.robot();
-        let draw_seed = cases_rng.next_u64();
-        let mut rng = ChaCha8Rng::seed_from_u64(draw_seed);
-        let sel = match alloc.select(&robot, &sit.tasks, &mut rng) {
-            Ok(s) => s,
-            Err(e) => return fail(case, "valid views are accepted", e.to_string()),
-        };
+}
+
+impl<'a> Check<'a> {
+    /// 300 cases, seed 0, the paper's cost model.
+    #[must_use]
+    pub fn new(alloc: &'a dyn Allocator) -> Self {
+        Check {
+            alloc,
+            cases: 300,
+            seed: 0,
+            cost: CostModel::default(),
+        }
+    }
+
+    /// The number of random situations.
+    #[must_use]
+    pub fn cases(mut self, cases: usize) -> Self {
+        self.cases = cases;
+        self
+    }
+
+    /// The seed the situations and draws derive from.
+    #[must_use]
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+
+    /// The cost model the allocator uses, against which its reported costs are recomputed.
+    #[must_use]
+    pub fn cost_model(mut self, cost: CostModel) -> Self {
+        self.cost = cost;
+        self
+    }
+
+    /// Runs the suite.
+    ///
+    /// # Errors
+    /// The first [`Violation`] found.
+    pub fn run(&self) -> Result<(), Violation> {
+        if self.alloc.name().trim().is_empty() {
+            return Err(Violation {
+                case: 0,
+                property: "non-empty name",
+                detail: "name() is empty".into(),
+                situation: None,
+                draw_seed: 0,
+            });
+        }
+        let mut cases_rng = ChaCha8Rng::seed_from_u64(self.seed);
+        let mut reused = Workspace::new();
+        let mut out = Selection::new();
+        for case in 0..self.cases {
+            let sit = random_situation(&mut cases_rng);
+            let draw_seed = cases_rng.next_u64();
+            let fail = |property, detail: String| Violation {
+                case,
+                property,
+                detail,
+                situation: Some(sit.clone()),
+                draw_seed,
+            };
+            let robot = sit.robot();
+            let mut rng = ChaCha8Rng::seed_from_u64(draw_seed);
+            let sel = self
+                .alloc
+                .select(&robot, &sit.tasks, &mut rng)
+                .map_err(|e| fail("valid views are accepted", e.to_string()))?;
+            self.picks(&sit, &sel).map_err(|(p, d)| fail(p, d))?;
+            let mut again = ChaCha8Rng::seed_from_u64(draw_seed);
+            self.alloc
+                .select_into(&robot, &sit.tasks, &mut again, &mut reused, &mut out)
+                .map_err(|e| fail("valid views are accepted", e.to_string()))?;
+            if out != sel {
+                return Err(fail(
+                    "same seed, same selection (reused buffers too)",
+                    format!("{:?} vs {:?}", sel.picks, out.picks),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The properties of one selection: candidates, no duplicates, Eq. 5, capabilities, each
+    /// cost recomputed along the chain, Eq. 7, the per-visit limit.
+    fn picks(&self, sit: &Situation, sel: &Selection) -> Result<(), (&'static str, String)> {
+        let (mut at, mut busy) = (sit.planned, sit.busy);
+        let mut total = 0u64;
         for (k, p) in sel.picks.iter().enumerate() {
             let Some(t) = sit.tasks.iter().find(|t| t.id == p.task) else {
-                return fail(
-                    case,
+                return Err((
                     "picks are candidates",
                     format!("{} is not a candidate", p.task),
-                );
+                ));
             };
             if sel.picks[..k].iter().any(|q| q.task == p.task) {
-                return fail(
-                    case,
-                    "no duplicate picks",
-                    format!("{} picked twice", p.task),
-                );
+                return Err(("no duplicate picks", format!("{} picked twice", p.task)));
             }
             if sit.affinity[t.target_type] <= 0.0 {
-                return fail(
-                    case,
+                return Err((
                     "no zero-affinity task (Eq. 5)",
                     format!("{} has affinity 0", p.task),
-                );
+                ));
             }
             if !(0.0..=1.0).contains(&p.capability) {
-                return fail(
-                    case,
+                return Err((
                     "capability in [0, 1]",
                     format!("{}: {}", p.task, p.capability),
-                );
+                ));
             }
+            let cost = self
+                .cost
+                .cost(at, t.position, busy, sit.speed, t.execution_ticks);
+            if p.cost != cost {
+                return Err((
+                    "each cost is the cost model's, along the chain of picks",
+                    format!(
+                        "pick {k} ({}) reports cost {}, the cost model gives {cost} from {:?}",
+                        p.task,
+                        p.cost,
+                        (at.x, at.y)
+                    ),
+                ));
+            }
+            total += u64::from(cost);
+            (at, busy) = (t.position, true);
         }
-        if sel.total_cost() > u64::from(sit.available) {
-            return fail(
-                case,
+        if total > u64::from(sit.available) {
+            return Err((
                 "total cost within the available resource (Eq. 7)",
-                format!("{} > {}", sel.total_cost(), sit.available),
-            );
+                format!("{total} > {}", sit.available),
+            ));
         }
-        if let Some(m) = alloc.max_picks()
+        if let Some(m) = self.alloc.max_picks()
             && sel.len() > m
         {
-            return fail(
-                case,
-                "per-visit limit",
-                format!("{} picks > {m}", sel.len()),
-            );
+            return Err(("per-visit limit", format!("{} picks > {m}", sel.len())));
         }
-        let mut again = ChaCha8Rng::seed_from_u64(draw_seed);
-        if let Err(e) = alloc.select_into(&robot, &sit.tasks, &mut again, &mut reused, &mut out) {
-            return fail(case, "valid views are accepted", e.to_string());
-        }
-        if out != sel {
-            return fail(
-                case,
-                "same seed, same selection (reused buffers too)",
-                format!("{:?} vs {:?}", sel.picks, out.picks),
-            );
-        }
+        Ok(())
     }
-    Ok(())
 }

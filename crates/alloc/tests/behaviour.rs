@@ -114,7 +114,7 @@ fn frta_re_evaluates_after_its_first_pick() {
         assert!((s.picks[1].capability - want).abs() < 1e-12, "seed {seed}");
         assert_eq!(
             s.picks[1].cost,
-            cost.cost(first.position, second.position, true, 10)
+            cost.cost(first.position, second.position, true, 1.0, 10)
         );
     }
     // With evaluate_once, the second pick keeps its capability from the visit's start.
@@ -300,15 +300,12 @@ fn bad_views_and_configurations_are_refused() {
     assert!(Frta::builder().fixed_stimulus(-0.2).build().is_err());
     assert!(Sal::builder().alpha(1.5).build().is_err());
     assert!(Frta::builder().name(" ").build().is_err());
-    assert!(
-        Frta::builder()
-            .cost_model(CostModel {
-                speed: 0.0,
-                ..CostModel::default()
-            })
-            .build()
-            .is_err()
-    );
+    let mut stopped = robot(&A0, 0.0, 0.0, 100);
+    stopped.speed = 0.0;
+    assert!(matches!(
+        Frta::new().select(&stopped, &[task(0, 1.0, 1.0, 0)], &mut rng),
+        Err(AllocError::InvalidParameter { name: "speed", .. })
+    ));
     let three_inputs = frta_fuzzy::Engine::builder("x")
         .input(frta_fuzzy::InputVariable::new("a", 0.0, 1.0).term(
             "t",

@@ -1,10 +1,12 @@
 //! Every allocator, in every configuration the paper needs, passes the conformance suite.
 #![cfg(feature = "testing")]
 
-use frta_alloc::testing::check;
+use frta_alloc::rand_core::Rng;
+use frta_alloc::testing::{Check, check};
 use frta_alloc::{
-    Acceptance, Allocator, Capability, Configured, CostModel, Evaluation, Fcfs, Fia, Frta, Ifis,
-    Lal, Order, ResourceTest, Sal, paper_algorithms,
+    Acceptance, AllocError, Allocator, Capability, Configured, CostBasis, CostModel, Evaluation,
+    Fcfs, Fia, Frta, Ifis, Lal, Order, ResourceTest, RobotView, Sal, Selection, TaskView,
+    Workspace, paper_algorithms,
 };
 
 #[test]
@@ -33,6 +35,7 @@ fn variants_conform() {
         ),
         Box::new(
             Frta::builder()
+                .name("FRTA-no-offsets")
                 .cost_model(CostModel::without_offsets())
                 .fixed_stimulus(0.3)
                 .build()
@@ -45,7 +48,15 @@ fn variants_conform() {
                 .build()
                 .expect("valid"),
         ),
-        Box::new(Lal::builder().max_picks(Some(3)).build().expect("valid")),
+        // LAL's visit-start costs are the chain's only for one pick: with more, the costs are
+        // measured along the chain.
+        Box::new(
+            Lal::builder()
+                .max_picks(Some(3))
+                .cost_basis(CostBasis::CurrentPlan)
+                .build()
+                .expect("valid"),
+        ),
         Box::new(
             Fcfs::builder()
                 .acceptance(Acceptance::Greedy)
@@ -79,6 +90,75 @@ fn variants_conform() {
         ),
     ];
     for a in &variants {
-        check(a.as_ref(), 300, 99).unwrap_or_else(|v| panic!("{}: {v}", a.name()));
+        let cost = a_cost_model(a.as_ref());
+        Check::new(a.as_ref())
+            .cases(300)
+            .seed(99)
+            .cost_model(cost)
+            .run()
+            .unwrap_or_else(|v| panic!("{}: {v}", a.name()));
     }
+}
+
+/// The variants above use the paper's cost model but for the one without offsets.
+fn a_cost_model(a: &dyn Allocator) -> CostModel {
+    if a.name() == "FRTA-no-offsets" {
+        CostModel::without_offsets()
+    } else {
+        CostModel::default()
+    }
+}
+
+/// FRTA, but the second pick's cost is reported as if measured from the visit's start (an
+/// allocator that under-reports chained costs): the suite must catch it.
+struct UnderReporting(Frta);
+
+impl Allocator for UnderReporting {
+    fn name(&self) -> &str {
+        "FRTA-under-reporting"
+    }
+    fn max_picks(&self) -> Option<usize> {
+        self.0.max_picks()
+    }
+    fn select_into(
+        &self,
+        robot: &RobotView<'_>,
+        candidates: &[TaskView],
+        rng: &mut dyn Rng,
+        ws: &mut Workspace,
+        out: &mut Selection,
+    ) -> Result<(), AllocError> {
+        self.0.select_into(robot, candidates, rng, ws, out)?;
+        let cost = CostModel::default();
+        for p in out.picks.iter_mut().skip(1) {
+            if let Some(t) = candidates.iter().find(|t| t.id == p.task) {
+                p.cost = cost.cost(
+                    robot.planned,
+                    t.position,
+                    robot.busy,
+                    robot.speed,
+                    t.execution_ticks,
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn an_allocator_that_under_reports_chained_costs_fails() {
+    let bad = UnderReporting(Frta::new());
+    let v = check(&bad, 400, 2023).expect_err("the chained costs are recomputed");
+    assert_eq!(
+        v.property,
+        "each cost is the cost model's, along the chain of picks"
+    );
+    // The violation carries its situation: one call reproduces the selection.
+    let again = v.replay(&bad).expect("replays");
+    let sit = v.situation.as_ref().expect("a situation");
+    assert!(again.len() >= 2, "the second pick is the wrong one");
+    assert!(sit.tasks.iter().any(|t| t.id == again.picks[1].task));
+    assert!(v.to_string().contains("draw seed"), "{v}");
+    // The honest allocator passes the same cases.
+    check(&Frta::new(), 400, 2023).expect("FRTA conforms");
 }

@@ -1,5 +1,6 @@
 //! Pruning never changes a selection: pruned and unpruned allocators agree on random
-//! situations, and the pruned ones evaluate fewer capabilities.
+//! situations (robot speeds from 0.25 to 4 among them), and the pruned ones evaluate fewer
+//! capabilities.
 #![cfg(feature = "testing")]
 
 use frta_alloc::testing::random_situation;
@@ -28,11 +29,6 @@ fn pairs() -> Vec<(Box<dyn Allocator>, Box<dyn Allocator>)> {
         both!(Fcfs::builder().cost_model(CostModel {
             busy_ticks: 5,
             turn_ticks: 0,
-            speed: 1.0
-        })),
-        both!(Sal::builder().cost_model(CostModel {
-            speed: 1.7,
-            ..CostModel::default()
         })),
     ]
 }

@@ -63,10 +63,8 @@ impl SimConfig {
     /// Checks every setting.
     ///
     /// # Errors
-    /// [`SimError::InvalidParameter`] for an invalid failure model or cost model.
+    /// [`SimError::InvalidParameter`] for an invalid failure model.
     pub fn validate(&self) -> Result<(), SimError> {
-        self.failures.validate()?;
-        self.cost.validate()?;
-        Ok(())
+        self.failures.validate()
     }
 }

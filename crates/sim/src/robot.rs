@@ -125,6 +125,7 @@ impl RobotState {
             planned: self.planned_position(tasks),
             available: self.available(),
             busy: self.busy(),
+            speed: self.speed,
             affinity: &self.affinity,
         }
     }

@@ -21,6 +21,7 @@ pub(crate) fn robot<'a>(affinity: &'a [f64], x: f64, y: f64, available: u32) -> 
         planned: Point::new(x, y),
         available,
         busy: false,
+        speed: 1.0,
         affinity,
     }
 }
