@@ -59,7 +59,7 @@ pub struct Violation {
     pub detail: String,
     /// The situation of the case (`None` for a property of the allocator itself, such as its
     /// name).
-    pub situation: Option<Situation>,
+    pub situation: Option<Box<Situation>>,
     /// The seed of the `ChaCha8Rng` the allocator drew from in this case.
     pub draw_seed: u64,
 }
@@ -289,7 +289,7 @@ impl<'a> Check<'a> {
                 case,
                 property,
                 detail,
-                situation: Some(sit.clone()),
+                situation: Some(Box::new(sit.clone())),
                 draw_seed,
             };
             let robot = sit.robot();
