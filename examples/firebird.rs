@@ -7,6 +7,8 @@
 use std::collections::BTreeMap;
 use std::process::ExitCode;
 
+mod common;
+
 use frta::sim::firebird::{self, CELL, ROBOT_NAMES, TASK_NAMES, TICKS_PER_SECOND};
 use frta::sim::{Observer, PassEvent, Scenario, SimConfig, WorldView, simulate};
 use frta::token::{RobotId, TaskId};
@@ -72,18 +74,17 @@ fn secs(tick: u32) -> f64 {
     f64::from(tick) / f64::from(TICKS_PER_SECOND)
 }
 
+/// The paper's FireBird V experiment (three robots, twelve tasks), static and dynamic.
+#[derive(clap::Parser, Debug)]
+#[command(name = "firebird", version)]
+struct Args {
+    /// Seed of the run shown in detail.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
 fn main() -> ExitCode {
-    let mut args = std::env::args().skip(1);
-    let mut seed = 1u64;
-    while let Some(a) = args.next() {
-        match (a.as_str(), args.next().map(|v| v.parse::<u64>())) {
-            ("--seed", Some(Ok(s))) => seed = s,
-            _ => {
-                eprintln!("firebird: usage: firebird [--seed S]");
-                return ExitCode::from(2);
-            }
-        }
-    }
+    let seed = common::parse_args::<Args>("firebird").seed;
     match report(seed) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

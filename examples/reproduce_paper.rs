@@ -1,131 +1,74 @@
-//! Reproduces the paper's experiments: instances 1-4, the static and the dynamic scenario,
+//! Reproduces the paper's experiments: instances 1-4, the static and the dynamic condition,
 //! FCFS, SAL, LAL, FIA, IFIS and FRTA, 100 runs each by default.
 //!
 //! ```text
 //! cargo run --release --example reproduce_paper -- [--runs N] [--seed S] [--out DIR]
-//!     [--instances 1,2,3,4] [--scenarios static,dynamic] [--algorithms FRTA,SAL,...]
-//!     [--threads N]
+//!     [--instances 1,2,3,4] [--conditions static,dynamic] [--algorithms FRTA,SAL,...]
+//!     [--threads N] [--shard I/N]
 //! ```
 //!
 //! Prints Tables 3 and 4 (mean ± sd), checks every comparison the paper states, and writes
-//! `results.json`, `results.csv`, `claims.txt` and Figures 4-7 as SVG to `--out`
-//! (default `target/frta-paper`).
+//! `results.json`, `results.csv`, `claims.txt`, `claims.json` and Figures 4-7 as SVG to
+//! `--out` (default `target/frta-paper`). With `--shard I/N` it runs only shard I (from 0) of
+//! N and writes that shard's run reports and manifest instead; `merge` rebuilds the outputs.
 
-use std::io::IsTerminal;
+mod common;
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
+use clap::Parser;
+use frta::sim::Shard;
 use frta::sim::paper::{self, ALGORITHMS};
 
+/// The paper's master seed (its DOI number).
 const DEFAULT_SEED: u64 = 20_230_196;
 
-const HELP: &str = "reproduce_paper: run the FRTA paper's experiments and check its claims
-
-USAGE:
-    cargo run --release --example reproduce_paper -- [OPTIONS]
-
-OPTIONS:
-    --runs N            runs per configuration (default 100)
-    --seed S            master seed (default 20230196)
-    --out DIR           output folder (default target/frta-paper)
-    --instances LIST    comma-separated instance numbers (default 1,2,3,4)
-    --scenarios LIST    static, dynamic or both (default static,dynamic)
-    --algorithms LIST   any of FCFS,SAL,LAL,FIA,IFIS,FRTA (default all six)
-    --threads N         worker threads (default: one per core)
-    -h, --help          this help
-";
-
+/// Run the FRTA paper's experiments and check its stated comparisons.
+#[derive(Parser, Debug)]
+#[command(name = "reproduce_paper", version)]
 struct Args {
+    /// Runs per configuration (1 to 1 000 000).
+    #[arg(long, default_value_t = 100, value_parser = common::runs)]
     runs: u64,
+    /// Master seed: every run's streams derive from it and the run index.
+    #[arg(long, default_value_t = DEFAULT_SEED)]
     seed: u64,
+    /// Output folder (created; checked writable before any run).
+    #[arg(long, default_value = "target/frta-paper", value_parser = common::out_dir)]
     out: PathBuf,
+    /// The paper's instances, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,2,3,4", value_parser = clap::value_parser!(u32).range(1..=4))]
     instances: Vec<u32>,
-    scenarios: Vec<String>,
+    /// Conditions, comma-separated: static, dynamic (robot failures, Eq. 8).
+    #[arg(long, alias = "scenarios", value_delimiter = ',', default_value = "static,dynamic", value_parser = ["static", "dynamic"])]
+    conditions: Vec<String>,
+    /// Algorithms, comma-separated, of FCFS, SAL, LAL, FIA, IFIS, FRTA.
+    #[arg(long, value_delimiter = ',', default_value = "FCFS,SAL,LAL,FIA,IFIS,FRTA", value_parser = algorithm)]
     algorithms: Vec<String>,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_parser = common::threads)]
     threads: Option<usize>,
+    /// Run only shard I (from 0) of N and write its run reports and manifest to --out.
+    #[arg(long, value_parser = common::shard, value_name = "I/N")]
+    shard: Option<Shard>,
 }
 
-fn parse() -> Result<Option<Args>, String> {
-    let mut a = Args {
-        runs: 100,
-        seed: DEFAULT_SEED,
-        out: PathBuf::from("target/frta-paper"),
-        instances: vec![1, 2, 3, 4],
-        scenarios: vec!["static".into(), "dynamic".into()],
-        algorithms: ALGORITHMS.iter().map(|s| (*s).to_owned()).collect(),
-        threads: None,
-    };
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let mut value = |name: &str| it.next().ok_or_else(|| format!("{name} needs a value"));
-        match flag.as_str() {
-            "-h" | "--help" => return Ok(None),
-            "--runs" => {
-                a.runs = value("--runs")?
-                    .parse()
-                    .map_err(|_| "--runs needs a whole number".to_owned())?;
-                if a.runs == 0 {
-                    return Err("--runs must be at least 1".into());
-                }
-            }
-            "--seed" => {
-                a.seed = value("--seed")?
-                    .parse()
-                    .map_err(|_| "--seed needs a whole number".to_owned())?
-            }
-            "--out" => a.out = PathBuf::from(value("--out")?),
-            "--threads" => {
-                let n: usize = value("--threads")?
-                    .parse()
-                    .map_err(|_| "--threads needs a whole number".to_owned())?;
-                if n == 0 {
-                    return Err("--threads must be at least 1".into());
-                }
-                a.threads = Some(n);
-            }
-            "--instances" => {
-                a.instances = value("--instances")?
-                    .split(',')
-                    .map(|s| match s.trim().parse::<u32>() {
-                        Ok(n @ 1..=4) => Ok(n),
-                        _ => Err(format!("unknown instance '{s}' (expected 1, 2, 3 or 4)")),
-                    })
-                    .collect::<Result<_, _>>()?;
-            }
-            "--scenarios" => {
-                a.scenarios = value("--scenarios")?
-                    .split(',')
-                    .map(|s| match s.trim() {
-                        "static" | "dynamic" => Ok(s.trim().to_owned()),
-                        other => Err(format!(
-                            "unknown scenario '{other}' (expected static or dynamic)"
-                        )),
-                    })
-                    .collect::<Result<_, _>>()?;
-            }
-            "--algorithms" => {
-                a.algorithms =
-                    paper::parse_algorithms(&value("--algorithms")?).map_err(|e| e.to_string())?;
-            }
-            other => return Err(format!("unknown option '{other}' (see --help)")),
-        }
-    }
-    Ok(Some(a))
+fn algorithm(s: &str) -> Result<String, String> {
+    paper::parse_algorithms(s)
+        .map_err(|_| {
+            format!(
+                "unknown algorithm '{}' (expected one of {})",
+                common::cut(s),
+                ALGORITHMS.join(", ")
+            )
+        })
+        .map(|mut v| v.remove(0))
 }
 
 fn main() -> ExitCode {
-    let args = match parse() {
-        Ok(Some(a)) => a,
-        Ok(None) => {
-            print!("{HELP}");
-            return ExitCode::SUCCESS;
-        }
-        Err(e) => {
-            eprintln!("reproduce_paper: {e}");
-            return ExitCode::from(2);
-        }
-    };
+    let args: Args = common::parse_args("reproduce_paper");
     match run(&args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -135,73 +78,49 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(a: &Args) -> Result<(), Box<dyn std::error::Error>> {
-    let scen: Vec<&str> = a.scenarios.iter().map(String::as_str).collect();
-    let algs: Vec<&str> = a.algorithms.iter().map(String::as_str).collect();
-    let exp = paper::experiment(&a.instances, &scen, &algs, a.runs, a.seed, a.threads)?;
+fn run(a: &Args) -> Result<(), String> {
+    common::prepare_out(&a.out)?;
+    let conditions: Vec<&str> = a.conditions.iter().map(String::as_str).collect();
+    let algorithms: Vec<&str> = a.algorithms.iter().map(String::as_str).collect();
+    let exp = paper::experiment(
+        &a.instances,
+        &conditions,
+        &algorithms,
+        a.runs,
+        a.seed,
+        a.threads,
+    )
+    .map_err(|e| e.to_string())?;
+    if let Some(shard) = a.shard {
+        let settings = serde_json::json!({
+            "instances": a.instances,
+            "conditions": a.conditions,
+            "algorithms": a.algorithms,
+        });
+        let started = Instant::now();
+        let jobs = common::shards::run_shard(&exp, shard, "reproduce_paper", settings, &a.out)?;
+        println!(
+            "Shard {shard}: {jobs} runs in {:.1} s; run reports and manifest in {}",
+            started.elapsed().as_secs_f64(),
+            a.out.display()
+        );
+        return Ok(());
+    }
     let total = exp.cells.len() as u64 * a.runs;
     println!(
-        "FRTA paper reproduction: instances {:?}, scenarios {}, algorithms {}, {} runs each, seed {} ({} runs in all)",
+        "FRTA paper reproduction: instances {:?}, conditions {}, algorithms {}, {} runs each, seed {} ({} runs in all)",
         a.instances,
-        a.scenarios.join(","),
+        a.conditions.join(","),
         a.algorithms.join(","),
         a.runs,
         a.seed,
         total
     );
     let started = Instant::now();
-    let report = if std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(total);
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} runs ({eta} left)",
-        ) {
-            bar.set_style(style.progress_chars("=> "));
-        }
-        let r = exp.run(&|_, _| bar.inc(1));
-        bar.finish_and_clear();
-        r?
-    } else {
-        let step = (total / 10).max(1) as usize;
-        exp.run(&|done, total| {
-            if done % step == 0 || done == total {
-                eprintln!("progress: {done}/{total} runs");
-            }
-        })?
-    };
+    let report =
+        common::with_progress(total as usize, "runs", |p| exp.run(p)).map_err(|e| e.to_string())?;
     let elapsed = started.elapsed().as_secs_f64();
-    for (sc, name) in [
-        ("static", "Table 3: static scenario"),
-        ("dynamic", "Table 4: dynamic scenario"),
-    ] {
-        if a.scenarios.iter().any(|s| s == sc) {
-            println!("\n{name} (mean ± sd over {} runs)\n", a.runs);
-            print!("{}", paper::table(&report, sc));
-        }
-    }
-    let results = paper::check_claims(&report, &paper::claims()?);
-    let claims_text = paper::format_claims(&results);
-    println!("\nThe paper's stated comparisons\n");
-    print!("{claims_text}");
-    std::fs::create_dir_all(&a.out)?;
-    let aggregates = report.clone().without_runs();
-    std::fs::write(a.out.join("results.json"), aggregates.to_json())?;
-    std::fs::write(a.out.join("results.csv"), aggregates.to_csv())?;
-    std::fs::write(a.out.join("claims.txt"), &claims_text)?;
-    std::fs::write(
-        a.out.join("claims.json"),
-        serde_json::to_string_pretty(&results)?,
-    )?;
-    for (n, key, title) in [
-        (4, "completed_pct", "Figure 4: completed tasks (%)"),
-        (5, "normalized_affinity", "Figure 5: normalised affinity"),
-        (6, "reward_sum", "Figure 6: reward sum"),
-        (7, "resource_utilization", "Figure 7: resource utilisation"),
-    ] {
-        std::fs::write(
-            a.out.join(format!("figure{n}_{key}.svg")),
-            paper::figure_svg(&report, key, title),
-        )?;
-    }
+    common::outputs::paper(&report, &a.out)?;
     println!(
         "\nWrote results.json, results.csv, claims.txt, claims.json and figure4-7 SVGs to {} ({elapsed:.1} s for the runs).",
         a.out.display()

@@ -3,125 +3,94 @@
 //!
 //! ```text
 //! cargo run --release --example run_scenario -- FILE.json [--algorithms FRTA,SAL] [--runs N]
-//!     [--seed S] [--dynamic] [--h H] [--out DIR] [--threads N]
+//!     [--seed S] [--dynamic] [--h H] [--out DIR] [--threads N] [--shard I/N]
 //! ```
 //!
 //! `--dynamic` adds robot failures with the per-robot model of Eq. (8) (`--h`, default
 //! 150000). `--out DIR` writes `results.json` and `results.csv`. A bad file or flag prints one
-//! line naming what is wrong and where, and exits with status 1 (bad flags: 2).
+//! line naming what is wrong and where, and exits with status 1. With
+//! `--shard I/N` (and `--out`) it runs shard I of N only; `merge` rebuilds the outputs.
+
+mod common;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 
+use clap::Parser;
 use frta::sim::paper::{self, ALGORITHMS};
-use frta::sim::{Cell, Experiment, FailureModel, Scenario, SimConfig};
+use frta::sim::{Cell, Experiment, FailureModel, Scenario, Shard, SimConfig};
 
+/// Run a scenario file with the paper's algorithms.
+#[derive(Parser, Debug)]
+#[command(name = "run_scenario", version)]
 struct Args {
+    /// The scenario file (JSON; see docs/scenario-format.md).
     file: PathBuf,
+    /// Algorithms, comma-separated, of FCFS, SAL, LAL, FIA, IFIS, FRTA.
+    #[arg(long, value_delimiter = ',', default_value = "FCFS,SAL,LAL,FIA,IFIS,FRTA", value_parser = algorithm)]
     algorithms: Vec<String>,
+    /// Runs per algorithm (1 to 1 000 000).
+    #[arg(long, default_value_t = 10, value_parser = common::runs)]
     runs: u64,
+    /// Master seed.
+    #[arg(long, default_value_t = 20_230_196)]
     seed: u64,
+    /// Random robot failures (the paper's dynamic condition, Eq. 8).
+    #[arg(long)]
     dynamic: bool,
+    /// The failure rate parameter h of Eq. (8), with --dynamic.
+    #[arg(long, default_value_t = frta::sim::DEFAULT_H, value_parser = positive)]
     h: f64,
+    /// Output folder for results.json and results.csv (created; checked before any run).
+    #[arg(long, value_parser = common::out_dir)]
     out: Option<PathBuf>,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_parser = common::threads)]
     threads: Option<usize>,
+    /// Run only shard I (from 0) of N; needs --out.
+    #[arg(long, value_parser = common::shard, value_name = "I/N", requires = "out")]
+    shard: Option<Shard>,
 }
 
-const HELP: &str = "run_scenario FILE.json [--algorithms FRTA,SAL,...] [--runs N] [--seed S] [--dynamic] [--h H] [--out DIR] [--threads N]\n";
+fn algorithm(s: &str) -> Result<String, String> {
+    paper::parse_algorithms(s)
+        .map_err(|_| {
+            format!(
+                "unknown algorithm '{}' (expected one of {})",
+                common::cut(s),
+                ALGORITHMS.join(", ")
+            )
+        })
+        .map(|mut v| v.remove(0))
+}
 
-fn parse() -> Result<Option<Args>, String> {
-    let mut file = None;
-    let mut a = Args {
-        file: PathBuf::new(),
-        algorithms: ALGORITHMS.iter().map(|s| (*s).to_owned()).collect(),
-        runs: 10,
-        seed: 20_230_196,
-        dynamic: false,
-        h: frta::sim::DEFAULT_H,
-        out: None,
-        threads: None,
-    };
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let mut value = |name: &str| it.next().ok_or_else(|| format!("{name} needs a value"));
-        match flag.as_str() {
-            "-h" | "--help" => return Ok(None),
-            "--algorithms" => {
-                a.algorithms =
-                    paper::parse_algorithms(&value("--algorithms")?).map_err(|e| e.to_string())?;
-            }
-            "--runs" => {
-                a.runs = value("--runs")?
-                    .parse()
-                    .map_err(|_| "--runs needs a whole number".to_owned())?;
-                if a.runs == 0 {
-                    return Err("--runs must be at least 1".into());
-                }
-            }
-            "--seed" => {
-                a.seed = value("--seed")?
-                    .parse()
-                    .map_err(|_| "--seed needs a whole number".to_owned())?
-            }
-            "--dynamic" => a.dynamic = true,
-            "--h" => {
-                a.h = value("--h")?
-                    .parse()
-                    .map_err(|_| "--h needs a number".to_owned())?;
-                if !(a.h.is_finite() && a.h > 0.0) {
-                    return Err("--h must be a positive number".into());
-                }
-            }
-            "--out" => a.out = Some(PathBuf::from(value("--out")?)),
-            "--threads" => {
-                let n: usize = value("--threads")?
-                    .parse()
-                    .map_err(|_| "--threads needs a whole number".to_owned())?;
-                if n == 0 {
-                    return Err("--threads must be at least 1".into());
-                }
-                a.threads = Some(n);
-            }
-            s if s.starts_with('-') => return Err(format!("unknown option '{s}'")),
-            s => {
-                if file.replace(PathBuf::from(s)).is_some() {
-                    return Err("only one scenario file, please".into());
-                }
-            }
-        }
+fn positive(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("'{}' is not a finite number > 0", common::cut(s))),
     }
-    a.file = file.ok_or("missing the scenario file (see --help)")?;
-    Ok(Some(a))
 }
 
 fn main() -> ExitCode {
-    let a = match parse() {
-        Ok(Some(a)) => a,
-        Ok(None) => {
-            print!("{HELP}");
-            return ExitCode::SUCCESS;
-        }
+    let args: Args = common::parse_args("run_scenario");
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("run_scenario: {e}");
-            return ExitCode::from(2);
+            ExitCode::from(1)
         }
-    };
-    let scenario = match Scenario::from_path(&a.file) {
-        Ok(s) => Arc::new(s),
-        Err(e) => {
-            eprintln!("run_scenario: {}: {e}", a.file.display());
-            return ExitCode::from(1);
-        }
-    };
+    }
+}
+
+/// The experiment of a scenario, its condition's name and the settings a shard records.
+fn experiment(a: &Args, scenario: Arc<Scenario>) -> (Experiment, &'static str) {
     let (condition, config) = if a.dynamic {
-        (
-            "dynamic",
-            SimConfig {
-                failures: FailureModel::PerRobot { h: a.h },
-                ..SimConfig::default()
-            },
-        )
+        let config = SimConfig {
+            failures: FailureModel::PerRobot { h: a.h },
+            ..SimConfig::default()
+        };
+        ("dynamic", config)
     } else {
         ("static", SimConfig::default())
     };
@@ -142,13 +111,26 @@ fn main() -> ExitCode {
         seed: a.seed,
         threads: a.threads,
     };
-    let report = match exp.run(&|_, _| {}) {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("run_scenario: {}: {e}", a.file.display());
-            return ExitCode::from(1);
-        }
-    };
+    (exp, condition)
+}
+
+fn run(a: &Args) -> Result<(), String> {
+    if let Some(dir) = &a.out {
+        common::prepare_out(dir)?;
+    }
+    let scenario = Arc::new(Scenario::from_path(&a.file).map_err(|e| e.to_string())?);
+    let (exp, condition) = experiment(a, scenario.clone());
+    if let (Some(shard), Some(dir)) = (a.shard, &a.out) {
+        let settings = serde_json::json!({ "condition": condition });
+        let jobs = common::shards::run_shard(&exp, shard, "run_scenario", settings, dir)?;
+        println!(
+            "Shard {shard}: {jobs} runs; run reports and manifest in {}",
+            dir.display()
+        );
+        return Ok(());
+    }
+    let total = exp.cells.len() * a.runs as usize;
+    let report = common::with_progress(total, "runs", |p| exp.run(p)).map_err(|e| e.to_string())?;
     println!(
         "{} ({} robots, {} tasks, {} mission ticks), {condition} scenario, {} runs, seed {}\n",
         scenario.name,
@@ -158,17 +140,5 @@ fn main() -> ExitCode {
         a.runs,
         a.seed
     );
-    print!("{}", paper::table(&report, condition));
-    if let Some(dir) = &a.out {
-        let agg = report.without_runs();
-        let written = std::fs::create_dir_all(dir)
-            .and_then(|()| std::fs::write(dir.join("results.json"), agg.to_json()))
-            .and_then(|()| std::fs::write(dir.join("results.csv"), agg.to_csv()));
-        if let Err(e) = written {
-            eprintln!("run_scenario: cannot write to {}: {e}", dir.display());
-            return ExitCode::from(1);
-        }
-        println!("\nWrote results.json and results.csv to {}", dir.display());
-    }
-    ExitCode::SUCCESS
+    common::outputs::scenario(&report, condition, a.out.as_deref())
 }

@@ -26,65 +26,65 @@ use frta::sim::{
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
+mod common;
+
+/// The most robots a scale run may have.
+const MAX_ROBOTS: u32 = 100_000;
+/// The most tasks a scale run may have.
+const MAX_TASKS: u32 = 1_000_000;
+/// The longest mission a scale run may have, in ticks.
+const MAX_TICKS: u32 = 1_000_000;
+
+/// A scaling study on random scenarios with the make-up and density of the paper's instance 4.
+#[derive(clap::Parser, Debug)]
+#[command(name = "scale", version)]
 struct Args {
-    robots: u32,
-    tasks: u32,
+    /// Robots (1 to 100 000); required without --sweep.
+    #[arg(long, required_unless_present = "sweep", value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_ROBOTS)))]
+    robots: Option<u32>,
+    /// Tasks (1 to 1 000 000); required without --sweep.
+    #[arg(long, required_unless_present = "sweep", value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_TASKS)))]
+    tasks: Option<u32>,
+    /// Mission length: every robot's resource, in ticks (1 to 1 000 000).
+    #[arg(long, default_value_t = 500, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_TICKS)))]
     ticks: u32,
+    /// The algorithm, one of FCFS, SAL, LAL, FIA, IFIS, FRTA.
+    #[arg(long, default_value = "FRTA", value_parser = algorithm)]
     algorithm: String,
+    /// Seed of the scenario and the run.
+    #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Tasks per square pixel (instance 4: 500 / 750²).
+    #[arg(long, default_value_t = 500.0 / (750.0 * 750.0), value_parser = density)]
     density: f64,
-    prune: bool,
+    /// Evaluate every candidate (no pruning of unaffordable tasks; FRTA only).
+    #[arg(long)]
+    no_prune: bool,
+    /// Run the series of docs/benchmarks.md and write its CSV and figures to --out.
+    #[arg(long, conflicts_with_all = ["robots", "tasks"])]
     sweep: bool,
+    /// Output folder of --sweep (created; checked before any run).
+    #[arg(long, default_value = "target/frta-scale", value_parser = common::out_dir)]
     out: PathBuf,
 }
 
-fn parse() -> Result<Args, String> {
-    let mut a = Args {
-        robots: 0,
-        tasks: 0,
-        ticks: 500,
-        algorithm: "FRTA".into(),
-        seed: 1,
-        density: 500.0 / (750.0 * 750.0),
-        prune: true,
-        sweep: false,
-        out: PathBuf::from("target/frta-scale"),
-    };
-    let mut it = std::env::args().skip(1);
-    while let Some(f) = it.next() {
-        let mut v = |n: &str| it.next().ok_or_else(|| format!("{n} needs a value"));
-        let num = |s: String, n: &str| {
-            s.parse::<u64>()
-                .map_err(|_| format!("{n} needs a whole number"))
-        };
-        match f.as_str() {
-            "--robots" => a.robots = num(v("--robots")?, "--robots")? as u32,
-            "--tasks" => a.tasks = num(v("--tasks")?, "--tasks")? as u32,
-            "--ticks" => a.ticks = num(v("--ticks")?, "--ticks")? as u32,
-            "--seed" => a.seed = num(v("--seed")?, "--seed")?,
-            "--algorithm" => a.algorithm = v("--algorithm")?.to_ascii_uppercase(),
-            "--density" => {
-                a.density = v("--density")?.parse().map_err(|_| "--density needs a number".to_owned())?;
-                if !(a.density.is_finite() && a.density > 0.0) {
-                    return Err("--density must be positive".into());
-                }
-            }
-            "--no-prune" => a.prune = false,
-            "--sweep" => a.sweep = true,
-            "--out" => a.out = PathBuf::from(v("--out")?),
-            "-h" | "--help" => return Err("usage: scale --robots N --tasks M [--ticks T] [--algorithm FRTA] [--seed S] [--density D] [--no-prune] | scale --sweep [--out DIR]".into()),
-            other => return Err(format!("unknown option '{other}'")),
-        }
+fn algorithm(s: &str) -> Result<String, String> {
+    let up = s.trim().to_ascii_uppercase();
+    if frta::sim::paper::ALGORITHMS.contains(&up.as_str()) {
+        Ok(up)
+    } else {
+        Err(format!("unknown algorithm '{}'", common::cut(s)))
     }
-    if !a.sweep && (a.robots == 0 || a.tasks == 0) {
-        return Err(
-            "--robots and --tasks are required and must be at least 1 (or use --sweep)".into(),
-        );
+}
+
+fn density(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 1.0 => Ok(v),
+        _ => Err(format!(
+            "'{}' is not a density in (0, 1] tasks per square pixel",
+            common::cut(s)
+        )),
     }
-    if a.ticks == 0 {
-        return Err("--ticks must be at least 1".into());
-    }
-    Ok(a)
 }
 
 /// A random scenario like instance 4: its robots' AS combinations and its task-type mix,
@@ -150,7 +150,7 @@ fn peak_memory_mib() -> Option<f64> {
 }
 
 fn allocator(a: &Args) -> Result<Box<dyn Allocator>, String> {
-    if a.algorithm == "FRTA" && !a.prune {
+    if a.algorithm == "FRTA" && a.no_prune {
         return Frta::builder()
             .prune(false)
             .build()
@@ -174,21 +174,20 @@ fn one(a: &Args, robots: u32, tasks: u32) -> Result<(RunReport, f64), String> {
 }
 
 fn main() -> ExitCode {
-    let a = match parse() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("scale: {e}");
-            return ExitCode::from(2);
-        }
-    };
+    let a: Args = common::parse_args("scale");
     if a.sweep {
+        if let Err(e) = common::prepare_out(&a.out) {
+            eprintln!("scale: {e}");
+            return ExitCode::from(1);
+        }
         return sweep(&a);
     }
-    match one(&a, a.robots, a.tasks) {
+    let (robots, tasks) = (a.robots.unwrap_or(1), a.tasks.unwrap_or(1));
+    match one(&a, robots, tasks) {
         Ok((r, wall)) => {
             println!(
-                "{} robots, {} tasks, {} mission ticks, {}, seed {}",
-                a.robots, a.tasks, a.ticks, a.algorithm, a.seed
+                "{robots} robots, {tasks} tasks, {} mission ticks, {}, seed {}",
+                a.ticks, a.algorithm, a.seed
             );
             println!(
                 "wall time           {wall:.3} s (allocation {:.3} s)",

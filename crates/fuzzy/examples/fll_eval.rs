@@ -2,7 +2,8 @@
 //! input, the way fuzzylite's command line does.
 //!
 //! ```text
-//! cargo run --release -p frta-fuzzy --example fll_eval -- ENGINE.fll [--exact] [--fis] < INPUTS
+//! cargo run --release -p frta-fuzzy --example fll_eval -- ENGINE.fll [--exact] [--fis]
+//!     [--export-fll FILE] < INPUTS
 //! ```
 //!
 //! INPUTS: whitespace-separated values, one column per input variable in file order; an
@@ -10,12 +11,33 @@
 //! header with the input and output names, then one row per input row with the inputs and the
 //! outputs (at least 9 significant digits; `nan` where no rule fired and the default is nan).
 //! `--exact` uses the exact centroid instead of the file's defuzzifier; `--fis` reads MATLAB
-//! `.fis`. A bad file or row: one line on standard error naming the line, exit status 1.
+//! `.fis`; `--export-fll FILE` also writes the engine as fuzzylite 7 reads it
+//! (`Engine::to_fll_portable`). A bad file or row: one line on standard error naming the line,
+//! exit status 1.
 
 use std::io::{BufRead, Write};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
+use clap::Parser;
 use frta_fuzzy::{Defuzzifier, Engine};
+
+/// Evaluate a fuzzylite (FLL) or MATLAB (FIS) engine on rows of inputs from standard input.
+#[derive(Parser, Debug)]
+#[command(name = "fll_eval", version)]
+struct Args {
+    /// The engine file.
+    engine: PathBuf,
+    /// Use the exact centroid instead of the file's defuzzifier.
+    #[arg(long)]
+    exact: bool,
+    /// Read a MATLAB .fis file instead of FLL.
+    #[arg(long)]
+    fis: bool,
+    /// Also write the engine as fuzzylite 7 reads it to FILE.
+    #[arg(long, value_name = "FILE")]
+    export_fll: Option<PathBuf>,
+}
 
 fn fail(msg: impl std::fmt::Display) -> ExitCode {
     eprintln!("fll_eval: {msg}");
@@ -31,19 +53,25 @@ fn fmt(v: f64) -> String {
 }
 
 fn main() -> ExitCode {
-    let (mut path, mut exact, mut fis) = (None, false, false);
-    for a in std::env::args().skip(1) {
-        match a.as_str() {
-            "--exact" => exact = true,
-            "--fis" => fis = true,
-            s if s.starts_with("--") => return fail(format!("unknown option '{s}'")),
-            s => path = Some(s.to_owned()),
+    let args = match Args::try_parse() {
+        Ok(a) => a,
+        Err(e)
+            if e.kind() == clap::error::ErrorKind::DisplayHelp
+                || e.kind() == clap::error::ErrorKind::DisplayVersion =>
+        {
+            let _ = e.print();
+            return ExitCode::SUCCESS;
         }
-    }
-    let Some(path) = path else {
-        return fail("usage: fll_eval ENGINE.fll [--exact] [--fis] < INPUTS");
+        Err(e) => {
+            let text = e.to_string();
+            return fail(format!(
+                "{} (see --help)",
+                text.lines().next().unwrap_or("bad arguments")
+            ));
+        }
     };
-    let text = match std::fs::read_to_string(&path) {
+    let (path, exact, fis) = (args.engine.display().to_string(), args.exact, args.fis);
+    let text = match std::fs::read_to_string(&args.engine) {
         Ok(t) => t,
         Err(e) => return fail(format!("{path}: {e}")),
     };
@@ -61,6 +89,15 @@ fn main() -> ExitCode {
             Ok(e) => e,
             Err(e) => return fail(format!("{path}: {e}")),
         };
+    }
+    if let Some(out) = &args.export_fll {
+        let written = engine
+            .to_fll_portable()
+            .map_err(|e| e.to_string())
+            .and_then(|fll| std::fs::write(out, fll).map_err(|e| e.to_string()));
+        if let Err(e) = written {
+            return fail(format!("cannot write {}: {e}", out.display()));
+        }
     }
     let def = engine.definition();
     let names: Vec<&str> = def.inputs.iter().map(|v| v.name.as_str()).collect();

@@ -10,6 +10,16 @@ use serde::{Deserialize, Serialize};
 use crate::rng::run_seed;
 use crate::{NoObserver, RunReport, Scenario, SimConfig, SimError, simulate};
 
+/// The most worker threads an experiment may ask for.
+pub const MAX_THREADS: usize = 1024;
+
+/// The most shards an experiment may be split into.
+pub const MAX_SHARDS: u32 = 1_000_000;
+
+/// Runs simulated together before their reports are folded into the aggregates: memory stays
+/// bounded by this, whatever the number of runs.
+const CHUNK_PER_THREAD: usize = 64;
+
 /// One cell of an experiment: a scenario under a condition (a configuration), with one
 /// allocator.
 #[derive(Clone)]
@@ -70,30 +80,61 @@ const T975: [f64; 30] = [
 ];
 
 impl Stat {
-    /// The statistics of `xs` (all zero for an empty slice).
+    /// The statistics of `xs` (all zero for an empty slice), folded in order by
+    /// [`Accumulator`].
     #[must_use]
     pub fn of(xs: &[f64]) -> Stat {
-        let n = xs.len();
-        if n == 0 {
+        let mut a = Accumulator::default();
+        for &x in xs {
+            a.add(x);
+        }
+        a.stat()
+    }
+}
+
+/// Mean and variance of a stream of values, one at a time (Welford's algorithm), so that an
+/// experiment's memory does not grow with its runs. The same values in the same order give
+/// the same result, bit for bit.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Accumulator {
+    n: u64,
+    mean: f64,
+    m2: f64,
+}
+
+impl Accumulator {
+    /// Adds one value.
+    pub fn add(&mut self, x: f64) {
+        self.n += 1;
+        let d = x - self.mean;
+        self.mean += d / self.n as f64;
+        self.m2 += d * (x - self.mean);
+    }
+
+    /// Values added.
+    #[must_use]
+    pub fn count(&self) -> u64 {
+        self.n
+    }
+
+    /// The statistics so far (all zero with no value; sd 0 with one).
+    #[must_use]
+    pub fn stat(&self) -> Stat {
+        let n = self.n;
+        if n < 2 {
             return Stat {
-                mean: 0.0,
+                mean: self.mean,
                 sd: 0.0,
                 ci95: 0.0,
             };
         }
-        let mean = xs.iter().sum::<f64>() / n as f64;
-        if n == 1 {
-            return Stat {
-                mean,
-                sd: 0.0,
-                ci95: 0.0,
-            };
-        }
-        let var = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1) as f64;
-        let sd = var.sqrt();
-        let t = T975.get(n - 2).copied().unwrap_or(1.96);
+        let sd = (self.m2.max(0.0) / (n - 1) as f64).sqrt();
+        let t = usize::try_from(n - 2)
+            .ok()
+            .and_then(|k| T975.get(k).copied())
+            .unwrap_or(1.96);
         Stat {
-            mean,
+            mean: self.mean,
             sd,
             ci95: t * sd / (n as f64).sqrt(),
         }
@@ -129,26 +170,74 @@ pub struct Metrics {
     pub last_completion_tick: Stat,
 }
 
+/// The values of a run report that [`Metrics`] aggregates, in [`Metrics::named`] order.
+fn metric_values(r: &RunReport) -> [f64; 12] {
+    [
+        r.completed_pct,
+        r.normalized_affinity,
+        r.reward_sum,
+        r.resource_utilization,
+        r.messages as f64,
+        r.runtime_ms,
+        r.distance_travelled,
+        r.idle_ticks as f64,
+        f64::from(r.failures),
+        f64::from(r.released_tasks),
+        f64::from(r.reallocated_tasks),
+        f64::from(r.last_completion_tick.unwrap_or(0)),
+    ]
+}
+
+/// [`Metrics`] of a stream of run reports, one at a time.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct MetricsAccumulator {
+    acc: [Accumulator; 12],
+}
+
+impl MetricsAccumulator {
+    /// Adds one run.
+    pub fn add(&mut self, r: &RunReport) {
+        for (a, x) in self.acc.iter_mut().zip(metric_values(r)) {
+            a.add(x);
+        }
+    }
+
+    /// Runs added.
+    #[must_use]
+    pub fn runs(&self) -> u64 {
+        self.acc[0].count()
+    }
+
+    /// The aggregates so far.
+    #[must_use]
+    pub fn metrics(&self) -> Metrics {
+        let s = |k: usize| self.acc[k].stat();
+        Metrics {
+            completed_pct: s(0),
+            normalized_affinity: s(1),
+            reward_sum: s(2),
+            resource_utilization: s(3),
+            messages: s(4),
+            runtime_ms: s(5),
+            distance_travelled: s(6),
+            idle_ticks: s(7),
+            failures: s(8),
+            released_tasks: s(9),
+            reallocated_tasks: s(10),
+            last_completion_tick: s(11),
+        }
+    }
+}
+
 impl Metrics {
-    /// Aggregates run reports.
+    /// Aggregates run reports, in order.
     #[must_use]
     pub fn of(reports: &[RunReport]) -> Metrics {
-        let s =
-            |f: &dyn Fn(&RunReport) -> f64| Stat::of(&reports.iter().map(f).collect::<Vec<_>>());
-        Metrics {
-            completed_pct: s(&|r| r.completed_pct),
-            normalized_affinity: s(&|r| r.normalized_affinity),
-            reward_sum: s(&|r| r.reward_sum),
-            resource_utilization: s(&|r| r.resource_utilization),
-            messages: s(&|r| r.messages as f64),
-            runtime_ms: s(&|r| r.runtime_ms),
-            distance_travelled: s(&|r| r.distance_travelled),
-            idle_ticks: s(&|r| r.idle_ticks as f64),
-            failures: s(&|r| f64::from(r.failures)),
-            released_tasks: s(&|r| f64::from(r.released_tasks)),
-            reallocated_tasks: s(&|r| f64::from(r.reallocated_tasks)),
-            last_completion_tick: s(&|r| f64::from(r.last_completion_tick.unwrap_or(0))),
+        let mut a = MetricsAccumulator::default();
+        for r in reports {
+            a.add(r);
         }
+        a.metrics()
     }
 
     /// The metrics by name, in report order.
@@ -182,11 +271,14 @@ pub struct CellResult {
     pub algorithm: String,
     /// Runs.
     pub runs: u64,
+    /// The scenario's robots.
+    #[serde(default)]
+    pub robots: u32,
+    /// The scenario's tasks.
+    #[serde(default)]
+    pub tasks: u32,
     /// Aggregates.
     pub metrics: Metrics,
-    /// Every run's report (empty after [`ExperimentReport::without_runs`]).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub reports: Vec<RunReport>,
 }
 
 /// Everything an experiment measured.
@@ -203,15 +295,6 @@ pub struct ExperimentReport {
 }
 
 impl ExperimentReport {
-    /// The report without the per-run reports (aggregates only).
-    #[must_use]
-    pub fn without_runs(mut self) -> Self {
-        for c in &mut self.results {
-            c.reports.clear();
-        }
-        self
-    }
-
     /// The report as pretty JSON.
     #[must_use]
     pub fn to_json(&self) -> String {
@@ -265,90 +348,314 @@ fn csv(s: &str) -> String {
     }
 }
 
-impl Experiment {
-    /// Runs every cell `runs` times in parallel; `progress(done, total)` is called after each
-    /// run (from worker threads).
+/// Shard `index` of `count` (`index` from 0): the runs of an experiment split without
+/// coordination, job `j` (run-major: `run * cells + cell`) going to shard `j % count`, so that
+/// every shard gets the same mix of cells and about the same work.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// This shard, from 0.
+    pub index: u32,
+    /// How many shards.
+    pub count: u32,
+}
+
+impl Shard {
+    /// Shard `index` of `count`.
     ///
     /// # Errors
-    /// [`SimError::InvalidParameter`] for zero threads or a pool that cannot start; the first
-    /// run error otherwise.
+    /// [`SimError::InvalidParameter`] unless `count` is from 1 to [`MAX_SHARDS`] and `index`
+    /// below `count`.
+    pub fn new(index: u32, count: u32) -> Result<Self, SimError> {
+        if count == 0 || count > MAX_SHARDS || index >= count {
+            return Err(SimError::InvalidParameter {
+                name: "shard",
+                reason: format!(
+                    "shard {index}/{count}: the count must be from 1 to {MAX_SHARDS} and the index from 0 to count - 1"
+                ),
+            });
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Parses `I/N`.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for another form or values out of range.
+    pub fn parse(s: &str) -> Result<Self, SimError> {
+        let bad = || SimError::InvalidParameter {
+            name: "shard",
+            reason: format!(
+                "'{}' is not I/N (for example 0/4: shard 0 of 4)",
+                s.chars().take(40).collect::<String>()
+            ),
+        };
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let i = i.trim().parse().map_err(|_| bad())?;
+        let n = n.trim().parse().map_err(|_| bad())?;
+        Shard::new(i, n)
+    }
+
+    /// Whether job `job` belongs to this shard.
+    #[must_use]
+    pub fn contains(&self, job: u64) -> bool {
+        job % u64::from(self.count) == u64::from(self.index)
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// One run of one cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CellRun {
+    /// The cell's index in the experiment.
+    pub cell: usize,
+    /// The run index.
+    pub run: u64,
+}
+
+impl Experiment {
+    /// Runs every cell `runs` times in parallel; `progress(done, total)` is called after each
+    /// run (from worker threads). Aggregates are folded as the runs come in, so memory does
+    /// not grow with `runs`.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for zero threads, more than [`MAX_THREADS`], or a pool
+    /// that cannot start; the first run error otherwise.
     pub fn run(
         &self,
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<ExperimentReport, SimError> {
-        let jobs: Vec<(usize, u64)> = (0..self.cells.len())
-            .flat_map(|c| (0..self.runs).map(move |r| (c, r)))
-            .collect();
+        self.run_with(None, progress, &mut |_, _| Ok(()))
+    }
+
+    /// The jobs of `shard` (all jobs without one), in run-major order.
+    #[must_use]
+    pub fn jobs(&self, shard: Option<Shard>) -> Vec<CellRun> {
+        let cells = self.cells.len() as u64;
+        (0..self.runs)
+            .flat_map(|run| (0..self.cells.len()).map(move |cell| CellRun { cell, run }))
+            .filter(|j| shard.is_none_or(|s| s.contains(j.run * cells + j.cell as u64)))
+            .collect()
+    }
+
+    /// [`run`](Self::run) restricted to the jobs of `shard` (all when `None`), handing each
+    /// run's report to `sink` in job order (deterministic, whatever the thread count) before
+    /// folding it into the aggregates. The report's aggregates cover the shard's runs only;
+    /// [`Merge`] rebuilds the whole experiment's from the shards' run reports.
+    ///
+    /// # Errors
+    /// As [`run`](Self::run), and what `sink` returns.
+    pub fn run_with(
+        &self,
+        shard: Option<Shard>,
+        progress: &(dyn Fn(usize, usize) + Sync),
+        sink: &mut dyn FnMut(CellRun, &RunReport) -> Result<(), SimError>,
+    ) -> Result<ExperimentReport, SimError> {
+        let pool = self.pool()?;
+        let jobs = self.jobs(shard);
         let total = jobs.len();
         let done = AtomicUsize::new(0);
-        let work = || {
-            jobs.par_iter()
-                .map(|&(c, r)| {
-                    let cell = &self.cells[c];
-                    let rep = simulate(
-                        &cell.scenario,
-                        cell.algorithm.as_ref(),
-                        &cell.config,
-                        run_seed(self.seed, r),
-                        r,
-                        &mut NoObserver,
-                    );
-                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-                    rep
-                })
-                .collect::<Result<Vec<RunReport>, SimError>>()
-        };
-        let reports = match self.threads {
-            Some(0) => {
+        let mut merge = Merge::new(self);
+        let chunk = CHUNK_PER_THREAD * pool.current_num_threads().max(1);
+        for batch in jobs.chunks(chunk) {
+            let reports = pool.install(|| {
+                batch
+                    .par_iter()
+                    .map(|&job| {
+                        let rep = self.simulate(job);
+                        progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                        rep
+                    })
+                    .collect::<Result<Vec<RunReport>, SimError>>()
+            })?;
+            for (&job, rep) in batch.iter().zip(&reports) {
+                sink(job, rep)?;
+                merge.add(job, rep)?;
+            }
+        }
+        Ok(merge.finish())
+    }
+
+    /// A fingerprint of what the experiment computes: every cell's scenario (as JSON), its
+    /// condition and configuration, its algorithm's name, the seed and the runs (FNV-1a, 64
+    /// bits, hex). Shards of one experiment share it; [`Merge`] users compare it.
+    #[must_use]
+    pub fn fingerprint(&self) -> String {
+        let mut h = Fnv::default();
+        h.add(&self.seed.to_le_bytes());
+        h.add(&self.runs.to_le_bytes());
+        for c in &self.cells {
+            h.add(c.scenario.to_json().as_bytes());
+            h.add(c.condition.as_bytes());
+            h.add(
+                serde_json::to_string(&c.config)
+                    .unwrap_or_default()
+                    .as_bytes(),
+            );
+            h.add(c.algorithm.name().as_bytes());
+        }
+        format!("{:016x}", h.0)
+    }
+
+    fn simulate(&self, job: CellRun) -> Result<RunReport, SimError> {
+        let cell = &self.cells[job.cell];
+        simulate(
+            &cell.scenario,
+            cell.algorithm.as_ref(),
+            &cell.config,
+            run_seed(self.seed, job.run),
+            job.run,
+            &mut NoObserver,
+        )
+    }
+
+    fn pool(&self) -> Result<rayon::ThreadPool, SimError> {
+        let mut b = rayon::ThreadPoolBuilder::new();
+        match self.threads {
+            Some(n) if n == 0 || n > MAX_THREADS => {
                 return Err(SimError::InvalidParameter {
                     name: "threads",
-                    reason: "must be at least 1".into(),
+                    reason: format!("must be from 1 to {MAX_THREADS}, got {n}"),
                 });
             }
-            Some(n) => rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map_err(|e| SimError::InvalidParameter {
-                    name: "threads",
-                    reason: e.to_string(),
-                })?
-                .install(work)?,
-            None => work()?,
+            Some(n) => b = b.num_threads(n),
+            None => {}
+        }
+        b.build().map_err(|e| SimError::InvalidParameter {
+            name: "threads",
+            reason: e.to_string(),
+        })
+    }
+}
+
+/// Aggregates of an experiment built from its runs' reports, folded cell by cell in run
+/// order: the runner uses it as runs come in, and it rebuilds an experiment split into shards
+/// from their reports, identical bit for bit to the unsplit run.
+#[derive(Debug, Clone)]
+pub struct Merge {
+    seed: u64,
+    runs: u64,
+    cells: Vec<CellResult>,
+    acc: Vec<MetricsAccumulator>,
+    /// The smallest run index each cell accepts next.
+    next: Vec<u64>,
+}
+
+/// FNV-1a, 64 bits: a stable hash for fingerprints (not for security).
+struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv {
+    fn add(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        // A separator, so that ("ab", "c") and ("a", "bc") differ.
+        self.0 = (self.0 ^ 0xff).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+}
+
+impl Merge {
+    /// An empty merge of `exp`'s cells.
+    #[must_use]
+    pub fn new(exp: &Experiment) -> Self {
+        let cells = exp
+            .cells
+            .iter()
+            .map(|c| CellResult {
+                scenario: c.scenario.name.clone(),
+                condition: c.condition.clone(),
+                algorithm: c.algorithm.name().to_owned(),
+                runs: 0,
+                robots: c.scenario.robots.len() as u32,
+                tasks: c.scenario.tasks.len() as u32,
+                metrics: Metrics::of(&[]),
+            })
+            .collect();
+        Merge::with_cells(exp.seed, exp.runs, cells)
+    }
+
+    /// An empty merge of an experiment known by its cells (their names, robots and tasks;
+    /// runs and metrics are recomputed), for example from shard manifests.
+    #[must_use]
+    pub fn with_cells(seed: u64, runs: u64, cells: Vec<CellResult>) -> Self {
+        Merge {
+            seed,
+            runs,
+            acc: vec![MetricsAccumulator::default(); cells.len()],
+            next: vec![0; cells.len()],
+            cells,
+        }
+    }
+
+    /// Folds in the report of `job`. Each cell's runs must come in increasing run order, each
+    /// once (what makes the result independent of how the runs were split); a shard's runs
+    /// leave gaps, which [`missing`](Self::missing) shows.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for an unknown cell or a run out of order.
+    pub fn add(&mut self, job: CellRun, report: &RunReport) -> Result<(), SimError> {
+        let Some(next) = self.next.get_mut(job.cell) else {
+            return Err(SimError::InvalidParameter {
+                name: "cell",
+                reason: format!("cell {} is not in the experiment", job.cell),
+            });
         };
-        let mut results = Vec::with_capacity(self.cells.len());
-        let per = self.runs as usize;
-        for (c, chunk) in reports
-            .chunks(per.max(1))
-            .enumerate()
-            .take(self.cells.len())
-        {
-            let cell = &self.cells[c];
-            results.push(CellResult {
-                scenario: cell.scenario.name.clone(),
-                condition: cell.condition.clone(),
-                algorithm: cell.algorithm.name().to_owned(),
-                runs: self.runs,
-                metrics: Metrics::of(chunk),
-                reports: chunk.to_vec(),
+        if job.run < *next || job.run >= self.runs {
+            return Err(SimError::InvalidParameter {
+                name: "run",
+                reason: format!(
+                    "cell {}: run {} came after run {} (each run once, in order, below {})",
+                    job.cell,
+                    job.run,
+                    next.saturating_sub(1),
+                    self.runs
+                ),
             });
         }
-        if per == 0 {
-            for cell in &self.cells {
-                results.push(CellResult {
-                    scenario: cell.scenario.name.clone(),
-                    condition: cell.condition.clone(),
-                    algorithm: cell.algorithm.name().to_owned(),
-                    runs: 0,
-                    metrics: Metrics::of(&[]),
-                    reports: Vec::new(),
-                });
-            }
-        }
-        Ok(ExperimentReport {
+        *next = job.run + 1;
+        self.acc[job.cell].add(report);
+        Ok(())
+    }
+
+    /// The cells whose runs are not all in: (cell index, runs in).
+    #[must_use]
+    pub fn missing(&self) -> Vec<(usize, u64)> {
+        self.acc
+            .iter()
+            .enumerate()
+            .filter(|(_, a)| a.runs() < self.runs)
+            .map(|(c, a)| (c, a.runs()))
+            .collect()
+    }
+
+    /// The report.
+    #[must_use]
+    pub fn finish(self) -> ExperimentReport {
+        let results = self
+            .cells
+            .into_iter()
+            .zip(&self.acc)
+            .map(|(mut c, a)| {
+                c.runs = a.runs();
+                c.metrics = a.metrics();
+                c
+            })
+            .collect();
+        ExperimentReport {
             seed: self.seed,
             runs: self.runs,
             run_seeds: (0..self.runs).map(|r| run_seed(self.seed, r)).collect(),
             results,
-        })
+        }
     }
 }

@@ -21,7 +21,10 @@ mod world;
 
 pub use config::{Arrival, SimConfig};
 pub use error::SimError;
-pub use experiment::{Cell, CellResult, Experiment, ExperimentReport, Metrics, Stat};
+pub use experiment::{
+    Accumulator, Cell, CellResult, CellRun, Experiment, ExperimentReport, MAX_SHARDS, MAX_THREADS,
+    Merge, Metrics, MetricsAccumulator, Shard, Stat,
+};
 pub use failure::{DEFAULT_H, FailureModel};
 pub use ledger::TaskStatus;
 pub use observer::{NoObserver, Observer, PassEvent, WorldView};

@@ -4,7 +4,10 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use frta_alloc::{Allocator, Frta, Lal};
-use frta_sim::{Cell, Experiment, ExperimentReport, Scenario, SimConfig, Stat};
+use frta_sim::{
+    Accumulator, Cell, CellRun, Experiment, ExperimentReport, Merge, RunReport, Scenario, Shard,
+    SimConfig, Stat,
+};
 
 fn experiment(threads: Option<usize>) -> Experiment {
     let s = Arc::new(Scenario::paper_instance(1).expect("shipped"));
@@ -38,9 +41,6 @@ fn strip(mut r: ExperimentReport) -> ExperimentReport {
             sd: 0.0,
             ci95: 0.0,
         };
-        for rep in &mut c.reports {
-            rep.runtime_ms = 0.0;
-        }
     }
     r
 }
@@ -66,16 +66,24 @@ fn same_results_whatever_the_thread_count() {
 
 #[test]
 fn report_layout_and_aggregates() {
-    let r = experiment(None).run(&|_, _| {}).expect("runs");
+    let mut xs = Vec::new();
+    let r = experiment(None)
+        .run_with(None, &|_, _| {}, &mut |job, rep| {
+            if job.cell == 0 {
+                xs.push(rep.completed_pct);
+            }
+            Ok(())
+        })
+        .expect("runs");
     assert_eq!(r.results.len(), 4);
     assert_eq!(r.run_seeds.len(), 6);
     let cell = r.cell("instance1", "static", "FRTA").expect("present");
     assert_eq!(cell.runs, 6);
-    let xs: Vec<f64> = cell.reports.iter().map(|x| x.completed_pct).collect();
+    assert_eq!((cell.robots, cell.tasks), (6, 64));
+    assert_eq!(xs.len(), 6);
     let mean = xs.iter().sum::<f64>() / 6.0;
     assert!((cell.metrics.completed_pct.mean - mean).abs() < 1e-12);
-    let json: serde_json::Value =
-        serde_json::from_str(&r.clone().without_runs().to_json()).expect("json");
+    let json: serde_json::Value = serde_json::from_str(&r.to_json()).expect("json");
     assert_eq!(json["seed"], 2023);
     assert_eq!(json["results"][0]["algorithm"], "FRTA");
     assert!(json["results"][0]["metrics"]["completed_pct"]["mean"].is_number());
@@ -116,4 +124,67 @@ fn statistics() {
     assert_eq!(Stat::of(&[5.0]).sd, 0.0);
     assert_eq!(Stat::of(&[]).mean, 0.0);
     assert!(experiment(Some(0)).run(&|_, _| {}).is_err());
+}
+
+/// The streamed statistics agree with the two-pass formulas.
+#[test]
+fn streaming_statistics_agree_with_two_pass() {
+    let xs: Vec<f64> = (0..1000).map(|k| 0.997 + f64::from(k % 7) * 1e-3).collect();
+    let mut a = Accumulator::default();
+    for &x in &xs {
+        a.add(x);
+    }
+    let mean = xs.iter().sum::<f64>() / 1000.0;
+    let sd = (xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / 999.0).sqrt();
+    assert!((a.stat().mean - mean).abs() < 1e-14);
+    assert!((a.stat().sd - sd).abs() < 1e-14);
+    // Equal values give an sd of exactly 0.
+    assert_eq!(Stat::of(&[500.0; 37]).sd, 0.0);
+}
+
+fn collect(exp: &Experiment, shard: Option<Shard>) -> Vec<(CellRun, RunReport)> {
+    let mut out = Vec::new();
+    exp.run_with(shard, &|_, _| {}, &mut |job, rep| {
+        out.push((job, rep.clone()));
+        Ok(())
+    })
+    .expect("runs");
+    out
+}
+
+/// Shards split the jobs without overlap; merging their run reports in order gives the
+/// unsharded aggregates bit for bit.
+#[test]
+fn shards_merge_into_the_unsharded_report() {
+    let exp = experiment(Some(2));
+    let whole = strip(exp.run(&|_, _| {}).expect("runs"));
+    for n in [1u32, 2, 3, 7] {
+        let mut all: Vec<(CellRun, RunReport)> = (0..n)
+            .flat_map(|i| collect(&exp, Some(Shard::new(i, n).expect("valid"))))
+            .collect();
+        assert_eq!(all.len(), 24, "{n} shards cover every job once");
+        all.sort_by_key(|(j, _)| (j.cell, j.run));
+        all.dedup_by_key(|(j, _)| (j.cell, j.run));
+        assert_eq!(all.len(), 24, "{n} shards overlap");
+        let mut m = Merge::new(&exp);
+        for (job, rep) in &all {
+            m.add(*job, rep).expect("in order");
+        }
+        assert!(m.missing().is_empty());
+        assert_eq!(strip(m.finish()).to_json(), whole.to_json(), "{n} shards");
+    }
+    // Out of order, twice, or past the runs is refused; a gap shows as missing.
+    let mut m = Merge::new(&exp);
+    let all = collect(&exp, None);
+    m.add(CellRun { cell: 0, run: 1 }, &all[0].1)
+        .expect("a gap");
+    assert!(m.add(CellRun { cell: 0, run: 1 }, &all[0].1).is_err());
+    assert!(m.add(CellRun { cell: 0, run: 0 }, &all[0].1).is_err());
+    assert!(m.add(CellRun { cell: 0, run: 6 }, &all[0].1).is_err());
+    assert!(m.add(CellRun { cell: 9, run: 0 }, &all[0].1).is_err());
+    assert_eq!(m.missing()[0], (0, 1));
+    assert!(Shard::parse("3/3").is_err());
+    assert!(Shard::parse("1/0").is_err());
+    assert!(Shard::parse("two/4").is_err());
+    assert_eq!(Shard::parse("2/4").expect("valid").to_string(), "2/4");
 }

@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use super::num;
+use super::{FLL_DEFAULT_RESOLUTION, num};
 use crate::{
     Aggregation, DEFAULT_SMOOTH_KNOTS, Engine, FuzzyError, Implication, InputVariable,
     NoFirePolicy, OutputVariable, RangePolicy, RuleBlock, SNorm, SampleGrid, TNorm, Term,
@@ -16,23 +16,61 @@ impl Engine {
     /// [`FuzzyError::Unsupported`] if the engine uses a rule-antecedent form the language cannot
     /// express (none at present; kept for future constructs).
     pub fn to_fll(&self) -> Result<String, FuzzyError> {
-        let d = self.definition();
-        let mut s = String::new();
-        let _ = writeln!(s, "Engine: {}", d.name);
-        if d.smooth_knots != DEFAULT_SMOOTH_KNOTS {
+        Ok(write(self, false))
+    }
+
+    /// Writes the engine in the fuzzylite language as fuzzylite 7 reads it: what only this
+    /// crate understands is replaced by the nearest fuzzylite setting, each change explained
+    /// by a `# frta:` comment above it. The exact defuzzifiers become fuzzylite's sampled ones
+    /// with [`FLL_DEFAULT_RESOLUTION`](super::FLL_DEFAULT_RESOLUTION) samples, MATLAB's
+    /// inclusive grid becomes fuzzylite's midpoint grid, `lock-range: error` becomes `true`
+    /// (fuzzylite clamps, it cannot refuse), `default: error` becomes `nan`, and
+    /// `frta-smooth-knots` is left out (fuzzylite samples the true shapes). Reading the file
+    /// back with [`Engine::from_fll`] gives the engine fuzzylite evaluates.
+    ///
+    /// ```
+    /// let fll = frta_fuzzy::presets::frta().to_fll_portable()?;
+    /// assert!(fll.contains("defuzzifier: Centroid 1000"));
+    /// assert!(fll.contains("# frta: the exact centroid"));
+    /// let back = frta_fuzzy::Engine::from_fll(&fll)?;
+    /// let c = back.eval_one(&[0.25, 1.0])?;
+    /// assert!((c - 0.8333).abs() < 1e-3); // sampled now, close to the exact 0.8333
+    /// # Ok::<(), frta_fuzzy::FuzzyError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// None at present (kept for constructs fuzzylite cannot express at all).
+    pub fn to_fll_portable(&self) -> Result<String, FuzzyError> {
+        Ok(write(self, true))
+    }
+}
+
+/// The engine as FLL; `portable` for what fuzzylite 7 reads.
+fn write(e: &Engine, portable: bool) -> String {
+    let d = e.definition();
+    let mut s = String::new();
+    let _ = writeln!(s, "Engine: {}", d.name);
+    if d.smooth_knots != DEFAULT_SMOOTH_KNOTS {
+        if portable {
+            let _ = writeln!(
+                s,
+                "  # frta: frta-smooth-knots {} left out (fuzzylite samples the true shapes)",
+                d.smooth_knots
+            );
+        } else {
             let _ = writeln!(s, "  frta-smooth-knots: {}", d.smooth_knots);
         }
-        for v in &d.inputs {
-            input(&mut s, v);
-        }
-        for v in &d.outputs {
-            output(&mut s, v);
-        }
-        for b in &d.rule_blocks {
-            block(&mut s, b);
-        }
-        Ok(s)
     }
+    for v in &d.inputs {
+        input(&mut s, v, portable);
+    }
+    for v in &d.outputs {
+        output(&mut s, v, portable);
+    }
+    for b in &d.rule_blocks {
+        block(&mut s, b);
+    }
+    s
 }
 
 fn term(s: &mut String, t: &Term) {
@@ -46,13 +84,17 @@ fn term(s: &mut String, t: &Term) {
     );
 }
 
-fn input(s: &mut String, v: &InputVariable) {
+fn input(s: &mut String, v: &InputVariable, portable: bool) {
     let _ = writeln!(s, "InputVariable: {}", v.name);
     let _ = writeln!(s, "  enabled: true");
     let _ = writeln!(s, "  range: {} {}", num(v.min), num(v.max));
     let lock = match v.range_policy {
         RangePolicy::Clamp => "true",
         RangePolicy::AsGiven => "false",
+        _ if portable => {
+            s.push_str("  # frta: an input out of range was an error; fuzzylite clamps it\n");
+            "true"
+        }
         _ => "error",
     };
     let _ = writeln!(s, "  lock-range: {lock}");
@@ -61,7 +103,7 @@ fn input(s: &mut String, v: &InputVariable) {
     }
 }
 
-fn output(s: &mut String, v: &OutputVariable) {
+fn output(s: &mut String, v: &OutputVariable, portable: bool) {
     let _ = writeln!(s, "OutputVariable: {}", v.name);
     let _ = writeln!(s, "  enabled: true");
     let _ = writeln!(s, "  range: {} {}", num(v.min), num(v.max));
@@ -72,7 +114,22 @@ fn output(s: &mut String, v: &OutputVariable) {
     };
     let _ = writeln!(s, "  aggregation: {agg}");
     let defuzz = match v.defuzzifier.parts() {
+        (m, None) if portable => {
+            let _ = writeln!(
+                s,
+                "  # frta: the exact {} written as fuzzylite's, sampled at {FLL_DEFAULT_RESOLUTION} midpoints",
+                m.name().to_lowercase().replace("ofmaximum", " of maximum")
+            );
+            format!("{} {FLL_DEFAULT_RESOLUTION}", m.name())
+        }
         (m, None) => format!("Exact{}", m.name()),
+        (m, Some((resolution, SampleGrid::Inclusive))) if portable => {
+            let _ = writeln!(
+                s,
+                "  # frta: MATLAB's inclusive grid of {resolution} points written as fuzzylite's {resolution} midpoints"
+            );
+            format!("{} {resolution}", m.name())
+        }
         (m, Some((resolution, grid))) => {
             format!("{}{} {resolution}", prefix(grid), m.name())
         }
@@ -80,6 +137,10 @@ fn output(s: &mut String, v: &OutputVariable) {
     let _ = writeln!(s, "  defuzzifier: {defuzz}");
     let default = match v.no_fire {
         NoFirePolicy::Value(x) => num(x),
+        _ if portable => {
+            s.push_str("  # frta: no rule firing was an error; fuzzylite gives nan\n");
+            "nan".into()
+        }
         _ => "error".into(),
     };
     let _ = writeln!(s, "  default: {default}");

@@ -215,3 +215,73 @@ pub(crate) fn agree(a: &Engine, b: &Engine, points: &[Vec<f64>]) -> Result<(), S
     }
     Ok(())
 }
+
+/// pyfuzzylite's outputs for `fll` on `rows` (one output row per input row), or `None` with a
+/// message on standard error when pyfuzzylite 8.0.6 is not importable (`.ci/run` installs it).
+pub(crate) fn pyfuzzylite(fll: &str, rows: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
+    const SCRIPT: &str = r#"
+import sys, fuzzylite as fl
+if fl.__version__ != "8.0.6":
+    sys.exit(3)
+engine = fl.FllImporter().from_string(open(sys.argv[1]).read())
+for line in sys.stdin:
+    xs = [float(t) for t in line.split()]
+    for v, x in zip(engine.input_variables, xs):
+        v.value = x
+    engine.process()
+    print(" ".join(repr(float(o.value)) for o in engine.output_variables))
+"#;
+    let dir = std::env::temp_dir().join(format!("frta-pyfl-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).ok()?;
+    let (script, engine) = (dir.join("eval.py"), dir.join("engine.fll"));
+    std::fs::write(&script, SCRIPT).ok()?;
+    std::fs::write(&engine, fll).ok()?;
+    let input: String = rows
+        .iter()
+        .map(|r| {
+            let t: Vec<String> = r.iter().map(|x| format!("{x:?}")).collect();
+            t.join(" ") + "\n"
+        })
+        .collect();
+    let child = std::process::Command::new("python3")
+        .arg(&script)
+        .arg(&engine)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn();
+    let Ok(mut child) = child else {
+        eprintln!("skipped: python3 is not available (pyfuzzylite 8.0.6 needed)");
+        return None;
+    };
+    use std::io::Write as _;
+    if let Some(mut stdin) = child.stdin.take() {
+        let _ = stdin.write_all(input.as_bytes());
+    }
+    let out = child.wait_with_output().ok()?;
+    if !out.status.success() {
+        eprintln!(
+            "skipped: pyfuzzylite 8.0.6 is not importable ({}); pip install pyfuzzylite==8.0.6",
+            String::from_utf8_lossy(&out.stderr)
+                .lines()
+                .last()
+                .unwrap_or("exit status")
+        );
+        return None;
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    Some(
+        text.lines()
+            .map(|l| {
+                l.split_whitespace()
+                    .map(|t| t.parse().unwrap_or(f64::NAN))
+                    .collect()
+            })
+            .collect(),
+    )
+}
+
+/// Equal to 1e-6, relative above 1 (NaN equals NaN).
+pub(crate) fn close(a: f64, b: f64) -> bool {
+    (a.is_nan() && b.is_nan()) || (a - b).abs() <= 1e-6 * a.abs().max(b.abs()).max(1.0)
+}

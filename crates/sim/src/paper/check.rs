@@ -262,7 +262,7 @@ impl At<'_> {
             .results
             .iter()
             .find(|c| c.scenario == self.instance)
-            .and_then(|c| c.reports.first().map(|r| f64::from(r.tasks)))
+            .map(|c| f64::from(c.tasks))
             .or_else(|| self.paper_scenario().map(|s| s.tasks.len() as f64))
             .unwrap_or(0.0)
     }

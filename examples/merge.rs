@@ -1,0 +1,69 @@
+//! Merges the shards of an experiment run with `--shard I/N` (by `reproduce_paper` or
+//! `run_scenario`) into exactly what the unsharded command writes.
+//!
+//! ```text
+//! cargo run --release --example merge -- DIR... --out DIR
+//! ```
+//!
+//! Checks that the manifests belong to one experiment (same example, crate version, seed,
+//! runs, shard count and fingerprint of the scenarios, configurations and algorithms), that
+//! every shard is there once and every run once, naming what is missing or repeated; then
+//! folds the runs' reports in run order and writes the tables, claims, JSON, CSV and figures
+//! of the unsharded run (`results.json` equal to it byte for byte apart from run times).
+
+mod common;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Parser;
+
+/// Merge experiment shards into the unsharded outputs.
+#[derive(Parser, Debug)]
+#[command(name = "merge", version)]
+struct Args {
+    /// Folders holding shards (manifest-I-of-N.json and runs-I-of-N.jsonl).
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Output folder (created; checked writable before reading the shards).
+    #[arg(long, value_parser = common::out_dir)]
+    out: PathBuf,
+}
+
+fn main() -> ExitCode {
+    let args: Args = common::parse_args("merge");
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("merge: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn run(a: &Args) -> Result<(), String> {
+    common::prepare_out(&a.out)?;
+    let (report, manifest) = common::shards::merge(&a.dirs)?;
+    println!(
+        "Merged {} shards of {} (seed {}, {} runs per cell, {} cells)",
+        manifest.shard.count,
+        manifest.example,
+        manifest.seed,
+        manifest.runs,
+        report.results.len()
+    );
+    match manifest.example.as_str() {
+        "reproduce_paper" => common::outputs::paper(&report, &a.out)?,
+        "run_scenario" => {
+            let condition = manifest.settings["condition"].as_str().unwrap_or("static");
+            common::outputs::scenario(&report, condition, Some(&a.out))?;
+        }
+        other => {
+            return Err(format!(
+                "shards of '{other}': merge knows reproduce_paper and run_scenario"
+            ));
+        }
+    }
+    println!("\nWrote the merged outputs to {}", a.out.display());
+    Ok(())
+}
