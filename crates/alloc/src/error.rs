@@ -24,6 +24,14 @@ pub enum AllocError {
         /// The value.
         value: f64,
     },
+    /// A robot's affinity for a target type (in a [`crate::RobotView`]) outside `[0, 1]`.
+    #[error("the robot's affinity for target type {target_type} is {value}: it must be in [0, 1]")]
+    RobotAffinityOutOfRange {
+        /// Target type.
+        target_type: usize,
+        /// The value.
+        value: f64,
+    },
     /// A robot names an AS combination the table does not have.
     #[error("AS combination {0} is not in the affinity table")]
     UnknownCombination(usize),

@@ -307,7 +307,7 @@ fn ticks(x: f64) -> u32 {
 /// Checks that the views respect the model; run by every allocator before deciding.
 ///
 /// # Errors
-/// [`AllocError::NonFinitePosition`], [`AllocError::AffinityOutOfRange`] (a robot affinity
+/// [`AllocError::NonFinitePosition`], [`AllocError::RobotAffinityOutOfRange`] (a robot affinity
 /// outside `[0, 1]`, reported with `row: usize::MAX`), [`AllocError::UnknownTargetType`],
 /// [`AllocError::InvalidStimulus`], [`AllocError::DuplicateCandidate`] (the latter only checked
 /// for up to 16 candidates, where it is cheap; larger sets come from the token, which cannot
@@ -336,9 +336,8 @@ pub fn validate_views(robot: &RobotView<'_>, candidates: &[TaskView]) -> Result<
     }
     for (y, &q) in robot.affinity.iter().enumerate() {
         if !(q.is_finite() && (0.0..=1.0).contains(&q)) {
-            return Err(AllocError::AffinityOutOfRange {
-                row: usize::MAX,
-                col: y,
+            return Err(AllocError::RobotAffinityOutOfRange {
+                target_type: y,
                 value: q,
             });
         }

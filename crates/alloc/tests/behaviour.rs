@@ -292,7 +292,7 @@ fn bad_views_and_configurations_are_refused() {
     let r2 = robot(&wild, 0.0, 0.0, 100);
     assert!(matches!(
         a.select(&r2, &[task(0, 1.0, 1.0, 0)], &mut rng),
-        Err(AllocError::AffinityOutOfRange { .. })
+        Err(AllocError::RobotAffinityOutOfRange { .. })
     ));
 
     assert!(Frta::builder().max_picks(Some(0)).build().is_err());

@@ -59,6 +59,16 @@ impl Engine {
                 reason: format!("must be at least 2, got {samples_per_input}"),
             });
         }
+        // The grid's size, checked before any grid is built (saturating: no overflow).
+        let planned = (0..self.num_inputs()).fold(1u128, |acc, _| {
+            acc.saturating_mul(samples_per_input as u128)
+        });
+        if planned > MAX_COVERAGE_POINTS {
+            return Err(FuzzyError::GridTooLarge {
+                points: planned,
+                limit: MAX_COVERAGE_POINTS,
+            });
+        }
         let grids: Vec<Vec<f64>> = self
             .input_ranges()
             .zip(&self.definition().inputs)
@@ -80,7 +90,9 @@ impl Engine {
                 g
             })
             .collect();
-        let points = grids.iter().map(|g| g.len() as u128).product::<u128>();
+        let points = grids
+            .iter()
+            .fold(1u128, |acc, g| acc.saturating_mul(g.len() as u128));
         if points > MAX_COVERAGE_POINTS {
             return Err(FuzzyError::GridTooLarge {
                 points,

@@ -6,6 +6,16 @@ use thiserror::Error;
 
 use crate::limits::MAX_QUOTED_CHARS;
 
+/// A number for a message: plain when moderate, in exponent form when huge or tiny (so that
+/// `1.7e308` does not print as 309 digits).
+pub(crate) fn num(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-6..1e16).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// "rule 3 of block 'name'" (or "of rule block 2" when unnamed), counting from 1.
 fn rule_at(block: &str, block_index: usize, rule: usize) -> String {
     if block.is_empty() {
@@ -42,7 +52,7 @@ pub enum FuzzyError {
     },
     /// A variable's range is empty, reversed or non-finite.
     #[error(
-        "variable '{variable}' has an invalid range [{min}, {max}]: the bounds must be finite with min < max"
+        "variable '{variable}' has an invalid range [{}, {}]: the bounds must be finite, at most 1e150 in magnitude, with min < max", num(*min), num(*max)
     )]
     InvalidRange {
         /// The variable.
@@ -193,7 +203,7 @@ pub enum FuzzyError {
     },
     /// An input value is outside its variable's range and the variable's policy is
     /// [`RangePolicy::Error`](crate::RangePolicy::Error).
-    #[error("input '{variable}' = {value} is outside its range [{min}, {max}]")]
+    #[error("input '{variable}' = {} is outside its range [{}, {}]", num(*value), num(*min), num(*max))]
     InputOutOfRange {
         /// The input variable.
         variable: String,

@@ -20,6 +20,10 @@ pub const MAX_VARIABLES: usize = 1_024;
 /// The most terms of one variable in a FIS file (`NumMFs`, `MF12=`).
 pub const MAX_TERMS: usize = 4_096;
 
+/// The largest magnitude of a variable's bounds and of a term's parameters. Beyond it, the
+/// defuzzifiers' sums of squares would overflow to infinity and read as "no rule fired".
+pub const MAX_MAGNITUDE: f64 = 1e150;
+
 /// The longest text (a rule, a token, a value) an error message quotes whole; longer text is
 /// cut with an ellipsis, so that a message stays one readable line.
 pub const MAX_QUOTED_CHARS: usize = 80;

@@ -224,6 +224,16 @@ impl Membership {
                 self.kind()
             ));
         }
+        if let Some(p) = params
+            .iter()
+            .find(|p| p.abs() > crate::limits::MAX_MAGNITUDE)
+        {
+            return Err(format!(
+                "is a {} with a parameter of magnitude above {:e} ({p}; frta_fuzzy::limits::MAX_MAGNITUDE)",
+                self.kind(),
+                crate::limits::MAX_MAGNITUDE
+            ));
+        }
         let ordered = |v: &[f64]| v.windows(2).all(|w| w[0] <= w[1]);
         match *self {
             Membership::Triangle { a, b, c } => {

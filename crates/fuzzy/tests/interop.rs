@@ -329,35 +329,71 @@ proptest! {
 
     #[test]
     fn readers_never_panic_on_random_text(s in "\\PC{0,400}", bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
-        let _ = Engine::from_fll(&s);
-        let _ = Engine::from_fis(&s);
-        let t = String::from_utf8_lossy(&bytes);
-        let _ = Engine::from_fll(&t);
-        let _ = Engine::from_fis(&t);
+        small_stack(move || {
+            let _ = Engine::from_fll(&s);
+            let _ = Engine::from_fis(&s);
+            let t = String::from_utf8_lossy(&bytes);
+            let _ = Engine::from_fll(&t);
+            let _ = Engine::from_fis(&t);
+        });
     }
 
     #[test]
     fn readers_never_panic_on_mutated_files(cuts in proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>(), 0u8..3), 1..8)) {
-        for base in [EVERY.to_owned(), presets::frta().to_fis().expect("writes")] {
-            let mut chars: Vec<char> = base.chars().collect();
-            for (at, byte, op) in &cuts {
-                if chars.is_empty() {
-                    break;
-                }
-                let k = at.index(chars.len());
-                match op {
-                    0 => chars[k] = char::from(*byte),
-                    1 => {
-                        chars.remove(k);
+        small_stack(move || {
+            for base in [EVERY.to_owned(), presets::frta().to_fis().expect("writes")] {
+                let mut chars: Vec<char> = base.chars().collect();
+                for (at, byte, op) in &cuts {
+                    if chars.is_empty() {
+                        break;
                     }
-                    _ => chars.insert(k, char::from(*byte)),
+                    let k = at.index(chars.len());
+                    match op {
+                        0 => chars[k] = char::from(*byte),
+                        1 => {
+                            chars.remove(k);
+                        }
+                        _ => chars.insert(k, char::from(*byte)),
+                    }
                 }
+                let text: String = chars.into_iter().collect();
+                let _ = Engine::from_fll(&text);
+                let _ = Engine::from_fis(&text);
             }
-            let text: String = chars.into_iter().collect();
-            let _ = Engine::from_fll(&text);
-            let _ = Engine::from_fis(&text);
-        }
+        });
     }
+
+    /// Rules nested at random depths (parentheses, alternating and / or, unbalanced ones)
+    /// are parsed or refused, never overflow a small stack.
+    #[test]
+    fn readers_never_panic_on_random_nesting(depth in 0usize..5000, ops in proptest::collection::vec(any::<bool>(), 1..64), extra in 0usize..3) {
+        small_stack(move || {
+            let mut e = "x is lo".to_owned();
+            for k in 0..depth.min(400) {
+                let op = if ops[k % ops.len()] { " and " } else { " or " };
+                e = format!("({e}{op}x is hi)");
+            }
+            let parens = format!("{}{e}{}", "(".repeat(depth), ")".repeat(depth + extra));
+            for rule in [e, parens] {
+                let fll = format!(
+                    "Engine: t\nInputVariable: x\n  range: 0 1\n  term: lo Triangle 0 0 1\n  term: hi Triangle 0 1 1\nOutputVariable: y\n  range: 0 1\n  term: a Triangle 0 0 1\nRuleBlock: r\n  rule: if {rule} then y is a\n"
+                );
+                let _ = Engine::from_fll(&fll);
+                let _ = frta_fuzzy::Rule::parse(&format!("if {rule} then y is a"));
+            }
+        });
+    }
+}
+
+/// Runs `f` on a thread with a 256 KiB stack, far below a main thread's, so that unbounded
+/// recursion overflows here rather than passing unnoticed; a panic fails the test.
+fn small_stack(f: impl FnOnce() + Send + 'static) {
+    std::thread::Builder::new()
+        .stack_size(256 * 1024)
+        .spawn(f)
+        .expect("spawns")
+        .join()
+        .expect("no panic, no overflow");
 }
 
 /// Each fuzzylite defuzzifier read from a file, against its fuzzylite 7 definition written out

@@ -4,6 +4,17 @@ use frta_alloc::AllocError;
 use frta_token::TokenError;
 use thiserror::Error;
 
+/// The longest value an error message quotes whole; longer ones are cut with an ellipsis.
+pub const MAX_QUOTED_CHARS: usize = 80;
+
+/// `s` cut to [`MAX_QUOTED_CHARS`] characters with an ellipsis.
+pub(crate) fn short(s: &str) -> String {
+    match s.char_indices().nth(MAX_QUOTED_CHARS) {
+        None => s.to_owned(),
+        Some((at, _)) => format!("{}…", &s[..at]),
+    }
+}
+
 /// What can go wrong reading a scenario or running a simulation.
 #[derive(Debug, Error)]
 #[non_exhaustive]
@@ -29,6 +40,18 @@ pub enum SimError {
         what: String,
         /// Why.
         reason: String,
+    },
+    /// A scenario file names a field the format does not have (often a typo).
+    #[error("scenario {name}: unknown field `{field}` in {path}{}", suggestion.as_ref().map_or_else(String::new, |s| format!("; did you mean `{s}`?")))]
+    UnknownField {
+        /// The scenario (file) name.
+        name: String,
+        /// Where: `robots[3]`, `world`, the top level.
+        path: String,
+        /// The unknown field.
+        field: String,
+        /// The known field it resembles, if any.
+        suggestion: Option<String>,
     },
     /// Reading a file failed.
     #[error("cannot read {path}: {reason}")]

@@ -5,6 +5,7 @@ mod config;
 mod error;
 mod experiment;
 mod failure;
+mod fields;
 pub mod firebird;
 mod instances;
 mod ledger;
@@ -20,7 +21,7 @@ mod sim;
 mod world;
 
 pub use config::{Arrival, SimConfig};
-pub use error::SimError;
+pub use error::{MAX_QUOTED_CHARS, SimError};
 pub use experiment::{
     Accumulator, Cell, CellResult, CellRun, Experiment, ExperimentReport, MAX_SHARDS, MAX_THREADS,
     Merge, Metrics, MetricsAccumulator, Shard, Stat,
@@ -30,6 +31,6 @@ pub use ledger::TaskStatus;
 pub use observer::{NoObserver, Observer, PassEvent, WorldView};
 pub use report::{RunReport, TypeCompletion};
 pub use robot::{Job, Phase, RobotState};
-pub use scenario::{RobotSpec, Scenario, TaskSpec, WorldSize};
+pub use scenario::{MAX_MISSION_TICKS, RobotSpec, Scenario, TaskSpec, WorldSize};
 pub use sim::simulate;
 pub use world::{StepOutcome, World};

@@ -8,6 +8,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::SimError;
 
+/// The longest mission a scenario may have, in ticks (a run's ticks are bounded by it).
+pub const MAX_MISSION_TICKS: u32 = 10_000_000;
+
 /// The world: the closed box `[0, width] x [0, height]` in pixels.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct WorldSize {
@@ -166,6 +169,17 @@ fn default_stimulus() -> f64 {
     0.6
 }
 
+/// serde's message without its " at line L column C" (the error says where already), cut to
+/// a readable length.
+fn json_reason(e: &serde_json::Error) -> String {
+    let full = e.to_string();
+    let msg = match full.rfind(" at line ") {
+        Some(at) if e.line() > 0 => &full[..at],
+        _ => full.as_str(),
+    };
+    crate::error::short(msg)
+}
+
 /// A whole number in `[0, max]`, or why not.
 fn whole(v: f64, max: f64) -> Result<u64, String> {
     if !v.is_finite() {
@@ -190,12 +204,17 @@ impl Scenario {
     /// [`SimError::Invalid`] naming the robot or task and why (outside the world, an AS index
     /// missing from the affinity table, a negative execution time, duplicate ids, ...).
     pub fn from_json(text: &str, fallback_name: &str) -> Result<Self, SimError> {
-        let raw: RawScenario = serde_json::from_str(text).map_err(|e| SimError::Json {
+        // A byte-order mark is no JSON, but editors write one.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let json_err = |e: serde_json::Error| SimError::Json {
             name: fallback_name.to_owned(),
             line: e.line(),
             column: e.column(),
-            reason: e.to_string(),
-        })?;
+            reason: json_reason(&e),
+        };
+        let value: serde_json::Value = serde_json::from_str(text).map_err(json_err)?;
+        crate::fields::check(&value, fallback_name)?;
+        let raw: RawScenario = serde_json::from_str(text).map_err(json_err)?;
         let name = raw.name.clone().unwrap_or_else(|| fallback_name.to_owned());
         let bad = |what: String, reason: String| SimError::Invalid {
             name: name.clone(),
@@ -301,8 +320,14 @@ impl Scenario {
                 );
             }
         }
-        if self.mission_ticks == 0 {
-            return bad("mission_ticks".into(), "must be at least 1".into());
+        if self.mission_ticks == 0 || self.mission_ticks > MAX_MISSION_TICKS {
+            return bad(
+                "mission_ticks".into(),
+                format!(
+                    "must be from 1 to {MAX_MISSION_TICKS} (frta_sim::MAX_MISSION_TICKS), got {}",
+                    self.mission_ticks
+                ),
+            );
         }
         let outside = |x: f64, y: f64| {
             format!(
@@ -339,6 +364,12 @@ impl Scenario {
                 && !(v.is_finite() && v > 0.0)
             {
                 return bad(what, format!("speed must be finite and > 0, got {v}"));
+            }
+            if r.fail_at == Some(0) {
+                return bad(
+                    what,
+                    "fail_at must be at least 1: ticks count from 1, and a robot failed from the start is better left out".into(),
+                );
             }
         }
         let mut tids = std::collections::BTreeSet::new();

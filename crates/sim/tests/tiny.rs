@@ -305,3 +305,82 @@ fn scenarios_built_in_code_are_validated_before_a_run() {
         Err(SimError::Invalid { .. })
     ));
 }
+
+/// Typos in optional fields are errors naming the field, its place and the known field.
+#[test]
+fn unknown_fields_are_refused_with_a_suggestion() {
+    let json = |robot: &str| {
+        format!(
+            r#"{{"world": {{"width": 10, "height": 10}}, "mission_ticks": 5,
+                "affinity_table": {{"values": [[1.0]]}},
+                "robots": [{{"id": 0, "as_combinations": [0], "x": 0, "y": 0}}, {robot}],
+                "tasks": []}}"#
+        )
+    };
+    let e = Scenario::from_json(
+        &json(r#"{"id": 1, "as_combinations": [0], "x": 1, "y": 1, "sped": 2}"#),
+        "t",
+    )
+    .expect_err("typo");
+    assert_eq!(
+        e.to_string(),
+        "scenario t: unknown field `sped` in robots[1]; did you mean `speed`?"
+    );
+    let e = Scenario::from_json(
+        &json(r#"{"id": 1, "as_combinations": [0], "x": 1, "y": 1, "failAt": 2}"#),
+        "t",
+    )
+    .expect_err("typo");
+    assert!(e.to_string().ends_with("did you mean `fail_at`?"), "{e}");
+    // A byte-order mark is accepted; fail_at 0 is refused; a JSON error says where once.
+    let ok = json(r#"{"id": 1, "as_combinations": [0], "x": 1, "y": 1}"#);
+    Scenario::from_json(&format!("\u{feff}{ok}"), "t").expect("a BOM is fine");
+    let e = Scenario::from_json(
+        &json(r#"{"id": 1, "as_combinations": [0], "x": 1, "y": 1, "fail_at": 0}"#),
+        "t",
+    )
+    .expect_err("fail_at 0");
+    assert!(e.to_string().contains("fail_at must be at least 1"), "{e}");
+    let e = Scenario::from_json(&json(r#"{"id": "one"}"#), "t").expect_err("type");
+    let text = e.to_string();
+    assert_eq!(text.matches("line").count(), 1, "{text}");
+}
+
+/// A robot's speed reaches allocation: a fast robot takes a task only it can reach in time;
+/// a slow one does not commit its resource to a task it cannot reach.
+#[test]
+fn fast_and_slow_robots_allocate_by_their_speed() {
+    // 30 ticks of resource. 60 px away: reachable at speed 10 (7 ticks of travel with the turn
+    // offset), not at speed 1 (61). 10 px away: reachable at speed 1 (11), not at 0.1 (110).
+    let run = |speed: f64, x: u32| {
+        let s = scenario(
+            &format!(r#"{{"id": 0, "as_combinations": [0], "x": 0, "y": 0, "speed": {speed}}}"#),
+            &format!(
+                r#"{{"id": 0, "target_type": 0, "x": {x}, "y": 0, "execution_ticks": 5, "stimulus": 0.6}}"#
+            ),
+            30,
+        );
+        (0..20)
+            .map(|seed| {
+                simulate(
+                    &s,
+                    &Frta::new(),
+                    &SimConfig::default(),
+                    seed,
+                    0,
+                    &mut NoObserver,
+                )
+                .expect("runs")
+                .completed
+            })
+            .sum::<u32>()
+    };
+    assert!(run(10.0, 60) > 0, "the fast robot reaches the far task");
+    assert_eq!(run(1.0, 60), 0, "at speed 1 it cannot");
+    assert!(run(1.0, 10) > 0, "the near task is reachable at speed 1");
+    assert_eq!(
+        run(0.1, 10),
+        0,
+        "the slow robot never takes what it cannot reach"
+    );
+}

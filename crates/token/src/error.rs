@@ -21,7 +21,7 @@ pub enum TokenError {
     #[error("unknown {0}")]
     UnknownTask(TaskId),
     /// Acting for a robot that does not hold the token (or whose visit is over).
-    #[error("{robot} is not the active holder (holder: {holder:?})")]
+    #[error("{robot} is not the active holder (holder: {})", holder.map_or_else(|| "none".to_owned(), |h| h.to_string()))]
     NotHolder {
         /// The robot that tried to act.
         robot: RobotId,

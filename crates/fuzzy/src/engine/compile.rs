@@ -5,7 +5,7 @@ use std::collections::HashSet;
 
 use super::compiled::{CCons, CInput, COutput, CRule, Form, Op};
 use crate::defuzz::{OutputShape, PlTerm};
-use crate::limits::{MAX_RESOLUTION, MAX_RULE_DEPTH, MAX_SMOOTH_KNOTS};
+use crate::limits::{MAX_MAGNITUDE, MAX_RESOLUTION, MAX_RULE_DEPTH, MAX_SMOOTH_KNOTS};
 use crate::rule::RESERVED_WORDS;
 use crate::{
     Aggregation, Defuzzifier, Engine, EngineBuilder, Expr, FuzzyError, Implication, Rule,
@@ -109,7 +109,9 @@ fn check_variable(
             name: name.into(),
         });
     }
-    if !(min.is_finite() && max.is_finite() && min < max) {
+    if !(min.is_finite() && max.is_finite() && min < max)
+        || min.abs().max(max.abs()) > MAX_MAGNITUDE
+    {
         return Err(FuzzyError::InvalidRange {
             variable: name.into(),
             min,

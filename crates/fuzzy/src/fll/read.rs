@@ -203,6 +203,7 @@ impl Reader {
                         "more than {MAX_VARIABLES} variables of a kind (frta_fuzzy::limits::MAX_VARIABLES)"
                     )));
                 }
+                reserved(e, &name, "a variable")?;
                 if self.lines.variables.insert(name.clone(), e.line).is_some() {
                     return Err(e.err(format!("duplicate variable name '{}'", short(&name))));
                 }
@@ -393,7 +394,9 @@ impl Reader {
         };
         if lo >= hi {
             return Err(e.err(format!(
-                "variable '{name}' has range [{lo}, {hi}]: the minimum must be below the maximum"
+                "variable '{name}' has range [{}, {}]: the minimum must be below the maximum",
+                crate::error::num(lo),
+                crate::error::num(hi)
             )));
         }
         self.lines.ranges.insert(name.to_owned(), e.line);
@@ -406,6 +409,7 @@ impl Reader {
         let (Some(name), Some(kind)) = (toks.next(), toks.next()) else {
             return Err(e.err("a term needs a name and a shape"));
         };
+        reserved(e, name, &format!("a term of '{var}'"))?;
         // No shape takes more than five parameters: more is an error, not an allocation.
         let params: Vec<f64> = toks
             .take(6)
@@ -449,6 +453,17 @@ impl Reader {
             ));
         }
         def.clone().build().map_err(|e| locate(e, &lines))
+    }
+}
+
+/// A name that is a word of the rule language could never be used in a rule.
+fn reserved(e: &Entry<'_>, name: &str, what: &str) -> Result<(), FuzzyError> {
+    if crate::rule::RESERVED_WORDS.contains(&name) {
+        Err(e.err(format!(
+            "'{name}' cannot name {what}: it is a keyword of the rule language"
+        )))
+    } else {
+        Ok(())
     }
 }
 
