@@ -147,6 +147,20 @@ impl AffinityTable {
     }
 }
 
+#[cfg(feature = "nalgebra")]
+impl From<nalgebra::Point2<f64>> for Point {
+    fn from(p: nalgebra::Point2<f64>) -> Self {
+        Point::new(p.x, p.y)
+    }
+}
+
+#[cfg(feature = "nalgebra")]
+impl From<Point> for nalgebra::Point2<f64> {
+    fn from(p: Point) -> Self {
+        nalgebra::Point2::new(p.x, p.y)
+    }
+}
+
 /// The robot holding the token, as an allocator sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RobotView<'a> {

@@ -4,6 +4,7 @@ use std::collections::VecDeque;
 
 use frta_alloc::{Point, RobotView, TaskView};
 use frta_token::RobotId;
+use nalgebra::{Point2, Vector2};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::Rng;
 
@@ -32,9 +33,11 @@ pub struct Job {
 pub struct RobotState {
     /// Its id.
     pub id: RobotId,
-    /// Where it is.
-    pub position: Point,
-    /// Heading in degrees, NetLogo convention (0 = +y, clockwise).
+    /// Where it is, in pixels.
+    pub position: Point2<f64>,
+    /// Heading in degrees, NetLogo convention (0 = +y, clockwise). An angle rather than a
+    /// vector: NetLogo draws integer headings, and a robot turns to face its task by `atan2`;
+    /// [`direction`](Self::direction) is the unit step it stands for.
     pub heading: f64,
     /// Pixels per tick.
     pub speed: f64,
@@ -76,7 +79,7 @@ impl RobotState {
     ) -> Self {
         RobotState {
             id: RobotId(spec.id),
-            position: Point::new(spec.x, spec.y),
+            position: Point2::new(spec.x, spec.y),
             heading: random_heading(wander),
             speed: spec.speed.unwrap_or(1.0),
             resource,
@@ -112,8 +115,15 @@ impl RobotState {
         } else if let Some((j, _)) = self.current {
             tasks[j.task].position
         } else {
-            self.position
+            self.position.into()
         }
+    }
+
+    /// The unit vector of its heading (NetLogo: 0° is +y, 90° is +x).
+    #[must_use]
+    pub fn direction(&self) -> Vector2<f64> {
+        let rad = self.heading.to_radians();
+        Vector2::new(rad.sin(), rad.cos())
     }
 
     /// The robot as allocators see it: position, plan, available resource, affinities.
@@ -121,7 +131,7 @@ impl RobotState {
     pub fn view<'a>(&'a self, tasks: &[TaskView]) -> RobotView<'a> {
         RobotView {
             id: self.id,
-            position: self.position,
+            position: self.position.into(),
             planned: self.planned_position(tasks),
             available: self.available(),
             busy: self.busy(),
@@ -187,7 +197,7 @@ impl RobotState {
     /// only turns to face it), or wander one step along its heading, turning at the edge.
     fn start_or_wander(&mut self, tasks: &[TaskView], world: WorldSize, wander: &mut ChaCha8Rng) {
         if let Some(job) = self.schedule.pop_front() {
-            let to = tasks[job.task].position;
+            let to = Point2::from(tasks[job.task].position);
             if to != self.position {
                 self.heading = (to.x - self.position.x)
                     .atan2(to.y - self.position.y)
@@ -200,7 +210,7 @@ impl RobotState {
         self.idle_ticks += 1;
         self.committed = 0;
         let next = self.step_along_heading();
-        if world.contains(next) {
+        if world.contains(next.into()) {
             self.position = next;
             self.travelled += self.speed;
         } else {
@@ -208,17 +218,16 @@ impl RobotState {
         }
     }
 
-    fn step_along_heading(&self) -> Point {
-        let rad = self.heading.to_radians();
-        Point::new(
-            self.position.x + self.speed * rad.sin(),
-            self.position.y + self.speed * rad.cos(),
-        )
+    /// One step of its speed along its heading.
+    fn step_along_heading(&self) -> Point2<f64> {
+        self.position + self.direction() * self.speed
     }
 
     /// One step towards `to`; whether it has arrived.
     fn advance(&mut self, to: Point, arrival: Arrival) -> bool {
-        let dist = self.position.distance(to);
+        let to = Point2::from(to);
+        let towards: Vector2<f64> = to - self.position;
+        let dist = towards.norm();
         match arrival {
             Arrival::Land if dist <= self.speed => {
                 self.position = to;
@@ -226,11 +235,7 @@ impl RobotState {
                 true
             }
             Arrival::Land => {
-                let f = self.speed / dist;
-                self.position = Point::new(
-                    self.position.x + (to.x - self.position.x) * f,
-                    self.position.y + (to.y - self.position.y) * f,
-                );
+                self.position += towards * (self.speed / dist);
                 self.travelled += self.speed;
                 false
             }

@@ -14,7 +14,7 @@
 //! `FrtaDefault=x` / `FrtaDefault='error'` and `FrtaRangePolicy='error'|'asgiven'` on a
 //! variable, so that engines round-trip exactly.
 //!
-//! [`Engine::to_fis`] refuses, with [`FuzzyError::Unsupported`], what MATLAB cannot express:
+//! [`Engine::to_fis`](crate::Engine::to_fis) refuses, with [`FuzzyError::Unsupported`], what MATLAB cannot express:
 //! rectangle and ramp terms, several rule blocks with different operators, antecedents that
 //! are not a flat AND or OR of propositions (one per input at most), bounded-sum aggregation,
 //! midpoint-grid (fuzzylite) sampled defuzzifiers and the exact ones other than the centroid.
