@@ -66,37 +66,101 @@ fn table(name: &str, rows: &[&str], cols: &[&str], cells: &[&[&str]]) -> RuleBlo
     b
 }
 
+/// The family of calibrated capability systems the FRTA default belongs to (spec §3): the
+/// five-term distance and three-term affinity inputs, `terms` evenly spaced output triangles
+/// peaking at `k / (terms - 1)`, and rule `(i, j)` concluding the term nearest to the
+/// distance-dominant blend `w (1 - i/4) + (1 - w) j/2` (round half up). The default is
+/// [`Calibration::PAPER`]: seven terms, `w = 0.85`, shoulders at the ends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Calibration {
+    /// Output terms, at least 2.
+    pub terms: usize,
+    /// The blend's weight on distance, in `[0, 1]`.
+    pub distance_weight: f64,
+    /// MATLAB-style full end triangles extending past `[0, 1]` (the output range grows by
+    /// one term spacing on each side) instead of shoulders.
+    pub extended: bool,
+}
+
+impl Calibration {
+    /// The FRTA default: seven terms, distance weight 0.85, shoulders.
+    pub const PAPER: Calibration = Calibration {
+        terms: 7,
+        distance_weight: 0.85,
+        extended: false,
+    };
+}
+
 /// The calibrated FRTA capability system (the FRTA default), as an editable definition.
 ///
 /// Distance: five terms; affinity: three terms; capability: seven triangles `c0..c6` peaking
 /// at `k/6` (shoulders at the ends). Rule `(i, j)` concludes
-/// `c[round_half_up(6 (0.85 (1 - i/4) + 0.15 j/2))]`.
+/// `c[round_half_up(6 (0.85 (1 - i/4) + 0.15 j/2))]`. [`calibrated_builder`] gives the other
+/// members of the family.
 #[must_use]
 pub fn frta_builder() -> EngineBuilder {
-    let mut out = OutputVariable::new(CAPABILITY, 0.0, 1.0);
-    for k in 0..=6 {
-        let p = f64::from(k) / 6.0;
-        let a = if k == 0 { 0.0 } else { f64::from(k - 1) / 6.0 };
-        let c = if k == 6 { 1.0 } else { f64::from(k + 1) / 6.0 };
-        out = out.term(format!("c{k}"), tri(a, p, c));
+    calibrated_builder(Calibration::PAPER)
+}
+
+/// A member of the calibrated family (see [`Calibration`]), as an editable definition; its
+/// `build` refuses a term count below 2 or a weight outside `[0, 1]`.
+///
+/// ```
+/// use frta_fuzzy::presets::{Calibration, calibrated_builder, frta_builder};
+/// assert_eq!(calibrated_builder(Calibration::PAPER), frta_builder());
+/// let nine = calibrated_builder(Calibration { terms: 9, ..Calibration::PAPER }).build()?;
+/// assert!((nine.eval_one(&[0.0, 1.0])? - 0.9444).abs() > 1e-3); // a finer output
+/// # Ok::<(), frta_fuzzy::FuzzyError>(())
+/// ```
+#[must_use]
+pub fn calibrated_builder(c: Calibration) -> EngineBuilder {
+    let n = c.terms.max(2);
+    let last = (n - 1) as f64;
+    let step = 1.0 / last;
+    let (lo, hi) = if c.extended {
+        (-step, 1.0 + step)
+    } else {
+        (0.0, 1.0)
+    };
+    let mut out = OutputVariable::new(CAPABILITY, lo, hi);
+    for k in 0..n {
+        let p = k as f64 / last;
+        let a = if k == 0 && !c.extended {
+            0.0
+        } else {
+            (k as f64 - 1.0) / last
+        };
+        let b = if k == n - 1 && !c.extended {
+            1.0
+        } else {
+            (k as f64 + 1.0) / last
+        };
+        out = out.term(format!("c{k}"), tri(a, p, b));
     }
     let rows = ["VL", "L", "M", "H", "VH"];
     let cols = ["L", "M", "H"];
+    let w = c.distance_weight;
     let mut block = RuleBlock::new("capability");
     for (i, r) in rows.iter().enumerate() {
-        for (j, c) in cols.iter().enumerate() {
-            let blend = 0.85 * (1.0 - i as f64 / 4.0) + 0.15 * j as f64 / 2.0;
-            let k = (6.0 * blend + 0.5).floor() as i64;
+        for (j, col) in cols.iter().enumerate() {
+            let blend = w * (1.0 - i as f64 / 4.0) + (1.0 - w) * j as f64 / 2.0;
+            let k = ((last * blend + 0.5).floor() as i64).clamp(0, n as i64 - 1);
             block = block.rule(
-                Rule::when(Expr::is(DISTANCE, *r).and(Expr::is(AFFINITY, *c)))
+                Rule::when(Expr::is(DISTANCE, *r).and(Expr::is(AFFINITY, *col)))
                     .then(CAPABILITY, format!("c{k}")),
             );
         }
     }
+    let terms = if c.terms < 2 || !(0.0..=1.0).contains(&w) {
+        // An invalid calibration builds to an error, not to another system.
+        OutputVariable::new(CAPABILITY, lo, hi)
+    } else {
+        out
+    };
     Engine::builder("FRTA")
         .input(distance5())
         .input(three(AFFINITY))
-        .output(out)
+        .output(terms)
         .rule_block(block)
 }
 

@@ -19,6 +19,81 @@ pub enum Arrival {
     NetLogo,
 }
 
+/// When the token visit happens in a tick (spec Q11).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum PassTiming {
+    /// After the failures, before motion (\[48\]'s order; the default).
+    #[default]
+    BeforeMotion,
+    /// After motion, arrival and execution.
+    AfterMotion,
+}
+
+/// Which robots may still fail (spec Q5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum FailureScope {
+    /// Every alive robot, for the whole run (the default).
+    #[default]
+    WholeRun,
+    /// Only robots whose mission is not over: a robot that has spent its resource no longer
+    /// fails (so the tasks it holds are not released).
+    UntilResourceSpent,
+}
+
+/// What becomes of a task a robot was executing when it failed (spec Q5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum PartialWork {
+    /// Lost: the next robot executes the task in full (the default).
+    #[default]
+    Lost,
+    /// Kept: the next robot executes only the ticks left.
+    Resumed,
+}
+
+/// What Algorithm 2 releases when a robot fails (spec Q9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum Release {
+    /// The failed robot's uncompleted tasks (the default).
+    #[default]
+    FailedRobot,
+    /// A full reshuffle: also every task another robot has claimed but not started.
+    FullReshuffle,
+}
+
+/// The capability a completed task's reward is measured with (spec Q6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum Reward {
+    /// The allocator's own capability (fuzzy for FRTA, FIA, IFIS; linear for the others; the
+    /// default).
+    #[default]
+    Own,
+    /// One common capability for every algorithm: the FRTA system
+    /// (`frta_fuzzy::presets::frta`), on the same normalised inputs at the time of the claim.
+    FrtaCapability,
+}
+
+/// How resource utilisation is read (spec Q7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum Utilization {
+    /// Ticks at termination / mission ticks (\[48\]; the default).
+    #[default]
+    Ticks,
+    /// Resource spent by all robots / (robots x mission ticks).
+    ResourceSpent,
+}
+
 /// Settings of a run beyond the scenario and the allocator.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimConfig {
@@ -31,6 +106,24 @@ pub struct SimConfig {
     pub cost: CostModel,
     /// Whether to measure the wall time spent in the allocator.
     pub measure_runtime: bool,
+    /// When the token visit happens in a tick.
+    #[serde(default)]
+    pub pass_timing: PassTiming,
+    /// Which robots may still fail.
+    #[serde(default)]
+    pub failure_scope: FailureScope,
+    /// What becomes of a failed robot's task under way.
+    #[serde(default)]
+    pub partial_work: PartialWork,
+    /// What a failure releases.
+    #[serde(default)]
+    pub release: Release,
+    /// The capability of the reward.
+    #[serde(default)]
+    pub reward: Reward,
+    /// The reading of resource utilisation.
+    #[serde(default)]
+    pub utilization: Utilization,
 }
 
 impl Default for SimConfig {
@@ -40,6 +133,12 @@ impl Default for SimConfig {
             arrival: Arrival::Land,
             cost: CostModel::default(),
             measure_runtime: true,
+            pass_timing: PassTiming::default(),
+            failure_scope: FailureScope::default(),
+            partial_work: PartialWork::default(),
+            release: Release::default(),
+            reward: Reward::default(),
+            utilization: Utilization::default(),
         }
     }
 }

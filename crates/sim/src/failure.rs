@@ -4,7 +4,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::{RobotState, SimError};
+use crate::{FailureScope, RobotState, SimError};
 
 /// The default rate parameter of Eq. (8) (spec §2: calibrated on one of the paper's claims).
 pub const DEFAULT_H: f64 = 150_000.0;
@@ -81,10 +81,13 @@ impl FailureModel {
         &self,
         t: u32,
         robots: &[RobotState],
+        scope: FailureScope,
         rng: &mut ChaCha8Rng,
         out: &mut Vec<usize>,
     ) {
         out.clear();
+        // Who may fail: every alive robot, or (scope) those whose mission is not over.
+        let may = |r: &RobotState| r.alive && (scope == FailureScope::WholeRun || r.resource > 0);
         let tf = f64::from(t);
         let p = robots.len() as f64;
         match *self {
@@ -95,24 +98,23 @@ impl FailureModel {
                     _ => tf / (h * p),
                 };
                 for (i, r) in robots.iter().enumerate() {
-                    if r.alive && frta_rng::uniform01(rng) < prob {
+                    if may(r) && frta_rng::uniform01(rng) < prob {
                         out.push(i);
                     }
                 }
             }
             FailureModel::Event { h } => {
-                let alive = robots.iter().filter(|r| r.alive).count();
+                let alive = robots.iter().filter(|r| may(r)).count();
                 if alive > 0 && frta_rng::uniform01(rng) < tf / (h * p) {
                     let k = frta_rng::index_from_bits(rng.next_u64(), alive as u64) as usize;
-                    if let Some((i, _)) = robots.iter().enumerate().filter(|(_, r)| r.alive).nth(k)
-                    {
+                    if let Some((i, _)) = robots.iter().enumerate().filter(|(_, r)| may(r)).nth(k) {
                         out.push(i);
                     }
                 }
             }
         }
         for (i, r) in robots.iter().enumerate() {
-            if r.alive && r.fail_at == Some(t) && !out.contains(&i) {
+            if may(r) && r.fail_at == Some(t) && !out.contains(&i) {
                 out.push(i);
             }
         }

@@ -21,7 +21,9 @@ mod scenario;
 mod sim;
 mod world;
 
-pub use config::{Arrival, SimConfig};
+pub use config::{
+    Arrival, FailureScope, PartialWork, PassTiming, Release, Reward, SimConfig, Utilization,
+};
 pub use error::{MAX_QUOTED_CHARS, SimError};
 pub use experiment::{
     Accumulator, Cell, CellResult, CellRun, Experiment, ExperimentReport, MAX_SHARDS, MAX_THREADS,

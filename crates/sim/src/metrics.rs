@@ -1,7 +1,7 @@
 //! The run's metrics (spec §7, and more), read off a [`World`].
 
 use crate::ledger::TaskStatus;
-use crate::{RunReport, TypeCompletion, World};
+use crate::{RunReport, TypeCompletion, Utilization, World};
 
 impl World<'_> {
     /// The report of the run so far (of the whole run once [`is_done`](Self::is_done)).
@@ -47,7 +47,17 @@ impl World<'_> {
                 affinity_sum / f64::from(done)
             },
             reward_sum,
-            resource_utilization: f64::from(self.tick) / f64::from(scenario.mission_ticks),
+            resource_utilization: match self.config.utilization {
+                Utilization::Ticks => f64::from(self.tick) / f64::from(scenario.mission_ticks),
+                Utilization::ResourceSpent => {
+                    let spent: f64 = self
+                        .robots
+                        .iter()
+                        .map(|r| f64::from(scenario.mission_ticks - r.resource))
+                        .sum();
+                    spent / (self.robots.len() as f64 * f64::from(scenario.mission_ticks))
+                }
+            },
             messages: self.token.messages(),
             runtime_ms: self.visit.runtime_ns as f64 / 1e6,
             per_type,

@@ -4,8 +4,10 @@ use std::time::Instant;
 
 use frta_token::RobotId;
 
+use frta_alloc::Point;
+
 use crate::observer::{Observer, PassEvent};
-use crate::{Job, SimError, World};
+use crate::{Job, PartialWork, Phase, Release, SimError, World};
 
 impl World<'_> {
     /// Failures, before the token visit: the model's draws and the scheduled ones, then
@@ -16,11 +18,18 @@ impl World<'_> {
         self.config.failures.draw(
             self.tick,
             &self.robots,
+            self.config.failure_scope,
             &mut self.streams.failure,
             &mut failing,
         );
         for &i in &failing {
             let r = &mut self.robots[i];
+            if self.config.partial_work == PartialWork::Resumed
+                && let Some((job, Phase::Executing(left))) = r.current
+            {
+                // The next robot executes only what is left.
+                self.tasks[job.task].execution_ticks = left;
+            }
             r.fail();
             let id = r.id;
             let report = self.token.handle_failure(id, &mut self.streams.token)?;
@@ -31,10 +40,30 @@ impl World<'_> {
                 }
             }
             observer.on_failure(self.tick, id, &report.released, report.reissued_to);
+            if self.config.release == Release::FullReshuffle {
+                self.reshuffle()?;
+            }
         }
         let n = failing.len();
         self.failing = failing;
         Ok(n)
+    }
+
+    /// A full reshuffle (spec Q9): every task claimed by an alive robot and not yet started is
+    /// released too, and its resource given back.
+    fn reshuffle(&mut self) -> Result<(), SimError> {
+        for ri in 0..self.robots.len() {
+            if !self.robots[ri].alive {
+                continue;
+            }
+            let dropped: Vec<usize> = self.robots[ri].drop_schedule().map(|j| j.task).collect();
+            for k in dropped {
+                self.token.release_task(self.token.tasks()[k])?;
+                self.ledger.release(k);
+                self.visit.stale = true;
+            }
+        }
+        Ok(())
     }
 
     /// At most one token visit, before movement, while tasks are unallocated: the holder (or
@@ -122,18 +151,28 @@ impl World<'_> {
         self.visit.ids.clear();
         self.visit.ids.extend(self.visit.selection.tasks());
         self.token.claim_all(self.robots[ri].id, &self.visit.ids)?;
+        let mut chain = (
+            self.robots[ri].planned_position(&self.tasks),
+            self.robots[ri].busy(),
+        );
         for p in 0..self.visit.selection.len() {
             let pick = self.visit.selection.picks[p];
             let Some(k) = self.index_of(pick.task) else {
                 continue;
             };
+            let reward = match &self.reward {
+                Some(engine) => self.common_reward(engine, ri, k, chain)?,
+                None => pick.capability,
+            };
+            chain = (self.tasks[k].position, true);
             let r = &mut self.robots[ri];
             r.schedule.push_back(Job {
                 task: k,
-                capability: pick.capability,
+                capability: reward,
+                cost: pick.cost,
             });
             r.committed = r.committed.saturating_add(pick.cost);
-            self.ledger.claim(k, ri, pick.capability);
+            self.ledger.claim(k, ri, reward);
         }
         let v = &mut self.visit;
         if !v.selection.is_empty() {
@@ -147,6 +186,43 @@ impl World<'_> {
                 .eq(self.token.unallocated())
         );
         Ok(())
+    }
+
+    /// The common reward (spec Q6): the FRTA system's capability of task `k` for robot `ri`,
+    /// on Eq. (9)'s normalised inputs from where the robot will start it (`at`, `busy`), over
+    /// the candidates it could still do.
+    fn common_reward(
+        &self,
+        engine: &frta_fuzzy::Engine,
+        ri: usize,
+        k: usize,
+        (at, busy): (Point, bool),
+    ) -> Result<f64, SimError> {
+        let r = &self.robots[ri];
+        let cost = &self.config.cost;
+        let sel = &self.visit.selection;
+        let me = self.tasks[k].id;
+        let (mut dmax, mut qmax) = (0.0_f64, 0.0_f64);
+        for c in &self.visit.candidates {
+            let q = r.affinity[c.target_type];
+            let earlier = sel.tasks().take_while(|t| *t != me).any(|t| t == c.id);
+            if q > 0.0 && !earlier {
+                dmax = dmax.max(cost.distance(at, c.position, busy));
+                qmax = qmax.max(q);
+            }
+        }
+        let t = &self.tasks[k];
+        let d = cost.distance(at, t.position, busy);
+        let d_hat = if dmax > 0.0 { d / dmax } else { 0.0 };
+        let q_hat = if qmax > 0.0 {
+            r.affinity[t.target_type] / qmax
+        } else {
+            0.0
+        };
+        let c = engine
+            .eval_one(&[d_hat.clamp(0.0, 1.0), q_hat.clamp(0.0, 1.0)])
+            .map_err(frta_alloc::AllocError::from)?;
+        Ok(c.clamp(0.0, 1.0))
     }
 
     /// Algorithm 1 line 15: whether robot `ri`, with its new schedule, can still afford any

@@ -26,6 +26,8 @@ pub struct Job {
     pub task: usize,
     /// The capability it was allocated with (its reward).
     pub capability: f64,
+    /// The resource it was committed with (its cost when taken).
+    pub cost: u32,
 }
 
 /// A robot during a run.
@@ -138,6 +140,14 @@ impl RobotState {
             speed: self.speed,
             affinity: &self.affinity,
         }
+    }
+
+    /// Drops the tasks it has scheduled but not started (a full reshuffle), giving back the
+    /// resource committed to them; returns them.
+    pub(crate) fn drop_schedule(&mut self) -> impl Iterator<Item = Job> + '_ {
+        let freed: u32 = self.schedule.iter().map(|j| j.cost).sum();
+        self.committed = self.committed.saturating_sub(freed);
+        self.schedule.drain(..)
     }
 
     /// Whether it can act this tick: alive with resource left.

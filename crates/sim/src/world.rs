@@ -80,6 +80,8 @@ pub struct World<'a> {
     pub(crate) ledger: Ledger,
     pub(crate) visit: VisitScratch,
     pub(crate) failing: Vec<usize>,
+    /// The common reward's capability system, when the configuration asks for one.
+    pub(crate) reward: Option<frta_fuzzy::Engine>,
     pub(crate) tick: u32,
     pub(crate) done: bool,
 }
@@ -160,6 +162,8 @@ impl<'a> World<'a> {
             ledger: Ledger::new(m),
             visit,
             failing: Vec::new(),
+            reward: (config.reward == crate::Reward::FrtaCapability)
+                .then(frta_fuzzy::presets::frta),
             tick: 0,
             done: false,
         })
@@ -184,8 +188,16 @@ impl<'a> World<'a> {
         }
         self.tick += 1;
         let failures = self.failure_phase(observer)?;
-        let claimed = self.visit_phase(observer)?;
-        let completed = self.motion_phase()?;
+        let (claimed, completed) = match self.config.pass_timing {
+            crate::PassTiming::BeforeMotion => {
+                let claimed = self.visit_phase(observer)?;
+                (claimed, self.motion_phase()?)
+            }
+            crate::PassTiming::AfterMotion => {
+                let completed = self.motion_phase()?;
+                (self.visit_phase(observer)?, completed)
+            }
+        };
         observer.on_tick(self.tick, &self.view());
         self.done = self.termination();
         Ok(StepOutcome {

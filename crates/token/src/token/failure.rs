@@ -42,6 +42,26 @@ impl MissionToken {
         Ok(was_holder)
     }
 
+    /// Releases one claimed, uncompleted task of an alive robot (a full reshuffle after a
+    /// failure, spec Q9): it is unallocated again.
+    ///
+    /// # Errors
+    /// [`TokenError::UnknownTask`], [`TokenError::NotClaimed`],
+    /// [`TokenError::AlreadyCompleted`].
+    pub fn release_task(&mut self, t: TaskId) -> Result<(), TokenError> {
+        let k = self.ti(t)? as usize;
+        if self.claims[k] == NONE || self.completed[k] {
+            return Err(if self.completed[k] {
+                TokenError::AlreadyCompleted(t)
+            } else {
+                TokenError::NotClaimed(t)
+            });
+        }
+        self.claims[k] = NONE;
+        self.unallocated.insert(k as u32);
+        Ok(())
+    }
+
     /// Returns the failed robot's uncompleted claimed tasks to the unallocated set (Algorithm 2
     /// lines 2-3); completed tasks stay completed. Returns them in token order.
     ///
