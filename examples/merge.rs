@@ -1,5 +1,5 @@
-//! Merges the shards of an experiment run with `--shard I/N` (by `reproduce_paper` or
-//! `run_scenario`) into exactly what the unsharded command writes.
+//! Merges the shards of an experiment run with `--shard I/N` (by `reproduce_paper`,
+//! `run_scenario` or `sensitivity`) into exactly what the unsharded command writes.
 //!
 //! ```text
 //! cargo run --release --example merge -- DIR... --out DIR
@@ -43,6 +43,17 @@ fn main() -> ExitCode {
 
 fn run(a: &Args) -> Result<(), String> {
     common::prepare_out(&a.out)?;
+    if let Some((rows, head)) = common::sensitivity::merge(&a.dirs)? {
+        let doc = a.out.join("sensitivity.md");
+        common::sensitivity::write(&rows, head.runs, head.seed, &head.command, &a.out, &doc)?;
+        println!(
+            "Merged {} shards of sensitivity ({} rows); wrote sensitivity.json and sensitivity.md to {}",
+            head.shard.count,
+            rows.len(),
+            a.out.display()
+        );
+        return Ok(());
+    }
     let (report, manifest) = common::shards::merge(&a.dirs)?;
     println!(
         "Merged {} shards of {} (seed {}, {} runs per cell, {} cells)",

@@ -143,3 +143,4 @@ fn cut_long(s: &str) -> String {
         None => s.to_owned(),
     }
 }
+pub mod sensitivity;

@@ -2,12 +2,36 @@
 
 use std::fmt::Write as _;
 
+use serde::{Deserialize, Serialize};
+
 use super::{ALGORITHMS, Check, Claim, ClaimKind, ClaimResult, metric};
 use crate::{ExperimentReport, Scenario};
+
+/// How a stated completion difference is read (spec Q4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum CompletionReading {
+    /// Relative: `(FRTA - X) / X` in % (the default; the reward anchors support it).
+    #[default]
+    Relative,
+    /// Percentage points: `FRTA - X`.
+    PercentagePoints,
+}
 
 /// Judges every claim against `report` (see the module docs for the rules).
 #[must_use]
 pub fn check_claims(report: &ExperimentReport, claims: &[Claim]) -> Vec<ClaimResult> {
+    check_claims_with(report, claims, CompletionReading::Relative)
+}
+
+/// [`check_claims`] with stated completion differences read as `reading` says.
+#[must_use]
+pub fn check_claims_with(
+    report: &ExperimentReport,
+    claims: &[Claim],
+    reading: CompletionReading,
+) -> Vec<ClaimResult> {
     claims
         .iter()
         .map(|claim| {
@@ -17,6 +41,7 @@ pub fn check_claims(report: &ExperimentReport, claims: &[Claim]) -> Vec<ClaimRes
                     report,
                     claim,
                     instance,
+                    reading,
                 };
                 at.judge(&mut checks);
             }
@@ -33,6 +58,7 @@ struct At<'a> {
     report: &'a ExperimentReport,
     claim: &'a Claim,
     instance: &'a str,
+    reading: CompletionReading,
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -108,7 +134,9 @@ impl At<'_> {
         let (Some(f), Some(x)) = (self.mean("FRTA", key), self.mean(vs, key)) else {
             return self.not_run(None, format!("vs {vs}"));
         };
-        let m = rel(f, x);
+        let pp = self.reading == CompletionReading::PercentagePoints
+            && self.claim.metric == "completed_pct";
+        let m = if pp { f - x } else { rel(f, x) };
         let ok = if !at_least {
             m.signum() == stated.signum() && (m - stated).abs() <= tolerance(stated)
         } else if stated == 0.0 {

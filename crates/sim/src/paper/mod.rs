@@ -20,7 +20,7 @@ mod claims;
 mod figure;
 mod table;
 
-pub use check::{check_claims, format_claims};
+pub use check::{CompletionReading, check_claims, check_claims_with, format_claims};
 pub use claims::{Check, Claim, ClaimKind, ClaimResult, claims};
 pub use figure::figure_svg;
 pub use table::table;
