@@ -19,6 +19,8 @@ pub mod docs {
     pub mod design {}
     #[doc = include_str!("../docs/cluster.md")]
     pub mod cluster {}
+    #[doc = include_str!("../docs/sensitivity.md")]
+    pub mod sensitivity {}
 }
 
 #[doc(inline)]
