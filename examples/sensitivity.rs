@@ -8,8 +8,7 @@
 //! ```
 //!
 //! Writes `DIR/sensitivity.json` (default `target/frta-sensitivity`) and the page `--doc`
-//! (default `DIR/sensitivity.md`; the repository's `docs/sensitivity.md` is made with
-//! `--doc docs/sensitivity.md`). An alternative that changes one algorithm reruns only its
+//! (default `docs/sensitivity.md`, the repository's page, so run it from the checkout's root). An alternative that changes one algorithm reruns only its
 //! cells, one that changes the world only the conditions it affects. With `--shard I/N` it
 //! runs the rows of shard I only; `merge` rebuilds the files.
 
@@ -47,9 +46,9 @@ struct Args {
     /// Output folder for sensitivity.json (created; checked before any run).
     #[arg(long, default_value = "target/frta-sensitivity", value_parser = common::out_dir)]
     out: PathBuf,
-    /// Where to write the Markdown page (default: DIR/sensitivity.md).
-    #[arg(long, value_parser = common::out_dir)]
-    doc: Option<PathBuf>,
+    /// Where to write the Markdown page.
+    #[arg(long, default_value = "docs/sensitivity.md", value_parser = common::out_dir)]
+    doc: PathBuf,
     /// Worker threads (default: one per core).
     #[arg(long, value_parser = common::threads)]
     threads: Option<usize>,
@@ -397,8 +396,8 @@ fn command(a: &Args) -> String {
     if a.seed != 20_230_196 {
         c.push_str(&format!(" --seed {}", a.seed));
     }
-    if let Some(d) = &a.doc {
-        c.push_str(&format!(" --doc {}", d.display()));
+    if a.doc != std::path::Path::new("docs/sensitivity.md") {
+        c.push_str(&format!(" --doc {}", a.doc.display()));
     }
     c
 }
