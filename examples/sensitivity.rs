@@ -466,11 +466,8 @@ fn run(a: &Args) -> Result<(), String> {
         );
         return Ok(());
     }
-    let doc = a
-        .doc
-        .clone()
-        .unwrap_or_else(|| a.out.join("sensitivity.md"));
-    common::sensitivity::write(&rows, a.runs, a.seed, &command(a), &a.out, &doc)?;
+    let doc = &a.doc;
+    common::sensitivity::write(&rows, a.runs, a.seed, &command(a), &a.out, doc)?;
     println!(
         "{} rows in {:.0} s; wrote {} and {}",
         rows.len(),
