@@ -20,7 +20,7 @@ use std::time::Instant;
 
 use clap::Parser;
 use frta::sim::Shard;
-use frta::sim::paper::{self, ALGORITHMS};
+use frta::sim::paper;
 
 /// The paper's master seed (its DOI number).
 const DEFAULT_SEED: u64 = 20_230_196;
@@ -45,7 +45,7 @@ struct Args {
     #[arg(long, alias = "scenarios", value_delimiter = ',', default_value = "static,dynamic", value_parser = ["static", "dynamic"])]
     conditions: Vec<String>,
     /// Algorithms, comma-separated, of FCFS, SAL, LAL, FIA, IFIS, FRTA.
-    #[arg(long, value_delimiter = ',', default_value = "FCFS,SAL,LAL,FIA,IFIS,FRTA", value_parser = algorithm)]
+    #[arg(long, value_delimiter = ',', default_value = "FCFS,SAL,LAL,FIA,IFIS,FRTA", value_parser = common::algorithm)]
     algorithms: Vec<String>,
     /// Worker threads (default: one per core).
     #[arg(long, value_parser = common::threads)]
@@ -53,18 +53,6 @@ struct Args {
     /// Run only shard I (from 0) of N and write its run reports and manifest to --out.
     #[arg(long, value_parser = common::shard, value_name = "I/N")]
     shard: Option<Shard>,
-}
-
-fn algorithm(s: &str) -> Result<String, String> {
-    paper::parse_algorithms(s)
-        .map_err(|_| {
-            format!(
-                "unknown algorithm '{}' (expected one of {})",
-                common::cut(s),
-                ALGORITHMS.join(", ")
-            )
-        })
-        .map(|mut v| v.remove(0))
 }
 
 fn main() -> ExitCode {

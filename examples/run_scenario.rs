@@ -18,7 +18,6 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use clap::Parser;
-use frta::sim::paper::{self, ALGORITHMS};
 use frta::sim::{Cell, Experiment, FailureModel, Scenario, Shard, SimConfig};
 
 /// Run a scenario file with the paper's algorithms.
@@ -28,7 +27,7 @@ struct Args {
     /// The scenario file (JSON; see docs/scenario-format.md).
     file: PathBuf,
     /// Algorithms, comma-separated, of FCFS, SAL, LAL, FIA, IFIS, FRTA.
-    #[arg(long, value_delimiter = ',', default_value = "FCFS,SAL,LAL,FIA,IFIS,FRTA", value_parser = algorithm)]
+    #[arg(long, value_delimiter = ',', default_value = "FCFS,SAL,LAL,FIA,IFIS,FRTA", value_parser = common::algorithm)]
     algorithms: Vec<String>,
     /// Runs per algorithm (1 to 1 000 000).
     #[arg(long, default_value_t = 10, value_parser = common::runs)]
@@ -51,18 +50,6 @@ struct Args {
     /// Run only shard I (from 0) of N; needs --out.
     #[arg(long, value_parser = common::shard, value_name = "I/N", requires = "out")]
     shard: Option<Shard>,
-}
-
-fn algorithm(s: &str) -> Result<String, String> {
-    paper::parse_algorithms(s)
-        .map_err(|_| {
-            format!(
-                "unknown algorithm '{}' (expected one of {})",
-                common::cut(s),
-                ALGORITHMS.join(", ")
-            )
-        })
-        .map(|mut v| v.remove(0))
 }
 
 fn positive(s: &str) -> Result<f64, String> {

@@ -49,7 +49,7 @@ struct Args {
     #[arg(long, default_value_t = 500, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_TICKS)))]
     ticks: u32,
     /// The algorithm, one of FCFS, SAL, LAL, FIA, IFIS, FRTA.
-    #[arg(long, default_value = "FRTA", value_parser = algorithm)]
+    #[arg(long, default_value = "FRTA", value_parser = common::algorithm)]
     algorithm: String,
     /// Seed of the scenario and the run.
     #[arg(long, default_value_t = 1)]
@@ -66,15 +66,6 @@ struct Args {
     /// Output folder of --sweep (created; checked before any run).
     #[arg(long, default_value = "target/frta-scale", value_parser = common::out_dir)]
     out: PathBuf,
-}
-
-fn algorithm(s: &str) -> Result<String, String> {
-    let up = s.trim().to_ascii_uppercase();
-    if frta::sim::paper::ALGORITHMS.contains(&up.as_str()) {
-        Ok(up)
-    } else {
-        Err(format!("unknown algorithm '{}'", common::cut(s)))
-    }
 }
 
 fn density(s: &str) -> Result<f64, String> {

@@ -41,6 +41,19 @@ pub fn shard(s: &str) -> Result<Shard, String> {
     Shard::parse(s).map_err(|e| e.to_string())
 }
 
+/// `--algorithms`: one of the paper's algorithm names (case-insensitive), canonical spelling.
+pub fn algorithm(s: &str) -> Result<String, String> {
+    frta::sim::paper::parse_algorithms(s)
+        .map_err(|_| {
+            format!(
+                "unknown algorithm '{}' (expected one of {})",
+                cut(s),
+                frta::sim::paper::ALGORITHMS.join(", ")
+            )
+        })
+        .map(|mut v| v.remove(0))
+}
+
 /// An output folder: not empty.
 pub fn out_dir(s: &str) -> Result<PathBuf, String> {
     if s.trim().is_empty() {

@@ -515,8 +515,8 @@ impl<'a> Parser<'a> {
 }
 
 /// The words of the rule language: keywords and hedges. No variable or term may be named by
-/// one (a rule could not name it).
-pub(crate) const RESERVED_WORDS: [&str; 12] = [
+/// one (a rule could not name it); [`crate::EngineBuilder::build`] refuses them.
+pub const RESERVED_WORDS: [&str; 12] = [
     "if",
     "then",
     "is",

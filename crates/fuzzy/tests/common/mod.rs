@@ -7,25 +7,11 @@ use frta_fuzzy::{
 };
 use proptest::prelude::*;
 
-/// The words of the rule language, which cannot name a variable or a term.
-const RESERVED: [&str; 12] = [
-    "if",
-    "then",
-    "is",
-    "and",
-    "or",
-    "with",
-    "not",
-    "very",
-    "somewhat",
-    "seldom",
-    "extremely",
-    "any",
-];
-
 /// A valid variable or term name stem (letters, digits, '_' and '.'), never a keyword.
 pub(crate) fn name() -> impl Strategy<Value = String> {
-    "[A-Za-z_][A-Za-z0-9_.]{0,6}".prop_filter("not a keyword", |s| !RESERVED.contains(&s.as_str()))
+    "[A-Za-z_][A-Za-z0-9_.]{0,6}".prop_filter("not a keyword", |s| {
+        !frta_fuzzy::RESERVED_WORDS.contains(&s.as_str())
+    })
 }
 
 /// Every shape (rectangles and ramps are turned into shoulders for `.fis`, which lacks them).
