@@ -3,7 +3,7 @@
 use frta_alloc::CostModel;
 use serde::{Deserialize, Serialize};
 
-use crate::{FailureModel, SimError};
+use crate::{Comm, FailureModel, SimError};
 
 /// How a moving robot arrives at its task.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -124,6 +124,9 @@ pub struct SimConfig {
     /// The reading of resource utilisation.
     #[serde(default)]
     pub utilization: Utilization,
+    /// The radio (the paper's: perfect).
+    #[serde(default)]
+    pub comm: Comm,
 }
 
 impl Default for SimConfig {
@@ -139,6 +142,7 @@ impl Default for SimConfig {
             release: Release::default(),
             reward: Reward::default(),
             utilization: Utilization::default(),
+            comm: Comm::default(),
         }
     }
 }
@@ -164,6 +168,7 @@ impl SimConfig {
     /// # Errors
     /// [`SimError::InvalidParameter`] for an invalid failure model.
     pub fn validate(&self) -> Result<(), SimError> {
-        self.failures.validate()
+        self.failures.validate()?;
+        self.comm.validate()
     }
 }

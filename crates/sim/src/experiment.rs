@@ -80,6 +80,16 @@ const T975: [f64; 30] = [
 ];
 
 impl Stat {
+    /// All zero.
+    #[must_use]
+    pub fn zero() -> Stat {
+        Stat {
+            mean: 0.0,
+            sd: 0.0,
+            ci95: 0.0,
+        }
+    }
+
     /// The statistics of `xs` (all zero for an empty slice), folded in order by
     /// [`Accumulator`].
     #[must_use]
@@ -168,10 +178,19 @@ pub struct Metrics {
     pub reallocated_tasks: Stat,
     /// Tick of the last completion (runs without a completion count as 0).
     pub last_completion_tick: Stat,
+    /// Retransmissions of the token.
+    #[serde(default = "Stat::zero")]
+    pub retransmissions: Stat,
+    /// Ticks with the token in flight.
+    #[serde(default = "Stat::zero")]
+    pub ticks_in_flight: Stat,
+    /// Ticks with the holder stalled.
+    #[serde(default = "Stat::zero")]
+    pub ticks_stalled: Stat,
 }
 
 /// The values of a run report that [`Metrics`] aggregates, in [`Metrics::named`] order.
-fn metric_values(r: &RunReport) -> [f64; 12] {
+fn metric_values(r: &RunReport) -> [f64; METRICS] {
     [
         r.completed_pct,
         r.normalized_affinity,
@@ -185,13 +204,19 @@ fn metric_values(r: &RunReport) -> [f64; 12] {
         f64::from(r.released_tasks),
         f64::from(r.reallocated_tasks),
         f64::from(r.last_completion_tick.unwrap_or(0)),
+        r.retransmissions as f64,
+        r.ticks_in_flight as f64,
+        r.ticks_stalled as f64,
     ]
 }
+
+/// The number of aggregated metrics.
+const METRICS: usize = 15;
 
 /// [`Metrics`] of a stream of run reports, one at a time.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct MetricsAccumulator {
-    acc: [Accumulator; 12],
+    acc: [Accumulator; METRICS],
 }
 
 impl MetricsAccumulator {
@@ -225,6 +250,9 @@ impl MetricsAccumulator {
             released_tasks: s(9),
             reallocated_tasks: s(10),
             last_completion_tick: s(11),
+            retransmissions: s(12),
+            ticks_in_flight: s(13),
+            ticks_stalled: s(14),
         }
     }
 }
@@ -242,7 +270,7 @@ impl Metrics {
 
     /// The metrics by name, in report order.
     #[must_use]
-    pub fn named(&self) -> [(&'static str, Stat); 12] {
+    pub fn named(&self) -> [(&'static str, Stat); METRICS] {
         [
             ("completed_pct", self.completed_pct),
             ("normalized_affinity", self.normalized_affinity),
@@ -256,6 +284,9 @@ impl Metrics {
             ("released_tasks", self.released_tasks),
             ("reallocated_tasks", self.reallocated_tasks),
             ("last_completion_tick", self.last_completion_tick),
+            ("retransmissions", self.retransmissions),
+            ("ticks_in_flight", self.ticks_in_flight),
+            ("ticks_stalled", self.ticks_stalled),
         ]
     }
 }

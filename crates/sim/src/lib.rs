@@ -2,18 +2,21 @@
 #![cfg_attr(docsrs, feature(doc_cfg))]
 #![warn(missing_docs)]
 
+mod comm;
 mod config;
 mod error;
 mod experiment;
 mod failure;
 mod fields;
 pub mod firebird;
+pub mod grid;
 mod instances;
 mod ledger;
 mod metrics;
 mod observer;
 pub mod paper;
 mod pass;
+mod radio;
 mod report;
 pub mod rng;
 mod robot;
@@ -21,6 +24,7 @@ mod scenario;
 mod sim;
 mod world;
 
+pub use comm::{Comm, MAX_COMM_TICKS, MAX_HOPS_PER_TICK};
 pub use config::{
     Arrival, FailureScope, PartialWork, PassTiming, Release, Reward, SimConfig, Utilization,
 };

@@ -58,7 +58,7 @@ impl World<'_> {
                     spent / (self.robots.len() as f64 * f64::from(scenario.mission_ticks))
                 }
             },
-            messages: self.token.messages(),
+            messages: self.token.messages() + self.radio.extra,
             runtime_ms: self.visit.runtime_ns as f64 / 1e6,
             per_type,
             distance_travelled: self.robots.iter().map(|r| r.travelled).sum(),
@@ -69,6 +69,9 @@ impl World<'_> {
             last_completion_tick: self.ledger.last_completion(),
             ticks: self.tick,
             evaluations: self.visit.ws.evaluations(),
+            retransmissions: self.radio.retransmissions,
+            ticks_in_flight: self.radio.ticks_in_flight,
+            ticks_stalled: self.radio.ticks_stalled,
         }
     }
 

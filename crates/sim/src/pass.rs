@@ -33,6 +33,9 @@ impl World<'_> {
             r.fail();
             let id = r.id;
             let report = self.token.handle_failure(id, &mut self.streams.token)?;
+            if report.was_holder {
+                self.radio.holder_failed();
+            }
             self.visit.stale |= !report.released.is_empty();
             for &tid in &report.released {
                 if let Some(k) = self.index_of(tid) {
@@ -74,6 +77,18 @@ impl World<'_> {
         &mut self,
         observer: &mut dyn Observer,
     ) -> Result<Option<usize>, SimError> {
+        let mut claimed: Option<usize> = None;
+        for _ in 0..self.config.comm.hops_per_tick {
+            let Some(n) = self.one_visit(observer)? else {
+                break;
+            };
+            *claimed.get_or_insert(0) += n;
+        }
+        Ok(claimed)
+    }
+
+    /// One hand-over (or issue) and the visit it brings, if the token can move.
+    fn one_visit(&mut self, observer: &mut dyn Observer) -> Result<Option<usize>, SimError> {
         if self.token.num_unallocated() == 0 {
             return Ok(None);
         }
@@ -109,6 +124,9 @@ impl World<'_> {
     /// holder if its visit is pending, else an issue (no holder) or a hand-over to a random
     /// unvisited robot.
     fn next_holder(&mut self) -> Result<Option<(RobotId, bool)>, SimError> {
+        if !self.perfect_radio() {
+            return self.next_holder_by_radio();
+        }
         let rng = &mut self.streams.token;
         Ok(match self.token.holder() {
             Some(h) if !self.token.visit_done() => Some((h, false)),

@@ -39,7 +39,8 @@ pub struct RunReport {
     pub reward_sum: f64,
     /// Ticks at termination / mission ticks (as in Schwarzrock et al.'s code).
     pub resource_utilization: f64,
-    /// Exchanged messages: token receipts (issue, passes, re-issues).
+    /// Exchanged messages: every transmission of the token (issues, passes, re-issues, and
+    /// over a lossy radio the lost sends and the copies after a lost acknowledgement).
     pub messages: u64,
     /// Wall time spent inside the allocator, in milliseconds (hardware-dependent; 0 when not
     /// measured).
@@ -63,6 +64,17 @@ pub struct RunReport {
     /// Capability evaluations the allocator performed (deterministic; shows pruning).
     #[serde(default)]
     pub evaluations: u64,
+    /// Retransmissions of the token (sends after the first to one receiver; 0 on a perfect
+    /// radio).
+    #[serde(default)]
+    pub retransmissions: u64,
+    /// Ticks during which the token was in flight between two robots.
+    #[serde(default)]
+    pub ticks_in_flight: u64,
+    /// Ticks during which the holder could not pass the token (nobody in range, or a receiver
+    /// being given up).
+    #[serde(default)]
+    pub ticks_stalled: u64,
 }
 
 impl RunReport {

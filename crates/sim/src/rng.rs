@@ -20,6 +20,10 @@ pub enum Stream {
     Wander = 3,
     /// Robot failures (Eq. 8).
     Failure = 4,
+    /// Lost transmissions of the radio ([`crate::Comm`]).
+    Comm = 5,
+    /// Tasks that arrive (Poisson arrivals of generated scenarios).
+    Arrivals = 6,
 }
 
 pub use frta_rng::splitmix64;
@@ -43,6 +47,7 @@ pub(crate) struct Streams {
     pub(crate) allocation: ChaCha8Rng,
     pub(crate) wander: ChaCha8Rng,
     pub(crate) failure: ChaCha8Rng,
+    pub(crate) comm: ChaCha8Rng,
 }
 
 impl Streams {
@@ -52,6 +57,7 @@ impl Streams {
             allocation: stream(run_seed, Stream::Allocation),
             wander: stream(run_seed, Stream::Wander),
             failure: stream(run_seed, Stream::Failure),
+            comm: stream(run_seed, Stream::Comm),
         }
     }
 }

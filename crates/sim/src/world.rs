@@ -80,6 +80,8 @@ pub struct World<'a> {
     pub(crate) ledger: Ledger,
     pub(crate) visit: VisitScratch,
     pub(crate) failing: Vec<usize>,
+    /// The radio's state and counts.
+    pub(crate) radio: crate::radio::Radio,
     /// The common reward's capability system, when the configuration asks for one.
     pub(crate) reward: Option<frta_fuzzy::Engine>,
     pub(crate) tick: u32,
@@ -162,6 +164,7 @@ impl<'a> World<'a> {
             ledger: Ledger::new(m),
             visit,
             failing: Vec::new(),
+            radio: crate::radio::Radio::default(),
             reward: (config.reward == crate::Reward::FrtaCapability)
                 .then(frta_fuzzy::presets::frta),
             tick: 0,

@@ -42,6 +42,9 @@ pub enum TokenError {
     /// Completing a task twice.
     #[error("{0} is already completed")]
     AlreadyCompleted(TaskId),
+    /// Acting on a task that has expired (its deadline passed).
+    #[error("{0} has expired")]
+    TaskExpired(TaskId),
     /// Handing the token to (or issuing it to) a robot that is not in the unvisited list.
     #[error("cannot hand the token to {robot}: it is {status}")]
     NotUnvisited {

@@ -17,6 +17,8 @@ pub(crate) struct TaskPart {
     pub(crate) claimed_by: Option<RobotId>,
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub(crate) completed: bool,
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub(crate) expired: bool,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -50,6 +52,7 @@ impl Serialize for MissionToken {
                     id,
                     claimed_by: self.claimant(id).ok().flatten(),
                     completed: self.completed[k],
+                    expired: self.expired[k],
                 })
                 .collect(),
             unvisited: self.unvisited().collect(),

@@ -191,3 +191,36 @@ fn failure_of_another_robot_resets_the_round() {
     assert_eq!(k.unvisited().len(), 2, "U = every alive robot");
     k.hand_over(RobotId(1)).expect("robot 1 is unvisited again");
 }
+
+/// Tasks that arrive join the unallocated list; tasks that expire leave the token for good,
+/// whether claimed or not; the invariants hold throughout.
+#[test]
+fn tasks_arrive_and_expire() {
+    let mut k = MissionToken::new([RobotId(0), RobotId(1)], [TaskId(5)]).expect("valid");
+    k.add_task(TaskId(2)).expect("new id");
+    assert!(matches!(
+        k.add_task(TaskId(5)),
+        Err(TokenError::DuplicateTask(_))
+    ));
+    assert_eq!(
+        k.unallocated().collect::<Vec<_>>(),
+        vec![TaskId(5), TaskId(2)]
+    );
+    k.check_invariants().expect("consistent");
+    k.issue(RobotId(0)).expect("issues");
+    k.claim(RobotId(0), TaskId(2)).expect("claims");
+    assert_eq!(k.expire_task(TaskId(2)).expect("expires"), Some(RobotId(0)));
+    assert_eq!(k.expire_task(TaskId(5)).expect("expires"), None);
+    assert!(k.is_expired(TaskId(2)).expect("known"));
+    assert_eq!(k.num_unallocated(), 0);
+    assert!(matches!(
+        k.claim(RobotId(0), TaskId(5)),
+        Err(TokenError::TaskExpired(_))
+    ));
+    assert!(matches!(
+        k.expire_task(TaskId(5)),
+        Err(TokenError::TaskExpired(_))
+    ));
+    assert!(k.mark_completed(TaskId(2)).is_err());
+    k.check_invariants().expect("consistent");
+}

@@ -42,6 +42,59 @@ impl MissionToken {
         Ok(was_holder)
     }
 
+    /// The base station adds a task that has just become known (it arrived): unallocated, at
+    /// the end of the token's order. Robots see it at their next visit.
+    ///
+    /// # Errors
+    /// [`TokenError::DuplicateTask`] if the token already has a task with this id.
+    ///
+    /// # Complexity
+    /// O(m) for `m` tasks (the id index stays sorted).
+    pub fn add_task(&mut self, t: TaskId) -> Result<(), TokenError> {
+        let at = match self.task_index.binary_search_by_key(&t, |e| e.0) {
+            Ok(_) => return Err(TokenError::DuplicateTask(t)),
+            Err(at) => at,
+        };
+        let k = self.tasks.len() as u32;
+        self.task_index.insert(at, (t, k));
+        self.tasks.push(t);
+        self.claims.push(NONE);
+        self.completed.push(false);
+        self.expired.push(false);
+        self.unallocated.insert(k);
+        Ok(())
+    }
+
+    /// Task `t` passed its deadline uncompleted: it leaves the token (neither unallocated nor
+    /// claimed any more, never claimable); its claimant, if any, drops it. Returns the
+    /// claimant it had.
+    ///
+    /// # Errors
+    /// [`TokenError::UnknownTask`], [`TokenError::AlreadyCompleted`],
+    /// [`TokenError::TaskExpired`].
+    pub fn expire_task(&mut self, t: TaskId) -> Result<Option<RobotId>, TokenError> {
+        let k = self.ti(t)? as usize;
+        if self.completed[k] {
+            return Err(TokenError::AlreadyCompleted(t));
+        }
+        if self.expired[k] {
+            return Err(TokenError::TaskExpired(t));
+        }
+        let by = (self.claims[k] != NONE).then(|| self.robots[self.claims[k] as usize]);
+        self.claims[k] = NONE;
+        self.unallocated.remove(&(k as u32));
+        self.expired[k] = true;
+        Ok(by)
+    }
+
+    /// Whether task `t` has expired.
+    ///
+    /// # Errors
+    /// [`TokenError::UnknownTask`].
+    pub fn is_expired(&self, t: TaskId) -> Result<bool, TokenError> {
+        Ok(self.expired[self.ti(t)? as usize])
+    }
+
     /// Releases one claimed, uncompleted task of an alive robot (a full reshuffle after a
     /// failure, spec Q9): it is unallocated again.
     ///

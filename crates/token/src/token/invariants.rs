@@ -48,6 +48,15 @@ impl MissionToken {
         }
         for k in 0..self.tasks.len() {
             let claimed = self.claims[k] != NONE;
+            if self.expired[k] {
+                if claimed || self.completed[k] || self.unallocated.contains(&(k as u32)) {
+                    return bad(format!(
+                        "{} is expired but claimed, completed or unallocated",
+                        self.tasks[k]
+                    ));
+                }
+                continue;
+            }
             if claimed == self.unallocated.contains(&(k as u32)) {
                 return bad(format!(
                     "{} is both or neither claimed and unallocated",

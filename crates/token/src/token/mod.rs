@@ -59,6 +59,8 @@ pub struct MissionToken {
     /// Claimant of each task (robot index) or `NONE`.
     pub(crate) claims: Vec<u32>,
     pub(crate) completed: Vec<bool>,
+    /// Tasks whose deadline passed before completion: neither unallocated nor claimable.
+    pub(crate) expired: Vec<bool>,
     unallocated: BTreeSet<u32>,
     pub(crate) holder: Option<u32>,
     /// Whether the holder's visit has ended (it may then hand over).
@@ -116,6 +118,7 @@ impl MissionToken {
             task_index,
             claims: vec![NONE; m],
             completed: vec![false; m],
+            expired: vec![false; m],
             unallocated: (0..m as u32).collect(),
             holder: None,
             holder_done: false,
@@ -332,6 +335,10 @@ impl MissionToken {
                 k.unallocated.remove(&(j as u32));
             }
             k.completed[j] = t.completed;
+            if t.expired {
+                k.expired[j] = true;
+                k.unallocated.remove(&(j as u32));
+            }
         }
         k.holder = match parts.holder {
             Some(h) => Some(k.ri(h)?),

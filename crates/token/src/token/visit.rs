@@ -39,6 +39,9 @@ impl MissionToken {
         // apply, so a refused claim leaves the token unchanged.
         for (n, &t) in ts.iter().enumerate() {
             let k = self.ti(t)?;
+            if self.expired[k as usize] {
+                return Err(TokenError::TaskExpired(t));
+            }
             let c = self.claims[k as usize];
             if c != NONE {
                 return Err(TokenError::AlreadyClaimed {

@@ -1,0 +1,167 @@
+//! The token's hand-overs over an imperfect radio ([`crate::Comm`]): range-limited choice of
+//! the receiver, lost transmissions and retries, latency, skipped receivers.
+
+use frta_alloc::Point;
+use frta_token::RobotId;
+
+use crate::grid::Grid;
+use crate::{SimError, World};
+
+/// The radio's state during a run, and its counts (each kept here only).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Radio {
+    /// The tick at which the token in flight reaches its receiver.
+    in_flight_until: Option<u32>,
+    /// The holder waits (no receiver in range, or a receiver given up) until this tick.
+    stalled_until: u32,
+    /// Receivers given up this round, and the round.
+    skipped: Vec<RobotId>,
+    skip_round: u64,
+    /// Transmissions that did not bring the token to a new holder (lost sends, copies).
+    pub(crate) extra: u64,
+    /// Sends after the first to one receiver.
+    pub(crate) retransmissions: u64,
+    /// Ticks with the token in flight / the holder stalled.
+    pub(crate) ticks_in_flight: u64,
+    pub(crate) ticks_stalled: u64,
+    last_in_flight: u32,
+    last_stalled: u32,
+    grid: Grid,
+    grid_tick: u32,
+    positions: Vec<Point>,
+}
+
+impl Radio {
+    fn in_flight_tick(&mut self, tick: u32) {
+        if self.last_in_flight != tick {
+            self.last_in_flight = tick;
+            self.ticks_in_flight += 1;
+        }
+    }
+
+    fn stalled_tick(&mut self, tick: u32) {
+        if self.last_stalled != tick {
+            self.last_stalled = tick;
+            self.ticks_stalled += 1;
+        }
+    }
+
+    /// The token's holder failed: a re-issue reaches its new holder at once.
+    pub(crate) fn holder_failed(&mut self) {
+        self.in_flight_until = None;
+        self.stalled_until = 0;
+    }
+}
+
+impl World<'_> {
+    /// Whether hand-overs go as in the paper (any unvisited robot, delivered at once).
+    pub(crate) fn perfect_radio(&self) -> bool {
+        let c = &self.config.comm;
+        c.unlimited() && c.loss == 0.0 && c.latency == 0
+    }
+
+    /// [`next_holder`](Self::next_holder) over the run's radio.
+    pub(crate) fn next_holder_by_radio(&mut self) -> Result<Option<(RobotId, bool)>, SimError> {
+        if let Some(t) = self.radio.in_flight_until {
+            if t > self.tick {
+                self.radio.in_flight_tick(self.tick);
+                return Ok(None);
+            }
+            self.radio.in_flight_until = None;
+            if let Some(h) = self.token.holder()
+                && !self.token.visit_done()
+            {
+                return Ok(Some((h, true)));
+            }
+        }
+        match self.token.holder() {
+            Some(h) if !self.token.visit_done() => return Ok(Some((h, false))),
+            _ if self.token.unvisited().len() == 0 => return Ok(None),
+            _ => {}
+        }
+        if self.radio.stalled_until > self.tick {
+            self.radio.stalled_tick(self.tick);
+            return Ok(None);
+        }
+        if self.token.rounds() != self.radio.skip_round {
+            self.radio.skip_round = self.token.rounds();
+            self.radio.skipped.clear();
+        }
+        let eligible = self.receivers_in_range();
+        if eligible.is_empty() {
+            // Nobody to reach: wait for robots to move (or give the skipped another try).
+            self.radio.skipped.clear();
+            self.radio.stalled_tick(self.tick);
+            return Ok(None);
+        }
+        let pick = eligible[frta_rng::uniform_index(eligible.len(), &mut self.streams.token)];
+        let sent = self.config.comm.send(&mut self.streams.comm);
+        self.radio.extra += sent.extra;
+        self.radio.retransmissions += sent.retransmissions;
+        let Some(delay) = sent.delay else {
+            // The first send, too, brought nobody the token.
+            self.radio.extra += 1;
+            self.radio.skipped.push(pick);
+            self.radio.stalled_until = self.tick + sent.gave_up_after;
+            self.radio.stalled_tick(self.tick);
+            return Ok(None);
+        };
+        if self.token.holder().is_some() {
+            self.token.hand_over(pick)?;
+        } else {
+            self.token.issue(pick)?;
+        }
+        if delay > 0 {
+            self.radio.in_flight_until = Some(self.tick + delay);
+            self.radio.in_flight_tick(self.tick);
+            return Ok(None);
+        }
+        Ok(Some((pick, true)))
+    }
+
+    /// The unvisited robots the sender reaches (the holder, or the base station at the world's
+    /// centre when nobody holds the token), less those skipped this round, in robot order.
+    fn receivers_in_range(&mut self) -> Vec<RobotId> {
+        let comm = self.config.comm;
+        let holder = self.token.holder();
+        let (from, range) = match holder.and_then(|h| self.robots.iter().find(|r| r.id == h)) {
+            Some(r) => (Point::from(r.position), comm.range),
+            None => {
+                let w = self.scenario.world;
+                (Point::new(w.width / 2.0, w.height / 2.0), comm.base_range)
+            }
+        };
+        let unvisited: std::collections::BTreeSet<RobotId> = self.token.unvisited().collect();
+        let ok =
+            |id: RobotId, skipped: &[RobotId]| unvisited.contains(&id) && !skipped.contains(&id);
+        let Some(range) = range else {
+            return self
+                .robots
+                .iter()
+                .map(|r| r.id)
+                .filter(|id| ok(*id, &self.radio.skipped))
+                .collect();
+        };
+        if self.radio.grid_tick != self.tick || self.radio.positions.len() != self.robots.len() {
+            self.radio.positions.clear();
+            self.radio
+                .positions
+                .extend(self.robots.iter().map(|r| Point::from(r.position)));
+            let w = self.scenario.world;
+            self.radio
+                .grid
+                .build(&self.radio.positions, w.width, w.height, range);
+            self.radio.grid_tick = self.tick;
+        }
+        let mut found = Vec::new();
+        self.radio
+            .grid
+            .within(&self.radio.positions, from, range, |i| found.push(i));
+        found.sort_unstable();
+        found
+            .into_iter()
+            .map(|i| self.robots[i].id)
+            .filter(|id| ok(*id, &self.radio.skipped))
+            .collect()
+    }
+}
