@@ -115,6 +115,8 @@ fn scenario(
                 y: coord(pick(1_000_001)),
                 execution_ticks: like.execution_ticks,
                 stimulus: like.stimulus,
+                arrival_tick: None,
+                deadline_tick: None,
             }
         })
         .collect();

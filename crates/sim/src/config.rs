@@ -3,7 +3,7 @@
 use frta_alloc::CostModel;
 use serde::{Deserialize, Serialize};
 
-use crate::{Comm, FailureModel, SimError};
+use crate::{Arrivals, Comm, FailureModel, SimError};
 
 /// How a moving robot arrives at its task.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -127,6 +127,9 @@ pub struct SimConfig {
     /// The radio (the paper's: perfect).
     #[serde(default)]
     pub comm: Comm,
+    /// When the tasks become known (the paper's: all at the start).
+    #[serde(default)]
+    pub arrivals: Arrivals,
 }
 
 impl Default for SimConfig {
@@ -143,6 +146,7 @@ impl Default for SimConfig {
             reward: Reward::default(),
             utilization: Utilization::default(),
             comm: Comm::default(),
+            arrivals: Arrivals::default(),
         }
     }
 }
@@ -169,6 +173,7 @@ impl SimConfig {
     /// [`SimError::InvalidParameter`] for an invalid failure model.
     pub fn validate(&self) -> Result<(), SimError> {
         self.failures.validate()?;
-        self.comm.validate()
+        self.comm.validate()?;
+        self.arrivals.validate()
     }
 }

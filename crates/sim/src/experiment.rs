@@ -187,6 +187,21 @@ pub struct Metrics {
     /// Ticks with the holder stalled.
     #[serde(default = "Stat::zero")]
     pub ticks_stalled: Stat,
+    /// Tasks missed (deadlines).
+    #[serde(default = "Stat::zero")]
+    pub tasks_missed: Stat,
+    /// Mean arrival-to-claim latency.
+    #[serde(default = "Stat::zero")]
+    pub claim_latency_mean: Stat,
+    /// 95th percentile arrival-to-claim latency.
+    #[serde(default = "Stat::zero")]
+    pub claim_latency_p95: Stat,
+    /// Mean arrival-to-completion latency.
+    #[serde(default = "Stat::zero")]
+    pub completion_latency_mean: Stat,
+    /// 95th percentile arrival-to-completion latency.
+    #[serde(default = "Stat::zero")]
+    pub completion_latency_p95: Stat,
 }
 
 /// The values of a run report that [`Metrics`] aggregates, in [`Metrics::named`] order.
@@ -207,11 +222,16 @@ fn metric_values(r: &RunReport) -> [f64; METRICS] {
         r.retransmissions as f64,
         r.ticks_in_flight as f64,
         r.ticks_stalled as f64,
+        f64::from(r.tasks_missed),
+        r.claim_latency_mean,
+        r.claim_latency_p95,
+        r.completion_latency_mean,
+        r.completion_latency_p95,
     ]
 }
 
 /// The number of aggregated metrics.
-const METRICS: usize = 15;
+const METRICS: usize = 20;
 
 /// [`Metrics`] of a stream of run reports, one at a time.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -253,6 +273,11 @@ impl MetricsAccumulator {
             retransmissions: s(12),
             ticks_in_flight: s(13),
             ticks_stalled: s(14),
+            tasks_missed: s(15),
+            claim_latency_mean: s(16),
+            claim_latency_p95: s(17),
+            completion_latency_mean: s(18),
+            completion_latency_p95: s(19),
         }
     }
 }
@@ -287,6 +312,11 @@ impl Metrics {
             ("retransmissions", self.retransmissions),
             ("ticks_in_flight", self.ticks_in_flight),
             ("ticks_stalled", self.ticks_stalled),
+            ("tasks_missed", self.tasks_missed),
+            ("claim_latency_mean", self.claim_latency_mean),
+            ("claim_latency_p95", self.claim_latency_p95),
+            ("completion_latency_mean", self.completion_latency_mean),
+            ("completion_latency_p95", self.completion_latency_p95),
         ]
     }
 }

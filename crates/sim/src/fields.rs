@@ -20,7 +20,16 @@ const TOP: &[&str] = &[
 const WORLD: &[&str] = &["width", "height"];
 const TABLE: &[&str] = &["rows", "columns", "values"];
 const ROBOT: &[&str] = &["id", "as_combinations", "x", "y", "speed", "fail_at"];
-const TASK: &[&str] = &["id", "target_type", "x", "y", "execution_ticks", "stimulus"];
+const TASK: &[&str] = &[
+    "id",
+    "target_type",
+    "x",
+    "y",
+    "execution_ticks",
+    "stimulus",
+    "arrival_tick",
+    "deadline_tick",
+];
 
 /// Checks every object of the file against the fields its place allows. Values of the wrong
 /// type are left to the typed reader, which names their line and column.

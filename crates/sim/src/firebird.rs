@@ -84,6 +84,8 @@ pub fn scenario() -> Result<Scenario, SimError> {
                 y,
                 execution_ticks: 10 * TICKS_PER_SECOND,
                 stimulus: 0.6,
+                arrival_tick: None,
+                deadline_tick: None,
             }
         })
         .collect();

@@ -7,6 +7,8 @@
 /// The state of one task in a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TaskStatus {
+    /// Not known yet: it arrives later.
+    Pending,
     /// Unallocated: in the token, claimed by nobody.
     Open,
     /// Claimed and not yet completed.
@@ -25,6 +27,11 @@ pub enum TaskStatus {
         /// The tick of its completion.
         tick: u32,
     },
+    /// Its deadline passed before it was completed.
+    Missed {
+        /// The deadline tick.
+        tick: u32,
+    },
 }
 
 /// Per-task states and their counts.
@@ -38,6 +45,11 @@ pub(crate) struct Ledger {
     released: u32,
     reallocated: u32,
     last_completion: Option<u32>,
+    missed: usize,
+    /// The tick each task became known (0 for those known at the start).
+    known: Vec<u32>,
+    /// The tick of each task's first claim.
+    first_claim: Vec<Option<u32>>,
 }
 
 impl Ledger {
@@ -50,7 +62,53 @@ impl Ledger {
             released: 0,
             reallocated: 0,
             last_completion: None,
+            missed: 0,
+            known: vec![0; tasks],
+            first_claim: vec![None; tasks],
         }
+    }
+
+    /// Task `k` is not known before it arrives.
+    pub(crate) fn hold(&mut self, k: usize) {
+        self.status[k] = TaskStatus::Pending;
+    }
+
+    /// Task `k` arrived at `tick`: it is unallocated now.
+    pub(crate) fn arrive(&mut self, k: usize, tick: u32) {
+        debug_assert_eq!(self.status[k], TaskStatus::Pending);
+        self.status[k] = TaskStatus::Open;
+        self.known[k] = tick;
+    }
+
+    /// Task `k` passed its deadline `tick` uncompleted.
+    pub(crate) fn miss(&mut self, k: usize, tick: u32) {
+        match self.status[k] {
+            TaskStatus::Claimed { .. } => self.in_progress -= 1,
+            TaskStatus::Open | TaskStatus::Pending => {}
+            TaskStatus::Completed { .. } | TaskStatus::Missed { .. } => return,
+        }
+        self.status[k] = TaskStatus::Missed { tick };
+        self.missed += 1;
+    }
+
+    /// Tasks missed.
+    pub(crate) fn missed(&self) -> usize {
+        self.missed
+    }
+
+    /// Ticks from arrival to first claim (claimed tasks) and to completion (completed ones).
+    pub(crate) fn latencies(&self) -> (Vec<f64>, Vec<f64>) {
+        let mut claim = Vec::new();
+        let mut done = Vec::new();
+        for (k, s) in self.status.iter().enumerate() {
+            if let Some(c) = self.first_claim[k] {
+                claim.push(f64::from(c.saturating_sub(self.known[k])));
+            }
+            if let TaskStatus::Completed { tick, .. } = s {
+                done.push(f64::from(tick.saturating_sub(self.known[k])));
+            }
+        }
+        (claim, done)
     }
 
     pub(crate) fn status(&self) -> &[TaskStatus] {
@@ -58,9 +116,10 @@ impl Ledger {
     }
 
     /// Task `k` claimed by robot `robot` with `capability`.
-    pub(crate) fn claim(&mut self, k: usize, robot: usize, capability: f64) {
+    pub(crate) fn claim(&mut self, k: usize, robot: usize, capability: f64, tick: u32) {
         debug_assert_eq!(self.status[k], TaskStatus::Open);
         self.status[k] = TaskStatus::Claimed { robot, capability };
+        self.first_claim[k].get_or_insert(tick);
         self.in_progress += 1;
         if std::mem::take(&mut self.awaiting_reclaim[k]) {
             self.reallocated += 1;

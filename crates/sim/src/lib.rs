@@ -2,6 +2,7 @@
 #![cfg_attr(docsrs, feature(doc_cfg))]
 #![warn(missing_docs)]
 
+mod arrivals;
 mod comm;
 mod config;
 mod error;
@@ -24,6 +25,7 @@ mod scenario;
 mod sim;
 mod world;
 
+pub use arrivals::Arrivals;
 pub use comm::{Comm, MAX_COMM_TICKS, MAX_HOPS_PER_TICK};
 pub use config::{
     Arrival, FailureScope, PartialWork, PassTiming, Release, Reward, SimConfig, Utilization,

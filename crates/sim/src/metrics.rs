@@ -29,6 +29,9 @@ impl World<'_> {
             }
         }
         let done = self.ledger.completed() as u32;
+        let (claim, complete) = self.ledger.latencies();
+        let (claim_mean, claim_p95) = crate::report::mean_p95(claim);
+        let (done_mean, done_p95) = crate::report::mean_p95(complete);
         RunReport {
             scenario: scenario.name.clone(),
             algorithm: self.allocator.name().to_owned(),
@@ -72,6 +75,11 @@ impl World<'_> {
             retransmissions: self.radio.retransmissions,
             ticks_in_flight: self.radio.ticks_in_flight,
             ticks_stalled: self.radio.ticks_stalled,
+            tasks_missed: self.ledger.missed() as u32,
+            claim_latency_mean: claim_mean,
+            claim_latency_p95: claim_p95,
+            completion_latency_mean: done_mean,
+            completion_latency_p95: done_p95,
         }
     }
 

@@ -61,7 +61,7 @@ impl World<'_> {
             }
             let dropped: Vec<usize> = self.robots[ri].drop_schedule().map(|j| j.task).collect();
             for k in dropped {
-                self.token.release_task(self.token.tasks()[k])?;
+                self.token.release_task(self.tasks[k].id)?;
                 self.ledger.release(k);
                 self.visit.stale = true;
             }
@@ -141,11 +141,14 @@ impl World<'_> {
     fn decide(&mut self, ri: usize) -> Result<(), SimError> {
         let v = &mut self.visit;
         if v.stale {
-            // The token was built from the scenario's tasks in order: positions are indices.
+            // Token positions map to scenario indices (tasks join the token as they arrive).
             // Rebuilt only after releases; visits keep it current in `record_claims`.
             v.candidates.clear();
-            v.candidates
-                .extend(self.token.unallocated_positions().map(|k| self.tasks[k]));
+            v.candidates.extend(
+                self.token
+                    .unallocated_positions()
+                    .map(|p| self.tasks[self.arrivals.token_task[p]]),
+            );
             v.stale = false;
         }
         let view = self.robots[ri].view(&self.tasks);
@@ -190,7 +193,7 @@ impl World<'_> {
                 cost: pick.cost,
             });
             r.committed = r.committed.saturating_add(pick.cost);
-            self.ledger.claim(k, ri, reward);
+            self.ledger.claim(k, ri, reward, self.tick);
         }
         let v = &mut self.visit;
         if !v.selection.is_empty() {

@@ -75,6 +75,33 @@ pub struct RunReport {
     /// being given up).
     #[serde(default)]
     pub ticks_stalled: u64,
+    /// Tasks whose deadline passed before they were completed.
+    #[serde(default)]
+    pub tasks_missed: u32,
+    /// Mean ticks from a task's arrival (0 for those known at the start) to its first claim,
+    /// over the claimed tasks.
+    #[serde(default)]
+    pub claim_latency_mean: f64,
+    /// 95th percentile (nearest rank) of the same.
+    #[serde(default)]
+    pub claim_latency_p95: f64,
+    /// Mean ticks from a task's arrival to its completion, over the completed tasks.
+    #[serde(default)]
+    pub completion_latency_mean: f64,
+    /// 95th percentile (nearest rank) of the same.
+    #[serde(default)]
+    pub completion_latency_p95: f64,
+}
+
+/// Mean and 95th percentile (nearest rank) of `xs` (0 and 0 when empty).
+pub(crate) fn mean_p95(mut xs: Vec<f64>) -> (f64, f64) {
+    if xs.is_empty() {
+        return (0.0, 0.0);
+    }
+    let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+    xs.sort_by(f64::total_cmp);
+    let rank = ((0.95 * xs.len() as f64).ceil() as usize).clamp(1, xs.len());
+    (mean, xs[rank - 1])
 }
 
 impl RunReport {

@@ -150,6 +150,20 @@ impl RobotState {
         self.schedule.drain(..)
     }
 
+    /// Drops task `k` (it expired) from its plan, giving back the resource committed to it.
+    pub(crate) fn drop_task(&mut self, k: usize) {
+        if self.current.is_some_and(|(j, _)| j.task == k) {
+            self.current = None;
+            // What stays committed is the schedule's.
+            self.committed = self.schedule.iter().map(|j| j.cost).sum();
+        }
+        if let Some(at) = self.schedule.iter().position(|j| j.task == k) {
+            if let Some(j) = self.schedule.remove(at) {
+                self.committed = self.committed.saturating_sub(j.cost);
+            }
+        }
+    }
+
     /// Whether it can act this tick: alive with resource left.
     pub(crate) fn active(&self) -> bool {
         self.alive && self.resource > 0

@@ -62,6 +62,14 @@ pub struct TaskSpec {
     pub execution_ticks: u32,
     /// Stimulus (0.6 in the paper).
     pub stimulus: f64,
+    /// The tick at which the task becomes known (the base station adds it to the token);
+    /// absent: known at the start.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub arrival_tick: Option<u32>,
+    /// The last tick by which it must be completed; a task not completed by then expires, is
+    /// removed from the token and counts as missed. Absent: no deadline.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deadline_tick: Option<u32>,
 }
 
 impl TaskSpec {
@@ -163,6 +171,10 @@ struct RawTask {
     execution_ticks: f64,
     #[serde(default = "default_stimulus")]
     stimulus: f64,
+    #[serde(default)]
+    arrival_tick: Option<f64>,
+    #[serde(default)]
+    deadline_tick: Option<f64>,
 }
 
 fn default_stimulus() -> f64 {
@@ -275,6 +287,16 @@ impl Scenario {
             let execution_ticks = whole(t.execution_ticks, f64::from(u32::MAX))
                 .map_err(|e| bad(what.clone(), format!("execution_ticks {e}")))?
                 as u32;
+            let tick = |v: Option<f64>, field: &str| -> Result<Option<u32>, SimError> {
+                v.map(|t| {
+                    whole(t, f64::from(u32::MAX))
+                        .map(|t| t as u32)
+                        .map_err(|e| bad(what.clone(), format!("{field} {e}")))
+                })
+                .transpose()
+            };
+            let arrival_tick = tick(t.arrival_tick, "arrival_tick")?;
+            let deadline_tick = tick(t.deadline_tick, "deadline_tick")?;
             tasks.push(TaskSpec {
                 id,
                 target_type,
@@ -282,6 +304,8 @@ impl Scenario {
                 y: t.y,
                 execution_ticks,
                 stimulus: t.stimulus,
+                arrival_tick,
+                deadline_tick,
             });
         }
         let scenario = Scenario {
@@ -390,6 +414,28 @@ impl Scenario {
             }
             if !w.contains(Point::new(t.x, t.y)) {
                 return bad(what, outside(t.x, t.y));
+            }
+            if let Some(a) = t.arrival_tick
+                && a > self.mission_ticks
+            {
+                return bad(
+                    what,
+                    format!(
+                        "arrival_tick {a} is after the mission's end (mission_ticks {})",
+                        self.mission_ticks
+                    ),
+                );
+            }
+            if let Some(d) = t.deadline_tick
+                && d < t.arrival_tick.unwrap_or(0).max(1)
+            {
+                return bad(
+                    what,
+                    format!(
+                        "deadline_tick {d} is before the task can be done (arrival_tick {}; ticks count from 1)",
+                        t.arrival_tick.unwrap_or(0)
+                    ),
+                );
             }
             if !(t.stimulus.is_finite() && t.stimulus >= 0.0) {
                 return bad(

@@ -80,6 +80,8 @@ pub struct World<'a> {
     pub(crate) ledger: Ledger,
     pub(crate) visit: VisitScratch,
     pub(crate) failing: Vec<usize>,
+    /// Arrivals and deadlines still to come; token positions to tasks.
+    pub(crate) arrivals: crate::arrivals::Schedule,
     /// The radio's state and counts.
     pub(crate) radio: crate::radio::Radio,
     /// The common reward's capability system, when the configuration asks for one.
@@ -132,10 +134,21 @@ impl<'a> World<'a> {
                 ))
             })
             .collect::<Result<Vec<_>, SimError>>()?;
+        let arrival = config.arrivals.ticks(scenario, run_seed);
+        let arrivals = crate::arrivals::Schedule::new(&arrival, scenario);
         let token = MissionToken::new(
             robots.iter().map(|r| r.id),
-            scenario.tasks.iter().map(|t| TaskId(t.id)),
+            arrivals
+                .token_task
+                .iter()
+                .map(|&k| TaskId(scenario.tasks[k].id)),
         )?;
+        let mut ledger = Ledger::new(m);
+        for (k, &a) in arrival.iter().enumerate() {
+            if a > 0 {
+                ledger.hold(k);
+            }
+        }
         let mut index: Vec<(u32, usize)> = scenario
             .tasks
             .iter()
@@ -161,7 +174,8 @@ impl<'a> World<'a> {
             token,
             tasks: scenario.tasks.iter().map(TaskSpec::view).collect(),
             index,
-            ledger: Ledger::new(m),
+            ledger,
+            arrivals,
             visit,
             failing: Vec::new(),
             radio: crate::radio::Radio::default(),
@@ -190,6 +204,7 @@ impl<'a> World<'a> {
             return Err(SimError::Finished { tick: self.tick });
         }
         self.tick += 1;
+        self.arrival_phase()?;
         let failures = self.failure_phase(observer)?;
         let (claimed, completed) = match self.config.pass_timing {
             crate::PassTiming::BeforeMotion => {
@@ -201,6 +216,7 @@ impl<'a> World<'a> {
                 (self.visit_phase(observer)?, completed)
             }
         };
+        self.deadline_phase()?;
         observer.on_tick(self.tick, &self.view());
         self.done = self.termination();
         Ok(StepOutcome {
@@ -227,7 +243,7 @@ impl<'a> World<'a> {
             ) else {
                 continue;
             };
-            self.token.mark_completed(self.token.tasks()[job.task])?;
+            self.token.mark_completed(self.tasks[job.task].id)?;
             self.ledger.complete(job.task, self.tick);
             completed += 1;
         }
@@ -244,8 +260,10 @@ impl<'a> World<'a> {
                 .count()
         );
         let any_active = self.robots.iter().any(RobotState::active);
-        let all_done = self.ledger.completed() == self.tasks.len();
-        let stuck = (self.token.unvisited().len() == 0) && self.ledger.in_progress() == 0;
+        let all_done = self.ledger.completed() + self.ledger.missed() == self.tasks.len();
+        let stuck = (self.token.unvisited().len() == 0)
+            && self.ledger.in_progress() == 0
+            && !self.arrivals.pending();
         !any_active
             || all_done
             || stuck

@@ -58,6 +58,8 @@ fn scenario() -> impl Strategy<Value = Scenario> {
                         y: (y * w).round().min(w),
                         execution_ticks: e,
                         stimulus: 0.6,
+                        arrival_tick: None,
+                        deadline_tick: None,
                     })
                     .collect(),
             })
