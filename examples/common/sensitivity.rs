@@ -199,7 +199,7 @@ fn markdown(rows: &[Row], runs: u64, seed: u64, command: &str) -> String {
     );
     let _ = writeln!(
         s,
-        "The paper's full experiment (instances 1-4, static and dynamic, the six algorithms, {runs} runs per cell, master seed {seed}) once with the defaults and once per alternative, one reconstruction choice changed at a time. An alternative that changes one algorithm reruns only that algorithm's cells, one that changes the world reruns only the conditions it affects; the other cells are the defaults' (the same runs and seeds). Each row: the stated comparisons reproduced (of those checked) and the individual checks, FRTA's completion rank in each instance and condition (static I1-I4, then dynamic I1-I4; 1 = most tasks), and the claims whose verdict flips against the defaults.\n"
+        "The paper's full experiment (instances 1-4, static and dynamic, the six algorithms, {runs} runs per cell, master seed {seed}) once with the defaults and once per alternative, one reconstruction choice changed at a time. An alternative that changes one algorithm reruns only that algorithm's cells, one that changes the world reruns only the conditions it affects; the other cells are the defaults' (the same runs and seeds). Each row: the stated comparisons reproduced (of those checked) and the individual checks, FRTA's completion rank in each instance and condition (static I1-I4, then dynamic I1-I4; 1 = most tasks), and the claims whose verdict flips against the defaults. The one claim on wall time (S-T-slower) is measured anew by every process, so it can differ between runs of the study at few runs.\n"
     );
     let _ = writeln!(
         s,

@@ -157,10 +157,13 @@ impl RobotState {
             // What stays committed is the schedule's.
             self.committed = self.schedule.iter().map(|j| j.cost).sum();
         }
-        if let Some(at) = self.schedule.iter().position(|j| j.task == k) {
-            if let Some(j) = self.schedule.remove(at) {
-                self.committed = self.committed.saturating_sub(j.cost);
-            }
+        if let Some(j) = self
+            .schedule
+            .iter()
+            .position(|j| j.task == k)
+            .and_then(|at| self.schedule.remove(at))
+        {
+            self.committed = self.committed.saturating_sub(j.cost);
         }
     }
 
