@@ -18,7 +18,8 @@ pub enum Arrivals {
     Scenario,
     /// A Poisson process: the tasks, in file order, arrive with exponential gaps of mean
     /// `1 / rate` ticks from tick 0 (drawn per run from its own stream), ignoring their
-    /// `arrival_tick`; those that would arrive after the mission never do.
+    /// `arrival_tick`; those that would arrive after the mission never do. Deadlines stay
+    /// absolute: a task due before it arrives is missed.
     Poisson {
         /// Tasks per tick, finite and > 0.
         rate: f64,
@@ -126,6 +127,10 @@ impl World<'_> {
                 break;
             }
             self.arrivals.next_arrival += 1;
+            if matches!(self.ledger.status()[k], crate::TaskStatus::Missed { .. }) {
+                // Its deadline passed before it arrived (Poisson arrivals ignore deadlines).
+                continue;
+            }
             self.token.add_task(self.tasks[k].id)?;
             self.arrivals.token_task.push(k);
             self.ledger.arrive(k, self.tick);
