@@ -1,5 +1,6 @@
 //! Merges the shards of an experiment run with `--shard I/N` (by `reproduce_paper`,
-//! `run_scenario` or `sensitivity`) into exactly what the unsharded command writes.
+//! `run_scenario`, `sensitivity` or `robustness`) into exactly what the unsharded command
+//! writes.
 //!
 //! ```text
 //! cargo run --release --example merge -- DIR... --out DIR
@@ -48,6 +49,17 @@ fn run(a: &Args) -> Result<(), String> {
         common::sensitivity::write(&rows, head.runs, head.seed, &head.command, &a.out, &doc)?;
         println!(
             "Merged {} shards of sensitivity ({} rows); wrote sensitivity.json and sensitivity.md to {}",
+            head.shard.count,
+            rows.len(),
+            a.out.display()
+        );
+        return Ok(());
+    }
+    if let Some((rows, head)) = common::robustness::merge(&a.dirs)? {
+        let doc = a.out.join("robustness.md");
+        common::robustness::write(&rows, head.runs, head.seed, &head.command, &a.out, &doc)?;
+        println!(
+            "Merged {} shards of robustness ({} points); wrote robustness.json, robustness.csv, the figures and robustness.md to {}",
             head.shard.count,
             rows.len(),
             a.out.display()

@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! cargo run --release --example run_scenario -- FILE.json [--algorithms FRTA,SAL] [--runs N]
-//!     [--seed S] [--dynamic] [--h H] [--out DIR] [--threads N] [--shard I/N]
+//!     [--seed S] [--dynamic] [--h H] [--arrivals RATE] [--out DIR] [--threads N] [--shard I/N]
 //! ```
 //!
 //! `--dynamic` adds robot failures with the per-robot model of Eq. (8) (`--h`, default
@@ -18,7 +18,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use clap::Parser;
-use frta::sim::{Cell, Experiment, FailureModel, Scenario, Shard, SimConfig};
+use frta::sim::{Arrivals, Cell, Experiment, FailureModel, Scenario, Shard, SimConfig};
 
 /// Run a scenario file with the paper's algorithms.
 #[derive(Parser, Debug)]
@@ -41,6 +41,10 @@ struct Args {
     /// The failure rate parameter h of Eq. (8), with --dynamic.
     #[arg(long, default_value_t = frta::sim::DEFAULT_H, value_parser = positive)]
     h: f64,
+    /// Tasks arrive as a Poisson process of RATE tasks per tick (file order), instead of at
+    /// the ticks the file gives.
+    #[arg(long, value_name = "RATE", value_parser = positive)]
+    arrivals: Option<f64>,
     /// Output folder for results.json and results.csv (created; checked before any run).
     #[arg(long, value_parser = common::out_dir)]
     out: Option<PathBuf>,
@@ -80,6 +84,12 @@ fn experiment(a: &Args, scenario: Arc<Scenario>) -> (Experiment, &'static str) {
         ("dynamic", config)
     } else {
         ("static", SimConfig::default())
+    };
+    let config = SimConfig {
+        arrivals: a
+            .arrivals
+            .map_or(Arrivals::Scenario, |rate| Arrivals::Poisson { rate }),
+        ..config
     };
     let cells = a
         .algorithms

@@ -57,6 +57,12 @@ struct Args {
     /// Tasks per square pixel (instance 4: 500 / 750²).
     #[arg(long, default_value_t = 500.0 / (750.0 * 750.0), value_parser = density)]
     density: f64,
+    /// Hand-over range in pixels (default: unlimited, the paper's).
+    #[arg(long, value_parser = density_free)]
+    range: Option<f64>,
+    /// Probability that a transmission of the token is lost, in [0, 1).
+    #[arg(long, default_value_t = 0.0, value_parser = loss)]
+    loss: f64,
     /// Evaluate every candidate (no pruning of unaffordable tasks; FRTA only).
     #[arg(long)]
     no_prune: bool,
@@ -66,6 +72,23 @@ struct Args {
     /// Output folder of --sweep (created; checked before any run).
     #[arg(long, default_value = "target/frta-scale", value_parser = common::out_dir)]
     out: PathBuf,
+}
+
+fn density_free(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("'{}' is not a distance >= 0", common::cut(s))),
+    }
+}
+
+fn loss(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if (0.0..1.0).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "'{}' is not a probability in [0, 1)",
+            common::cut(s)
+        )),
+    }
 }
 
 fn density(s: &str) -> Result<f64, String> {
@@ -158,6 +181,11 @@ fn one(a: &Args, robots: u32, tasks: u32) -> Result<(RunReport, f64), String> {
     let alg = allocator(a)?;
     let cfg = SimConfig {
         measure_runtime: true,
+        comm: frta::sim::Comm {
+            range: a.range,
+            loss: a.loss,
+            ..frta::sim::Comm::default()
+        },
         ..SimConfig::default()
     };
     let t0 = Instant::now();
@@ -193,6 +221,10 @@ fn main() -> ExitCode {
                 r.messages as f64 / wall
             );
             println!("capability evals    {}", r.evaluations);
+            println!(
+                "retransmissions     {} (ticks in flight {}, stalled {})",
+                r.retransmissions, r.ticks_in_flight, r.ticks_stalled
+            );
             println!(
                 "completed           {} of {} ({:.2} %)",
                 r.completed, r.tasks, r.completed_pct

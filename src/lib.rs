@@ -21,6 +21,8 @@ pub mod docs {
     pub mod cluster {}
     #[doc = include_str!("../docs/sensitivity.md")]
     pub mod sensitivity {}
+    #[doc = include_str!("../docs/robustness.md")]
+    pub mod robustness {}
 }
 
 #[doc(inline)]

@@ -156,4 +156,5 @@ fn cut_long(s: &str) -> String {
         None => s.to_owned(),
     }
 }
+pub mod robustness;
 pub mod sensitivity;

@@ -1,0 +1,404 @@
+//! The robustness experiment's rows and the files written from them (by `robustness`, and by
+//! `merge` from its shards, identically).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use frta::sim::Shard;
+use serde::{Deserialize, Serialize};
+
+/// The format of a robustness shard file.
+pub const FORMAT: &str = "frta-robustness/1";
+
+/// One algorithm in one instance at one sweep point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Measure {
+    /// The instance.
+    pub instance: String,
+    /// The algorithm.
+    pub algorithm: String,
+    /// Completed tasks, % (mean over the runs).
+    pub completed_pct: f64,
+    /// Messages (every transmission).
+    pub messages: f64,
+    /// Retransmissions.
+    pub retransmissions: f64,
+    /// Mean ticks from arrival to completion.
+    pub completion_latency: f64,
+    /// Messages per completed task.
+    pub messages_per_completed: f64,
+}
+
+/// One sweep point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// Its place in the experiment.
+    pub index: usize,
+    /// The sweep: "loss", "range" or "arrivals".
+    pub sweep: String,
+    /// The point's label (e.g. "0.2", "50 px", "unlimited").
+    pub label: String,
+    /// The measures, instance by instance, algorithm by algorithm.
+    pub measures: Vec<Measure>,
+}
+
+/// A shard's rows, written at its end.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShardFile {
+    /// [`FORMAT`].
+    pub format: String,
+    /// The crate version.
+    pub version: String,
+    /// The master seed.
+    pub seed: u64,
+    /// Runs per cell.
+    pub runs: u64,
+    /// This shard.
+    pub shard: Shard,
+    /// Rows in all.
+    pub total_rows: usize,
+    /// The command, for the page.
+    pub command: String,
+    /// This shard's rows.
+    pub rows: Vec<Row>,
+}
+
+/// The file name of shard `s`.
+pub fn shard_name(s: Shard) -> String {
+    format!("robustness-rows-{}-of-{}.json", s.index, s.count)
+}
+
+/// `robustness.json`, `robustness.csv`, one SVG per sweep, and the page.
+pub fn write(
+    rows: &[Row],
+    runs: u64,
+    seed: u64,
+    command: &str,
+    out: &Path,
+    doc: &Path,
+) -> Result<(), String> {
+    let json = serde_json::json!({ "seed": seed, "runs": runs, "command": command, "rows": rows });
+    super::write(
+        out,
+        "robustness.json",
+        serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?,
+    )?;
+    let mut csv = String::from(
+        "sweep,point,instance,algorithm,completed_pct,messages,retransmissions,completion_latency,messages_per_completed\n",
+    );
+    for r in rows {
+        for m in &r.measures {
+            let _ = writeln!(
+                csv,
+                "{},{},{},{},{},{},{},{},{}",
+                r.sweep,
+                r.label,
+                m.instance,
+                m.algorithm,
+                m.completed_pct,
+                m.messages,
+                m.retransmissions,
+                m.completion_latency,
+                m.messages_per_completed
+            );
+        }
+    }
+    super::write(out, "robustness.csv", csv)?;
+    let mut figures = Vec::new();
+    for sweep in ["loss", "range", "arrivals"] {
+        let pts: Vec<&Row> = rows.iter().filter(|r| r.sweep == sweep).collect();
+        if pts.is_empty() {
+            continue;
+        }
+        let name = format!("robustness_{sweep}.svg");
+        super::write(out, &name, figure(sweep, &pts))?;
+        figures.push(name);
+    }
+    let page = markdown(rows, runs, seed, command, &figures);
+    if let Some(dir) = doc.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        for f in &figures {
+            let _ = std::fs::copy(out.join(f), dir.join(f));
+        }
+    }
+    std::fs::write(doc, page).map_err(|e| format!("cannot write {}: {e}", doc.display()))
+}
+
+const COLOURS: [&str; 6] = [
+    "#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f", "#edc948",
+];
+
+/// Instance 4, one panel per measure (completion, messages, latency), one line per
+/// algorithm over the sweep's points.
+fn figure(sweep: &str, pts: &[&Row]) -> String {
+    let algos: Vec<String> = pts[0]
+        .measures
+        .iter()
+        .filter(|m| m.instance == "instance4")
+        .map(|m| m.algorithm.clone())
+        .collect();
+    type Panel = (&'static str, fn(&Measure) -> f64);
+    let panels: [Panel; 3] = [
+        ("completed %", |m| m.completed_pct),
+        ("messages", |m| m.messages),
+        ("completion latency (ticks)", |m| m.completion_latency),
+    ];
+    let (pw, ph, left, top) = (300.0, 200.0, 60.0, 50.0);
+    let width = left + 3.0 * (pw + 40.0);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="330" font-family="sans-serif" font-size="11"><rect width="100%" height="100%" fill="white"/><text x="{:.0}" y="20" font-size="14" text-anchor="middle">Instance 4 against {sweep}</text>"#,
+        width / 2.0
+    );
+    for (pi, (title, f)) in panels.iter().enumerate() {
+        let x0 = left + pi as f64 * (pw + 40.0);
+        let ymax = pts
+            .iter()
+            .flat_map(|r| {
+                r.measures
+                    .iter()
+                    .filter(|m| m.instance == "instance4")
+                    .map(f)
+            })
+            .fold(1e-9_f64, f64::max)
+            * 1.1;
+        let _ = writeln!(
+            s,
+            r#"<rect x="{x0}" y="{top}" width="{pw}" height="{ph}" fill="none" stroke="black"/><text x="{:.0}" y="{:.0}" text-anchor="middle">{title}</text><text x="{:.0}" y="{:.0}" text-anchor="end">{ymax:.0}</text><text x="{:.0}" y="{:.0}" text-anchor="end">0</text>"#,
+            x0 + pw / 2.0,
+            top - 6.0,
+            x0 - 4.0,
+            top + 10.0,
+            x0 - 4.0,
+            top + ph
+        );
+        let n = pts.len().max(2) - 1;
+        for (k, r) in pts.iter().enumerate() {
+            let x = x0 + pw * k as f64 / n as f64;
+            let _ = writeln!(
+                s,
+                r#"<text x="{x:.1}" y="{:.0}" text-anchor="middle">{}</text>"#,
+                top + ph + 14.0,
+                r.label
+            );
+        }
+        for (ai, a) in algos.iter().enumerate() {
+            let line: Vec<String> = pts
+                .iter()
+                .enumerate()
+                .filter_map(|(k, r)| {
+                    let m = r
+                        .measures
+                        .iter()
+                        .find(|m| m.instance == "instance4" && &m.algorithm == a)?;
+                    let x = x0 + pw * k as f64 / n as f64;
+                    let y = top + ph - ph * f(m) / ymax;
+                    Some(format!("{x:.1},{y:.1}"))
+                })
+                .collect();
+            let _ = writeln!(
+                s,
+                r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="2"/>"#,
+                line.join(" "),
+                COLOURS[ai % 6]
+            );
+        }
+    }
+    for (ai, a) in algos.iter().enumerate() {
+        let x = left + ai as f64 * 80.0;
+        let _ = writeln!(
+            s,
+            r#"<rect x="{x}" y="300" width="10" height="10" fill="{}"/><text x="{:.0}" y="309">{a}</text>"#,
+            COLOURS[ai % 6],
+            x + 14.0
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+fn find<'a>(rows: &'a [Row], sweep: &str, label: &str) -> Option<&'a Row> {
+    rows.iter().find(|r| r.sweep == sweep && r.label == label)
+}
+
+fn measure<'a>(r: &'a Row, instance: &str, algorithm: &str) -> Option<&'a Measure> {
+    r.measures
+        .iter()
+        .find(|m| m.instance == instance && m.algorithm == algorithm)
+}
+
+/// The page: a table per sweep and what it says.
+fn markdown(rows: &[Row], runs: u64, seed: u64, command: &str, figures: &[String]) -> String {
+    let mut s =
+        String::from("# How each algorithm degrades with the radio and with tasks that arrive\n\n");
+    let _ = writeln!(
+        s,
+        "Generated by the `robustness` example (do not edit by hand):\n\n```sh\n{command}\n```\n"
+    );
+    let _ = writeln!(
+        s,
+        "Instances 3 and 4, static, the six algorithms, {runs} runs per cell (master seed {seed}). Each sweep changes one thing of the paper's world (`frta_sim::Comm`, `frta_sim::Arrivals`): the probability that a transmission of the token is lost (acknowledgement timeout 2 ticks, 3 attempts), the hand-over range, and Poisson arrivals of the tasks at a rate in tasks per tick (\"all at start\" is the paper). Means over the runs; messages count every transmission; latency is ticks from a task's arrival to its completion.\n"
+    );
+    for f in figures {
+        let _ = writeln!(s, "![{f}]({f})\n");
+    }
+    for sweep in ["loss", "range", "arrivals"] {
+        let pts: Vec<&Row> = rows.iter().filter(|r| r.sweep == sweep).collect();
+        if pts.is_empty() {
+            continue;
+        }
+        let _ = writeln!(s, "## Against {sweep}\n");
+        let _ = write!(s, "| instance | algorithm |");
+        for p in &pts {
+            let _ = write!(s, " {} |", p.label);
+        }
+        let _ = writeln!(s, "\n|---|---|{}", "---|".repeat(pts.len()));
+        for m0 in &pts[0].measures {
+            let _ = write!(s, "| {} | {} |", m0.instance, m0.algorithm);
+            for p in &pts {
+                if let Some(m) = measure(p, &m0.instance, &m0.algorithm) {
+                    let _ = write!(
+                        s,
+                        " {:.1} % / {:.0} msg / {:.0} t |",
+                        m.completed_pct, m.messages, m.completion_latency
+                    );
+                }
+            }
+            s.push('\n');
+        }
+        s.push('\n');
+    }
+    s.push_str(&reading(rows));
+    s
+}
+
+fn reading(rows: &[Row]) -> String {
+    let mut s = String::from("## What they say\n\n");
+    if let (Some(a), Some(b)) = (find(rows, "loss", "0"), find(rows, "loss", "0.2")) {
+        for algo in ["FRTA", "SAL", "LAL"] {
+            if let (Some(x), Some(y)) =
+                (measure(a, "instance4", algo), measure(b, "instance4", algo))
+            {
+                let _ = writeln!(
+                    s,
+                    "* Loss 0.2 on instance 4, {algo}: completion {:.1} % -> {:.1} %, messages {:.0} -> {:.0} ({:.0} retransmissions).",
+                    x.completed_pct, y.completed_pct, x.messages, y.messages, y.retransmissions
+                );
+            }
+        }
+    }
+    if let Some(r) = find(rows, "range", "50 px") {
+        let per: Vec<String> = r
+            .measures
+            .iter()
+            .filter(|m| m.instance == "instance4")
+            .map(|m| format!("{} {:.2}", m.algorithm, m.messages_per_completed))
+            .collect();
+        let _ = writeln!(
+            s,
+            "* Range 50 px on instance 4, messages per completed task: {}.",
+            per.join(", ")
+        );
+    }
+    let unlimited = find(rows, "range", "unlimited").and_then(|r| measure(r, "instance4", "FRTA"));
+    let short = find(rows, "range", "50 px").and_then(|r| measure(r, "instance4", "FRTA"));
+    if let (Some(x), Some(y)) = (unlimited, short) {
+        let _ = writeln!(
+            s,
+            "* FRTA on instance 4 with a 50 px range completes {:.1} % (unlimited: {:.1} %): the holder stalls when no unvisited robot is in range.",
+            y.completed_pct, x.completed_pct
+        );
+    }
+    let arr: Vec<&Row> = rows.iter().filter(|r| r.sweep == "arrivals").collect();
+    if let Some((last, m)) = arr
+        .last()
+        .and_then(|l| measure(l, "instance4", "FRTA").map(|m| (l, m)))
+    {
+        let _ = writeln!(
+            s,
+            "* With arrivals at {} on instance 4, FRTA completes {:.1} % with a mean latency of {:.0} ticks from arrival to completion.",
+            last.label, m.completed_pct, m.completion_latency
+        );
+    }
+    s
+}
+
+/// Every row of a robustness experiment split into shards in `dirs`, checked complete.
+pub fn merge(dirs: &[PathBuf]) -> Result<Option<(Vec<Row>, ShardFile)>, String> {
+    let mut files = Vec::new();
+    for dir in dirs {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            continue;
+        };
+        let mut names: Vec<PathBuf> = entries
+            .filter_map(Result::ok)
+            .map(|e| e.path())
+            .filter(|p| {
+                p.file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| n.starts_with("robustness-rows-"))
+            })
+            .collect();
+        names.sort();
+        for path in names {
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+            let f: ShardFile = serde_json::from_str(&text)
+                .map_err(|e| format!("{}: not a robustness shard: {e}", path.display()))?;
+            files.push((path, f));
+        }
+    }
+    let Some((p0, f0)) = files.first().cloned() else {
+        return Ok(None);
+    };
+    let mut seen = std::collections::BTreeMap::new();
+    for (p, f) in &files {
+        if (
+            f.version.as_str(),
+            f.seed,
+            f.runs,
+            f.shard.count,
+            f.total_rows,
+        ) != (
+            f0.version.as_str(),
+            f0.seed,
+            f0.runs,
+            f0.shard.count,
+            f0.total_rows,
+        ) {
+            return Err(format!(
+                "{} and {} are not shards of one experiment",
+                p.display(),
+                p0.display()
+            ));
+        }
+        if let Some(first) = seen.insert(f.shard.index, p.clone()) {
+            return Err(format!(
+                "shard {} appears twice: {} and {}",
+                f.shard,
+                first.display(),
+                p.display()
+            ));
+        }
+    }
+    let missing: Vec<String> = (0..f0.shard.count)
+        .filter(|i| !seen.contains_key(i))
+        .map(|i| format!("{i}/{}", f0.shard.count))
+        .collect();
+    if !missing.is_empty() {
+        return Err(format!("missing shard(s) {}", missing.join(", ")));
+    }
+    let mut rows: Vec<Row> = files.into_iter().flat_map(|(_, f)| f.rows).collect();
+    rows.sort_by_key(|r| r.index);
+    if rows.len() != f0.total_rows {
+        return Err(format!(
+            "the shards hold {} rows of {}",
+            rows.len(),
+            f0.total_rows
+        ));
+    }
+    Ok(Some((rows, f0)))
+}
