@@ -44,7 +44,9 @@ fn main() -> ExitCode {
 
 fn run(a: &Args) -> Result<(), String> {
     common::prepare_out(&a.out)?;
-    if let Some((rows, head)) = common::sensitivity::merge(&a.dirs)? {
+    if let Some((rows, head)) =
+        common::rows::merge::<common::sensitivity::Row>(&a.dirs, common::sensitivity::PREFIX)?
+    {
         let doc = a.out.join("sensitivity.md");
         common::sensitivity::write(&rows, head.runs, head.seed, &head.command, &a.out, &doc)?;
         println!(
@@ -55,7 +57,9 @@ fn run(a: &Args) -> Result<(), String> {
         );
         return Ok(());
     }
-    if let Some((rows, head)) = common::robustness::merge(&a.dirs)? {
+    if let Some((rows, head)) =
+        common::rows::merge::<common::robustness::Row>(&a.dirs, common::robustness::PREFIX)?
+    {
         let doc = a.out.join("robustness.md");
         common::robustness::write(&rows, head.runs, head.seed, &head.command, &a.out, &doc)?;
         println!(

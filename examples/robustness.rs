@@ -18,7 +18,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use common::robustness::{FORMAT, Measure, Row, ShardFile, shard_name};
+use common::robustness::{FORMAT, Measure, PREFIX, Row};
+use common::rows::ShardFile;
 use frta::sim::paper;
 use frta::sim::{Arrivals, Comm, Shard, SimConfig};
 
@@ -192,11 +193,11 @@ fn run(a: &Args) -> Result<(), String> {
             runs: a.runs,
             shard,
             total_rows: pts.len(),
+            fingerprint: common::rows::fingerprint(pts.iter().map(|p| p.1.as_str())),
             command: command(a),
             rows,
         };
-        let text = serde_json::to_string_pretty(&file).map_err(|e| e.to_string())?;
-        common::write(&a.out, &shard_name(shard), text)?;
+        common::rows::write(&a.out, PREFIX, &file)?;
         println!(
             "Shard {shard}: {} points in {}",
             file.rows.len(),

@@ -20,7 +20,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use clap::Parser;
-use common::sensitivity::{FORMAT, Row, ShardFile, shard_name};
+use common::rows::ShardFile;
+use common::sensitivity::{FORMAT, PREFIX, Row};
 use frta::alloc::{
     Acceptance, AllocError, Allocator, Capability, Evaluation, Fcfs, Fia, Frta, Ifis, Order,
     ThresholdMap,
@@ -457,8 +458,7 @@ fn run(a: &Args) -> Result<(), String> {
             command: command(a),
             rows,
         };
-        let text = serde_json::to_string_pretty(&file).map_err(|e| e.to_string())?;
-        common::write(&a.out, &shard_name(shard), text)?;
+        common::rows::write(&a.out, PREFIX, &file)?;
         println!(
             "Shard {shard}: {} rows in {}",
             file.rows.len(),
@@ -480,13 +480,7 @@ fn run(a: &Args) -> Result<(), String> {
 
 /// A fingerprint of the study: its alternatives' names, in order.
 fn fingerprint(alts: &[Alternative]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for a in alts {
-        for b in a.name.bytes().chain([0xff]) {
-            h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-    format!("{h:016x}")
+    common::rows::fingerprint(alts.iter().map(|a| a.name))
 }
 
 /// The report under one alternative: the defaults' cells, with the affected ones rerun.

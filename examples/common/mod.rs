@@ -157,4 +157,5 @@ fn cut_long(s: &str) -> String {
     }
 }
 pub mod robustness;
+pub mod rows;
 pub mod sensitivity;

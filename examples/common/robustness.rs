@@ -2,13 +2,15 @@
 //! `merge` from its shards, identically).
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use frta::sim::Shard;
 use serde::{Deserialize, Serialize};
 
 /// The format of a robustness shard file.
 pub const FORMAT: &str = "frta-robustness/1";
+
+/// The prefix of its shard files.
+pub const PREFIX: &str = "robustness";
 
 /// One algorithm in one instance at one sweep point.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -42,31 +44,10 @@ pub struct Row {
     pub measures: Vec<Measure>,
 }
 
-/// A shard's rows, written at its end.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ShardFile {
-    /// [`FORMAT`].
-    pub format: String,
-    /// The crate version.
-    pub version: String,
-    /// The master seed.
-    pub seed: u64,
-    /// Runs per cell.
-    pub runs: u64,
-    /// This shard.
-    pub shard: Shard,
-    /// Rows in all.
-    pub total_rows: usize,
-    /// The command, for the page.
-    pub command: String,
-    /// This shard's rows.
-    pub rows: Vec<Row>,
-}
-
-/// The file name of shard `s`.
-pub fn shard_name(s: Shard) -> String {
-    format!("robustness-rows-{}-of-{}.json", s.index, s.count)
+impl super::rows::Indexed for Row {
+    fn index(&self) -> usize {
+        self.index
+    }
 }
 
 /// `robustness.json`, `robustness.csv`, one SVG per sweep, and the page.
@@ -324,81 +305,4 @@ fn reading(rows: &[Row]) -> String {
         );
     }
     s
-}
-
-/// Every row of a robustness experiment split into shards in `dirs`, checked complete.
-pub fn merge(dirs: &[PathBuf]) -> Result<Option<(Vec<Row>, ShardFile)>, String> {
-    let mut files = Vec::new();
-    for dir in dirs {
-        let Ok(entries) = std::fs::read_dir(dir) else {
-            continue;
-        };
-        let mut names: Vec<PathBuf> = entries
-            .filter_map(Result::ok)
-            .map(|e| e.path())
-            .filter(|p| {
-                p.file_name()
-                    .and_then(|n| n.to_str())
-                    .is_some_and(|n| n.starts_with("robustness-rows-"))
-            })
-            .collect();
-        names.sort();
-        for path in names {
-            let text = std::fs::read_to_string(&path)
-                .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-            let f: ShardFile = serde_json::from_str(&text)
-                .map_err(|e| format!("{}: not a robustness shard: {e}", path.display()))?;
-            files.push((path, f));
-        }
-    }
-    let Some((p0, f0)) = files.first().cloned() else {
-        return Ok(None);
-    };
-    let mut seen = std::collections::BTreeMap::new();
-    for (p, f) in &files {
-        if (
-            f.version.as_str(),
-            f.seed,
-            f.runs,
-            f.shard.count,
-            f.total_rows,
-        ) != (
-            f0.version.as_str(),
-            f0.seed,
-            f0.runs,
-            f0.shard.count,
-            f0.total_rows,
-        ) {
-            return Err(format!(
-                "{} and {} are not shards of one experiment",
-                p.display(),
-                p0.display()
-            ));
-        }
-        if let Some(first) = seen.insert(f.shard.index, p.clone()) {
-            return Err(format!(
-                "shard {} appears twice: {} and {}",
-                f.shard,
-                first.display(),
-                p.display()
-            ));
-        }
-    }
-    let missing: Vec<String> = (0..f0.shard.count)
-        .filter(|i| !seen.contains_key(i))
-        .map(|i| format!("{i}/{}", f0.shard.count))
-        .collect();
-    if !missing.is_empty() {
-        return Err(format!("missing shard(s) {}", missing.join(", ")));
-    }
-    let mut rows: Vec<Row> = files.into_iter().flat_map(|(_, f)| f.rows).collect();
-    rows.sort_by_key(|r| r.index);
-    if rows.len() != f0.total_rows {
-        return Err(format!(
-            "the shards hold {} rows of {}",
-            rows.len(),
-            f0.total_rows
-        ));
-    }
-    Ok(Some((rows, f0)))
 }

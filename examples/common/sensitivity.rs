@@ -5,12 +5,15 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use frta::sim::ExperimentReport;
 use frta::sim::paper::ClaimResult;
-use frta::sim::{ExperimentReport, Shard};
 use serde::{Deserialize, Serialize};
 
 /// The format of a sensitivity shard file.
 pub const FORMAT: &str = "frta-sensitivity/1";
+
+/// The prefix of its shard files.
+pub const PREFIX: &str = "sensitivity";
 
 /// FRTA's completion rank (1 = most tasks) in one instance and condition.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -126,33 +129,10 @@ fn ranks(report: &ExperimentReport) -> Vec<Rank> {
     out
 }
 
-/// A shard's rows, written at its end (a file means a finished shard).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ShardFile {
-    /// [`FORMAT`].
-    pub format: String,
-    /// The crate version.
-    pub version: String,
-    /// The master seed.
-    pub seed: u64,
-    /// Runs per cell.
-    pub runs: u64,
-    /// This shard.
-    pub shard: Shard,
-    /// The study's rows in all (every shard's).
-    pub total_rows: usize,
-    /// A fingerprint of the study's alternatives.
-    pub fingerprint: String,
-    /// The command that made the study, for the generated page.
-    pub command: String,
-    /// This shard's rows.
-    pub rows: Vec<Row>,
-}
-
-/// The file name of shard `s`.
-pub fn shard_name(s: Shard) -> String {
-    format!("sensitivity-rows-{}-of-{}.json", s.index, s.count)
+impl super::rows::Indexed for Row {
+    fn index(&self) -> usize {
+        self.index
+    }
 }
 
 /// `sensitivity.json` and the Markdown page, from every row (in index order).
@@ -334,94 +314,4 @@ fn reading(rows: &[Row]) -> String {
         }
     );
     s
-}
-
-/// Every row of a study split into shards in `dirs` (each `sensitivity-rows-I-of-N.json`),
-/// checked to be one study, each shard once, every row there; with the first shard's header.
-pub fn merge(dirs: &[std::path::PathBuf]) -> Result<Option<(Vec<Row>, ShardFile)>, String> {
-    let mut files = Vec::new();
-    for dir in dirs {
-        let Ok(entries) = std::fs::read_dir(dir) else {
-            continue;
-        };
-        let mut names: Vec<std::path::PathBuf> = entries
-            .filter_map(Result::ok)
-            .map(|e| e.path())
-            .filter(|p| {
-                p.file_name()
-                    .and_then(|n| n.to_str())
-                    .is_some_and(|n| n.starts_with("sensitivity-rows-") && n.ends_with(".json"))
-            })
-            .collect();
-        names.sort();
-        for path in names {
-            let text = std::fs::read_to_string(&path)
-                .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-            let f: ShardFile = serde_json::from_str(&text)
-                .map_err(|e| format!("{}: not a sensitivity shard: {e}", path.display()))?;
-            files.push((path, f));
-        }
-    }
-    let Some((p0, f0)) = files.first().cloned() else {
-        return Ok(None);
-    };
-    let mut seen = BTreeMap::new();
-    for (p, f) in &files {
-        if (
-            f.format.as_str(),
-            f.version.as_str(),
-            f.seed,
-            f.runs,
-            f.shard.count,
-            f.total_rows,
-            f.fingerprint.as_str(),
-        ) != (
-            f0.format.as_str(),
-            f0.version.as_str(),
-            f0.seed,
-            f0.runs,
-            f0.shard.count,
-            f0.total_rows,
-            f0.fingerprint.as_str(),
-        ) {
-            return Err(format!(
-                "{} (version {}, seed {}, {} runs, {} shards) and {} (version {}, seed {}, {} runs, {} shards) are not shards of one study",
-                p.display(),
-                f.version,
-                f.seed,
-                f.runs,
-                f.shard.count,
-                p0.display(),
-                f0.version,
-                f0.seed,
-                f0.runs,
-                f0.shard.count
-            ));
-        }
-        if let Some(first) = seen.insert(f.shard.index, p.clone()) {
-            return Err(format!(
-                "shard {} appears twice: {} and {}",
-                f.shard,
-                first.display(),
-                p.display()
-            ));
-        }
-    }
-    let missing: Vec<String> = (0..f0.shard.count)
-        .filter(|i| !seen.contains_key(i))
-        .map(|i| format!("{i}/{}", f0.shard.count))
-        .collect();
-    if !missing.is_empty() {
-        return Err(format!("missing shard(s) {}", missing.join(", ")));
-    }
-    let mut rows: Vec<Row> = files.into_iter().flat_map(|(_, f)| f.rows).collect();
-    rows.sort_by_key(|r| r.index);
-    if rows.len() != f0.total_rows || rows.iter().enumerate().any(|(k, r)| r.index != k) {
-        return Err(format!(
-            "the shards hold {} rows of {}: one is incomplete",
-            rows.len(),
-            f0.total_rows
-        ));
-    }
-    Ok(Some((rows, f0)))
 }
