@@ -33,13 +33,7 @@ struct Args {
 
 fn main() -> ExitCode {
     let args: Args = common::parse_args("merge");
-    match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("merge: {e}");
-            ExitCode::from(1)
-        }
-    }
+    common::exit("merge", run(&args))
 }
 
 fn run(a: &Args) -> Result<(), String> {

@@ -22,9 +22,6 @@ use clap::Parser;
 use frta::sim::Shard;
 use frta::sim::paper;
 
-/// The paper's master seed (its DOI number).
-const DEFAULT_SEED: u64 = 20_230_196;
-
 /// Run the FRTA paper's experiments and check its stated comparisons.
 #[derive(Parser, Debug)]
 #[command(name = "reproduce_paper", version)]
@@ -33,7 +30,7 @@ struct Args {
     #[arg(long, default_value_t = 100, value_parser = common::runs)]
     runs: u64,
     /// Master seed: every run's streams derive from it and the run index.
-    #[arg(long, default_value_t = DEFAULT_SEED)]
+    #[arg(long, default_value_t = common::DEFAULT_SEED)]
     seed: u64,
     /// Output folder (created; checked writable before any run).
     #[arg(long, default_value = "target/frta-paper", value_parser = common::out_dir)]
@@ -57,13 +54,7 @@ struct Args {
 
 fn main() -> ExitCode {
     let args: Args = common::parse_args("reproduce_paper");
-    match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("reproduce_paper: {e}");
-            ExitCode::from(1)
-        }
-    }
+    common::exit("reproduce_paper", run(&args))
 }
 
 fn run(a: &Args) -> Result<(), String> {

@@ -31,7 +31,7 @@ struct Args {
     #[arg(long, default_value_t = 30, value_parser = common::runs)]
     runs: u64,
     /// Master seed.
-    #[arg(long, default_value_t = 20_230_196)]
+    #[arg(long, default_value_t = common::DEFAULT_SEED)]
     seed: u64,
     /// Output folder (created; checked before any run).
     #[arg(long, default_value = "target/frta-robustness", value_parser = common::out_dir)]
@@ -96,27 +96,11 @@ fn points() -> Vec<(&'static str, String, SimConfig)> {
 
 fn main() -> ExitCode {
     let args: Args = common::parse_args("robustness");
-    match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("robustness: {e}");
-            ExitCode::from(1)
-        }
-    }
+    common::exit("robustness", run(&args))
 }
 
 fn command(a: &Args) -> String {
-    let mut c = format!(
-        "cargo run --release --example robustness -- --runs {}",
-        a.runs
-    );
-    if a.seed != 20_230_196 {
-        c.push_str(&format!(" --seed {}", a.seed));
-    }
-    if a.doc != std::path::Path::new("docs/robustness.md") {
-        c.push_str(&format!(" --doc {}", a.doc.display()));
-    }
-    c
+    common::rows::command("robustness", a.runs, a.seed, &a.doc)
 }
 
 /// The measures of one sweep point.

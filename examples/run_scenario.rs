@@ -33,7 +33,7 @@ struct Args {
     #[arg(long, default_value_t = 10, value_parser = common::runs)]
     runs: u64,
     /// Master seed.
-    #[arg(long, default_value_t = 20_230_196)]
+    #[arg(long, default_value_t = common::DEFAULT_SEED)]
     seed: u64,
     /// Random robot failures (the paper's dynamic condition, Eq. 8).
     #[arg(long)]
@@ -65,13 +65,7 @@ fn positive(s: &str) -> Result<f64, String> {
 
 fn main() -> ExitCode {
     let args: Args = common::parse_args("run_scenario");
-    match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("run_scenario: {e}");
-            ExitCode::from(1)
-        }
-    }
+    common::exit("run_scenario", run(&args))
 }
 
 /// The experiment of a scenario, its condition's name and the settings a shard records.

@@ -42,7 +42,7 @@ struct Args {
     #[arg(long, default_value_t = 100, value_parser = common::runs)]
     runs: u64,
     /// Master seed (the paper reproduction's).
-    #[arg(long, default_value_t = 20_230_196)]
+    #[arg(long, default_value_t = common::DEFAULT_SEED)]
     seed: u64,
     /// Output folder for sensitivity.json (created; checked before any run).
     #[arg(long, default_value = "target/frta-sensitivity", value_parser = common::out_dir)]
@@ -380,27 +380,11 @@ fn alternatives() -> Vec<Alternative> {
 
 fn main() -> ExitCode {
     let args: Args = common::parse_args("sensitivity");
-    match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("sensitivity: {e}");
-            ExitCode::from(1)
-        }
-    }
+    common::exit("sensitivity", run(&args))
 }
 
 fn command(a: &Args) -> String {
-    let mut c = format!(
-        "cargo run --release --example sensitivity -- --runs {}",
-        a.runs
-    );
-    if a.seed != 20_230_196 {
-        c.push_str(&format!(" --seed {}", a.seed));
-    }
-    if a.doc != std::path::Path::new("docs/sensitivity.md") {
-        c.push_str(&format!(" --doc {}", a.doc.display()));
-    }
-    c
+    common::rows::command("sensitivity", a.runs, a.seed, &a.doc)
 }
 
 fn run(a: &Args) -> Result<(), String> {

@@ -12,6 +12,22 @@ use frta::sim::{MAX_THREADS, Shard};
 /// not grow with runs; this bounds the time).
 pub const MAX_RUNS: u64 = 1_000_000;
 
+/// The master seed of every experiment unless `--seed` says otherwise (the paper's DOI
+/// number).
+pub const DEFAULT_SEED: u64 = 20_230_196;
+
+/// The exit status of an example's `run`: success, or its error on one line (`NAME: ...`)
+/// and status 1.
+pub fn exit(name: &str, result: Result<(), String>) -> std::process::ExitCode {
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{name}: {e}");
+            std::process::ExitCode::from(1)
+        }
+    }
+}
+
 /// `--runs`: a whole number from 1 to [`MAX_RUNS`].
 pub fn runs(s: &str) -> Result<u64, String> {
     let n: u64 = s

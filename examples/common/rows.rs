@@ -163,3 +163,16 @@ pub fn merge<R: DeserializeOwned + Indexed>(
     }
     Ok(Some((rows, head)))
 }
+
+/// The command that reproduces a study (`cargo run --release --example NAME -- --runs R`,
+/// with `--seed` and `--doc` when they are not the defaults), for its page.
+pub fn command(example: &str, runs: u64, seed: u64, doc: &Path) -> String {
+    let mut c = format!("cargo run --release --example {example} -- --runs {runs}");
+    if seed != super::DEFAULT_SEED {
+        c.push_str(&format!(" --seed {seed}"));
+    }
+    if doc != Path::new(&format!("docs/{example}.md")) {
+        c.push_str(&format!(" --doc {}", doc.display()));
+    }
+    c
+}

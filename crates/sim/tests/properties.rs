@@ -3,12 +3,11 @@
 use std::collections::BTreeMap;
 
 use frta_alloc::paper_algorithms;
-use frta_sim::{
-    FailureModel, Observer, PassEvent, RobotSpec, Scenario, SimConfig, TaskSpec, WorldSize,
-    WorldView, simulate,
-};
+use frta_sim::{FailureModel, Observer, PassEvent, Scenario, SimConfig, WorldView, simulate};
 use frta_token::{RobotId, RobotStatus, TaskId};
 use proptest::prelude::*;
+
+mod common;
 
 fn scenario() -> impl Strategy<Value = Scenario> {
     (1usize..6, 0usize..16, 30u32..200, 20.0f64..120.0).prop_flat_map(|(p, m, mission, w)| {
@@ -26,42 +25,16 @@ fn scenario() -> impl Strategy<Value = Scenario> {
             Just(mission),
             Just(w),
         )
-            .prop_map(|(robots, tasks, mission, w)| Scenario {
-                name: "random".into(),
-                description: None,
-                source: None,
-                world: WorldSize {
-                    width: w,
-                    height: w,
-                },
-                mission_ticks: mission,
-                affinity: frta_alloc::AffinityTable::paper(),
-                robots: robots
-                    .into_iter()
-                    .enumerate()
-                    .map(|(k, (combos, x, y, fail))| RobotSpec {
-                        id: 10 + k as u32,
-                        as_combinations: combos,
-                        x: (x * w).round().min(w),
-                        y: (y * w).round().min(w),
-                        speed: None,
-                        fail_at: fail.filter(|t| t % 3 == 0),
-                    })
-                    .collect(),
-                tasks: tasks
-                    .into_iter()
-                    .enumerate()
-                    .map(|(k, (ty, x, y, e))| TaskSpec {
-                        id: 100 + k as u32,
-                        target_type: ty,
-                        x: (x * w).round().min(w),
-                        y: (y * w).round().min(w),
-                        execution_ticks: e,
-                        stimulus: 0.6,
-                        arrival_tick: None,
-                        deadline_tick: None,
-                    })
-                    .collect(),
+            .prop_map(|(robots, tasks, mission, w)| {
+                let tasks = tasks.into_iter().enumerate();
+                common::scenario(
+                    common::robots(robots, w, 10, 3),
+                    tasks
+                        .map(|(k, (ty, x, y, e))| common::task(k, ty, x, y, e, w))
+                        .collect(),
+                    mission,
+                    w,
+                )
             })
     })
 }

@@ -7,11 +7,13 @@ use std::sync::Arc;
 
 use frta_alloc::paper_algorithms;
 use frta_sim::{
-    Arrivals, Cell, Comm, Experiment, FailureModel, RobotSpec, Scenario, SimConfig, TaskSpec,
-    TaskStatus, World, WorldSize,
+    Arrivals, Cell, Comm, Experiment, FailureModel, Scenario, SimConfig, TaskSpec, TaskStatus,
+    World,
 };
 use frta_token::TaskId;
 use proptest::prelude::*;
+
+mod common;
 
 fn scenario() -> impl Strategy<Value = Scenario> {
     (1usize..7, 0usize..16, 40u32..160, 30.0f64..150.0).prop_flat_map(|(p, m, mission, w)| {
@@ -39,45 +41,19 @@ fn scenario() -> impl Strategy<Value = Scenario> {
             Just(mission),
             Just(w),
         )
-            .prop_map(|(robots, tasks, mission, w)| Scenario {
-                name: "random".into(),
-                description: None,
-                source: None,
-                world: WorldSize {
-                    width: w,
-                    height: w,
-                },
-                mission_ticks: mission,
-                affinity: frta_alloc::AffinityTable::paper(),
-                robots: robots
-                    .into_iter()
-                    .enumerate()
-                    .map(|(k, (combos, x, y, fail))| RobotSpec {
-                        id: k as u32,
-                        as_combinations: combos,
-                        x: (x * w).round().min(w),
-                        y: (y * w).round().min(w),
-                        speed: None,
-                        fail_at: fail.filter(|t| t % 4 == 0),
-                    })
-                    .collect(),
-                tasks: tasks
+            .prop_map(|(robots, tasks, mission, w)| {
+                let tasks = tasks
                     .into_iter()
                     .enumerate()
                     .map(|(k, (ty, x, y, e, arrive, due))| {
                         let arrival_tick = arrive.map(|a| a.min(mission));
                         TaskSpec {
-                            id: 100 + k as u32,
-                            target_type: ty,
-                            x: (x * w).round().min(w),
-                            y: (y * w).round().min(w),
-                            execution_ticks: e,
-                            stimulus: 0.6,
                             arrival_tick,
                             deadline_tick: due.map(|d| d.max(arrival_tick.unwrap_or(0)).max(1)),
+                            ..common::task(k, ty, x, y, e, w)
                         }
-                    })
-                    .collect(),
+                    });
+                common::scenario(common::robots(robots, w, 0, 4), tasks.collect(), mission, w)
             })
     })
 }
