@@ -16,6 +16,7 @@ pub mod presets;
 mod rule;
 #[cfg(feature = "serde")]
 mod serde_f64;
+mod shapes;
 mod variable;
 
 pub use coverage::{MAX_COVERAGE_POINTS, NoFireRegion};

@@ -1,5 +1,7 @@
 //! Membership functions: the shapes a linguistic term can take.
 
+use crate::shapes;
+
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -85,6 +87,104 @@ pub enum Membership {
         /// Steepness (any finite value).
         slope: f64,
     },
+    /// fuzzylite's `SShape`: 0 up to `start`, a quadratic rise to 1/2 at the midpoint and to
+    /// 1 at `end`, then 1. MATLAB's `smf`.
+    SShape {
+        /// Where the rise starts (degree 0).
+        start: f64,
+        /// Where it ends (degree 1).
+        end: f64,
+    },
+    /// fuzzylite's `ZShape`, the mirror of [`SShape`](Self::SShape): 1 up to `start`, falling
+    /// quadratically to 0 at `end`. MATLAB's `zmf`.
+    ZShape {
+        /// Where the fall starts (degree 1).
+        start: f64,
+        /// Where it ends (degree 0).
+        end: f64,
+    },
+    /// fuzzylite's `PiShape`: `SShape(bottom_left, top_left) * ZShape(top_right,
+    /// bottom_right)`. MATLAB's `pimf`.
+    PiShape {
+        /// Where the rise starts.
+        bottom_left: f64,
+        /// Where the rise reaches 1.
+        top_left: f64,
+        /// Where the fall starts.
+        top_right: f64,
+        /// Where the fall reaches 0.
+        bottom_right: f64,
+    },
+    /// fuzzylite's `Cosine`: `(1 + cos(2π (x - center) / width)) / 2` on `[center - width/2,
+    /// center + width/2]`, 0 elsewhere (`width > 0`).
+    Cosine {
+        /// Centre (degree 1).
+        center: f64,
+        /// Width of the support.
+        width: f64,
+    },
+    /// fuzzylite's `Spike`: `exp(-|10 (x - center) / width|)` (`width != 0`).
+    Spike {
+        /// Centre (degree 1).
+        center: f64,
+        /// Width (a tenth of it is the decay length).
+        width: f64,
+    },
+    /// fuzzylite's `SemiEllipse`: the upper half of the ellipse over `[start, end]`, of
+    /// height 1, 0 outside (`start != end`; either order).
+    SemiEllipse {
+        /// One end of the support.
+        start: f64,
+        /// The other end.
+        end: f64,
+    },
+    /// fuzzylite's `Concave`: `(end - inflection) / (2 end - inflection - x)` before `end`
+    /// when `inflection <= end` (rising to 1 at `end`), `(inflection - end) / (inflection -
+    /// 2 end + x)` after `end` when `inflection > end` (falling), 1 elsewhere.
+    Concave {
+        /// Where the degree is 1/2.
+        inflection: f64,
+        /// Where the degree reaches 1.
+        end: f64,
+    },
+    /// fuzzylite's `SigmoidDifference`: `|sigmoid(left, rising) - sigmoid(right, falling)|`.
+    /// MATLAB's `dsigmf` (which has no absolute value; the same for `left < right` and
+    /// `rising, falling > 0`).
+    SigmoidDifference {
+        /// The first sigmoid's inflection.
+        left: f64,
+        /// The first sigmoid's slope.
+        rising: f64,
+        /// The second sigmoid's slope.
+        falling: f64,
+        /// The second sigmoid's inflection.
+        right: f64,
+    },
+    /// fuzzylite's `SigmoidProduct`: `sigmoid(left, rising) * sigmoid(right, falling)`.
+    /// MATLAB's `psigmf`.
+    SigmoidProduct {
+        /// The first sigmoid's inflection.
+        left: f64,
+        /// The first sigmoid's slope.
+        rising: f64,
+        /// The second sigmoid's slope.
+        falling: f64,
+        /// The second sigmoid's inflection.
+        right: f64,
+    },
+    /// fuzzylite's `GaussianProduct`: `gaussian(mean_a, sigma_a)` before `mean_a` times
+    /// `gaussian(mean_b, sigma_b)` after `mean_b`, 1 where neither applies (`sigma_a,
+    /// sigma_b > 0`). MATLAB's `gauss2mf`.
+    GaussianProduct {
+        /// The left Gaussian's centre.
+        mean_a: f64,
+        /// The left Gaussian's standard deviation.
+        sigma_a: f64,
+        /// The right Gaussian's centre.
+        mean_b: f64,
+        /// The right Gaussian's standard deviation.
+        sigma_b: f64,
+    },
 }
 
 /// Up to four vertices of a piecewise-linear shape plus its constant values beyond them.
@@ -151,18 +251,55 @@ impl Membership {
                     (start - x) / (start - end)
                 }
             }
-            Membership::Gaussian { mean, sigma } => {
-                let z = (x - mean) / sigma;
-                (-0.5 * z * z).exp()
-            }
+            Membership::Gaussian { mean, sigma } => shapes::gaussian(mean, sigma, x),
             Membership::Bell {
                 center,
                 width,
                 slope,
             } => 1.0 / (1.0 + ((x - center) / width).abs().powf(2.0 * slope)),
-            Membership::Sigmoid { inflection, slope } => {
-                1.0 / (1.0 + (-slope * (x - inflection)).exp())
+            Membership::Sigmoid { inflection, slope } => shapes::sigmoid(inflection, slope, x),
+            _ => self.fuzzylite_degree(x),
+        }
+    }
+
+    /// The degree of the shapes of [`shapes`].
+    fn fuzzylite_degree(&self, x: f64) -> f64 {
+        match *self {
+            Membership::SShape { start, end } => shapes::s_shape(start, end, x),
+            Membership::ZShape { start, end } => shapes::z_shape(start, end, x),
+            Membership::PiShape {
+                bottom_left,
+                top_left,
+                top_right,
+                bottom_right,
+            } => {
+                shapes::s_shape(bottom_left, top_left, x)
+                    * shapes::z_shape(top_right, bottom_right, x)
             }
+            Membership::Cosine { center, width } => shapes::cosine(center, width, x),
+            Membership::Spike { center, width } => shapes::spike(center, width, x),
+            Membership::SemiEllipse { start, end } => shapes::semi_ellipse(start, end, x),
+            Membership::Concave { inflection, end } => shapes::concave(inflection, end, x),
+            Membership::SigmoidDifference {
+                left,
+                rising,
+                falling,
+                right,
+            } => (shapes::sigmoid(left, rising, x) - shapes::sigmoid(right, falling, x)).abs(),
+            Membership::SigmoidProduct {
+                left,
+                rising,
+                falling,
+                right,
+            } => shapes::sigmoid(left, rising, x) * shapes::sigmoid(right, falling, x),
+            Membership::GaussianProduct {
+                mean_a,
+                sigma_a,
+                mean_b,
+                sigma_b,
+            } => shapes::gaussian_product(mean_a, sigma_a, mean_b, sigma_b, x),
+            // The classic shapes are evaluated by `degree` itself.
+            _ => 0.0,
         }
     }
 
@@ -177,7 +314,129 @@ impl Membership {
             Membership::Gaussian { .. } => "Gaussian",
             Membership::Bell { .. } => "Bell",
             Membership::Sigmoid { .. } => "Sigmoid",
+            Membership::SShape { .. } => "SShape",
+            Membership::ZShape { .. } => "ZShape",
+            Membership::PiShape { .. } => "PiShape",
+            Membership::Cosine { .. } => "Cosine",
+            Membership::Spike { .. } => "Spike",
+            Membership::SemiEllipse { .. } => "SemiEllipse",
+            Membership::Concave { .. } => "Concave",
+            Membership::SigmoidDifference { .. } => "SigmoidDifference",
+            Membership::SigmoidProduct { .. } => "SigmoidProduct",
+            Membership::GaussianProduct { .. } => "GaussianProduct",
         }
+    }
+
+    /// How many parameters a shape of fuzzylite's name `kind` takes (`None`: not a shape).
+    #[must_use]
+    pub fn arity(kind: &str) -> Option<usize> {
+        Some(match kind {
+            "Rectangle" | "Ramp" | "Gaussian" | "Sigmoid" | "SShape" | "ZShape" | "Cosine"
+            | "Spike" | "SemiEllipse" | "Concave" => 2,
+            "Triangle" | "Bell" => 3,
+            "Trapezoid" | "PiShape" | "SigmoidDifference" | "SigmoidProduct"
+            | "GaussianProduct" => 4,
+            _ => return None,
+        })
+    }
+
+    /// The shape of fuzzylite's name `kind` with `p`, its parameters in FLL order (the order
+    /// of [`parameters`](Self::parameters)); `None` for an unknown name or a wrong count. The
+    /// shape is not checked: call [`check`](Self::check).
+    ///
+    /// ```
+    /// use frta_fuzzy::Membership;
+    /// let z = Membership::from_parameters("ZShape", &[0.2, 0.8]).unwrap();
+    /// assert_eq!(z.degree(0.5), 0.5);
+    /// assert_eq!(z.parameters(), vec![0.2, 0.8]);
+    /// ```
+    #[must_use]
+    pub fn from_parameters(kind: &str, p: &[f64]) -> Option<Membership> {
+        if Self::arity(kind) != Some(p.len()) {
+            return None;
+        }
+        Some(match kind {
+            "Triangle" => Membership::Triangle {
+                a: p[0],
+                b: p[1],
+                c: p[2],
+            },
+            "Trapezoid" => Membership::Trapezoid {
+                a: p[0],
+                b: p[1],
+                c: p[2],
+                d: p[3],
+            },
+            "Rectangle" => Membership::Rectangle {
+                start: p[0],
+                end: p[1],
+            },
+            "Ramp" => Membership::Ramp {
+                start: p[0],
+                end: p[1],
+            },
+            "Gaussian" => Membership::Gaussian {
+                mean: p[0],
+                sigma: p[1],
+            },
+            "Bell" => Membership::Bell {
+                center: p[0],
+                width: p[1],
+                slope: p[2],
+            },
+            "Sigmoid" => Membership::Sigmoid {
+                inflection: p[0],
+                slope: p[1],
+            },
+            "SShape" => Membership::SShape {
+                start: p[0],
+                end: p[1],
+            },
+            "ZShape" => Membership::ZShape {
+                start: p[0],
+                end: p[1],
+            },
+            "PiShape" => Membership::PiShape {
+                bottom_left: p[0],
+                top_left: p[1],
+                top_right: p[2],
+                bottom_right: p[3],
+            },
+            "Cosine" => Membership::Cosine {
+                center: p[0],
+                width: p[1],
+            },
+            "Spike" => Membership::Spike {
+                center: p[0],
+                width: p[1],
+            },
+            "SemiEllipse" => Membership::SemiEllipse {
+                start: p[0],
+                end: p[1],
+            },
+            "Concave" => Membership::Concave {
+                inflection: p[0],
+                end: p[1],
+            },
+            "SigmoidDifference" => Membership::SigmoidDifference {
+                left: p[0],
+                rising: p[1],
+                falling: p[2],
+                right: p[3],
+            },
+            "SigmoidProduct" => Membership::SigmoidProduct {
+                left: p[0],
+                rising: p[1],
+                falling: p[2],
+                right: p[3],
+            },
+            _ => Membership::GaussianProduct {
+                mean_a: p[0],
+                sigma_a: p[1],
+                mean_b: p[2],
+                sigma_b: p[3],
+            },
+        })
     }
 
     /// The shape's parameters in declaration order.
@@ -196,6 +455,37 @@ impl Membership {
                 slope,
             } => vec![center, width, slope],
             Membership::Sigmoid { inflection, slope } => vec![inflection, slope],
+            Membership::SShape { start, end }
+            | Membership::ZShape { start, end }
+            | Membership::SemiEllipse { start, end } => vec![start, end],
+            Membership::PiShape {
+                bottom_left,
+                top_left,
+                top_right,
+                bottom_right,
+            } => vec![bottom_left, top_left, top_right, bottom_right],
+            Membership::Cosine { center, width } | Membership::Spike { center, width } => {
+                vec![center, width]
+            }
+            Membership::Concave { inflection, end } => vec![inflection, end],
+            Membership::SigmoidDifference {
+                left,
+                rising,
+                falling,
+                right,
+            }
+            | Membership::SigmoidProduct {
+                left,
+                rising,
+                falling,
+                right,
+            } => vec![left, rising, falling, right],
+            Membership::GaussianProduct {
+                mean_a,
+                sigma_a,
+                mean_b,
+                sigma_b,
+            } => vec![mean_a, sigma_a, mean_b, sigma_b],
         }
     }
 
@@ -278,7 +568,33 @@ impl Membership {
                     ));
                 }
             }
-            Membership::Sigmoid { .. } => {}
+            _ => self.check_fuzzylite()?,
+        }
+        Ok(())
+    }
+
+    /// [`check`](Self::check) for the shapes of [`shapes`].
+    fn check_fuzzylite(&self) -> Result<(), String> {
+        match *self {
+            Membership::Cosine { width, .. } if width <= 0.0 => {
+                return Err(format!("is a Cosine with width <= 0 ({width})"));
+            }
+            Membership::Spike { width: 0.0, .. } => {
+                return Err("is a Spike of width 0".to_owned());
+            }
+            Membership::SemiEllipse { start, end } if start == end => {
+                return Err(format!("is a SemiEllipse with start == end ({start})"));
+            }
+            Membership::GaussianProduct {
+                sigma_a, sigma_b, ..
+            } if sigma_a <= 0.0 || sigma_b <= 0.0 => {
+                return Err(format!(
+                    "is a GaussianProduct with a standard deviation <= 0 ({sigma_a}, {sigma_b})"
+                ));
+            }
+            // S, Z and Pi shapes, Concave and the sigmoid pairs are defined (in [0, 1]) for
+            // every finite parameter, as in fuzzylite.
+            _ => {}
         }
         Ok(())
     }
@@ -392,6 +708,76 @@ mod tests {
             slope: 10.0,
         };
         assert_eq!(s.degree(0.5), 0.5);
+    }
+
+    #[test]
+    fn fuzzylite_shapes_at_their_landmarks() {
+        let m = |k: &str, p: &[f64]| Membership::from_parameters(k, p).expect("a shape");
+        let s = m("SShape", &[0.0, 1.0]);
+        assert_eq!(
+            (s.degree(0.0), s.degree(0.25), s.degree(0.5)),
+            (0.0, 0.125, 0.5)
+        );
+        assert_eq!((s.degree(0.75), s.degree(1.0)), (0.875, 1.0));
+        let z = m("ZShape", &[0.0, 1.0]);
+        assert_eq!(
+            (z.degree(0.25), z.degree(0.5), z.degree(2.0)),
+            (0.875, 0.5, 0.0)
+        );
+        let pi = m("PiShape", &[0.0, 1.0, 2.0, 3.0]);
+        assert_eq!(
+            (pi.degree(0.5), pi.degree(1.5), pi.degree(2.5)),
+            (0.5, 1.0, 0.5)
+        );
+        let c = m("Cosine", &[1.0, 2.0]);
+        assert_eq!(
+            (c.degree(1.0), c.degree(0.0), c.degree(2.5)),
+            (1.0, 0.0, 0.0)
+        );
+        assert!((c.degree(0.5) - 0.5).abs() < 1e-15);
+        let sp = m("Spike", &[0.0, 10.0]);
+        assert_eq!(sp.degree(0.0), 1.0);
+        assert!((sp.degree(1.0) - (-1.0f64).exp()).abs() < 1e-15);
+        let e = m("SemiEllipse", &[2.0, 0.0]);
+        assert_eq!(
+            (e.degree(1.0), e.degree(0.0), e.degree(3.0)),
+            (1.0, 0.0, 0.0)
+        );
+        let up = m("Concave", &[0.5, 1.0]);
+        assert_eq!(
+            (up.degree(0.5), up.degree(1.0), up.degree(2.0)),
+            (0.5, 1.0, 1.0)
+        );
+        let down = m("Concave", &[1.0, 0.5]);
+        assert_eq!((down.degree(1.0), down.degree(0.0)), (0.5, 1.0));
+        let d = m("SigmoidDifference", &[0.0, 10.0, 10.0, 1.0]);
+        assert!((d.degree(0.5) - 0.986_614_298_151_430_4).abs() < 1e-12);
+        let p = m("SigmoidProduct", &[0.0, 10.0, -10.0, 1.0]);
+        assert!((p.degree(0.5) - 0.986_659_092_404_925_2).abs() < 1e-12);
+        let g = m("GaussianProduct", &[0.0, 1.0, 1.0, 1.0]);
+        assert_eq!(g.degree(0.5), 1.0);
+        assert!((g.degree(-1.0) - (-0.5f64).exp()).abs() < 1e-15);
+        // Every shape stays in [0, 1], also far outside its support.
+        for k in [
+            "SShape",
+            "ZShape",
+            "Cosine",
+            "Spike",
+            "SemiEllipse",
+            "Concave",
+        ] {
+            let sh = m(k, &[0.3, 0.9]);
+            sh.check().expect("valid");
+            for x in [-1e9, -1.0, 0.3, 0.6, 0.9, 1.0, 1e9] {
+                assert!((0.0..=1.0).contains(&sh.degree(x)), "{k} at {x}");
+            }
+        }
+        assert!(m("Cosine", &[0.0, 0.0]).check().is_err());
+        assert!(m("Spike", &[0.0, 0.0]).check().is_err());
+        assert!(m("SemiEllipse", &[1.0, 1.0]).check().is_err());
+        assert!(m("GaussianProduct", &[0.0, 0.0, 1.0, 1.0]).check().is_err());
+        assert_eq!(Membership::from_parameters("ZShape", &[0.0]), None);
+        assert_eq!(Membership::from_parameters("Blob", &[0.0, 1.0]), None);
     }
 
     #[test]

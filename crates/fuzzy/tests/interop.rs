@@ -173,7 +173,10 @@ fn bad_files_are_refused_with_line_and_reason() {
             "lock-previous",
         ),
         (EVERY.replace("x is low and", "x is very low and"), "hedge"),
-        (EVERY.replace("Gaussian 2 1.5 1.0", "Spike 2 1.5"), "Spike"),
+        (
+            EVERY.replace("Gaussian 2 1.5 1.0", "Discrete 0 1 2 0.5"),
+            "Discrete",
+        ),
         (
             EVERY.replace("activation: General", "activation: Highest"),
             "Highest",
@@ -283,7 +286,7 @@ fn hand_written_fis_matches_matlab_conventions() {
         e.eval_one(&[1.0, b]).expect("in range")
     );
     assert!(matches!(
-        Engine::from_fis(&fis.replace("'trimf'", "'pimf'")),
+        Engine::from_fis(&fis.replace("'trimf'", "'dsigmoidmf'")),
         Err(FuzzyError::Unsupported { .. })
     ));
     assert!(matches!(

@@ -7,7 +7,10 @@
 //! the output is the middle of its range. Rules are in indexed form
 //! (`1 2 0, 3 (0.5) : 1`: term indices per input, 0 for don't-care, negative for NOT; output
 //! terms; weight; 1 for AND, 2 for OR). Membership functions: `trimf`, `trapmf`, `gaussmf`,
-//! `gbellmf`, `sigmf`. Numbers are written at full precision.
+//! `gbellmf`, `sigmf`, `smf`, `zmf`, `pimf`, `dsigmf`, `psigmf` and `gauss2mf` (read as
+//! fuzzylite's SShape, ZShape, PiShape, SigmoidDifference, SigmoidProduct and
+//! GaussianProduct; `dsigmf` is fuzzylite's absolute difference, which is MATLAB's where
+//! the first sigmoid is the larger, as for `a1, a2 > 0` and `c1 < c2`). Numbers are written at full precision.
 //!
 //! Extensions (MATLAB would ignore or refuse them, this reader understands them):
 //! `DefuzzMethod='frta_exact_centroid'`, `FrtaResolution=N` (a centroid grid other than 101),
@@ -15,7 +18,7 @@
 //! variable, so that engines round-trip exactly.
 //!
 //! [`Engine::to_fis`](crate::Engine::to_fis) refuses, with [`FuzzyError::Unsupported`], what MATLAB cannot express:
-//! rectangle and ramp terms, several rule blocks with different operators, antecedents that
+//! rectangle, ramp, cosine, spike, semi-ellipse and concave terms, several rule blocks with different operators, antecedents that
 //! are not a flat AND or OR of propositions (one per input at most), bounded-sum aggregation,
 //! midpoint-grid (fuzzylite) sampled defuzzifiers and the exact ones other than the centroid.
 
@@ -110,6 +113,53 @@ fn mf(line: usize, kind: &str, p: &[f64]) -> Result<Membership, FuzzyError> {
             Membership::Sigmoid {
                 slope: p[0],
                 inflection: p[1],
+            }
+        }
+        "smf" | "zmf" => {
+            need(2)?;
+            let (start, end) = (p[0], p[1]);
+            if kind == "smf" {
+                Membership::SShape { start, end }
+            } else {
+                Membership::ZShape { start, end }
+            }
+        }
+        "pimf" => {
+            need(4)?;
+            Membership::PiShape {
+                bottom_left: p[0],
+                top_left: p[1],
+                top_right: p[2],
+                bottom_right: p[3],
+            }
+        }
+        "dsigmf" | "psigmf" => {
+            need(4)?;
+            // MATLAB's [a1 c1 a2 c2]: slope and centre of each sigmoid.
+            let (rising, left, falling, right) = (p[0], p[1], p[2], p[3]);
+            if kind == "dsigmf" {
+                Membership::SigmoidDifference {
+                    left,
+                    rising,
+                    falling,
+                    right,
+                }
+            } else {
+                Membership::SigmoidProduct {
+                    left,
+                    rising,
+                    falling,
+                    right,
+                }
+            }
+        }
+        "gauss2mf" => {
+            need(4)?;
+            Membership::GaussianProduct {
+                sigma_a: p[0],
+                mean_a: p[1],
+                sigma_b: p[2],
+                mean_b: p[3],
             }
         }
         other => {

@@ -121,6 +121,32 @@ fn mfs(s: &mut String, terms: &[Term]) -> Result<(), FuzzyError> {
                 slope,
             } => ("gbellmf", vec![width, slope, center]),
             Membership::Sigmoid { inflection, slope } => ("sigmf", vec![slope, inflection]),
+            Membership::SShape { start, end } => ("smf", vec![start, end]),
+            Membership::ZShape { start, end } => ("zmf", vec![start, end]),
+            Membership::PiShape {
+                bottom_left,
+                top_left,
+                top_right,
+                bottom_right,
+            } => ("pimf", vec![bottom_left, top_left, top_right, bottom_right]),
+            Membership::SigmoidDifference {
+                left,
+                rising,
+                falling,
+                right,
+            } => ("dsigmf", vec![rising, left, falling, right]),
+            Membership::SigmoidProduct {
+                left,
+                rising,
+                falling,
+                right,
+            } => ("psigmf", vec![rising, left, falling, right]),
+            Membership::GaussianProduct {
+                mean_a,
+                sigma_a,
+                mean_b,
+                sigma_b,
+            } => ("gauss2mf", vec![sigma_a, mean_a, sigma_b, mean_b]),
             other => return no(format!("{} terms (term '{}')", other.kind(), t.name)),
         };
         let p: Vec<String> = p.into_iter().map(num).collect();

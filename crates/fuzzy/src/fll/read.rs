@@ -410,6 +410,10 @@ impl Reader {
             return Err(e.err("a term needs a name and a shape"));
         };
         reserved(e, name, &format!("a term of '{var}'"))?;
+        if Membership::arity(kind).is_none() {
+            // Before the parameters: a Function's are an expression, not numbers.
+            return Err(unsupported(e.line, format!("term shape '{}'", short(kind))));
+        }
         // No shape takes more than five parameters: more is an error, not an allocation.
         let params: Vec<f64> = toks
             .take(6)
@@ -561,7 +565,12 @@ fn shape(line: usize, col: usize, kind: &str, p: &[f64]) -> Result<Membership, F
                 slope: p[1],
             }
         }
-        other => return Err(unsupported(line, format!("term shape '{}'", short(other)))),
+        other => {
+            let unknown = || unsupported(line, format!("term shape '{}'", short(other)));
+            let n = Membership::arity(other).ok_or_else(unknown)?;
+            need(n)?;
+            Membership::from_parameters(other, &p[..n]).ok_or_else(unknown)?
+        }
     })
 }
 

@@ -14,9 +14,9 @@ pub(crate) fn name() -> impl Strategy<Value = String> {
     })
 }
 
-/// Every shape (rectangles and ramps are turned into shoulders for `.fis`, which lacks them).
+/// Every shape (those `.fis` lacks are turned into triangles or Gaussians for it).
 pub(crate) fn membership() -> impl Strategy<Value = Membership> {
-    (0.0f64..0.3, 0.0f64..0.3, 0.05f64..0.4, 0usize..7).prop_map(|(a, w1, w2, k)| {
+    (0.0f64..0.3, 0.0f64..0.3, 0.05f64..0.4, 0usize..17).prop_map(|(a, w1, w2, k)| {
         let (b, c) = (a + w1, a + w1 + w2);
         match k {
             0 => Membership::Triangle { a, b, c },
@@ -32,7 +32,46 @@ pub(crate) fn membership() -> impl Strategy<Value = Membership> {
                 slope: -10.0 * w2,
             },
             5 => Membership::Rectangle { start: a, end: c },
-            _ => Membership::Ramp { start: c, end: a },
+            6 => Membership::Ramp { start: c, end: a },
+            7 => Membership::SShape { start: a, end: c },
+            8 => Membership::ZShape { start: a, end: c },
+            9 => Membership::PiShape {
+                bottom_left: a,
+                top_left: b,
+                top_right: c,
+                bottom_right: c + w2,
+            },
+            10 => Membership::Cosine {
+                center: b,
+                width: w2,
+            },
+            11 => Membership::Spike {
+                center: b,
+                width: w2,
+            },
+            12 => Membership::SemiEllipse { start: c, end: a },
+            13 => Membership::Concave {
+                inflection: if w1 > 0.15 { a } else { c + w2 },
+                end: c,
+            },
+            14 => Membership::SigmoidDifference {
+                left: a,
+                rising: 20.0 * w2,
+                falling: 30.0 * w2,
+                right: c,
+            },
+            15 => Membership::SigmoidProduct {
+                left: a,
+                rising: 20.0 * w2,
+                falling: -30.0 * w2,
+                right: c,
+            },
+            _ => Membership::GaussianProduct {
+                mean_a: a,
+                sigma_a: w2,
+                mean_b: c,
+                sigma_b: 0.5 * w2,
+            },
         }
     })
 }
@@ -78,6 +117,17 @@ pub(crate) fn engine(fis: bool) -> impl Strategy<Value = EngineBuilder> {
                     b: end,
                     c: start,
                 },
+                Membership::Cosine { .. }
+                | Membership::Spike { .. }
+                | Membership::SemiEllipse { .. }
+                | Membership::Concave { .. }
+                    if fis =>
+                {
+                    Membership::Gaussian {
+                        mean: m.parameters()[0],
+                        sigma: 0.1,
+                    }
+                }
                 other => other,
             };
             let policy = [RangePolicy::Error, RangePolicy::Clamp, RangePolicy::AsGiven][pol];

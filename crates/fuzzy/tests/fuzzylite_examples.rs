@@ -1,0 +1,208 @@
+//! fuzzylite's own example suite (the 61 engines pyfuzzylite 8.0.6 ships in
+//! `fuzzylite/examples`): every engine `frta-fuzzy` reads must give pyfuzzylite's outputs on
+//! seeded points over each input's range (to 1e-6, relative above 1), and every engine it
+//! does not read must be refused with a one-line `Unsupported` or parse error. The counts are
+//! printed (`cargo test --test fuzzylite_examples -- --nocapture`). Skipped, with a message,
+//! when pyfuzzylite 8.0.6 is not importable (`.ci/run` installs it with pip).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use frta_fuzzy::{Engine, FuzzyError};
+
+/// Points per engine, besides each input's ends.
+const POINTS: usize = 24;
+
+/// Evaluates many engines in one pyfuzzylite process: a JSON line per engine in, a JSON
+/// line of output rows out.
+const SCRIPT: &str = r#"
+import sys, json, math, fuzzylite as fl
+if fl.__version__ != "8.0.6":
+    sys.exit(3)
+for line in sys.stdin:
+    job = json.loads(line)
+    engine = fl.FllImporter().from_string(open(job["file"]).read())
+    out = []
+    for xs in job["rows"]:
+        for v, x in zip(engine.input_variables, xs):
+            v.value = x
+        engine.process()
+        out.append([None if math.isnan(float(o.value)) else float(o.value) for o in engine.output_variables])
+    print(json.dumps(out), flush=True)
+"#;
+
+/// pyfuzzylite's `examples` folder, or `None` (with the reason printed) when it is absent.
+fn examples_dir() -> Option<PathBuf> {
+    let out = std::process::Command::new("python3")
+        .args([
+            "-c",
+            "import fuzzylite, os; assert fuzzylite.__version__ == '8.0.6'; \
+             print(os.path.join(os.path.dirname(fuzzylite.__file__), 'examples'))",
+        ])
+        .output();
+    match out {
+        Ok(o) if o.status.success() => {
+            Some(PathBuf::from(String::from_utf8_lossy(&o.stdout).trim()))
+        }
+        _ => {
+            eprintln!(
+                "skipped: pyfuzzylite 8.0.6 is not importable; pip install pyfuzzylite==8.0.6"
+            );
+            None
+        }
+    }
+}
+
+/// Every `.fll` file below `dir`, sorted.
+fn fll_files(dir: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "fll") {
+                found.push(p);
+            }
+        }
+    }
+    found.sort();
+    found
+}
+
+/// Seeded points over each input's range, its ends included.
+fn points(e: &Engine, seed: u64) -> Vec<Vec<f64>> {
+    let ranges: Vec<(f64, f64)> = e
+        .definition()
+        .inputs
+        .iter()
+        .map(|v| (v.min, v.max))
+        .collect();
+    let mut state = seed;
+    let mut next = move || {
+        state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut rows = vec![
+        ranges.iter().map(|r| r.0).collect(),
+        ranges.iter().map(|r| r.1).collect(),
+    ];
+    for _ in 0..POINTS {
+        rows.push(ranges.iter().map(|r| r.0 + next() * (r.1 - r.0)).collect());
+    }
+    rows
+}
+
+/// pyfuzzylite's outputs for each job (file, rows), from one process; `None` if it fails.
+fn pyfuzzylite(jobs: &[(PathBuf, Vec<Vec<f64>>)]) -> Option<Vec<Vec<Vec<f64>>>> {
+    use std::io::Write as _;
+    let mut child = std::process::Command::new("python3")
+        .args(["-c", SCRIPT])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .ok()?;
+    let input: String = jobs
+        .iter()
+        .map(|(f, rows)| serde_json::json!({ "file": f, "rows": rows }).to_string() + "\n")
+        .collect();
+    let mut stdin = child.stdin.take()?;
+    let writer = std::thread::spawn(move || stdin.write_all(input.as_bytes()));
+    let out = child.wait_with_output().ok()?;
+    writer.join().ok()?.ok()?;
+    if !out.status.success() {
+        return None;
+    }
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| {
+            let v: Vec<Vec<Option<f64>>> = serde_json::from_str(l).ok()?;
+            Some(
+                v.into_iter()
+                    .map(|r| r.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+                    .collect(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn every_engine_read_matches_pyfuzzylite_and_the_rest_are_refused_in_one_line() {
+    let Some(dir) = examples_dir() else {
+        return;
+    };
+    let files = fll_files(&dir);
+    assert!(!files.is_empty(), "no .fll file in {}", dir.display());
+    let mut jobs = Vec::new();
+    let mut engines = Vec::new();
+    let mut refused = Vec::new();
+    for (k, f) in files.iter().enumerate() {
+        let text = std::fs::read_to_string(f).expect("readable example");
+        match Engine::from_fll(&text) {
+            Ok(e) => {
+                jobs.push((f.clone(), points(&e, k as u64)));
+                engines.push(e);
+            }
+            Err(err) => {
+                let msg = err.to_string();
+                assert!(
+                    !msg.contains('\n'),
+                    "{}: a multi-line error: {msg}",
+                    f.display()
+                );
+                assert!(
+                    matches!(
+                        err,
+                        FuzzyError::Unsupported { .. } | FuzzyError::Parse { .. }
+                    ),
+                    "{}: refused with {err:?}",
+                    f.display()
+                );
+                refused.push(format!(
+                    "{}: {msg}",
+                    f.strip_prefix(&dir).unwrap_or(f).display()
+                ));
+            }
+        }
+    }
+    let Some(theirs) = pyfuzzylite(&jobs) else {
+        eprintln!("skipped: pyfuzzylite could not evaluate the examples");
+        return;
+    };
+    assert_eq!(theirs.len(), jobs.len(), "one answer per engine");
+    let mut worst = 0.0_f64;
+    for ((e, (f, rows)), expected) in engines.iter().zip(&jobs).zip(&theirs) {
+        let mut out = vec![0.0; e.num_outputs()];
+        for (x, want) in rows.iter().zip(expected) {
+            e.eval(x, &mut out).expect("evaluates in range");
+            for (mine, theirs) in out.iter().zip(want) {
+                assert!(
+                    common::close(*mine, *theirs),
+                    "{} at {x:?}: frta-fuzzy {mine}, pyfuzzylite {theirs}",
+                    f.display()
+                );
+                if !mine.is_nan() {
+                    worst = worst.max((mine - theirs).abs());
+                }
+            }
+        }
+    }
+    eprintln!(
+        "fuzzylite examples: {} of {} read and match pyfuzzylite 8.0.6 (worst difference \
+         {worst:.1e}); {} refused:",
+        engines.len(),
+        files.len(),
+        refused.len()
+    );
+    for r in &refused {
+        eprintln!("  {r}");
+    }
+}
