@@ -92,19 +92,34 @@ pub fn write(
         if pts.is_empty() {
             continue;
         }
-        let name = format!("robustness_{sweep}.svg");
-        super::write(out, &name, figure(sweep, &pts))?;
-        figures.push(name);
+        figures.push((format!("robustness_{sweep}.svg"), figure(sweep, &pts)));
     }
-    let page = markdown(rows, runs, seed, command, &figures);
-    if let Some(dir) = doc.parent().filter(|d| !d.as_os_str().is_empty()) {
+    for (name, svg) in &figures {
+        super::write(out, name, svg)?;
+    }
+    let names: Vec<String> = figures.iter().map(|f| f.0.clone()).collect();
+    let page = markdown(rows, runs, seed, command, &names);
+    let dir = doc.parent().filter(|d| !d.as_os_str().is_empty());
+    if let Some(dir) = dir {
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-        for f in &figures {
-            let _ = std::fs::copy(out.join(f), dir.join(f));
+        // The page links its figures beside it. Written from memory, not copied: with the
+        // page in the output folder a copy would be a file onto itself, which empties it.
+        if !same_dir(dir, out) {
+            for (name, svg) in &figures {
+                super::write(dir, name, svg)?;
+            }
         }
     }
     std::fs::write(doc, page).map_err(|e| format!("cannot write {}: {e}", doc.display()))
+}
+
+/// Whether two existing folders are the same one.
+fn same_dir(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    }
 }
 
 const COLOURS: [&str; 6] = [
