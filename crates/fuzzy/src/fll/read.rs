@@ -511,67 +511,10 @@ fn shape(line: usize, col: usize, kind: &str, p: &[f64]) -> Result<Membership, F
             ))
         }
     };
-    Ok(match kind {
-        "Triangle" => {
-            need(3)?;
-            Membership::Triangle {
-                a: p[0],
-                b: p[1],
-                c: p[2],
-            }
-        }
-        "Trapezoid" => {
-            need(4)?;
-            Membership::Trapezoid {
-                a: p[0],
-                b: p[1],
-                c: p[2],
-                d: p[3],
-            }
-        }
-        "Rectangle" => {
-            need(2)?;
-            Membership::Rectangle {
-                start: p[0],
-                end: p[1],
-            }
-        }
-        "Ramp" => {
-            need(2)?;
-            Membership::Ramp {
-                start: p[0],
-                end: p[1],
-            }
-        }
-        "Gaussian" => {
-            need(2)?;
-            Membership::Gaussian {
-                mean: p[0],
-                sigma: p[1],
-            }
-        }
-        "Bell" => {
-            need(3)?;
-            Membership::Bell {
-                center: p[0],
-                width: p[1],
-                slope: p[2],
-            }
-        }
-        "Sigmoid" => {
-            need(2)?;
-            Membership::Sigmoid {
-                inflection: p[0],
-                slope: p[1],
-            }
-        }
-        other => {
-            let unknown = || unsupported(line, format!("term shape '{}'", short(other)));
-            let n = Membership::arity(other).ok_or_else(unknown)?;
-            need(n)?;
-            Membership::from_parameters(other, &p[..n]).ok_or_else(unknown)?
-        }
-    })
+    let unknown = || unsupported(line, format!("term shape '{}'", short(kind)));
+    let n = Membership::arity(kind).ok_or_else(unknown)?;
+    need(n)?;
+    Membership::from_parameters(kind, &p[..n]).ok_or_else(unknown)
 }
 
 fn defuzzifier(line: usize, col: usize, v: &str) -> Result<Defuzzifier, FuzzyError> {
