@@ -147,6 +147,25 @@ pub enum Membership {
         /// Where the degree reaches 1.
         end: f64,
     },
+    /// fuzzylite's `Arc`: a quarter circle rising (or falling) from 0 at `start` to 1 at
+    /// `end`, `sqrt(r^2 - (x - end)^2) / |r|` with `r = end - start` between them, 1 beyond
+    /// `end` and 0 before `start` (`start != end`).
+    Arc {
+        /// Where the degree is 0.
+        start: f64,
+        /// Where it reaches 1.
+        end: f64,
+    },
+    /// fuzzylite's `Binary`: 1 from `start` on in the direction of `direction` (usually
+    /// `inf` or `-inf`: 1 for `x >= start` when `direction > start`, for `x <= start` when
+    /// `direction < start`), 0 elsewhere. `direction` may be infinite, not NaN.
+    Binary {
+        /// Where the degree becomes 1.
+        start: f64,
+        /// Which side is 1: only its order against `start` matters.
+        #[cfg_attr(feature = "serde", serde(with = "crate::serde_f64"))]
+        direction: f64,
+    },
     /// fuzzylite's `SigmoidDifference`: `|sigmoid(left, rising) - sigmoid(right, falling)|`.
     /// MATLAB's `dsigmf` (which has no absolute value; the same for `left < right` and
     /// `rising, falling > 0`).
@@ -298,6 +317,10 @@ impl Membership {
                 mean_b,
                 sigma_b,
             } => shapes::gaussian_product(mean_a, sigma_a, mean_b, sigma_b, x),
+            Membership::Arc { start, end } => shapes::arc(start, end, x),
+            Membership::Binary { start, direction } => f64::from(u8::from(
+                (direction > start && x >= start) || (direction < start && x <= start),
+            )),
             // The classic shapes are evaluated by `degree` itself.
             _ => 0.0,
         }
@@ -324,6 +347,8 @@ impl Membership {
             Membership::SigmoidDifference { .. } => "SigmoidDifference",
             Membership::SigmoidProduct { .. } => "SigmoidProduct",
             Membership::GaussianProduct { .. } => "GaussianProduct",
+            Membership::Arc { .. } => "Arc",
+            Membership::Binary { .. } => "Binary",
         }
     }
 
@@ -332,7 +357,7 @@ impl Membership {
     pub fn arity(kind: &str) -> Option<usize> {
         Some(match kind {
             "Rectangle" | "Ramp" | "Gaussian" | "Sigmoid" | "SShape" | "ZShape" | "Cosine"
-            | "Spike" | "SemiEllipse" | "Concave" => 2,
+            | "Spike" | "SemiEllipse" | "Concave" | "Arc" | "Binary" => 2,
             "Triangle" | "Bell" => 3,
             "Trapezoid" | "PiShape" | "SigmoidDifference" | "SigmoidProduct"
             | "GaussianProduct" => 4,
@@ -430,12 +455,21 @@ impl Membership {
                 falling: p[2],
                 right: p[3],
             },
-            _ => Membership::GaussianProduct {
+            "GaussianProduct" => Membership::GaussianProduct {
                 mean_a: p[0],
                 sigma_a: p[1],
                 mean_b: p[2],
                 sigma_b: p[3],
             },
+            "Arc" => Membership::Arc {
+                start: p[0],
+                end: p[1],
+            },
+            "Binary" => Membership::Binary {
+                start: p[0],
+                direction: p[1],
+            },
+            _ => return None,
         })
     }
 
@@ -457,7 +491,9 @@ impl Membership {
             Membership::Sigmoid { inflection, slope } => vec![inflection, slope],
             Membership::SShape { start, end }
             | Membership::ZShape { start, end }
-            | Membership::SemiEllipse { start, end } => vec![start, end],
+            | Membership::SemiEllipse { start, end }
+            | Membership::Arc { start, end } => vec![start, end],
+            Membership::Binary { start, direction } => vec![start, direction],
             Membership::PiShape {
                 bottom_left,
                 top_left,
@@ -507,7 +543,14 @@ impl Membership {
     /// A description of the first problem found: a non-finite parameter, vertices out of
     /// order, zero width, or a non-positive spread.
     pub fn check(&self) -> Result<(), String> {
-        let params = self.parameters();
+        let mut params = self.parameters();
+        if let Membership::Binary { direction, .. } = *self {
+            // Only the side of `direction` matters, and fuzzylite writes it as ±inf.
+            if direction.is_nan() {
+                return Err("is a Binary with a NaN direction".to_owned());
+            }
+            params.truncate(1);
+        }
         if let Some(p) = params.iter().find(|p| !p.is_finite()) {
             return Err(format!(
                 "is a {} with a non-finite parameter ({p})",
@@ -584,6 +627,9 @@ impl Membership {
             }
             Membership::SemiEllipse { start, end } if start == end => {
                 return Err(format!("is a SemiEllipse with start == end ({start})"));
+            }
+            Membership::Arc { start, end } if start == end => {
+                return Err(format!("is an Arc with start == end ({start})"));
             }
             Membership::GaussianProduct {
                 sigma_a, sigma_b, ..
@@ -778,6 +824,50 @@ mod tests {
         assert!(m("GaussianProduct", &[0.0, 0.0, 1.0, 1.0]).check().is_err());
         assert_eq!(Membership::from_parameters("ZShape", &[0.0]), None);
         assert_eq!(Membership::from_parameters("Blob", &[0.0, 1.0]), None);
+    }
+
+    #[test]
+    fn every_named_shape_builds_with_its_arity_and_keeps_its_name() {
+        for kind in [
+            "Triangle",
+            "Trapezoid",
+            "Rectangle",
+            "Ramp",
+            "Gaussian",
+            "Bell",
+            "Sigmoid",
+            "SShape",
+            "ZShape",
+            "PiShape",
+            "Cosine",
+            "Spike",
+            "SemiEllipse",
+            "Concave",
+            "SigmoidDifference",
+            "SigmoidProduct",
+            "GaussianProduct",
+            "Arc",
+            "Binary",
+        ] {
+            let n = Membership::arity(kind).expect("a shape");
+            let p: Vec<f64> = (0..n).map(|k| k as f64).collect();
+            let m = Membership::from_parameters(kind, &p).expect("builds");
+            assert_eq!(m.kind(), kind);
+            assert_eq!(m.parameters(), p, "{kind}");
+            assert_eq!(Membership::from_parameters(kind, &p[1..]), None);
+        }
+        let arc = Membership::from_parameters("Arc", &[1.0, 0.0]).expect("a shape");
+        assert_eq!(
+            (arc.degree(1.0), arc.degree(0.0), arc.degree(-1.0)),
+            (0.0, 1.0, 1.0)
+        );
+        assert!((arc.degree(0.5) - 0.75f64.sqrt()).abs() < 1e-15);
+        let bin = Membership::Binary {
+            start: 0.5,
+            direction: f64::NEG_INFINITY,
+        };
+        bin.check().expect("an infinite direction is fine");
+        assert_eq!((bin.degree(0.5), bin.degree(0.6)), (1.0, 0.0));
     }
 
     #[test]

@@ -131,3 +131,23 @@ pub(crate) fn gaussian_product(
     };
     a * b
 }
+
+/// fuzzylite's `Arc`: with `r = e - s` the circle of radius `|r|` centred at `e`, from 0 at
+/// `s` to 1 at `e`; 1 beyond `e`, 0 before `s`. The radicand is kept non-negative (rounding
+/// at `s`).
+#[inline]
+pub(crate) fn arc(s: f64, e: f64, x: f64) -> f64 {
+    let r = e - s;
+    let between = if s < e {
+        s <= x && x <= e
+    } else {
+        e <= x && x <= s
+    };
+    if between {
+        (r * r - (x - e) * (x - e)).max(0.0).sqrt() / r.abs()
+    } else if (s < e && x > e) || (s > e && x < e) {
+        1.0
+    } else {
+        0.0
+    }
+}

@@ -18,7 +18,7 @@
 //! variable, so that engines round-trip exactly.
 //!
 //! [`Engine::to_fis`](crate::Engine::to_fis) refuses, with [`FuzzyError::Unsupported`], what MATLAB cannot express:
-//! rectangle, ramp, cosine, spike, semi-ellipse and concave terms, several rule blocks with different operators, antecedents that
+//! rectangle, ramp, cosine, spike, semi-ellipse, concave, arc and binary terms, several rule blocks with different operators, antecedents that
 //! are not a flat AND or OR of propositions (one per input at most), bounded-sum aggregation,
 //! midpoint-grid (fuzzylite) sampled defuzzifiers and the exact ones other than the centroid.
 

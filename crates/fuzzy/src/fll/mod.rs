@@ -14,10 +14,10 @@
 //! `default: error`) and `frta-smooth-knots: N`.
 //!
 //! Not supported, refused with [`FuzzyError::Unsupported`]: Takagi-Sugeno outputs and
-//! defuzzifiers, the term shapes Arc, Binary, Discrete and Function (every other shape of
-//! fuzzylite 7 is read: Triangle, Trapezoid, Rectangle, Ramp, Gaussian, Bell, Sigmoid, SShape,
-//! ZShape, PiShape, Cosine, Spike, SemiEllipse, Concave, SigmoidDifference, SigmoidProduct and
-//! GaussianProduct, with fuzzylite's formulas and parameter order), term heights other than 1, hedges other than `not`, activation methods other than
+//! defuzzifiers, the term shapes Discrete and Function (every other shape of fuzzylite is
+//! read: Triangle, Trapezoid, Rectangle, Ramp, Gaussian, Bell, Sigmoid, SShape, ZShape,
+//! PiShape, Cosine, Spike, SemiEllipse, Concave, SigmoidDifference, SigmoidProduct,
+//! GaussianProduct, Arc and Binary, with fuzzylite's formulas and parameter order), term heights other than 1, hedges other than `not`, activation methods other than
 //! General, aggregation and norm operators other than those of [`crate::TNorm`],
 //! [`crate::SNorm`], [`crate::Implication`] and [`crate::Aggregation`], disabled variables or
 //! rule blocks, `lock-previous: true` (it needs state an immutable engine does not keep), and

@@ -16,7 +16,7 @@ pub(crate) fn name() -> impl Strategy<Value = String> {
 
 /// Every shape (those `.fis` lacks are turned into triangles or Gaussians for it).
 pub(crate) fn membership() -> impl Strategy<Value = Membership> {
-    (0.0f64..0.3, 0.0f64..0.3, 0.05f64..0.4, 0usize..17).prop_map(|(a, w1, w2, k)| {
+    (0.0f64..0.3, 0.0f64..0.3, 0.05f64..0.4, 0usize..19).prop_map(|(a, w1, w2, k)| {
         let (b, c) = (a + w1, a + w1 + w2);
         match k {
             0 => Membership::Triangle { a, b, c },
@@ -65,6 +65,18 @@ pub(crate) fn membership() -> impl Strategy<Value = Membership> {
                 rising: 20.0 * w2,
                 falling: -30.0 * w2,
                 right: c,
+            },
+            17 => Membership::Arc {
+                start: if w1 > 0.15 { a } else { c },
+                end: b,
+            },
+            18 => Membership::Binary {
+                start: b,
+                direction: if w1 > 0.15 {
+                    f64::INFINITY
+                } else {
+                    f64::NEG_INFINITY
+                },
             },
             _ => Membership::GaussianProduct {
                 mean_a: a,
@@ -121,6 +133,8 @@ pub(crate) fn engine(fis: bool) -> impl Strategy<Value = EngineBuilder> {
                 | Membership::Spike { .. }
                 | Membership::SemiEllipse { .. }
                 | Membership::Concave { .. }
+                | Membership::Arc { .. }
+                | Membership::Binary { .. }
                     if fis =>
                 {
                     Membership::Gaussian {
