@@ -19,7 +19,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use common::robustness::{FORMAT, Measure, PREFIX, Row};
-use common::rows::ShardFile;
+use common::rows::Study;
 use frta::sim::paper;
 use frta::sim::{Arrivals, Comm, Shard, SimConfig};
 
@@ -170,23 +170,14 @@ fn run(a: &Args) -> Result<(), String> {
         );
     }
     if let Some(shard) = a.shard {
-        let file = ShardFile {
-            format: FORMAT.into(),
-            version: env!("CARGO_PKG_VERSION").into(),
+        let study = Study {
+            format: FORMAT,
+            prefix: PREFIX,
             seed: a.seed,
             runs: a.runs,
-            shard,
-            total_rows: pts.len(),
-            fingerprint: common::rows::fingerprint(pts.iter().map(|p| p.1.as_str())),
             command: command(a),
-            rows,
         };
-        common::rows::write(&a.out, PREFIX, &file)?;
-        println!(
-            "Shard {shard}: {} points in {}",
-            file.rows.len(),
-            a.out.display()
-        );
+        study.write_shard(&a.out, shard, pts.iter().map(|p| p.1.as_str()), rows)?;
         return Ok(());
     }
     common::robustness::write(&rows, a.runs, a.seed, &command(a), &a.out, &a.doc)?;

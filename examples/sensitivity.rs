@@ -20,7 +20,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use clap::Parser;
-use common::rows::ShardFile;
+use common::rows::Study;
 use common::sensitivity::{FORMAT, PREFIX, Row};
 use frta::alloc::{
     Acceptance, AllocError, Allocator, Capability, Evaluation, Fcfs, Fia, Frta, Ifis, Order,
@@ -431,23 +431,14 @@ fn run(a: &Args) -> Result<(), String> {
         );
     }
     if let Some(shard) = a.shard {
-        let file = ShardFile {
-            format: FORMAT.into(),
-            version: env!("CARGO_PKG_VERSION").into(),
+        let study = Study {
+            format: FORMAT,
+            prefix: PREFIX,
             seed: a.seed,
             runs: a.runs,
-            shard,
-            total_rows: alts.len(),
-            fingerprint: fingerprint(&alts),
             command: command(a),
-            rows,
         };
-        common::rows::write(&a.out, PREFIX, &file)?;
-        println!(
-            "Shard {shard}: {} rows in {}",
-            file.rows.len(),
-            a.out.display()
-        );
+        study.write_shard(&a.out, shard, alts.iter().map(|x| x.name), rows)?;
         return Ok(());
     }
     let doc = &a.doc;
@@ -460,11 +451,6 @@ fn run(a: &Args) -> Result<(), String> {
         doc.display()
     );
     Ok(())
-}
-
-/// A fingerprint of the study: its alternatives' names, in order.
-fn fingerprint(alts: &[Alternative]) -> String {
-    common::rows::fingerprint(alts.iter().map(|a| a.name))
 }
 
 /// The report under one alternative: the defaults' cells, with the affected ones rerun.

@@ -176,3 +176,49 @@ pub fn command(example: &str, runs: u64, seed: u64, doc: &Path) -> String {
     }
     c
 }
+
+/// What identifies a study's shards: its format, file prefix, seed, runs and command line.
+#[derive(Debug, Clone)]
+pub struct Study<'a> {
+    /// The format (`frta-sensitivity/1`, ...).
+    pub format: &'a str,
+    /// The shard files' prefix.
+    pub prefix: &'a str,
+    /// The master seed.
+    pub seed: u64,
+    /// Runs per cell.
+    pub runs: u64,
+    /// The command that makes the whole study.
+    pub command: String,
+}
+
+impl Study<'_> {
+    /// Writes shard `shard`'s `rows` in `dir`, the study's rows being named `names` in order,
+    /// and says so on stdout.
+    pub fn write_shard<'n, R: Serialize>(
+        &self,
+        dir: &Path,
+        shard: Shard,
+        names: impl ExactSizeIterator<Item = &'n str>,
+        rows: Vec<R>,
+    ) -> Result<(), String> {
+        let file = ShardFile {
+            format: self.format.to_owned(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            seed: self.seed,
+            runs: self.runs,
+            shard,
+            total_rows: names.len(),
+            fingerprint: fingerprint(names),
+            command: self.command.clone(),
+            rows,
+        };
+        write(dir, self.prefix, &file)?;
+        println!(
+            "Shard {shard}: {} rows in {}",
+            file.rows.len(),
+            dir.display()
+        );
+        Ok(())
+    }
+}
