@@ -154,13 +154,7 @@ fn the_readers_refuse_every_bad_file_with_one_line() {
                 };
                 r.map(|_| ()).map_err(|e| e.to_string())
             });
-            if name.contains("bom_ok") {
-                assert!(result.is_ok(), "{name}: {result:?}");
-            } else {
-                let e = result.expect_err(&name);
-                assert_eq!(e.lines().count(), 1, "{name}: {e}");
-                assert!(e.chars().count() < 400, "{name}: a long message: {e}");
-            }
+            expect_outcome(&name, result);
         }
     }
     for path in files("tests/corpus/scenarios") {
@@ -170,13 +164,7 @@ fn the_readers_refuse_every_bad_file_with_one_line() {
                 .map(|_| ())
                 .map_err(|e| e.to_string())
         });
-        if name.contains("bom_ok") {
-            assert!(result.is_ok(), "{name}: {result:?}");
-        } else {
-            let e = result.expect_err(&name);
-            assert_eq!(e.lines().count(), 1, "{name}: {e}");
-            assert!(e.chars().count() < 400, "{name}: a long message: {e}");
-        }
+        expect_outcome(&name, result);
     }
 }
 
@@ -230,4 +218,15 @@ fn a_huge_bad_token_is_quoted_short() {
         .no_fire_regions(usize::MAX)
         .expect_err("too large a grid");
     assert!(e.to_string().contains("exceeds the limit"), "{e}");
+}
+
+/// A `bom_ok` file reads; any other corpus file is refused with one short line.
+fn expect_outcome(name: &str, result: Result<(), String>) {
+    if name.contains("bom_ok") {
+        assert!(result.is_ok(), "{name}: {result:?}");
+    } else {
+        let e = result.expect_err(name);
+        assert_eq!(e.lines().count(), 1, "{name}: {e}");
+        assert!(e.chars().count() < 400, "{name}: a long message: {e}");
+    }
 }
