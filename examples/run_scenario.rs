@@ -45,6 +45,13 @@ struct Args {
     /// the ticks the file gives.
     #[arg(long, value_name = "RATE", value_parser = positive)]
     arrivals: Option<f64>,
+    /// Mission tokens: 1 (the paper's model), a count of regions or 'auto' (one region per
+    /// 50 robots): the scale-out mode, one token per region of the world.
+    #[arg(long, default_value = "1", value_parser = tokens)]
+    tokens: frta::sim::Tokens,
+    /// Hand-overs (with their visits) allowed in one tick, per token (the paper's: 1).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=i64::from(frta::sim::MAX_HOPS_PER_TICK)))]
+    hops_per_tick: u32,
     /// Output folder for results.json and results.csv (created; checked before any run).
     #[arg(long, value_parser = common::out_dir)]
     out: Option<PathBuf>,
@@ -54,6 +61,10 @@ struct Args {
     /// Run only shard I (from 0) of N; needs --out.
     #[arg(long, value_parser = common::shard, value_name = "I/N", requires = "out")]
     shard: Option<Shard>,
+}
+
+fn tokens(s: &str) -> Result<frta::sim::Tokens, String> {
+    s.parse().map_err(|e: frta::sim::SimError| e.to_string())
 }
 
 fn positive(s: &str) -> Result<f64, String> {
@@ -83,6 +94,11 @@ fn experiment(a: &Args, scenario: Arc<Scenario>) -> (Experiment, &'static str) {
         arrivals: a
             .arrivals
             .map_or(Arrivals::Scenario, |rate| Arrivals::Poisson { rate }),
+        tokens: a.tokens,
+        comm: frta::sim::Comm {
+            hops_per_tick: a.hops_per_tick,
+            ..frta::sim::Comm::default()
+        },
         ..config
     };
     let cells = a
@@ -112,7 +128,14 @@ fn run(a: &Args) -> Result<(), String> {
     let scenario = Arc::new(Scenario::from_path(&a.file).map_err(|e| e.to_string())?);
     let (exp, condition) = experiment(a, scenario.clone());
     if let (Some(shard), Some(dir)) = (a.shard, &a.out) {
-        let settings = serde_json::json!({ "condition": condition });
+        let mut settings = serde_json::json!({ "condition": condition });
+        // Recorded only when not the paper's, so that earlier shard files still merge.
+        if a.tokens != frta::sim::Tokens::One {
+            settings["tokens"] = serde_json::to_value(a.tokens).map_err(|e| e.to_string())?;
+        }
+        if a.hops_per_tick != 1 {
+            settings["hops_per_tick"] = a.hops_per_tick.into();
+        }
         let jobs = common::shards::run_shard(&exp, shard, "run_scenario", settings, dir)?;
         println!(
             "Shard {shard}: {jobs} runs; run reports and manifest in {}",

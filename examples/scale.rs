@@ -4,15 +4,22 @@
 //!
 //! ```text
 //! cargo run --release --example scale -- --robots N --tasks M [--ticks T] [--algorithm FRTA]
-//!     [--seed S] [--density D] [--no-prune]
+//!     [--seed S] [--density D] [--range PX] [--loss P] [--tokens K|auto] [--hops-per-tick H]
+//!     [--no-prune]
 //! cargo run --release --example scale -- --sweep [--ticks T] [--algorithm FRTA] [--out DIR]
 //! ```
+//!
+//! `--tokens` chooses the scale-out mode: one mission token per region of the world (a grid
+//! of about K cells; `auto` is one per 50 robots), the regions run on all cores; 1, the
+//! default, is the paper's single token. `--hops-per-tick` lets each token make H hand-overs
+//! per tick (the paper: 1).
 //!
 //! `--ticks` is the mission length (every robot's resource; 500 as in instance 4 by default).
 //! `--density` is tasks per square pixel (instance 4: 500 / 750²). `--sweep` runs the series
 //! of `docs/benchmarks.md` (robots 10 to 10 000 with ten tasks per robot, i.e. tasks 100 to
 //! 100 000; robots alone at 10 000 tasks; tasks alone at 1 000 robots; instance 4's density),
-//! prints a table with the fitted growth exponents, and writes `scaling.csv`,
+//! each in the paper's mode and with `--tokens auto`, prints a table with the fitted growth
+//! exponents, and writes `scaling.csv`,
 //! `scaling_tasks.svg` and `scaling_robots.svg` to `--out` (default `target/frta-scale`).
 
 use std::path::PathBuf;
@@ -21,7 +28,7 @@ use std::time::Instant;
 
 use frta::alloc::{Allocator, Frta};
 use frta::sim::{
-    NoObserver, RobotSpec, RunReport, Scenario, SimConfig, TaskSpec, WorldSize, simulate,
+    NoObserver, RobotSpec, RunReport, Scenario, SimConfig, TaskSpec, Tokens, WorldSize, simulate,
 };
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
@@ -63,6 +70,13 @@ struct Args {
     /// Probability that a transmission of the token is lost, in [0, 1).
     #[arg(long, default_value_t = 0.0, value_parser = loss)]
     loss: f64,
+    /// Mission tokens: 1 (the paper's model), a count of regions, or 'auto' (one region per
+    /// 50 robots): the scale-out mode, one token per region of the world.
+    #[arg(long, default_value = "1", value_parser = tokens)]
+    tokens: Tokens,
+    /// Hand-overs (with their visits) allowed in one tick, per token (the paper's: 1).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=i64::from(frta::sim::MAX_HOPS_PER_TICK)))]
+    hops_per_tick: u32,
     /// Evaluate every candidate (no pruning of unaffordable tasks; FRTA only).
     #[arg(long)]
     no_prune: bool,
@@ -72,6 +86,10 @@ struct Args {
     /// Output folder of --sweep (created; checked before any run).
     #[arg(long, default_value = "target/frta-scale", value_parser = common::out_dir)]
     out: PathBuf,
+}
+
+fn tokens(s: &str) -> Result<Tokens, String> {
+    s.parse::<Tokens>().map_err(|e| e.to_string())
 }
 
 fn density_free(s: &str) -> Result<f64, String> {
@@ -176,7 +194,7 @@ fn allocator(a: &Args) -> Result<Box<dyn Allocator>, String> {
     frta::alloc::by_name(&a.algorithm).ok_or_else(|| format!("unknown algorithm '{}'", a.algorithm))
 }
 
-fn one(a: &Args, robots: u32, tasks: u32) -> Result<(RunReport, f64), String> {
+fn one(a: &Args, robots: u32, tasks: u32, tokens: Tokens) -> Result<(RunReport, f64), String> {
     let s = scenario(robots, tasks, a.ticks, a.density, a.seed).map_err(|e| e.to_string())?;
     let alg = allocator(a)?;
     let cfg = SimConfig {
@@ -184,8 +202,10 @@ fn one(a: &Args, robots: u32, tasks: u32) -> Result<(RunReport, f64), String> {
         comm: frta::sim::Comm {
             range: a.range,
             loss: a.loss,
+            hops_per_tick: a.hops_per_tick,
             ..frta::sim::Comm::default()
         },
+        tokens,
         ..SimConfig::default()
     };
     let t0 = Instant::now();
@@ -204,21 +224,31 @@ fn main() -> ExitCode {
         return sweep(&a);
     }
     let (robots, tasks) = (a.robots.unwrap_or(1), a.tasks.unwrap_or(1));
-    match one(&a, robots, tasks) {
+    match one(&a, robots, tasks, a.tokens) {
         Ok((r, wall)) => {
             println!(
                 "{robots} robots, {tasks} tasks, {} mission ticks, {}, seed {}",
                 a.ticks, a.algorithm, a.seed
             );
+            let scenario = scenario(robots, tasks, a.ticks, a.density, a.seed);
+            if let Ok(part) = scenario.and_then(|s| frta::sim::Partition::new(&s, a.tokens)) {
+                let (c, rows) = part.grid();
+                println!(
+                    "tokens              {} ({c} x {rows} grid), {} hand-over(s) per tick each",
+                    part.len(),
+                    a.hops_per_tick
+                );
+            }
             println!(
                 "wall time           {wall:.3} s (allocation {:.3} s)",
                 r.runtime_ms / 1e3
             );
             println!("ticks               {}", r.ticks);
             println!(
-                "token passes        {} ({:.0} per second)",
+                "token passes        {} ({:.0} per second, {:.3} per completed task)",
                 r.messages,
-                r.messages as f64 / wall
+                r.messages as f64 / wall,
+                r.messages as f64 / f64::from(r.completed.max(1))
             );
             println!("capability evals    {}", r.evaluations);
             println!(
@@ -269,30 +299,50 @@ fn sweep(a: &Args) -> ExitCode {
         .iter()
         .map(|&m| (1_000, m))
         .collect();
-    let mut csv = String::from("series,robots,tasks,wall_s,passes,evaluations,completed_pct\n");
+    let mut csv = String::from(
+        "series,mode,robots,tasks,tokens,wall_s,passes,evaluations,completed_pct,passes_per_completed\n",
+    );
     let mut results: Vec<Vec<(u32, u32, f64)>> = Vec::new();
     println!(
-        "{:<10} {:>8} {:>8} {:>10} {:>10} {:>12} {:>12} {:>8}",
-        "series", "robots", "tasks", "wall s", "passes", "passes/s", "evaluations", "done %"
+        "{:<7} {:<6} {:>6} {:>7} {:>6} {:>8} {:>7} {:>10} {:>11} {:>7} {:>9}",
+        "series",
+        "mode",
+        "robots",
+        "tasks",
+        "tokens",
+        "wall s",
+        "passes",
+        "passes/s",
+        "evaluations",
+        "done %",
+        "pass/done"
     );
-    for (name, series) in [
-        ("joint", &joint),
-        ("robots", &by_robots),
-        ("tasks", &by_tasks),
+    // Every series in the paper's mode (one token) and the scale-out mode (--tokens auto).
+    for (name, series, mode, tokens) in [
+        ("joint", &joint, "paper", Tokens::One),
+        ("robots", &by_robots, "paper", Tokens::One),
+        ("tasks", &by_tasks, "paper", Tokens::One),
+        ("joint", &joint, "auto", Tokens::Auto),
+        ("robots", &by_robots, "auto", Tokens::Auto),
+        ("tasks", &by_tasks, "auto", Tokens::Auto),
     ] {
         let mut out = Vec::new();
         for &(n, m) in series {
-            match one(a, n, m) {
+            let regions = scenario(n, m, a.ticks, a.density, a.seed)
+                .and_then(|s| frta::sim::Partition::new(&s, tokens))
+                .map_or(0, |p| p.len());
+            match one(a, n, m, tokens) {
                 Ok((r, wall)) => {
+                    let per_done = r.messages as f64 / f64::from(r.completed.max(1));
                     println!(
-                        "{name:<10} {n:>8} {m:>8} {wall:>10.3} {:>10} {:>12.0} {:>12} {:>8.2}",
+                        "{name:<7} {mode:<6} {n:>6} {m:>7} {regions:>6} {wall:>8.3} {:>7} {:>10.0} {:>11} {:>7.2} {per_done:>9.3}",
                         r.messages,
                         r.messages as f64 / wall,
                         r.evaluations,
                         r.completed_pct
                     );
                     csv.push_str(&format!(
-                        "{name},{n},{m},{wall},{},{},{}\n",
+                        "{name},{mode},{n},{m},{regions},{wall},{},{},{},{per_done}\n",
                         r.messages, r.evaluations, r.completed_pct
                     ));
                     out.push((n, m, wall));
@@ -316,10 +366,12 @@ fn sweep(a: &Args) -> ExitCode {
     let k_joint = fit(&results[0], true, 1_000);
     let k_robots = fit(&results[1], false, 10);
     let k_tasks = fit(&results[2], true, 1_000);
+    let k_auto = fit(&results[3], true, 1_000);
     println!("\nmeasured growth exponents (time ~ x^k):");
     println!("  robots and tasks together, 1 000 to 100 000 tasks: k = {k_joint:.2}");
     println!("  robots alone (10 000 tasks), 10 to 10 000 robots:  k = {k_robots:.2}");
     println!("  tasks alone (1 000 robots), 1 000 to 100 000 tasks: k = {k_tasks:.2}");
+    println!("  scale-out (--tokens auto), together, 1 000 to 100 000 tasks: k = {k_auto:.2}");
     let as_xy = |rows: &[(u32, u32, f64)], by_tasks: bool| -> Vec<(f64, f64)> {
         rows.iter()
             .map(|r| (f64::from(if by_tasks { r.1 } else { r.0 }), r.2))
@@ -336,6 +388,10 @@ fn sweep(a: &Args) -> ExitCode {
             (
                 format!("1 000 robots (k = {k_tasks:.2})"),
                 as_xy(&results[2], true),
+            ),
+            (
+                format!("robots = tasks / 10, --tokens auto (k = {k_auto:.2})"),
+                as_xy(&results[3], true),
             ),
         ],
     );

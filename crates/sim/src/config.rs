@@ -3,7 +3,7 @@
 use frta_alloc::CostModel;
 use serde::{Deserialize, Serialize};
 
-use crate::{Arrivals, Comm, FailureModel, SimError};
+use crate::{Arrivals, Comm, FailureModel, SimError, Tokens};
 
 /// How a moving robot arrives at its task.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -130,6 +130,10 @@ pub struct SimConfig {
     /// When the tasks become known (the paper's: all at the start).
     #[serde(default)]
     pub arrivals: Arrivals,
+    /// How many mission tokens the team has (the paper's: one). More is the scale-out mode:
+    /// one token per region of the world ([`crate::Partition`]).
+    #[serde(default)]
+    pub tokens: Tokens,
 }
 
 impl Default for SimConfig {
@@ -147,6 +151,7 @@ impl Default for SimConfig {
             utilization: Utilization::default(),
             comm: Comm::default(),
             arrivals: Arrivals::default(),
+            tokens: Tokens::default(),
         }
     }
 }
@@ -174,6 +179,7 @@ impl SimConfig {
     pub fn validate(&self) -> Result<(), SimError> {
         self.failures.validate()?;
         self.comm.validate()?;
+        self.tokens.validate()?;
         self.arrivals.validate()
     }
 }

@@ -82,6 +82,7 @@ impl FailureModel {
         t: u32,
         robots: &[RobotState],
         scope: FailureScope,
+        team: usize,
         rng: &mut ChaCha8Rng,
         out: &mut Vec<usize>,
     ) {
@@ -89,7 +90,7 @@ impl FailureModel {
         // Who may fail: every alive robot, or (scope) those whose mission is not over.
         let may = |r: &RobotState| r.alive && (scope == FailureScope::WholeRun || r.resource > 0);
         let tf = f64::from(t);
-        let p = robots.len() as f64;
+        let p = team as f64;
         match *self {
             FailureModel::None => {}
             FailureModel::PerRobot { h } | FailureModel::PDivided { h } => {

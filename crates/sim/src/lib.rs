@@ -18,6 +18,7 @@ mod observer;
 pub mod paper;
 mod pass;
 mod radio;
+mod regions;
 mod report;
 pub mod rng;
 mod robot;
@@ -38,6 +39,9 @@ pub use experiment::{
 pub use failure::{DEFAULT_H, FailureModel};
 pub use ledger::TaskStatus;
 pub use observer::{NoObserver, Observer, PassEvent, WorldView};
+pub use regions::{
+    AUTO_ROBOTS_PER_TOKEN, MAX_TOKENS, Partition, Region, Regions, Tokens, region_seed,
+};
 pub use report::{RunReport, TypeCompletion};
 pub use robot::{Job, Phase, RobotState};
 pub use scenario::{MAX_MISSION_TICKS, RobotSpec, Scenario, TaskSpec, WorldSize};

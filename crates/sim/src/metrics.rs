@@ -83,6 +83,21 @@ impl World<'_> {
         }
     }
 
+    /// Sum over completed tasks of the responsible robot's affinity (Eq. 2's numerator).
+    pub(crate) fn affinity_sum(&self) -> f64 {
+        self.scenario
+            .tasks
+            .iter()
+            .zip(self.ledger.status())
+            .filter_map(|(task, status)| match *status {
+                TaskStatus::Completed { robot, .. } => {
+                    Some(self.robots[robot].affinity[task.target_type])
+                }
+                _ => None,
+            })
+            .sum()
+    }
+
     /// The report of the finished run.
     #[must_use]
     pub fn into_report(self) -> RunReport {

@@ -53,10 +53,20 @@ pub trait Observer {
     ) {
         let _ = (tick, robot, released, reissued_to);
     }
+
+    /// Whether this observer ignores every event, so that a run may skip telling it (the
+    /// scale-out mode then runs its regions on all cores). `false` unless overridden.
+    fn is_silent(&self) -> bool {
+        false
+    }
 }
 
 /// The observer that does nothing.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct NoObserver;
 
-impl Observer for NoObserver {}
+impl Observer for NoObserver {
+    fn is_silent(&self) -> bool {
+        true
+    }
+}

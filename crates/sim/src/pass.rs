@@ -19,9 +19,15 @@ impl World<'_> {
             self.tick,
             &self.robots,
             self.config.failure_scope,
+            self.team_size,
             &mut self.streams.failure,
             &mut failing,
         );
+        for i in self.injected.drain(..) {
+            if self.robots[i].alive && !failing.contains(&i) {
+                failing.push(i);
+            }
+        }
         for &i in &failing {
             let r = &mut self.robots[i];
             if self.config.partial_work == PartialWork::Resumed

@@ -24,6 +24,8 @@ pub enum Stream {
     Comm = 5,
     /// Tasks that arrive (Poisson arrivals of generated scenarios).
     Arrivals = 6,
+    /// The seeds of the regions of the scale-out mode ([`crate::Tokens`]).
+    Region = 7,
 }
 
 pub use frta_rng::splitmix64;

@@ -3,10 +3,16 @@
 use frta_alloc::Allocator;
 
 use crate::observer::Observer;
-use crate::{RunReport, Scenario, SimConfig, SimError, World};
+use crate::{Partition, Regions, RunReport, Scenario, SimConfig, SimError, Tokens, World};
 
 /// One simulation run: a scenario, an allocator, a configuration and a run seed; the loop
 /// over [`World::step_observed`] until the run ends.
+///
+/// With [`SimConfig::tokens`] other than [`Tokens::One`] (the scale-out mode) the world is
+/// cut into regions, one token each ([`Partition`], [`Regions`]); a partition of one region is
+/// the one-token run itself. Regions run on all cores when `observer` is silent
+/// ([`Observer::is_silent`]); otherwise one after the other, tick by tick, each telling
+/// `observer` its own events.
 ///
 /// ```
 /// use frta_sim::{Scenario, SimConfig, simulate, NoObserver};
@@ -28,9 +34,42 @@ pub fn simulate(
     run: u64,
     observer: &mut dyn Observer,
 ) -> Result<RunReport, SimError> {
+    if config.tokens != Tokens::One {
+        let partition = Partition::new(scenario, config.tokens)?;
+        if partition.len() > 1 {
+            return simulate_regions(
+                scenario,
+                &partition,
+                allocator,
+                config,
+                (run_seed, run),
+                observer,
+            );
+        }
+    }
     let mut world = World::new(scenario, allocator, config, run_seed, run)?;
     while !world.is_done() {
         world.step_observed(observer)?;
     }
     Ok(world.into_report())
+}
+
+/// The scale-out run of [`simulate`].
+fn simulate_regions(
+    scenario: &Scenario,
+    partition: &Partition,
+    allocator: &dyn Allocator,
+    config: &SimConfig,
+    (run_seed, run): (u64, u64),
+    observer: &mut dyn Observer,
+) -> Result<RunReport, SimError> {
+    let mut regions = Regions::new(scenario, partition, allocator, config, run_seed, run)?;
+    if observer.is_silent() {
+        regions.run()?;
+    } else {
+        while !regions.is_done() {
+            regions.step_observed(observer)?;
+        }
+    }
+    Ok(regions.report())
 }

@@ -80,6 +80,11 @@ pub struct World<'a> {
     pub(crate) ledger: Ledger,
     pub(crate) visit: VisitScratch,
     pub(crate) failing: Vec<usize>,
+    /// Robots to fail at the start of the next tick ([`World::fail_next_tick`]).
+    pub(crate) injected: Vec<usize>,
+    /// The team size the failure model divides by: this world's robots, or the whole
+    /// team's when this world is one region of a scale-out run.
+    pub(crate) team_size: usize,
     /// Arrivals and deadlines still to come; token positions to tasks.
     pub(crate) arrivals: crate::arrivals::Schedule,
     /// The radio's state and counts.
@@ -178,6 +183,8 @@ impl<'a> World<'a> {
             arrivals,
             visit,
             failing: Vec::new(),
+            injected: Vec::new(),
+            team_size: scenario.robots.len(),
             radio: crate::radio::Radio::default(),
             reward: (config.reward == crate::Reward::FrtaCapability)
                 .then(frta_fuzzy::presets::frta),
@@ -276,6 +283,25 @@ impl<'a> World<'a> {
             .binary_search_by_key(&id.0, |e| e.0)
             .ok()
             .map(|k| self.index[k].1)
+    }
+
+    /// Fails robot `id` at the start of the next tick, as a scheduled failure would
+    /// (Algorithm 2: its tasks released, the token re-issued if it holds it). A robot that
+    /// has failed by then is left alone.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] if no robot has this id.
+    pub fn fail_next_tick(&mut self, id: frta_token::RobotId) -> Result<(), SimError> {
+        let i = self.robots.iter().position(|r| r.id == id).ok_or_else(|| {
+            SimError::InvalidParameter {
+                name: "robot",
+                reason: format!("{id} is not in the scenario"),
+            }
+        })?;
+        if !self.injected.contains(&i) {
+            self.injected.push(i);
+        }
+        Ok(())
     }
 
     /// Whether the run has ended.

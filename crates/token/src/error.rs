@@ -71,6 +71,25 @@ pub enum TokenError {
     /// A policy chose a robot outside the unvisited list.
     #[error("the next-holder policy chose {0}, which is not unvisited")]
     BadPolicyChoice(RobotId),
+    /// A robot of one token claiming a task of another ([`crate::TokenSet`]).
+    #[error("{task} belongs to another token than {robot}'s")]
+    ForeignTask {
+        /// The task.
+        task: TaskId,
+        /// The robot.
+        robot: RobotId,
+    },
+    /// A token index past the set's end ([`crate::TokenSet`]).
+    #[error("no token {index}: the set has {tokens}")]
+    NoSuchToken {
+        /// The index asked for.
+        index: usize,
+        /// The number of tokens.
+        tokens: usize,
+    },
+    /// More tokens than a [`crate::TokenSet`] may hold.
+    #[error("more than {0} tokens")]
+    TooManyTokens(usize),
     /// A deserialised token whose parts disagree.
     #[error("inconsistent token: {0}")]
     Inconsistent(String),

@@ -6,9 +6,11 @@ mod error;
 mod ids;
 #[cfg(feature = "serde")]
 mod serde_impl;
+mod set;
 mod token;
 
 pub use error::TokenError;
 pub use ids::{RobotId, RobotStatus, TaskId};
 pub use rand_core;
+pub use set::{MAX_TOKENS, TokenSet};
 pub use token::{FailureReport, MissionToken, NextHolderPolicy, SmallestId, UniformRandom};

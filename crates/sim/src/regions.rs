@@ -1,0 +1,548 @@
+//! The scale-out mode: one mission token per region of the world (docs/design.md, "Scale-out").
+//!
+//! The paper's model has one token and one hand-over per tick, so a team allocates at most a
+//! couple of tasks per tick whatever its size. Here the world is cut into a grid of regions;
+//! each region has its own token over its own robots and tasks, run as a [`World`] of its own
+//! with its own random streams. Regions share nothing while they run, so they run on all
+//! cores at once and the result does not depend on the thread count.
+
+use std::str::FromStr;
+
+use frta_alloc::Allocator;
+use frta_token::{MissionToken, TokenSet};
+use rand_chacha::rand_core::Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::observer::Observer;
+use crate::rng::{Stream, splitmix64};
+use crate::{RunReport, Scenario, SimConfig, SimError, TypeCompletion, Utilization, World};
+
+/// The most tokens (regions) a run may have.
+pub const MAX_TOKENS: u32 = 1 << 16;
+
+/// The robots per token that [`Tokens::Auto`] aims at. Measured (docs/benchmarks.md,
+/// "Scale-out"): at instance 4's density a token with about 50 robots allocates all its tasks
+/// well within 1 000 ticks, while larger regions pay for longer candidate lists and smaller
+/// ones for more imbalance between regions.
+pub const AUTO_ROBOTS_PER_TOKEN: u32 = 50;
+
+/// How many mission tokens a run has.
+///
+/// The default is the paper's: one token for the whole team. With more, the world is cut into
+/// regions, each with its own token ([`Partition`]).
+///
+/// In JSON: `"one"`, `"auto"` or `{"count": 16}`; on command lines ([`FromStr`]): `1`,
+/// `auto` or a count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum Tokens {
+    /// One token (the paper's model; the default).
+    #[default]
+    One,
+    /// About this many regions, each with its own token (a grid of cells; cells without
+    /// robots or without tasks are merged into their nearest neighbour, so there may be
+    /// fewer).
+    Count(u32),
+    /// One region per [`AUTO_ROBOTS_PER_TOKEN`] robots.
+    Auto,
+}
+
+impl Tokens {
+    /// The number of grid cells asked for a team of `robots`.
+    #[must_use]
+    pub fn cells(self, robots: usize) -> u32 {
+        match self {
+            Tokens::One => 1,
+            Tokens::Count(k) => k.clamp(1, MAX_TOKENS),
+            Tokens::Auto => {
+                let k = robots.div_ceil(AUTO_ROBOTS_PER_TOKEN as usize);
+                u32::try_from(k).unwrap_or(MAX_TOKENS).clamp(1, MAX_TOKENS)
+            }
+        }
+    }
+
+    /// Checks the count.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for a count of 0 or above [`MAX_TOKENS`].
+    pub fn validate(self) -> Result<(), SimError> {
+        match self {
+            Tokens::Count(k) if k == 0 || k > MAX_TOKENS => Err(SimError::InvalidParameter {
+                name: "tokens",
+                reason: format!("must be from 1 to {MAX_TOKENS} (frta_sim::MAX_TOKENS), got {k}"),
+            }),
+            _ => Ok(()),
+        }
+    }
+}
+
+impl FromStr for Tokens {
+    type Err = SimError;
+
+    fn from_str(s: &str) -> Result<Self, SimError> {
+        let t = match s.trim() {
+            "auto" => Tokens::Auto,
+            "1" | "one" => Tokens::One,
+            n => Tokens::Count(n.parse().map_err(|_| SimError::InvalidParameter {
+                name: "tokens",
+                reason: format!("'{}' is neither 'auto' nor a count", crate::error::short(n)),
+            })?),
+        };
+        t.validate()?;
+        Ok(t)
+    }
+}
+
+/// One region of a [`Partition`]: a grid cell (with the cells merged into it), its robots,
+/// its tasks, and the scenario of that part alone.
+#[derive(Debug, Clone)]
+pub struct Region {
+    /// Column and row of the region's grid cell.
+    pub cell: (u32, u32),
+    /// The region's robots, as indices into the whole scenario's robots.
+    pub robots: Vec<usize>,
+    /// The region's tasks, as indices into the whole scenario's tasks.
+    pub tasks: Vec<usize>,
+    /// The scenario of the region: the whole world, the region's robots and tasks (ids kept),
+    /// in the whole scenario's order.
+    pub scenario: Scenario,
+}
+
+/// The world cut into regions, one token each.
+///
+/// The cut is a grid of `columns x rows` cells of equal size, about as many as asked and as
+/// square as the world allows. A robot belongs to the cell of its start position, a task to
+/// the cell of its position. A cell without robots gives its tasks to the nearest cell (by
+/// centre distance, then lowest index) that has robots; then a cell without tasks gives its
+/// robots to the nearest cell that has tasks (if any has). Robots never change region: a
+/// robot claims only its region's tasks, so a failed robot's tasks go back to the token that
+/// owns them.
+///
+/// ```
+/// use frta_sim::{Partition, Scenario, Tokens};
+/// let scenario = Scenario::paper_instance(4)?;
+/// let part = Partition::new(&scenario, Tokens::Count(4))?;
+/// assert!(part.len() >= 1 && part.len() <= 4);
+/// let robots: usize = part.regions().iter().map(|r| r.robots.len()).sum();
+/// let tasks: usize = part.regions().iter().map(|r| r.tasks.len()).sum();
+/// assert_eq!((robots, tasks), (scenario.robots.len(), scenario.tasks.len()));
+/// # Ok::<(), frta_sim::SimError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Partition {
+    regions: Vec<Region>,
+    columns: u32,
+    rows: u32,
+}
+
+impl Partition {
+    /// Cuts `scenario`'s world for `tokens`.
+    ///
+    /// # Errors
+    /// [`SimError::Invalid`] for an invalid scenario, [`SimError::InvalidParameter`] for an
+    /// invalid count.
+    pub fn new(scenario: &Scenario, tokens: Tokens) -> Result<Self, SimError> {
+        scenario.validate()?;
+        tokens.validate()?;
+        let want = tokens.cells(scenario.robots.len());
+        let (w, h) = (scenario.world.width, scenario.world.height);
+        let columns = ((f64::from(want) * w / h).sqrt().round() as u32).clamp(1, want);
+        let rows = want.div_ceil(columns).max(1);
+        let cell_of = |x: f64, y: f64| {
+            let c = ((x / w * f64::from(columns)) as u32).min(columns - 1);
+            let r = ((y / h * f64::from(rows)) as u32).min(rows - 1);
+            (r * columns + c) as usize
+        };
+        let n = (columns * rows) as usize;
+        let mut robots = vec![Vec::new(); n];
+        let mut tasks = vec![Vec::new(); n];
+        for (i, r) in scenario.robots.iter().enumerate() {
+            robots[cell_of(r.x, r.y)].push(i);
+        }
+        for (k, t) in scenario.tasks.iter().enumerate() {
+            tasks[cell_of(t.x, t.y)].push(k);
+        }
+        let centre = |c: usize| {
+            let (col, row) = (c as u32 % columns, c as u32 / columns);
+            (f64::from(col) + 0.5, f64::from(row) + 0.5)
+        };
+        merge_empty(&mut tasks, &robots, &centre);
+        merge_empty(&mut robots, &tasks, &centre);
+        let occupied: Vec<usize> = (0..n).filter(|&c| !robots[c].is_empty()).collect();
+        let regions = occupied
+            .into_iter()
+            .map(|c| {
+                let (mut rs, mut ts) = (
+                    std::mem::take(&mut robots[c]),
+                    std::mem::take(&mut tasks[c]),
+                );
+                rs.sort_unstable();
+                ts.sort_unstable();
+                Region {
+                    cell: (c as u32 % columns, c as u32 / columns),
+                    scenario: Scenario {
+                        name: format!("{} (region {c})", scenario.name),
+                        robots: rs.iter().map(|&i| scenario.robots[i].clone()).collect(),
+                        tasks: ts.iter().map(|&k| scenario.tasks[k].clone()).collect(),
+                        description: scenario.description.clone(),
+                        source: scenario.source.clone(),
+                        world: scenario.world,
+                        mission_ticks: scenario.mission_ticks,
+                        affinity: scenario.affinity.clone(),
+                    },
+                    robots: rs,
+                    tasks: ts,
+                }
+            })
+            .collect();
+        Ok(Partition {
+            regions,
+            columns,
+            rows,
+        })
+    }
+
+    /// The regions, in grid order (row by row).
+    #[must_use]
+    pub fn regions(&self) -> &[Region] {
+        &self.regions
+    }
+
+    /// The number of regions (tokens).
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.regions.len()
+    }
+
+    /// Whether there is no region (never, for a valid scenario: it has a robot).
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.regions.is_empty()
+    }
+
+    /// The grid's columns and rows.
+    #[must_use]
+    pub fn grid(&self) -> (u32, u32) {
+        (self.columns, self.rows)
+    }
+}
+
+/// Gives the items of every cell with no `owners` to the nearest cell that has owners (by
+/// centre distance, ties to the lowest index); nothing moves if no cell has owners.
+fn merge_empty(
+    items: &mut [Vec<usize>],
+    owners: &[Vec<usize>],
+    centre: &dyn Fn(usize) -> (f64, f64),
+) {
+    let holders: Vec<usize> = (0..owners.len())
+        .filter(|&c| !owners[c].is_empty())
+        .collect();
+    if holders.is_empty() {
+        return;
+    }
+    for c in 0..items.len() {
+        if !owners[c].is_empty() || items[c].is_empty() {
+            continue;
+        }
+        let (x, y) = centre(c);
+        let to = holders
+            .iter()
+            .copied()
+            .min_by(|&a, &b| {
+                let d = |o: usize| {
+                    let (ox, oy) = centre(o);
+                    (ox - x).powi(2) + (oy - y).powi(2)
+                };
+                d(a).total_cmp(&d(b)).then(a.cmp(&b))
+            })
+            .unwrap_or(c);
+        let moved = std::mem::take(&mut items[c]);
+        items[to].extend(moved);
+    }
+}
+
+/// The run seed of region `k` of a run seeded with `run_seed`: its own stream, so that every
+/// region draws independently and no draw of the one-token mode shifts.
+#[must_use]
+pub fn region_seed(run_seed: u64, k: usize) -> u64 {
+    let mut rng = crate::rng::stream(run_seed, Stream::Region);
+    let base = rng.next_u64();
+    splitmix64(base ^ splitmix64(k as u64))
+}
+
+/// One run in the scale-out mode: a [`World`] per region of a [`Partition`].
+///
+/// ```
+/// use frta_sim::{Partition, Regions, Scenario, SimConfig, Tokens};
+/// let scenario = Scenario::paper_instance(4)?;
+/// let part = Partition::new(&scenario, Tokens::Count(4))?;
+/// let frta = frta_alloc::Frta::new();
+/// let config = SimConfig::default();
+/// let mut run = Regions::new(&scenario, &part, &frta, &config, 7, 0)?;
+/// run.run()?;
+/// let report = run.report();
+/// assert_eq!(report.tasks, 500);
+/// run.token_set()?.check_invariants()?; // the tokens still partition the mission
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub struct Regions<'a> {
+    scenario: &'a Scenario,
+    partition: &'a Partition,
+    config: &'a SimConfig,
+    worlds: Vec<World<'a>>,
+    seed: u64,
+    run: u64,
+}
+
+impl std::fmt::Debug for Regions<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Regions")
+            .field("scenario", &self.scenario.name)
+            .field("regions", &self.worlds.len())
+            .field("tick", &self.tick())
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> Regions<'a> {
+    /// A run of `scenario`, cut by `partition` (made from the same scenario), with
+    /// `allocator` under `config`; region `k` is seeded with [`region_seed`]`(run_seed, k)`.
+    ///
+    /// # Errors
+    /// As [`World::new`]; [`SimError::InvalidParameter`] if the partition does not cover
+    /// the scenario's robots and tasks.
+    pub fn new(
+        scenario: &'a Scenario,
+        partition: &'a Partition,
+        allocator: &'a dyn Allocator,
+        config: &'a SimConfig,
+        run_seed: u64,
+        run: u64,
+    ) -> Result<Self, SimError> {
+        let robots: usize = partition.regions.iter().map(|r| r.robots.len()).sum();
+        let tasks: usize = partition.regions.iter().map(|r| r.tasks.len()).sum();
+        if robots != scenario.robots.len() || tasks != scenario.tasks.len() {
+            return Err(SimError::InvalidParameter {
+                name: "partition",
+                reason: format!(
+                    "covers {robots} robots and {tasks} tasks, the scenario has {} and {}",
+                    scenario.robots.len(),
+                    scenario.tasks.len()
+                ),
+            });
+        }
+        let worlds = partition
+            .regions
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                let mut w = World::new(
+                    &r.scenario,
+                    allocator,
+                    config,
+                    region_seed(run_seed, k),
+                    run,
+                )?;
+                w.team_size = scenario.robots.len();
+                Ok(w)
+            })
+            .collect::<Result<Vec<_>, SimError>>()?;
+        Ok(Regions {
+            scenario,
+            partition,
+            config,
+            worlds,
+            seed: run_seed,
+            run,
+        })
+    }
+
+    /// Every unfinished region simulates its next tick, on all cores.
+    ///
+    /// # Errors
+    /// The first region's error, in region order.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        let results: Vec<Result<(), SimError>> = self
+            .worlds
+            .par_iter_mut()
+            .filter(|w| !w.is_done())
+            .map(|w| w.step().map(|_| ()))
+            .collect();
+        results.into_iter().collect()
+    }
+
+    /// Every unfinished region simulates its next tick, one after the other in region order,
+    /// telling `observer` (each region's events and its own [`crate::WorldView`]).
+    ///
+    /// # Errors
+    /// As [`step`](Self::step).
+    pub fn step_observed(&mut self, observer: &mut dyn Observer) -> Result<(), SimError> {
+        for w in self.worlds.iter_mut().filter(|w| !w.is_done()) {
+            w.step_observed(observer)?;
+        }
+        Ok(())
+    }
+
+    /// Runs every region to its end, on all cores (regions never wait for each other).
+    ///
+    /// # Errors
+    /// As [`step`](Self::step).
+    pub fn run(&mut self) -> Result<(), SimError> {
+        let results: Vec<Result<(), SimError>> = self
+            .worlds
+            .par_iter_mut()
+            .map(|w| {
+                while !w.is_done() {
+                    w.step()?;
+                }
+                Ok(())
+            })
+            .collect();
+        results.into_iter().collect()
+    }
+
+    /// Whether every region has ended.
+    #[must_use]
+    pub fn is_done(&self) -> bool {
+        self.worlds.iter().all(World::is_done)
+    }
+
+    /// The last tick simulated by any region.
+    #[must_use]
+    pub fn tick(&self) -> u32 {
+        self.worlds.iter().map(World::tick).max().unwrap_or(0)
+    }
+
+    /// The regions' worlds, in partition order.
+    #[must_use]
+    pub fn worlds(&self) -> &[World<'a>] {
+        &self.worlds
+    }
+
+    /// Mutable access to the regions' worlds (to schedule failures, say).
+    pub fn worlds_mut(&mut self) -> &mut [World<'a>] {
+        &mut self.worlds
+    }
+
+    /// The partition the run uses.
+    #[must_use]
+    pub fn partition(&self) -> &Partition {
+        self.partition
+    }
+
+    /// The regions' tokens as one [`TokenSet`] (copies), whose check extends the token's
+    /// guarantees across regions.
+    ///
+    /// # Errors
+    /// [`SimError::Token`] if two regions' tokens share a robot or a task (a defect).
+    pub fn token_set(&self) -> Result<TokenSet, SimError> {
+        let tokens: Vec<MissionToken> = self.worlds.iter().map(|w| w.token().clone()).collect();
+        Ok(TokenSet::from_tokens(tokens)?)
+    }
+
+    /// The whole run's report, merged from the regions': counts and sums added, means
+    /// weighted, percentiles over all tasks, ticks the longest region's.
+    #[must_use]
+    pub fn report(&self) -> RunReport {
+        merge(
+            self.scenario,
+            self.config,
+            &self.worlds,
+            self.seed,
+            self.run,
+        )
+    }
+}
+
+/// The report of a run made of `worlds`, one per region of `scenario`.
+fn merge(
+    scenario: &Scenario,
+    config: &SimConfig,
+    worlds: &[World<'_>],
+    seed: u64,
+    run: u64,
+) -> RunReport {
+    let parts: Vec<RunReport> = worlds.iter().map(World::report).collect();
+    let mut per_type: Vec<TypeCompletion> = (0..scenario.affinity.target_types())
+        .map(|y| TypeCompletion {
+            target_type: y,
+            completed: 0,
+            total: 0,
+        })
+        .collect();
+    for p in parts.iter().flat_map(|p| &p.per_type) {
+        if let Some(t) = per_type.get_mut(p.target_type) {
+            t.completed += p.completed;
+            t.total += p.total;
+        }
+    }
+    let (mut claim, mut complete) = (Vec::new(), Vec::new());
+    for w in worlds {
+        let (c, d) = w.ledger.latencies();
+        claim.extend(c);
+        complete.extend(d);
+    }
+    let (claim_mean, claim_p95) = crate::report::mean_p95(claim);
+    let (done_mean, done_p95) = crate::report::mean_p95(complete);
+    let sum_u64 = |f: fn(&RunReport) -> u64| parts.iter().map(f).sum::<u64>();
+    let sum_u32 = |f: fn(&RunReport) -> u32| parts.iter().map(f).sum::<u32>();
+    let done = sum_u32(|p| p.completed);
+    let m = scenario.tasks.len();
+    let ticks = worlds.iter().map(World::tick).max().unwrap_or(0);
+    let affinity_sum: f64 = worlds.iter().map(World::affinity_sum).sum();
+    let mission = f64::from(scenario.mission_ticks);
+    RunReport {
+        scenario: scenario.name.clone(),
+        algorithm: parts
+            .first()
+            .map(|p| p.algorithm.clone())
+            .unwrap_or_default(),
+        run,
+        seed,
+        completed: done,
+        tasks: m as u32,
+        completed_pct: if m == 0 {
+            100.0
+        } else {
+            100.0 * f64::from(done) / m as f64
+        },
+        normalized_affinity: if done == 0 {
+            0.0
+        } else {
+            affinity_sum / f64::from(done)
+        },
+        reward_sum: parts.iter().map(|p| p.reward_sum).sum(),
+        resource_utilization: match config.utilization {
+            Utilization::Ticks => f64::from(ticks) / mission,
+            Utilization::ResourceSpent => {
+                let spent: f64 = worlds
+                    .iter()
+                    .flat_map(World::robots)
+                    .map(|r| f64::from(scenario.mission_ticks - r.resource))
+                    .sum();
+                spent / (scenario.robots.len() as f64 * mission)
+            }
+        },
+        messages: sum_u64(|p| p.messages),
+        runtime_ms: parts.iter().map(|p| p.runtime_ms).sum(),
+        per_type,
+        distance_travelled: parts.iter().map(|p| p.distance_travelled).sum(),
+        idle_ticks: sum_u64(|p| p.idle_ticks),
+        failures: sum_u32(|p| p.failures),
+        released_tasks: sum_u32(|p| p.released_tasks),
+        reallocated_tasks: sum_u32(|p| p.reallocated_tasks),
+        last_completion_tick: parts.iter().filter_map(|p| p.last_completion_tick).max(),
+        ticks,
+        evaluations: sum_u64(|p| p.evaluations),
+        retransmissions: sum_u64(|p| p.retransmissions),
+        ticks_in_flight: sum_u64(|p| p.ticks_in_flight),
+        ticks_stalled: sum_u64(|p| p.ticks_stalled),
+        tasks_missed: sum_u32(|p| p.tasks_missed),
+        claim_latency_mean: claim_mean,
+        claim_latency_p95: claim_p95,
+        completion_latency_mean: done_mean,
+        completion_latency_p95: done_p95,
+    }
+}
