@@ -37,7 +37,7 @@ fn runs(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, runs, radio);
+criterion_group!(benches, runs, radio, scale_out);
 criterion_main!(benches);
 
 /// The radio: range queries over 10 000 robots (the grid against a linear scan), and one tick
@@ -132,5 +132,71 @@ fn radio(c: &mut Criterion) {
             criterion::BatchSize::LargeInput,
         );
     });
+    g.finish();
+}
+
+/// A random scenario with instance 4's make-up and density: `n` robots, `10 n` tasks.
+fn like_instance_4(n: u32, mission: u32) -> Scenario {
+    let base = Scenario::paper_instance(4).expect("shipped");
+    let side = (f64::from(10 * n) * 750.0 * 750.0 / 500.0).sqrt().round();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let mut at = || {
+        (
+            (frta_rng::uniform01(&mut rng) * side).round(),
+            (frta_rng::uniform01(&mut rng) * side).round(),
+        )
+    };
+    let robots = (0..n)
+        .map(|k| {
+            let (x, y) = at();
+            frta_sim::RobotSpec {
+                id: k,
+                x,
+                y,
+                ..base.robots[k as usize % base.robots.len()].clone()
+            }
+        })
+        .collect();
+    let tasks = (0..10 * n)
+        .map(|k| {
+            let (x, y) = at();
+            frta_sim::TaskSpec {
+                id: k,
+                x,
+                y,
+                ..base.tasks[k as usize % base.tasks.len()].clone()
+            }
+        })
+        .collect();
+    Scenario {
+        world: frta_sim::WorldSize {
+            width: side,
+            height: side,
+        },
+        mission_ticks: mission,
+        robots,
+        tasks,
+        ..base
+    }
+}
+
+/// The scale-out mode against the paper's single token: a whole 1 000-robot, 10 000-task run
+/// of 1 000 ticks with one token and with one token per region of about 50 robots.
+fn scale_out(c: &mut Criterion) {
+    use frta_sim::Tokens;
+    let mut g = c.benchmark_group("scale_out");
+    g.sample_size(10);
+    let s = like_instance_4(1_000, 1_000);
+    let frta = Frta::new();
+    for (name, tokens) in [("one_token", Tokens::One), ("tokens_auto", Tokens::Auto)] {
+        let cfg = SimConfig {
+            tokens,
+            measure_runtime: false,
+            ..SimConfig::default()
+        };
+        g.bench_function(format!("frta_1000_robots_10000_tasks_{name}"), |b| {
+            b.iter(|| simulate(&s, &frta, &cfg, 1, 0, &mut NoObserver).expect("runs"));
+        });
+    }
     g.finish();
 }

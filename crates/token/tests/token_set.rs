@@ -243,7 +243,10 @@ impl Run {
             "a failure in token {} changed another token",
             k
         );
-        prop_assert_eq!(self.set.tokens()[k].status(r).expect("known"), RobotStatus::Failed);
+        prop_assert_eq!(
+            self.set.tokens()[k].status(r).expect("known"),
+            RobotStatus::Failed
+        );
         Ok(true)
     }
 
