@@ -24,6 +24,7 @@ pub mod rng;
 mod robot;
 mod scenario;
 mod sim;
+pub mod trace;
 mod world;
 
 pub use arrivals::Arrivals;

@@ -14,6 +14,11 @@ pub struct WorldView<'a> {
     pub tasks: &'a [TaskSpec],
     /// The mission token.
     pub token: &'a MissionToken,
+    /// Each task's state, by index (as `tasks`).
+    pub status: &'a [crate::TaskStatus],
+    /// Messages so far: the token's and the radio's extra transmissions (the report's
+    /// `messages`).
+    pub messages: u64,
 }
 
 /// One token visit.

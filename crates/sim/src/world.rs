@@ -355,6 +355,8 @@ impl<'a> World<'a> {
             robots: &self.robots,
             tasks: &self.scenario.tasks,
             token: &self.token,
+            status: self.ledger.status(),
+            messages: self.token.messages() + self.radio.extra,
         }
     }
 }
