@@ -52,6 +52,10 @@ struct Args {
     /// Hand-overs (with their visits) allowed in one tick, per token (the paper's: 1).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=i64::from(frta::sim::MAX_HOPS_PER_TICK)))]
     hops_per_tick: u32,
+    /// Also write each run's trace (JSON Lines, `frta_sim::trace`) to this folder, one file
+    /// per cell and run: `SCENARIO-CONDITION-ALGORITHM-runI.jsonl` (I from 0).
+    #[arg(long, value_name = "DIR", value_parser = common::out_dir, conflicts_with = "shard")]
+    trace: Option<PathBuf>,
     /// Output folder for results.json and results.csv (created; checked before any run).
     #[arg(long, value_parser = common::out_dir)]
     out: Option<PathBuf>,
@@ -154,5 +158,56 @@ fn run(a: &Args) -> Result<(), String> {
         a.runs,
         a.seed
     );
-    common::outputs::scenario(&report, condition, a.out.as_deref())
+    common::outputs::scenario(&report, condition, a.out.as_deref())?;
+    if let Some(dir) = &a.trace {
+        let n = traces(&exp, condition, dir)?;
+        println!("{n} traces in {}", dir.display());
+    }
+    Ok(())
+}
+
+/// `s` with every character but letters, digits, `-` and `_` replaced by `_` (a file name).
+fn file_part(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// Every run of every cell again, traced (the runs are deterministic, so each trace is of the
+/// run the results hold), written to `dir`.
+fn traces(exp: &Experiment, condition: &str, dir: &std::path::Path) -> Result<usize, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let mut n = 0;
+    for cell in &exp.cells {
+        for run in 0..exp.runs {
+            let seed = frta::sim::rng::run_seed(exp.seed, run);
+            let alg = cell.algorithm.as_ref();
+            let mut tracer =
+                frta::sim::trace::Tracer::new(&cell.scenario, &cell.config, alg.name(), seed, run);
+            let report =
+                frta::sim::simulate(&cell.scenario, alg, &cell.config, seed, run, &mut tracer)
+                    .map_err(|e| e.to_string())?;
+            let name = format!(
+                "{}-{condition}-{}-run{run}.jsonl",
+                file_part(&cell.scenario.name),
+                alg.name()
+            );
+            let path = dir.join(name);
+            let file = std::fs::File::create(&path)
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            frta::sim::trace::write_jsonl(
+                &tracer.finish(&report),
+                &mut std::io::BufWriter::new(file),
+            )
+            .map_err(|e| e.to_string())?;
+            n += 1;
+        }
+    }
+    Ok(n)
 }

@@ -13,6 +13,9 @@ pub mod firebird;
 pub mod grid;
 mod instances;
 mod ledger;
+#[cfg(feature = "mcap")]
+#[cfg_attr(docsrs, doc(cfg(feature = "mcap")))]
+pub mod mcap_export;
 mod metrics;
 mod observer;
 pub mod paper;
@@ -25,6 +28,7 @@ mod robot;
 mod scenario;
 mod sim;
 pub mod trace;
+pub mod viewer;
 mod world;
 
 pub use arrivals::Arrivals;

@@ -163,6 +163,23 @@ pub enum Record {
     End(Box<RunReport>),
 }
 
+impl Record {
+    /// `(tick, phase)` for ordering a trace's records (see [`Tracer::finish`]).
+    fn order(&self) -> (u32, u8) {
+        match *self {
+            Record::Header(_) => (0, 0),
+            Record::Arrived { tick, .. } => (tick, 1),
+            Record::Failure { tick, .. } | Record::Reissue { tick, .. } => (tick, 2),
+            Record::Pass { tick, .. } => (tick, 3),
+            Record::Start { tick, .. } | Record::Finish { tick, .. } => (tick, 4),
+            Record::Expire { tick, .. } => (tick, 5),
+            Record::Tick { tick, .. } => (tick, 6),
+            Record::Move { .. } => (u32::MAX, 7),
+            Record::End(_) => (u32::MAX, 8),
+        }
+    }
+}
+
 /// A robot's current segment of constant velocity.
 #[derive(Debug, Clone, Copy)]
 struct Segment {
@@ -290,12 +307,18 @@ impl Tracer {
     }
 
     /// Closes every robot's segment, appends the report and gives the records.
+    ///
+    /// Records are put in the order things happened: by tick, and within a tick by the phase
+    /// (arrivals, failures and re-issues, visits, starts and completions, expiries, the
+    /// tick's figures), then the motion segments; the observer learns of arrivals, completions
+    /// and expiries only at the tick's end.
     #[must_use]
     pub fn finish(mut self, report: &RunReport) -> Vec<Record> {
         self.flush(u32::MAX);
         for i in 0..self.segments.len() {
             self.close(i);
         }
+        self.records[1..].sort_by_key(Record::order);
         self.records.push(Record::End(Box::new(report.clone())));
         self.records
     }
