@@ -89,6 +89,17 @@ macro_rules! allocator {
             ) -> Result<(), AllocError> {
                 self.p.visit(robot, candidates, rng, ws, out)
             }
+            fn select_with_index(
+                &self,
+                robot: &RobotView<'_>,
+                candidates: &[TaskView],
+                index: &crate::TaskIndex,
+                rng: &mut dyn Rng,
+                ws: &mut Workspace,
+                out: &mut Selection,
+            ) -> Result<(), AllocError> {
+                self.p.visit_indexed(robot, candidates, index, rng, ws, out)
+            }
         }
     };
 }

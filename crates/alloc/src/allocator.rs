@@ -22,6 +22,13 @@ pub struct Workspace {
     pub(crate) taken: Vec<bool>,
     /// Capability evaluations performed with this workspace.
     pub(crate) evaluations: u64,
+    /// Indexed visits: the tasks gathered within reach, in candidate order, and their orders.
+    pub(crate) local: Vec<TaskView>,
+    pub(crate) local_order: Vec<u32>,
+    /// Indexed visits: per order, picked on this visit; the picked orders; per type, picked.
+    pub(crate) taken_order: Vec<bool>,
+    pub(crate) taken_list: Vec<u32>,
+    pub(crate) taken_types: Vec<u32>,
 }
 
 impl Workspace {
@@ -160,6 +167,29 @@ pub trait Allocator: Send + Sync {
         ws: &mut Workspace,
         out: &mut Selection,
     ) -> Result<(), AllocError>;
+
+    /// [`select_into`](Self::select_into) with a spatial index of the same candidates
+    /// (`index` holds exactly the tasks of `candidates`, their orders increasing along it), so
+    /// that a visit looks only at the tasks within reach. The selection must equal
+    /// `select_into`'s for the same RNG state; the default ignores the index. The named
+    /// allocators use it whenever their configuration bounds what a robot can reach (pruning
+    /// on; for costs measured from the moving plan, a speed of 1).
+    ///
+    /// # Errors
+    /// As [`select_into`](Self::select_into); [`AllocError::InvalidParameter`] if the index
+    /// does not hold as many tasks as `candidates`.
+    fn select_with_index(
+        &self,
+        robot: &RobotView<'_>,
+        candidates: &[TaskView],
+        index: &crate::TaskIndex,
+        rng: &mut dyn Rng,
+        ws: &mut Workspace,
+        out: &mut Selection,
+    ) -> Result<(), AllocError> {
+        let _ = index;
+        self.select_into(robot, candidates, rng, ws, out)
+    }
 
     /// [`select_into`](Self::select_into) with fresh buffers.
     ///

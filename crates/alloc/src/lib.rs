@@ -10,6 +10,7 @@ mod error;
 mod model;
 mod procedure;
 mod selection;
+mod spatial;
 #[cfg(feature = "testing")]
 pub mod testing;
 
@@ -26,3 +27,4 @@ pub use frta_token::{RobotId, TaskId};
 pub use model::{AffinityTable, CostModel, Point, RobotView, TaskView, validate_views};
 pub use rand_core;
 pub use selection::{Pick, Selection};
+pub use spatial::{MAX_INDEX_CELLS, MAX_INDEXED_TASKS, TaskIndex};

@@ -245,9 +245,16 @@ impl CostModel {
     #[inline]
     #[must_use]
     pub fn distance(&self, from: Point, to: Point, busy: bool) -> f64 {
+        self.distance_of(from.distance(to), busy)
+    }
+
+    /// [`distance`](Self::distance) for a Euclidean distance `e` already computed.
+    #[inline]
+    #[must_use]
+    pub fn distance_of(&self, e: f64, busy: bool) -> f64 {
         // Round half up; distances are finite and non-negative, so truncation is floor (and
         // avoids a libm call on baseline x86-64).
-        ((from.distance(to) + 0.5) as u64) as f64
+        ((e + 0.5) as u64) as f64
             + f64::from(self.turn_ticks)
             + if busy {
                 f64::from(self.busy_ticks)

@@ -19,6 +19,8 @@ use crate::{AllocError, Pick, Point, RobotView, Selection, TaskView, Workspace, 
 
 use frta_rng::{splitmix64, unit_from_bits};
 
+mod indexed;
+
 const RANK: u64 = 1;
 const DRAW: u64 = 2;
 
@@ -104,6 +106,21 @@ impl Procedure {
         moving_plan: bool,
         ws: &mut Workspace,
     ) -> Result<usize, AllocError> {
+        let (n_j, dmax, qmax) = self.scan(robot, cands, plan, moving_plan, ws);
+        self.capabilities(robot, cands, dmax, qmax, ws)?;
+        Ok(n_j)
+    }
+
+    /// `J_i`'s size and normalisers over `cands` (not yet taken, non-zero affinity), and its
+    /// reachable part with distances into `ws.idx` and `ws.dist`.
+    fn scan(
+        &self,
+        robot: &RobotView<'_>,
+        cands: &[TaskView],
+        plan: Plan,
+        moving_plan: bool,
+        ws: &mut Workspace,
+    ) -> (usize, f64, f64) {
         let cfg = self.cfg.config();
         ws.idx.clear();
         let (mut dmax, mut qmax) = (0.0_f64, 0.0_f64);
@@ -124,6 +141,19 @@ impl Procedure {
                 }
             }
         }
+        (n_j, dmax, qmax)
+    }
+
+    /// Capability and key (Eq. 9 with `dmax` and `qmax`) of every candidate in `ws.idx`.
+    fn capabilities(
+        &self,
+        robot: &RobotView<'_>,
+        cands: &[TaskView],
+        dmax: f64,
+        qmax: f64,
+        ws: &mut Workspace,
+    ) -> Result<(), AllocError> {
+        let cfg = self.cfg.config();
         let need_tendency = cfg.acceptance == Acceptance::Threshold || cfg.order == Order::Tendency;
         for &c in &ws.idx {
             let c = c as usize;
@@ -145,7 +175,7 @@ impl Procedure {
                 cap
             };
         }
-        Ok(n_j)
+        Ok(())
     }
 
     /// Fills `ws.order` with the evaluated candidates in walking order.
