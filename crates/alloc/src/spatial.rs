@@ -220,7 +220,7 @@ impl TaskIndex {
 
     /// Calls `f` with every task within `radius` of `at` (Euclidean, [`Point::distance`]).
     pub fn within(&self, at: Point, radius: f64, mut f: impl FnMut(u32, &TaskView)) {
-        if !(radius >= 0.0) {
+        if radius.is_nan() || radius < 0.0 {
             return;
         }
         let (c0, c1, r0, r1) = self.span(at, radius);
