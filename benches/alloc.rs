@@ -97,5 +97,58 @@ fn select(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, select);
+criterion_group!(benches, select, indexed);
 criterion_main!(benches);
+
+/// One FRTA visit over 100 000 candidates at instance 4's density (a 10 600 px world, the
+/// robot at its centre with 500 ticks of resource): the candidate list against the grid.
+fn indexed(c: &mut Criterion) {
+    use frta::alloc::{Allocator, Frta, TaskIndex};
+    let affinity = AffinityTable::paper()
+        .robot_affinity(&[0, 3])
+        .expect("known");
+    let n = 100_000;
+    let cands = tasks_at_density(n, 5);
+    let side = (f64::from(n) / DENSITY).sqrt();
+    let robot = RobotView {
+        id: RobotId(0),
+        position: Point::new(side / 2.0, side / 2.0),
+        planned: Point::new(side / 2.0, side / 2.0),
+        available: 500,
+        busy: false,
+        speed: 1.0,
+        affinity: &affinity,
+    };
+    let mut index = TaskIndex::new(side.ceil(), side.ceil(), cands.len()).expect("valid");
+    for (o, t) in cands.iter().enumerate() {
+        index.insert(o as u32, *t).expect("inside");
+    }
+    let frta = Frta::new();
+    let mut g = c.benchmark_group("select_100000");
+    g.bench_function("FRTA_candidate_list", |b| {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let (mut ws, mut out) = (Workspace::new(), Selection::new());
+        b.iter(|| {
+            frta.select_into(&robot, black_box(&cands), &mut rng, &mut ws, &mut out)
+                .expect("valid");
+            black_box(out.len())
+        });
+    });
+    g.bench_function("FRTA_task_index", |b| {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let (mut ws, mut out) = (Workspace::new(), Selection::new());
+        b.iter(|| {
+            frta.select_with_index(
+                &robot,
+                black_box(&cands),
+                &index,
+                &mut rng,
+                &mut ws,
+                &mut out,
+            )
+            .expect("valid");
+            black_box(out.len())
+        });
+    });
+    g.finish();
+}

@@ -77,6 +77,10 @@ struct Args {
     /// Hand-overs (with their visits) allowed in one tick, per token (the paper's: 1).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=i64::from(frta::sim::MAX_HOPS_PER_TICK)))]
     hops_per_tick: u32,
+    /// Keep the unallocated tasks in a grid for the visits: auto (from 4 096 tasks), on or
+    /// off (exact either way; a matter of speed).
+    #[arg(long, default_value = "auto", value_parser = task_index)]
+    task_index: frta::sim::TaskIndexing,
     /// Evaluate every candidate (no pruning of unaffordable tasks; FRTA only).
     #[arg(long)]
     no_prune: bool,
@@ -86,6 +90,15 @@ struct Args {
     /// Output folder of --sweep (created; checked before any run).
     #[arg(long, default_value = "target/frta-scale", value_parser = common::out_dir)]
     out: PathBuf,
+}
+
+fn task_index(s: &str) -> Result<frta::sim::TaskIndexing, String> {
+    match s {
+        "auto" => Ok(frta::sim::TaskIndexing::Auto),
+        "on" => Ok(frta::sim::TaskIndexing::On),
+        "off" => Ok(frta::sim::TaskIndexing::Off),
+        _ => Err(format!("'{}' is not one of auto, on, off", common::cut(s))),
+    }
 }
 
 fn tokens(s: &str) -> Result<Tokens, String> {
@@ -206,6 +219,7 @@ fn one(a: &Args, robots: u32, tasks: u32, tokens: Tokens) -> Result<(RunReport, 
             ..frta::sim::Comm::default()
         },
         tokens,
+        task_index: a.task_index,
         ..SimConfig::default()
     };
     let t0 = Instant::now();

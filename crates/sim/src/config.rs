@@ -94,6 +94,38 @@ pub enum Utilization {
     ResourceSpent,
 }
 
+/// Whether the token visit keeps the unallocated tasks in a grid ([`frta_alloc::TaskIndex`]),
+/// so that a visit looks only at the tasks within the robot's reach. Exact: the run is the
+/// same either way (a property test); only its speed differs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum TaskIndexing {
+    /// For scenarios of at least [`INDEX_MIN_TASKS`] tasks (the default).
+    #[default]
+    Auto,
+    /// Always.
+    On,
+    /// Never: every visit scans the candidate list.
+    Off,
+}
+
+/// The scenario size from which [`TaskIndexing::Auto`] uses the grid: below it a scan of
+/// the candidates is as fast as keeping the grid (docs/benchmarks.md).
+pub const INDEX_MIN_TASKS: usize = 4_096;
+
+impl TaskIndexing {
+    /// Whether a scenario of `tasks` tasks uses the grid.
+    #[must_use]
+    pub fn applies(self, tasks: usize) -> bool {
+        match self {
+            TaskIndexing::Auto => tasks >= INDEX_MIN_TASKS,
+            TaskIndexing::On => true,
+            TaskIndexing::Off => false,
+        }
+    }
+}
+
 /// Settings of a run beyond the scenario and the allocator.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimConfig {
@@ -134,6 +166,9 @@ pub struct SimConfig {
     /// one token per region of the world ([`crate::Partition`]).
     #[serde(default)]
     pub tokens: Tokens,
+    /// Whether visits use a grid of the unallocated tasks (exact; a matter of speed).
+    #[serde(default)]
+    pub task_index: TaskIndexing,
 }
 
 impl Default for SimConfig {
@@ -152,6 +187,7 @@ impl Default for SimConfig {
             comm: Comm::default(),
             arrivals: Arrivals::default(),
             tokens: Tokens::default(),
+            task_index: TaskIndexing::default(),
         }
     }
 }

@@ -34,7 +34,8 @@ mod world;
 pub use arrivals::Arrivals;
 pub use comm::{Comm, MAX_COMM_TICKS, MAX_HOPS_PER_TICK};
 pub use config::{
-    Arrival, FailureScope, PartialWork, PassTiming, Release, Reward, SimConfig, Utilization,
+    Arrival, FailureScope, INDEX_MIN_TASKS, PartialWork, PassTiming, Release, Reward, SimConfig,
+    TaskIndexing, Utilization,
 };
 pub use error::{MAX_QUOTED_CHARS, SimError};
 pub use experiment::{

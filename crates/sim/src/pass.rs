@@ -148,24 +148,44 @@ impl World<'_> {
         let v = &mut self.visit;
         if v.stale {
             // Token positions map to scenario indices (tasks join the token as they arrive).
-            // Rebuilt only after releases; visits keep it current in `record_claims`.
+            // Rebuilt only after releases, arrivals and expiries; visits keep it current in
+            // `record_claims`.
             v.candidates.clear();
-            v.candidates.extend(
-                self.token
-                    .unallocated_positions()
-                    .map(|p| self.tasks[self.arrivals.token_task[p]]),
-            );
+            v.positions.clear();
+            for p in self.token.unallocated_positions() {
+                v.candidates.push(self.tasks[self.arrivals.token_task[p]]);
+                v.positions.push(p as u32);
+            }
+            if let Some(index) = &mut v.index {
+                index.clear();
+                for (&p, t) in v.positions.iter().zip(&v.candidates) {
+                    index.insert(p, *t)?;
+                }
+            }
             v.stale = false;
         }
         let view = self.robots[ri].view(&self.tasks);
         let started = self.config.measure_runtime.then(Instant::now);
-        self.allocator.select_into(
-            &view,
-            &v.candidates,
-            &mut self.streams.allocation,
-            &mut v.ws,
-            &mut v.selection,
-        )?;
+        let rng = &mut self.streams.allocation;
+        match &v.index {
+            Some(index) => self.allocator.select_with_index(
+                &view,
+                &v.candidates,
+                index,
+                rng,
+                &mut v.ws,
+                &mut v.selection,
+            )?,
+            None => {
+                self.allocator.select_into(
+                    &view,
+                    &v.candidates,
+                    rng,
+                    &mut v.ws,
+                    &mut v.selection,
+                )?;
+            }
+        }
         if let Some(s) = started {
             v.runtime_ns += s.elapsed().as_nanos();
         }
@@ -204,7 +224,20 @@ impl World<'_> {
         let v = &mut self.visit;
         if !v.selection.is_empty() {
             let sel = &v.selection;
-            v.candidates.retain(|c| !sel.contains(c.id));
+            let mut kept = 0;
+            for i in 0..v.candidates.len() {
+                if sel.contains(v.candidates[i].id) {
+                    if let Some(index) = &mut v.index {
+                        index.remove(v.positions[i]);
+                    }
+                } else {
+                    v.candidates[kept] = v.candidates[i];
+                    v.positions[kept] = v.positions[i];
+                    kept += 1;
+                }
+            }
+            v.candidates.truncate(kept);
+            v.positions.truncate(kept);
         }
         debug_assert!(
             v.candidates
@@ -256,8 +289,12 @@ impl World<'_> {
     /// unallocated task.
     fn still_affordable(&self, ri: usize) -> bool {
         let view = self.robots[ri].view(&self.tasks);
-        self.config
-            .cost
-            .any_affordable(&view, &self.visit.candidates)
+        match &self.visit.index {
+            Some(index) => index.any_affordable(&self.config.cost, &view),
+            None => self
+                .config
+                .cost
+                .any_affordable(&view, &self.visit.candidates),
+        }
     }
 }

@@ -33,6 +33,10 @@ pub(crate) struct VisitScratch {
     pub(crate) selection: Selection,
     /// The unallocated tasks in token order, kept in step with the token.
     pub(crate) candidates: Vec<TaskView>,
+    /// Their token positions (the index's orders).
+    pub(crate) positions: Vec<u32>,
+    /// The same tasks in a grid, when the configuration uses one ([`crate::TaskIndexing`]).
+    pub(crate) index: Option<frta_alloc::TaskIndex>,
     /// Whether `candidates` must be rebuilt from the token (after releases).
     pub(crate) stale: bool,
     pub(crate) ids: Vec<TaskId>,
@@ -168,6 +172,10 @@ impl<'a> World<'a> {
             ..VisitScratch::default()
         };
         visit.ws.reserve(m);
+        if config.task_index.applies(m) {
+            let w = scenario.world;
+            visit.index = Some(frta_alloc::TaskIndex::new(w.width, w.height, m)?);
+        }
         Ok(World {
             scenario,
             allocator,
