@@ -8,6 +8,9 @@ mod ids;
 mod serde_impl;
 mod set;
 mod token;
+#[cfg(feature = "wire")]
+#[cfg_attr(docsrs, doc(cfg(feature = "wire")))]
+pub mod wire;
 
 pub use error::TokenError;
 pub use ids::{RobotId, RobotStatus, TaskId};

@@ -10,6 +10,7 @@ pub(crate) struct RobotPart {
     pub(crate) status: RobotStatus,
 }
 
+/// A task in human-readable formats (JSON): the default fields left out.
 #[derive(Serialize, Deserialize)]
 pub(crate) struct TaskPart {
     pub(crate) id: TaskId,
@@ -21,10 +22,42 @@ pub(crate) struct TaskPart {
     pub(crate) expired: bool,
 }
 
+/// A task in binary formats (postcard, bincode): every field, always, because a format that
+/// does not describe itself cannot tell a left-out field from the next one.
 #[derive(Serialize, Deserialize)]
-pub(crate) struct Parts {
+pub(crate) struct TaskPartBinary {
+    id: TaskId,
+    claimed_by: Option<RobotId>,
+    completed: bool,
+    expired: bool,
+}
+
+impl From<TaskPart> for TaskPartBinary {
+    fn from(t: TaskPart) -> Self {
+        TaskPartBinary {
+            id: t.id,
+            claimed_by: t.claimed_by,
+            completed: t.completed,
+            expired: t.expired,
+        }
+    }
+}
+
+impl From<TaskPartBinary> for TaskPart {
+    fn from(t: TaskPartBinary) -> Self {
+        TaskPart {
+            id: t.id,
+            claimed_by: t.claimed_by,
+            completed: t.completed,
+            expired: t.expired,
+        }
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+pub(crate) struct Parts<T = TaskPart> {
     pub(crate) robots: Vec<RobotPart>,
-    pub(crate) tasks: Vec<TaskPart>,
+    pub(crate) tasks: Vec<T>,
     pub(crate) unvisited: Vec<RobotId>,
     pub(crate) visited: Vec<RobotId>,
     pub(crate) unavailable: Vec<RobotId>,
@@ -64,12 +97,38 @@ impl Serialize for MissionToken {
             messages: self.messages,
             rounds: self.rounds,
         };
-        parts.serialize(s)
+        if s.is_human_readable() {
+            parts.serialize(s)
+        } else {
+            parts.map_tasks(TaskPartBinary::from).serialize(s)
+        }
+    }
+}
+
+impl<T> Parts<T> {
+    fn map_tasks<U>(self, f: impl FnMut(T) -> U) -> Parts<U> {
+        Parts {
+            robots: self.robots,
+            tasks: self.tasks.into_iter().map(f).collect(),
+            unvisited: self.unvisited,
+            visited: self.visited,
+            unavailable: self.unavailable,
+            failed: self.failed,
+            holder: self.holder,
+            visit_done: self.visit_done,
+            messages: self.messages,
+            rounds: self.rounds,
+        }
     }
 }
 
 impl<'de> Deserialize<'de> for MissionToken {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        MissionToken::from_parts(Parts::deserialize(d)?).map_err(serde::de::Error::custom)
+        let parts = if d.is_human_readable() {
+            Parts::<TaskPart>::deserialize(d)?
+        } else {
+            Parts::<TaskPartBinary>::deserialize(d)?.map_tasks(TaskPart::from)
+        };
+        MissionToken::from_parts(parts).map_err(serde::de::Error::custom)
     }
 }

@@ -1,0 +1,203 @@
+//! The token's wire envelope (feature `wire`): binary round trips over random tokens, with and
+//! without a key; random and mutated frames never panic and are refused; the acceptor refuses
+//! other missions, older epochs, replays and wrong keys; the sizes the docs state.
+#![cfg(feature = "wire")]
+
+use frta_token::wire::{
+    Acceptor, Envelope, HEADER_BYTES, Key, MissionId, Refusal, Sender, TAG_BYTES, WireError,
+    decode, encode,
+};
+use frta_token::{MissionToken, RobotId, TaskId};
+use proptest::prelude::*;
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng;
+
+/// Drives a token through a random but valid history.
+fn history(robots: u32, tasks: u32, steps: &[(u8, u32)], seed: u64) -> MissionToken {
+    let mut k =
+        MissionToken::new((0..robots).map(RobotId), (0..tasks).map(TaskId)).expect("distinct");
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let _ = k.issue_random(&mut rng);
+    for &(op, x) in steps {
+        let _ = match op % 6 {
+            0 => k
+                .holder()
+                .map_or(Ok(()), |h| k.claim(h, TaskId(x % tasks.max(1)))),
+            1 => k
+                .holder()
+                .map_or(Ok(()), |h| k.finish_visit(h, x % 4 != 0).map(drop)),
+            2 => k.hand_over_random(&mut rng).map(drop),
+            3 => k.mark_completed(TaskId(x % tasks.max(1))),
+            4 => k.expire_task(TaskId(x % tasks.max(1))).map(drop),
+            _ => k
+                .handle_failure(RobotId(x % robots.max(1)), &mut rng)
+                .map(drop),
+        };
+    }
+    k
+}
+
+fn envelope(token: MissionToken, epoch: u32, seq: u64) -> Envelope {
+    Envelope {
+        mission: MissionId([3; 16]),
+        epoch,
+        seq,
+        sender: if seq.is_multiple_of(2) {
+            Sender::BaseStation
+        } else {
+            Sender::Robot(RobotId(seq as u32))
+        },
+        token,
+    }
+}
+
+fn key() -> Key {
+    Key::for_mission(b"sixteen or more bytes", MissionId([3; 16])).expect("long enough")
+}
+
+proptest! {
+    #[test]
+    fn envelopes_round_trip(
+        robots in 1u32..30,
+        tasks in 0u32..60,
+        steps in proptest::collection::vec((any::<u8>(), any::<u32>()), 0..120),
+        seed in any::<u64>(),
+        epoch in any::<u32>(),
+        seq in any::<u64>(),
+        keyed in any::<bool>(),
+    ) {
+        let token = history(robots, tasks, &steps, seed);
+        // The token alone in postcard (the serde form used to fail to read back).
+        let bytes = postcard::to_allocvec(&token).expect("serialises");
+        let back: MissionToken = postcard::from_bytes(&bytes).expect("reads back");
+        prop_assert_eq!(&back, &token);
+        let env = envelope(token, epoch, seq);
+        let k = keyed.then(key);
+        let frame = encode(&env, k.as_ref()).expect("encodes");
+        prop_assert_eq!(decode(&frame, k.as_ref()).expect("decodes"), env);
+    }
+
+    #[test]
+    fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..400), keyed in any::<bool>()) {
+        let k = keyed.then(key);
+        prop_assert!(decode(&bytes, k.as_ref()).is_err());
+    }
+
+    #[test]
+    fn mutated_frames_are_refused(
+        steps in proptest::collection::vec((any::<u8>(), any::<u32>()), 0..60),
+        at in any::<prop::sample::Index>(),
+        bit in 0u8..8,
+        cut in any::<prop::sample::Index>(),
+        extra in proptest::collection::vec(any::<u8>(), 1..8),
+    ) {
+        let env = envelope(history(6, 12, &steps, 1), 2, 9);
+        let k = key();
+        let frame = encode(&env, Some(&k)).expect("encodes");
+        // Any bit flipped anywhere: refused (the tag covers header and body).
+        let mut flipped = frame.clone();
+        let i = at.index(flipped.len());
+        flipped[i] ^= 1 << bit;
+        prop_assert!(decode(&flipped, Some(&k)).is_err(), "a flip at byte {} passed", i);
+        // Cut short or lengthened: refused.
+        let n = cut.index(frame.len());
+        prop_assert!(decode(&frame[..n], Some(&k)).is_err());
+        let mut longer = frame.clone();
+        longer.extend_from_slice(&extra);
+        prop_assert!(decode(&longer, Some(&k)).is_err());
+        // Without a key, body mutations either fail to parse or give another valid envelope:
+        // never a panic.
+        let plain = encode(&env, None).expect("encodes");
+        let mut m = plain.clone();
+        let j = at.index(m.len());
+        m[j] ^= 1 << bit;
+        let _ = decode(&m, None);
+    }
+}
+
+#[test]
+fn the_acceptor_refuses_what_does_not_belong() {
+    let token = history(4, 6, &[(0, 1), (1, 0), (2, 0)], 3);
+    let k = key();
+    let frame =
+        |epoch, seq| encode(&envelope(token.clone(), epoch, seq), Some(&k)).expect("encodes");
+    let mut gate = Acceptor::new(MissionId([3; 16]), Some(key()));
+    assert!(gate.accept(&frame(0, 1)).is_ok());
+    assert_eq!(gate.accept(&frame(0, 1)), Err(Refusal::Replay));
+    assert_eq!(gate.accept(&frame(0, 0)), Err(Refusal::Replay));
+    assert!(gate.accept(&frame(0, 5)).is_ok());
+    assert!(
+        gate.accept(&frame(1, 0)).is_ok(),
+        "a re-issue raises the epoch"
+    );
+    assert_eq!(
+        gate.accept(&frame(0, 99)),
+        Err(Refusal::StaleEpoch { got: 0, current: 1 })
+    );
+    // Another mission's frame, with its own key: the tag fails under this mission's key.
+    let other = MissionId([4; 16]);
+    let other_key = Key::for_mission(b"sixteen or more bytes", other).expect("key");
+    let foreign = encode(
+        &Envelope {
+            mission: other,
+            ..envelope(token.clone(), 2, 1)
+        },
+        Some(&other_key),
+    )
+    .expect("encodes");
+    assert_eq!(gate.accept(&foreign).map_err(|r| r.reason()), Err("tag"));
+    // The same mission id under a forged key.
+    let forged_key =
+        Key::for_mission(b"not the mission's secret", MissionId([3; 16])).expect("key");
+    let forged = encode(&envelope(token.clone(), 2, 1), Some(&forged_key)).expect("encodes");
+    assert_eq!(gate.accept(&forged), Err(Refusal::Frame(WireError::Tag)));
+    // Without keys, the mission id is checked.
+    let mut open = Acceptor::new(MissionId([3; 16]), None);
+    let plain = encode(
+        &Envelope {
+            mission: other,
+            ..envelope(token.clone(), 0, 1)
+        },
+        None,
+    )
+    .expect("encodes");
+    assert_eq!(open.accept(&plain), Err(Refusal::Mission));
+    assert_eq!(open.accept(&foreign).map_err(|r| r.reason()), Err("tag"));
+    // A newer version is named.
+    let mut v2 = encode(&envelope(token, 0, 1), None).expect("encodes");
+    v2[2] = 2;
+    assert!(matches!(
+        decode(&v2, None),
+        Err(WireError::Version {
+            got: 2,
+            expected: 1
+        })
+    ));
+    assert!(Key::for_mission(b"short", MissionId([0; 16])).is_err());
+}
+
+/// The sizes docs/benchmarks.md states: the token on the wire for 6, 100 and 1 000 robots.
+#[test]
+fn sizes_on_the_wire() {
+    let mut rows = Vec::new();
+    for (robots, tasks) in [(6u32, 64u32), (100, 500), (1_000, 10_000)] {
+        let fresh = history(robots, tasks, &[], 1);
+        let steps: Vec<(u8, u32)> = (0..2 * tasks).map(|k| ((k % 3) as u8, k * 7)).collect();
+        let mid = history(robots, tasks, &steps, 1);
+        let size = |t: &MissionToken, keyed: bool| {
+            encode(&envelope(t.clone(), 1, 2), keyed.then(key).as_ref())
+                .expect("encodes")
+                .len()
+        };
+        let (a, b, c) = (size(&fresh, false), size(&mid, false), size(&mid, true));
+        assert_eq!(c, b + TAG_BYTES);
+        assert!(
+            a > HEADER_BYTES && a < 64 + 8 * (robots + tasks) as usize,
+            "{robots}: {a} bytes"
+        );
+        rows.push(format!(
+            "{robots} robots, {tasks} tasks: {a} bytes fresh, {b} mid-mission, {c} with a tag"
+        ));
+    }
+    eprintln!("{}", rows.join("\n"));
+}
