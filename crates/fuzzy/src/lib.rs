@@ -20,7 +20,7 @@ mod shapes;
 mod variable;
 
 pub use coverage::{MAX_COVERAGE_POINTS, NoFireRegion};
-pub use defuzz::{Defuzzifier, SampleGrid};
+pub use defuzz::{Defuzzifier, SampleGrid, Weighted};
 pub use engine::{DEFAULT_SMOOTH_KNOTS, Engine, EngineBuilder, Explanation, Scratch};
 pub use error::FuzzyError;
 pub use membership::Membership;

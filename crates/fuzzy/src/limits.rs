@@ -27,3 +27,7 @@ pub const MAX_MAGNITUDE: f64 = 1e150;
 /// The longest text (a rule, a token, a value) an error message quotes whole; longer text is
 /// cut with an ellipsis, so that a message stays one readable line.
 pub const MAX_QUOTED_CHARS: usize = 80;
+
+/// The most coefficients a `Linear` term may have: one per input (at most
+/// [`MAX_VARIABLES`]) and the constant.
+pub const MAX_LINEAR_COEFFICIENTS: usize = MAX_VARIABLES + 1;

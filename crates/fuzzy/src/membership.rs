@@ -22,11 +22,28 @@ use serde::{Deserialize, Serialize};
 /// assert_eq!(shoulder.degree(0.0), 1.0);
 /// assert_eq!(shoulder.degree(-0.01), 0.0);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 #[cfg_attr(feature = "serde", serde(tag = "shape", rename_all = "snake_case"))]
 #[non_exhaustive]
 pub enum Membership {
+    /// A Takagi-Sugeno output term: the value `value`, whatever the inputs (fuzzylite's
+    /// `Constant`, MATLAB's `constant`). Only in outputs with a weighted defuzzifier
+    /// ([`Defuzzifier::WeightedAverage`](crate::Defuzzifier::WeightedAverage),
+    /// [`WeightedSum`](crate::Defuzzifier::WeightedSum)); as a fuzzy set its degree is
+    /// `value` clamped to `[0, 1]`.
+    Constant {
+        /// The value.
+        value: f64,
+    },
+    /// A Takagi-Sugeno output term: `c_1 x_1 + ... + c_n x_n + k` over the engine's inputs in
+    /// order (fuzzylite's `Linear`, MATLAB's `linear`): `n` coefficients, or `n + 1` with the
+    /// constant `k` last (0 when left out). Only in outputs with a weighted defuzzifier; as a
+    /// fuzzy set its degree is 0.
+    Linear {
+        /// `c_1 ... c_n [k]`.
+        coefficients: Vec<f64>,
+    },
     /// Triangle with feet `a`, `c` and peak `b` (`a <= b <= c`, `a < c`). `a == b` or
     /// `b == c` is a shoulder.
     Triangle {
@@ -277,6 +294,8 @@ impl Membership {
                 slope,
             } => 1.0 / (1.0 + ((x - center) / width).abs().powf(2.0 * slope)),
             Membership::Sigmoid { inflection, slope } => shapes::sigmoid(inflection, slope, x),
+            Membership::Constant { value } => value.clamp(0.0, 1.0),
+            Membership::Linear { .. } => 0.0,
             _ => self.fuzzylite_degree(x),
         }
     }
@@ -349,6 +368,91 @@ impl Membership {
             Membership::GaussianProduct { .. } => "GaussianProduct",
             Membership::Arc { .. } => "Arc",
             Membership::Binary { .. } => "Binary",
+            Membership::Constant { .. } => "Constant",
+            Membership::Linear { .. } => "Linear",
+        }
+    }
+
+    /// Whether this is a Takagi-Sugeno output term (`Constant`, `Linear`).
+    #[must_use]
+    pub fn is_takagi_sugeno(&self) -> bool {
+        matches!(
+            self,
+            Membership::Constant { .. } | Membership::Linear { .. }
+        )
+    }
+
+    /// Whether fuzzylite counts the shape as monotonic, so that a Tsukamoto output may use it
+    /// ([`tsukamoto`](Self::tsukamoto)): Arc, Concave, Ramp, Sigmoid, SShape, ZShape.
+    #[must_use]
+    pub fn is_monotonic(&self) -> bool {
+        matches!(
+            self,
+            Membership::Arc { .. }
+                | Membership::Concave { .. }
+                | Membership::Ramp { .. }
+                | Membership::Sigmoid { .. }
+                | Membership::SShape { .. }
+                | Membership::ZShape { .. }
+        )
+    }
+
+    /// The `x` at which a monotonic shape reaches degree `w` (fuzzylite's `tsukamoto`, with
+    /// fuzzylite's formulas, height 1); `None` for a shape that is not monotonic.
+    ///
+    /// ```
+    /// use frta_fuzzy::Membership;
+    /// let r = Membership::Ramp { start: 0.0, end: 0.25 };
+    /// assert_eq!(r.tsukamoto(0.5), Some(0.125));
+    /// ```
+    #[must_use]
+    pub fn tsukamoto(&self, w: f64) -> Option<f64> {
+        Some(match *self {
+            Membership::Ramp { start, end } => start + (end - start) * w,
+            Membership::Sigmoid { inflection, slope } => inflection + (1.0 / w - 1.0).ln() / -slope,
+            Membership::SShape { start, end } => {
+                if w <= 0.5 {
+                    start + (end - start) * (w / 2.0).sqrt()
+                } else {
+                    end - (end - start) * ((1.0 - w) / 2.0).sqrt()
+                }
+            }
+            Membership::ZShape { start, end } => {
+                if w <= 0.5 {
+                    end - (end - start) * (w / 2.0).sqrt()
+                } else {
+                    start + (end - start) * ((1.0 - w) / 2.0).sqrt()
+                }
+            }
+            Membership::Concave { inflection, end } => {
+                (inflection - end) / w + 2.0 * end - inflection
+            }
+            Membership::Arc { start, end } => {
+                let r = end - start;
+                let sign = if start < end { -1.0 } else { 1.0 };
+                (start + r) + sign * (r * r - (w * r).powi(2)).sqrt()
+            }
+            _ => return None,
+        })
+    }
+
+    /// The value a weighted defuzzifier takes from this term at activation degree `w` with
+    /// the engine's `inputs` (fuzzylite's `membership(w)`): a Constant's value, a Linear's
+    /// combination of the inputs, any other shape's degree at `w`.
+    #[must_use]
+    pub fn weighted_value(&self, w: f64, inputs: &[f64]) -> f64 {
+        match self {
+            Membership::Constant { value } => *value,
+            Membership::Linear { coefficients } => {
+                let n = inputs.len();
+                let sum: f64 = coefficients.iter().zip(inputs).map(|(c, x)| c * x).sum();
+                sum + if coefficients.len() > n {
+                    coefficients[n]
+                } else {
+                    0.0
+                }
+            }
+            other => other.degree(w),
         }
     }
 
@@ -356,6 +460,7 @@ impl Membership {
     #[must_use]
     pub fn arity(kind: &str) -> Option<usize> {
         Some(match kind {
+            "Constant" => 1,
             "Rectangle" | "Ramp" | "Gaussian" | "Sigmoid" | "SShape" | "ZShape" | "Cosine"
             | "Spike" | "SemiEllipse" | "Concave" | "Arc" | "Binary" => 2,
             "Triangle" | "Bell" => 3,
@@ -377,10 +482,18 @@ impl Membership {
     /// ```
     #[must_use]
     pub fn from_parameters(kind: &str, p: &[f64]) -> Option<Membership> {
+        if kind == "Linear" {
+            return (!p.is_empty() && p.len() <= crate::limits::MAX_LINEAR_COEFFICIENTS).then(
+                || Membership::Linear {
+                    coefficients: p.to_vec(),
+                },
+            );
+        }
         if Self::arity(kind) != Some(p.len()) {
             return None;
         }
         Some(match kind {
+            "Constant" => Membership::Constant { value: p[0] },
             "Triangle" => Membership::Triangle {
                 a: p[0],
                 b: p[1],
@@ -477,6 +590,8 @@ impl Membership {
     #[must_use]
     pub fn parameters(&self) -> Vec<f64> {
         match *self {
+            Membership::Constant { value } => vec![value],
+            Membership::Linear { ref coefficients } => coefficients.clone(),
             Membership::Triangle { a, b, c } => vec![a, b, c],
             Membership::Trapezoid { a, b, c, d } => vec![a, b, c, d],
             Membership::Rectangle { start, end } | Membership::Ramp { start, end } => {

@@ -89,6 +89,10 @@ pub enum Aggregation {
     Maximum,
     /// Pointwise `min(1, sum)`.
     BoundedSum,
+    /// No aggregation (fuzzylite's `none`): only for weighted defuzzifiers, which then sum
+    /// the activations of a term (fuzzylite's unbounded sum); a Mamdani defuzzifier refuses
+    /// it.
+    None,
 }
 
 #[cfg(test)]

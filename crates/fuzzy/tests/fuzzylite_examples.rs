@@ -28,7 +28,8 @@ for line in sys.stdin:
         for v, x in zip(engine.input_variables, xs):
             v.value = x
         engine.process()
-        out.append([None if math.isnan(float(o.value)) else float(o.value) for o in engine.output_variables])
+        # JSON has no infinities: they travel as strings.
+        out.append([None if math.isnan(float(o.value)) else (float(o.value) if math.isfinite(float(o.value)) else str(float(o.value))) for o in engine.output_variables])
     print(json.dumps(out), flush=True)
 "#;
 
@@ -124,10 +125,16 @@ fn pyfuzzylite(jobs: &[(PathBuf, Vec<Vec<f64>>)]) -> Option<Vec<Vec<Vec<f64>>>> 
     String::from_utf8_lossy(&out.stdout)
         .lines()
         .map(|l| {
-            let v: Vec<Vec<Option<f64>>> = serde_json::from_str(l).ok()?;
+            let v: Vec<Vec<serde_json::Value>> = serde_json::from_str(l).ok()?;
+            let num = |x: serde_json::Value| match x {
+                serde_json::Value::Number(n) => n.as_f64().unwrap_or(f64::NAN),
+                serde_json::Value::String(s) if s == "inf" => f64::INFINITY,
+                serde_json::Value::String(s) if s == "-inf" => f64::NEG_INFINITY,
+                _ => f64::NAN,
+            };
             Some(
                 v.into_iter()
-                    .map(|r| r.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+                    .map(|r| r.into_iter().map(num).collect())
                     .collect(),
             )
         })
@@ -189,7 +196,7 @@ fn every_engine_read_matches_pyfuzzylite_and_the_rest_are_refused_in_one_line() 
                     "{} at {x:?}: frta-fuzzy {mine}, pyfuzzylite {theirs}",
                     f.display()
                 );
-                if !mine.is_nan() {
+                if mine.is_finite() {
                     worst = worst.max((mine - theirs).abs());
                 }
             }

@@ -196,10 +196,6 @@ fn bad_files_are_refused_with_line_and_reason() {
             ),
             "chained",
         ),
-        (
-            EVERY.replace("defuzzifier: Centroid 200", "defuzzifier: WeightedAverage"),
-            "Takagi-Sugeno",
-        ),
     ];
     for (text, what) in cases {
         match Engine::from_fll(&text) {
@@ -226,6 +222,20 @@ fn bad_files_are_refused_with_line_and_reason() {
                 "term: lo Trapezoid 0 0 twenty 40",
             ),
             "finite numbers",
+        ),
+        (
+            EVERY.replace(
+                "defuzzifier: Centroid 200",
+                "defuzzifier: WeightedAverage Tsukamoto",
+            ),
+            "monotonic",
+        ),
+        (
+            EVERY.replace(
+                "term: small Triangle 0 0.25 0.5",
+                "term: small Constant 0.3",
+            ),
+            "weighted defuzzifier",
         ),
     ] {
         match Engine::from_fll(&text) {

@@ -125,14 +125,14 @@ impl System {
     fn engine(&self, d: Defuzzifier) -> Engine {
         let mut input = InputVariable::new("x", 0.0, 1.0);
         for (k, m) in self.in_terms.iter().enumerate() {
-            input = input.term(format!("i{k}"), *m);
+            input = input.term(format!("i{k}"), m.clone());
         }
         let mut output = OutputVariable::new("y", self.lo, self.lo + self.span)
             .aggregation(self.aggregation)
             .defuzzifier(d)
             .no_fire(NoFirePolicy::Value(f64::NAN));
         for (k, m) in self.out_terms.iter().enumerate() {
-            output = output.term(format!("o{k}"), *m);
+            output = output.term(format!("o{k}"), m.clone());
         }
         let mut block = RuleBlock::new("r").implication(self.implication);
         for (i, o) in self.map.iter().enumerate() {

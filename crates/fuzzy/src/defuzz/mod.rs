@@ -34,6 +34,27 @@ pub enum SampleGrid {
     Inclusive,
 }
 
+/// Which value a weighted defuzzifier takes from each activated term (fuzzylite's
+/// `WeightedDefuzzifier::Type`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[non_exhaustive]
+pub enum Weighted {
+    /// Inferred from the output's terms, as fuzzylite does: Takagi-Sugeno when every term is
+    /// `Constant` or `Linear`, Tsukamoto when every term is monotonic
+    /// ([`Membership::is_monotonic`]), otherwise each term's degree at its activation
+    /// (fuzzylite's "inverse Tsukamoto"); a mix of the first two kinds is refused.
+    #[default]
+    Automatic,
+    /// `z` = the term's value ([`Membership::weighted_value`]): a Constant's value, a
+    /// Linear's combination of the inputs.
+    TakagiSugeno,
+    /// `z` = where the monotonic term reaches the activation degree
+    /// ([`Membership::tsukamoto`]).
+    Tsukamoto,
+}
+
 /// How an output's aggregated fuzzy set becomes a number.
 ///
 /// The default, [`Defuzzifier::Centroid`], is the **exact** centre of gravity.
@@ -101,6 +122,20 @@ pub enum Defuzzifier {
         /// The grid.
         grid: SampleGrid,
     },
+    /// Takagi-Sugeno and Tsukamoto outputs: `sum w z / sum w` over the activated terms, `w`
+    /// a term's activation (its rules' degrees aggregated with the output's
+    /// [`Aggregation`], summed for [`Aggregation::None`]) and `z` its value (see
+    /// [`Weighted`]). No rule fired, or all with degree 0: the output's no-fire policy.
+    WeightedAverage {
+        /// Where `z` comes from.
+        kind: Weighted,
+    },
+    /// `sum w z` over the activated terms (as [`WeightedAverage`](Self::WeightedAverage),
+    /// without the division); 0 when rules fired with degree 0.
+    WeightedSum {
+        /// Where `z` comes from.
+        kind: Weighted,
+    },
 }
 
 /// The five defuzzification methods, each available exact or sampled (crate-internal: the file
@@ -156,9 +191,20 @@ impl Defuzzifier {
         }
     }
 
-    /// The method, and `(resolution, grid)` for a sampled defuzzifier.
-    pub(crate) fn parts(self) -> (Method, Option<(usize, SampleGrid)>) {
+    /// Whether this is a weighted (Takagi-Sugeno or Tsukamoto) defuzzifier, and its kind.
+    #[must_use]
+    pub fn weighted(self) -> Option<Weighted> {
         match self {
+            Defuzzifier::WeightedAverage { kind } | Defuzzifier::WeightedSum { kind } => Some(kind),
+            _ => None,
+        }
+    }
+
+    /// The method, and `(resolution, grid)` for a sampled defuzzifier; `None` for a weighted
+    /// one.
+    pub(crate) fn parts(self) -> Option<(Method, Option<(usize, SampleGrid)>)> {
+        Some(match self {
+            Defuzzifier::WeightedAverage { .. } | Defuzzifier::WeightedSum { .. } => return None,
             Defuzzifier::Centroid => (Method::Centroid, None),
             Defuzzifier::Bisector => (Method::Bisector, None),
             Defuzzifier::SmallestOfMaximum => (Method::SmallestOfMaximum, None),
@@ -179,7 +225,7 @@ impl Defuzzifier {
             Defuzzifier::SampledLargestOfMaximum { resolution, grid } => {
                 (Method::LargestOfMaximum, Some((resolution, grid)))
             }
-        }
+        })
     }
 }
 
@@ -233,6 +279,8 @@ impl OutputShape {
             Defuzzifier::SampledLargestOfMaximum { resolution, grid } => self
                 .sampled_maxima(contribs, resolution, grid)
                 .map(|m| m.largest),
+            // The engine computes weighted outputs itself (they need the inputs).
+            Defuzzifier::WeightedAverage { .. } | Defuzzifier::WeightedSum { .. } => None,
         }
     }
 }

@@ -28,7 +28,8 @@ impl OutputShape {
             Aggregation::Maximum => contribs.iter().fold(0.0, |acc: f64, c| {
                 acc.max(c.imp.apply(c.w, self.shapes[c.term].degree(y)))
             }),
-            Aggregation::BoundedSum => contribs
+            // `None` is refused for Mamdani outputs at build.
+            Aggregation::BoundedSum | Aggregation::None => contribs
                 .iter()
                 .fold(0.0, |acc: f64, c| {
                     acc + c.imp.apply(c.w, self.shapes[c.term].degree(y))

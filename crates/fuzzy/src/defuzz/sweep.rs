@@ -161,7 +161,8 @@ impl OutputShape {
                 }
                 _ => match self.aggregation {
                     Aggregation::Maximum => envelope(x, next, lines, emit),
-                    Aggregation::BoundedSum => {
+                    // `None` is refused for Mamdani outputs at build.
+                    Aggregation::BoundedSum | Aggregation::None => {
                         let (sa, ss) = lines
                             .iter()
                             .fold((0.0, 0.0), |acc, l| (acc.0 + l.0, acc.1 + l.1));

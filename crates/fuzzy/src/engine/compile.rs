@@ -152,12 +152,22 @@ fn compile_inputs(
     let mut n_mu = 0;
     for v in &def.inputs {
         check_variable(&v.name, v.min, v.max, &v.terms, names)?;
+        if let Some(t) = v.terms.iter().find(|t| t.membership.is_takagi_sugeno()) {
+            return Err(FuzzyError::InvalidTerm {
+                variable: v.name.clone(),
+                term: t.name.clone(),
+                reason: format!(
+                    "is a {} (Takagi-Sugeno) term: those are output terms",
+                    t.membership.kind()
+                ),
+            });
+        }
         inputs.push(CInput {
             min: v.min,
             max: v.max,
             policy: v.range_policy,
             offset: n_mu,
-            shapes: v.terms.iter().map(|t| t.membership).collect(),
+            shapes: v.terms.iter().map(|t| t.membership.clone()).collect(),
         });
         n_mu += v.terms.len();
     }
@@ -176,7 +186,9 @@ fn check_defuzzifier(output: &str, d: Defuzzifier) -> Result<(), FuzzyError> {
         | Defuzzifier::Bisector
         | Defuzzifier::SmallestOfMaximum
         | Defuzzifier::MeanOfMaximum
-        | Defuzzifier::LargestOfMaximum => return Ok(()),
+        | Defuzzifier::LargestOfMaximum
+        | Defuzzifier::WeightedAverage { .. }
+        | Defuzzifier::WeightedSum { .. } => return Ok(()),
     };
     let least = if grid == SampleGrid::Inclusive { 2 } else { 1 };
     if !(least..=MAX_RESOLUTION).contains(&resolution) {
@@ -199,11 +211,12 @@ fn compile_outputs(
     for v in &def.outputs {
         check_variable(&v.name, v.min, v.max, &v.terms, names)?;
         check_defuzzifier(&v.name, v.defuzzifier)?;
+        let weighted = weighted_kind(v, def.inputs.len())?;
         outputs.push(COutput {
             shape: OutputShape {
                 min: v.min,
                 max: v.max,
-                shapes: v.terms.iter().map(|t| t.membership).collect(),
+                shapes: v.terms.iter().map(|t| t.membership.clone()).collect(),
                 pl: v
                     .terms
                     .iter()
@@ -215,9 +228,94 @@ fn compile_outputs(
             no_fire: v.no_fire,
             cons: Vec::new(),
             slots: Vec::new(),
+            weighted,
         });
     }
     Ok(outputs)
+}
+
+/// For a weighted output, whether it averages and the kind of its terms (resolved as
+/// fuzzylite infers it); `None` for a Mamdani output. Refuses Takagi-Sugeno terms in a Mamdani
+/// output, `aggregation: none` with a Mamdani defuzzifier, terms of both kinds under an
+/// automatic weighted defuzzifier, non-monotonic terms under Tsukamoto, and `Linear` terms
+/// whose coefficients do not match the inputs.
+fn weighted_kind(
+    v: &crate::OutputVariable,
+    n_inputs: usize,
+) -> Result<Option<(bool, crate::Weighted)>, FuzzyError> {
+    use crate::Weighted;
+    let term_err = |t: &Term, reason: String| FuzzyError::InvalidTerm {
+        variable: v.name.clone(),
+        term: t.name.clone(),
+        reason,
+    };
+    let Some(kind) = v.defuzzifier.weighted() else {
+        if let Some(t) = v.terms.iter().find(|t| t.membership.is_takagi_sugeno()) {
+            return Err(term_err(
+                t,
+                format!(
+                    "is a {} (Takagi-Sugeno) term: it needs a weighted defuzzifier (WeightedAverage, WeightedSum)",
+                    t.membership.kind()
+                ),
+            ));
+        }
+        if v.aggregation == Aggregation::None {
+            return Err(FuzzyError::InvalidParameter {
+                name: format!("aggregation of output '{}'", v.name),
+                reason: "none needs a weighted defuzzifier (WeightedAverage, WeightedSum)".into(),
+            });
+        }
+        return Ok(None);
+    };
+    for t in &v.terms {
+        if let crate::Membership::Linear { coefficients } = &t.membership
+            && coefficients.len() != n_inputs
+            && coefficients.len() != n_inputs + 1
+        {
+            return Err(term_err(
+                t,
+                format!(
+                    "is a Linear term with {} coefficients; the engine has {n_inputs} inputs (one coefficient each, and the constant)",
+                    coefficients.len()
+                ),
+            ));
+        }
+    }
+    let ts = v
+        .terms
+        .iter()
+        .filter(|t| t.membership.is_takagi_sugeno())
+        .count();
+    let mono = v
+        .terms
+        .iter()
+        .filter(|t| t.membership.is_monotonic())
+        .count();
+    let resolved = match kind {
+        Weighted::Automatic if ts == v.terms.len() => Weighted::TakagiSugeno,
+        Weighted::Automatic if mono == v.terms.len() => Weighted::Tsukamoto,
+        Weighted::Automatic if ts > 0 => {
+            return Err(FuzzyError::InvalidParameter {
+                name: format!("defuzzifier of output '{}'", v.name),
+                reason: "its terms mix Takagi-Sugeno and other kinds: name the type (TakagiSugeno or Tsukamoto)".into(),
+            });
+        }
+        Weighted::Tsukamoto => {
+            if let Some(t) = v.terms.iter().find(|t| !t.membership.is_monotonic()) {
+                return Err(term_err(
+                    t,
+                    format!(
+                        "is a {}: a Tsukamoto output needs monotonic terms (Arc, Concave, Ramp, Sigmoid, SShape, ZShape)",
+                        t.membership.kind()
+                    ),
+                ));
+            }
+            Weighted::Tsukamoto
+        }
+        other => other,
+    };
+    let average = matches!(v.defuzzifier, crate::Defuzzifier::WeightedAverage { .. });
+    Ok(Some((average, resolved)))
 }
 
 /// The rules compiled so far: antecedent programs, flat literal lists, consequents.
@@ -375,7 +473,7 @@ fn buffer_sizes(outputs: &[COutput]) -> (usize, usize, usize) {
     for o in outputs {
         let n = match o.shape.aggregation {
             Aggregation::Maximum => o.cons.len().min(2 * o.shape.shapes.len()),
-            Aggregation::BoundedSum => o.cons.len(),
+            Aggregation::BoundedSum | Aggregation::None => o.cons.len(),
         };
         let verts = o.shape.pl.iter().map(|t| t.pts.len()).max().unwrap_or(0);
         max_contribs = max_contribs.max(n);

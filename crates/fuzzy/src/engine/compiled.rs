@@ -63,6 +63,9 @@ pub(crate) struct COutput {
     /// The same consequents as `(rule, activation slot)`, the slot being
     /// `2 * term + (implication is product)`.
     pub(super) slots: Vec<(u32, u32)>,
+    /// A weighted output: whether it averages (else sums), and where `z` comes from
+    /// (resolved: never `Automatic` unless the terms are neither kind).
+    pub(super) weighted: Option<(bool, crate::Weighted)>,
 }
 
 /// How rule strengths are computed from memberships.

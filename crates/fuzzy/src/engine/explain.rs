@@ -51,6 +51,7 @@ impl Engine {
                 act[t] = match o.shape.aggregation {
                     Aggregation::Maximum => act[t].max(w),
                     Aggregation::BoundedSum => (act[t] + w).min(1.0),
+                    Aggregation::None => act[t] + w,
                 };
             }
             term_activations.push(act);

@@ -32,6 +32,7 @@ impl Engine {
             });
         }
         for (i, (v, &x)) in self.inputs.iter().zip(inputs).enumerate() {
+            s.inputs[i] = x;
             if !x.is_finite() {
                 return Err(FuzzyError::NonFiniteInput {
                     variable: self.def.inputs[i].name.clone(),
@@ -176,7 +177,7 @@ impl Engine {
                     }
                 }
             }
-            Aggregation::BoundedSum => {
+            Aggregation::BoundedSum | Aggregation::None => {
                 for &ci in &o.cons {
                     let c = self.cons[ci as usize];
                     let w = s.strengths[self.rule_of(ci)];

@@ -178,9 +178,15 @@ impl Engine {
     }
 
     pub(super) fn defuzzify_output(&self, s: &mut Scratch, oi: usize) -> Result<f64, FuzzyError> {
-        self.collect(s, oi);
         let o = &self.outputs[oi];
-        match o.shape.defuzzify(o.defuzzifier, &s.contribs, &mut s.sweep) {
+        let value = match o.weighted {
+            Some((average, kind)) => self.weighted_output(s, oi, average, kind),
+            None => {
+                self.collect(s, oi);
+                o.shape.defuzzify(o.defuzzifier, &s.contribs, &mut s.sweep)
+            }
+        };
+        match value {
             Some(y) => Ok(y),
             None => match o.no_fire {
                 NoFirePolicy::Value(v) => Ok(v),
@@ -231,6 +237,58 @@ impl Engine {
 
     pub(crate) fn input_ranges(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
         self.inputs.iter().map(|v| (v.min, v.max))
+    }
+}
+
+impl Engine {
+    /// A weighted output (Takagi-Sugeno, Tsukamoto): each term's activation is its rules'
+    /// degrees aggregated with the output's aggregation (summed for none), then `sum w z`
+    /// (divided by `sum w` when averaging), fuzzylite's `WeightedAverage` and `WeightedSum`.
+    /// `None` when no rule concludes on the output, or the result is not a number (no
+    /// weight).
+    fn weighted_output(
+        &self,
+        s: &mut Scratch,
+        oi: usize,
+        average: bool,
+        kind: crate::Weighted,
+    ) -> Option<f64> {
+        let o = &self.outputs[oi];
+        if o.cons.is_empty() {
+            return None;
+        }
+        let nt = o.shape.shapes.len();
+        let (act, seen) = s.slots[..2 * nt].split_at_mut(nt);
+        seen.fill(0.0);
+        for &ci in &o.cons {
+            let k = self.cons[ci as usize].term as usize;
+            let w = s.strengths[self.rule_of(ci)];
+            act[k] = if seen[k] == 0.0 {
+                w
+            } else {
+                match o.shape.aggregation {
+                    crate::Aggregation::Maximum => act[k].max(w),
+                    crate::Aggregation::BoundedSum => (act[k] + w).min(1.0),
+                    crate::Aggregation::None => act[k] + w,
+                }
+            };
+            seen[k] = 1.0;
+        }
+        let (mut sum, mut weights) = (0.0, 0.0);
+        for k in 0..nt {
+            if seen[k] == 0.0 {
+                continue;
+            }
+            let (w, term) = (act[k], &o.shape.shapes[k]);
+            let z = match kind {
+                crate::Weighted::Tsukamoto => term.tsukamoto(w).unwrap_or(f64::NAN),
+                _ => term.weighted_value(w, &s.inputs[..self.inputs.len()]),
+            };
+            sum += w * z;
+            weights += w;
+        }
+        let y = if average { sum / weights } else { sum };
+        (!y.is_nan()).then_some(y)
     }
 }
 

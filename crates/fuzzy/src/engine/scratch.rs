@@ -19,6 +19,8 @@ pub struct Scratch {
     pub(super) slots: Vec<f64>,
     pub(super) contribs: Vec<Contribution>,
     pub(super) sweep: SweepBuf,
+    /// The inputs as given (Takagi-Sugeno `Linear` terms read them).
+    pub(super) inputs: Vec<f64>,
 }
 
 impl Scratch {
@@ -43,6 +45,7 @@ impl Scratch {
         grow(&mut self.nu, 2 * e.n_mu, 0.0);
         grow(&mut self.strengths, e.rules.len(), 0.0);
         grow(&mut self.slots, 2 * e.max_terms, 0.0);
+        grow(&mut self.inputs, e.inputs.len(), 0.0);
         reserve(&mut self.stack, e.max_stack);
         reserve(&mut self.stack_nu, e.max_stack);
         reserve(&mut self.contribs, e.max_contribs);

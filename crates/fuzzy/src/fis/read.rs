@@ -259,8 +259,8 @@ impl Reader {
         }
         // A grid other than MATLAB's 101 points, for every sampled method.
         let defuzz = match self.defuzz.parts() {
-            (m, Some(_)) => Defuzzifier::sampled(m, self.resolution, SampleGrid::Inclusive),
-            (_, None) => self.defuzz,
+            Some((m, Some(_))) => Defuzzifier::sampled(m, self.resolution, SampleGrid::Inclusive),
+            _ => self.defuzz,
         };
         let mut def = EngineBuilder::new(self.name.clone());
         for (k, v) in self.inputs.iter().enumerate() {
@@ -268,7 +268,7 @@ impl Reader {
             let mut iv = InputVariable::new(v.name.clone(), lo, hi)
                 .range_policy(v.policy.unwrap_or(RangePolicy::Clamp));
             for (n, m) in &v.mfs {
-                iv = iv.term(n.clone(), *m);
+                iv = iv.term(n.clone(), m.clone());
             }
             def.inputs.push(iv);
         }
@@ -278,7 +278,7 @@ impl Reader {
                 .defuzzifier(defuzz)
                 .no_fire(v.default.unwrap_or(NoFirePolicy::Value(0.5 * (lo + hi))));
             for (n, m) in &v.mfs {
-                ov = ov.term(n.clone(), *m);
+                ov = ov.term(n.clone(), m.clone());
             }
             def.outputs.push(ov);
         }

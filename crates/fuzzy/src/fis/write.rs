@@ -7,7 +7,7 @@ use crate::defuzz::Method;
 use crate::fll::num;
 use crate::{
     Aggregation, Defuzzifier, Engine, EngineBuilder, Expr, FuzzyError, Implication, Membership,
-    NoFirePolicy, RangePolicy, Rule, SNorm, SampleGrid, TNorm, Term,
+    NoFirePolicy, RangePolicy, Rule, SNorm, SampleGrid, TNorm, Term, Weighted,
 };
 
 fn no<T>(feature: impl Into<String>) -> Result<T, FuzzyError> {
@@ -92,7 +92,19 @@ fn defuzzifier(d: &EngineBuilder) -> Result<(&'static str, usize), FuzzyError> {
     if d.outputs.iter().any(|o| Some(o.defuzzifier) != defuzz) {
         return no("outputs with different defuzzifiers");
     }
-    match defuzz.map(Defuzzifier::parts) {
+    match defuzz {
+        Some(Defuzzifier::WeightedAverage { kind }) if kind != Weighted::Tsukamoto => {
+            return Ok(("wtaver", FIS_DEFAULT_POINTS));
+        }
+        Some(Defuzzifier::WeightedSum { kind }) if kind != Weighted::Tsukamoto => {
+            return Ok(("wtsum", FIS_DEFAULT_POINTS));
+        }
+        Some(d) if d.weighted().is_some() => {
+            return no("Tsukamoto outputs (MATLAB has no Tsukamoto systems)");
+        }
+        _ => {}
+    }
+    match defuzz.and_then(Defuzzifier::parts) {
         Some((m, Some((resolution, SampleGrid::Inclusive)))) => {
             let name = MATLAB_METHODS
                 .iter()
@@ -111,7 +123,7 @@ fn defuzzifier(d: &EngineBuilder) -> Result<(&'static str, usize), FuzzyError> {
 fn mfs(s: &mut String, terms: &[Term]) -> Result<(), FuzzyError> {
     let _ = writeln!(s, "NumMFs={}", terms.len());
     for (k, t) in terms.iter().enumerate() {
-        let (kind, p) = match t.membership {
+        let (kind, p) = match &t.membership {
             Membership::Triangle { a, b, c } => ("trimf", vec![a, b, c]),
             Membership::Trapezoid { a, b, c, d } => ("trapmf", vec![a, b, c, d]),
             Membership::Gaussian { mean, sigma } => ("gaussmf", vec![sigma, mean]),
@@ -149,7 +161,7 @@ fn mfs(s: &mut String, terms: &[Term]) -> Result<(), FuzzyError> {
             } => ("gauss2mf", vec![sigma_a, mean_a, sigma_b, mean_b]),
             other => return no(format!("{} terms (term '{}')", other.kind(), t.name)),
         };
-        let p: Vec<String> = p.into_iter().map(num).collect();
+        let p: Vec<String> = p.into_iter().map(|x| num(*x)).collect();
         let _ = writeln!(s, "MF{}='{}':'{kind}',[{}]", k + 1, t.name, p.join(" "));
     }
     Ok(())

@@ -290,6 +290,7 @@ impl Reader {
                 self.def.outputs[i].aggregation = match e.value {
                     "Maximum" => Aggregation::Maximum,
                     "BoundedSum" => Aggregation::BoundedSum,
+                    "none" | "" => Aggregation::None,
                     other => {
                         return Err(unsupported(line, format!("aggregation '{}'", short(other))));
                     }
@@ -410,13 +411,19 @@ impl Reader {
             return Err(e.err("a term needs a name and a shape"));
         };
         reserved(e, name, &format!("a term of '{var}'"))?;
-        if Membership::arity(kind).is_none() {
+        if Membership::arity(kind).is_none() && kind != "Linear" {
             // Before the parameters: a Function's are an expression, not numbers.
             return Err(unsupported(e.line, format!("term shape '{}'", short(kind))));
         }
-        // No shape takes more than five parameters: more is an error, not an allocation.
+        // No shape takes more than five parameters, a Linear one per input and a constant:
+        // more is an error, not an allocation.
+        let most = if kind == "Linear" {
+            crate::limits::MAX_LINEAR_COEFFICIENTS + 1
+        } else {
+            6
+        };
         let params: Vec<f64> = toks
-            .take(6)
+            .take(most)
             .map(parse_num)
             .collect::<Option<_>>()
             .ok_or_else(|| {
@@ -512,6 +519,19 @@ fn shape(line: usize, col: usize, kind: &str, p: &[f64]) -> Result<Membership, F
         }
     };
     let unknown = || unsupported(line, format!("term shape '{}'", short(kind)));
+    if kind == "Linear" {
+        return Membership::from_parameters(kind, p).ok_or_else(|| {
+            parse_err(
+                line,
+                col,
+                format!(
+                    "a Linear takes 1 to {} coefficients (frta_fuzzy::limits::MAX_LINEAR_COEFFICIENTS), got {}",
+                    crate::limits::MAX_LINEAR_COEFFICIENTS,
+                    p.len()
+                ),
+            )
+        });
+    }
     let n = Membership::arity(kind).ok_or_else(unknown)?;
     need(n)?;
     Membership::from_parameters(kind, &p[..n]).ok_or_else(unknown)
@@ -520,6 +540,9 @@ fn shape(line: usize, col: usize, kind: &str, p: &[f64]) -> Result<Membership, F
 fn defuzzifier(line: usize, col: usize, v: &str) -> Result<Defuzzifier, FuzzyError> {
     let mut it = v.split_whitespace();
     let name = it.next().unwrap_or("");
+    if matches!(name, "WeightedAverage" | "WeightedSum") {
+        return weighted(line, col, name, it.next(), it.next().is_some());
+    }
     let res = match it.next() {
         Some(r) => r
             .parse::<usize>()
@@ -557,11 +580,45 @@ fn defuzzifier(line: usize, col: usize, v: &str) -> Result<Defuzzifier, FuzzyErr
         });
     }
     Err(match name {
-        "WeightedAverage" | "WeightedSum" => {
-            unsupported(line, format!("Takagi-Sugeno defuzzifier '{name}'"))
-        }
         "" | "none" => parse_err(line, col, "an output variable needs a defuzzifier"),
         other => unsupported(line, format!("defuzzifier '{}'", short(other))),
+    })
+}
+
+/// `WeightedAverage [Automatic | TakagiSugeno | Tsukamoto]`, likewise `WeightedSum`.
+fn weighted(
+    line: usize,
+    col: usize,
+    name: &str,
+    kind: Option<&str>,
+    more: bool,
+) -> Result<Defuzzifier, FuzzyError> {
+    let kind = match kind {
+        None | Some("Automatic") => crate::Weighted::Automatic,
+        Some("TakagiSugeno") => crate::Weighted::TakagiSugeno,
+        Some("Tsukamoto") => crate::Weighted::Tsukamoto,
+        Some(other) => {
+            return Err(parse_err(
+                line,
+                col,
+                format!(
+                    "'{}' is not a type of {name} (Automatic, TakagiSugeno, Tsukamoto)",
+                    short(other)
+                ),
+            ));
+        }
+    };
+    if more {
+        return Err(parse_err(
+            line,
+            col,
+            format!("{name} takes at most its type"),
+        ));
+    }
+    Ok(if name == "WeightedSum" {
+        Defuzzifier::WeightedSum { kind }
+    } else {
+        Defuzzifier::WeightedAverage { kind }
     })
 }
 

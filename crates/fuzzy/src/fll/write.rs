@@ -4,8 +4,8 @@ use std::fmt::Write as _;
 
 use super::{FLL_DEFAULT_RESOLUTION, num};
 use crate::{
-    Aggregation, DEFAULT_SMOOTH_KNOTS, Engine, FuzzyError, Implication, InputVariable,
-    NoFirePolicy, OutputVariable, RangePolicy, RuleBlock, SNorm, SampleGrid, TNorm, Term,
+    Aggregation, DEFAULT_SMOOTH_KNOTS, Defuzzifier, Engine, FuzzyError, Implication, InputVariable,
+    NoFirePolicy, OutputVariable, RangePolicy, RuleBlock, SNorm, SampleGrid, TNorm, Term, Weighted,
 };
 
 impl Engine {
@@ -110,11 +110,13 @@ fn output(s: &mut String, v: &OutputVariable, portable: bool) {
     let _ = writeln!(s, "  lock-range: false");
     let agg = match v.aggregation {
         Aggregation::BoundedSum => "BoundedSum",
+        Aggregation::None => "none",
         _ => "Maximum",
     };
     let _ = writeln!(s, "  aggregation: {agg}");
     let defuzz = match v.defuzzifier.parts() {
-        (m, None) if portable => {
+        None => weighted(v.defuzzifier),
+        Some((m, None)) if portable => {
             let _ = writeln!(
                 s,
                 "  # frta: the exact {} written as fuzzylite's, sampled at {FLL_DEFAULT_RESOLUTION} midpoints",
@@ -122,15 +124,15 @@ fn output(s: &mut String, v: &OutputVariable, portable: bool) {
             );
             format!("{} {FLL_DEFAULT_RESOLUTION}", m.name())
         }
-        (m, None) => format!("Exact{}", m.name()),
-        (m, Some((resolution, SampleGrid::Inclusive))) if portable => {
+        Some((m, None)) => format!("Exact{}", m.name()),
+        Some((m, Some((resolution, SampleGrid::Inclusive)))) if portable => {
             let _ = writeln!(
                 s,
                 "  # frta: MATLAB's inclusive grid of {resolution} points written as fuzzylite's {resolution} midpoints"
             );
             format!("{} {resolution}", m.name())
         }
-        (m, Some((resolution, grid))) => {
+        Some((m, Some((resolution, grid)))) => {
             format!("{}{} {resolution}", prefix(grid), m.name())
         }
     };
@@ -187,5 +189,20 @@ fn prefix(grid: SampleGrid) -> &'static str {
         "Inclusive"
     } else {
         ""
+    }
+}
+
+/// A weighted defuzzifier in FLL: `WeightedAverage` or `WeightedSum`, then its type unless
+/// automatic.
+fn weighted(d: Defuzzifier) -> String {
+    let (name, kind) = match d {
+        Defuzzifier::WeightedSum { kind } => ("WeightedSum", kind),
+        Defuzzifier::WeightedAverage { kind } => ("WeightedAverage", kind),
+        _ => ("WeightedAverage", Weighted::Automatic),
+    };
+    match kind {
+        Weighted::TakagiSugeno => format!("{name} TakagiSugeno"),
+        Weighted::Tsukamoto => format!("{name} Tsukamoto"),
+        _ => name.to_owned(),
     }
 }

@@ -147,11 +147,11 @@ pub(crate) fn engine(fis: bool) -> impl Strategy<Value = EngineBuilder> {
             let policy = [RangePolicy::Error, RangePolicy::Clamp, RangePolicy::AsGiven][pol];
             let mut a = InputVariable::new(&na, 0.0, 1.0).range_policy(policy);
             for (k, m) in i1.iter().enumerate() {
-                a = a.term(term(&na, k), fixup(*m));
+                a = a.term(term(&na, k), fixup(m.clone()));
             }
             let mut b = InputVariable::new(&nb, 0.0, 1.0).range_policy(policy);
             for (k, m) in i2.iter().enumerate() {
-                b = b.term(term(&nb, k), fixup(*m));
+                b = b.term(term(&nb, k), fixup(m.clone()));
             }
             let defuzz = if fis {
                 [
@@ -202,7 +202,7 @@ pub(crate) fn engine(fis: bool) -> impl Strategy<Value = EngineBuilder> {
                 y = y.aggregation(Aggregation::BoundedSum);
             }
             for (k, m) in o1.iter().enumerate() {
-                y = y.term(term(&ny, k), fixup(*m));
+                y = y.term(term(&ny, k), fixup(m.clone()));
             }
             let mut block = RuleBlock::new("r")
                 .conjunction(if flag {
@@ -333,5 +333,5 @@ for line in sys.stdin:
 
 /// Equal to 1e-6, relative above 1 (NaN equals NaN).
 pub(crate) fn close(a: f64, b: f64) -> bool {
-    (a.is_nan() && b.is_nan()) || (a - b).abs() <= 1e-6 * a.abs().max(b.abs()).max(1.0)
+    (a.is_nan() && b.is_nan()) || a == b || (a - b).abs() <= 1e-6 * a.abs().max(b.abs()).max(1.0)
 }
