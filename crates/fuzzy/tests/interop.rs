@@ -182,8 +182,8 @@ fn bad_files_are_refused_with_line_and_reason() {
             "Highest",
         ),
         (
-            EVERY.replace("aggregation: Maximum", "aggregation: EinsteinSum"),
-            "EinsteinSum",
+            EVERY.replace("aggregation: Maximum", "aggregation: Frobnicate"),
+            "Frobnicate",
         ),
         (
             EVERY.replace("Gaussian 2 1.5 1.0", "Gaussian 2 1.5 0.5"),

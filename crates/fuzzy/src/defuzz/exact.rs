@@ -149,7 +149,8 @@ impl Trap {
                 if b > a { a + w * (b - a) } else { b },
                 if d > c { d - w * (d - c) } else { c },
             ),
-            Implication::AlgebraicProduct => (b, c),
+            // Other implications are refused for the exact defuzzifiers at build.
+            Implication::AlgebraicProduct | Implication::Other(_) => (b, c),
         };
         let rs = if b > a && a.is_finite() {
             w / (b - a)

@@ -28,13 +28,17 @@ impl OutputShape {
             Aggregation::Maximum => contribs.iter().fold(0.0, |acc: f64, c| {
                 acc.max(c.imp.apply(c.w, self.shapes[c.term].degree(y)))
             }),
-            // `None` is refused for Mamdani outputs at build.
-            Aggregation::BoundedSum | Aggregation::None => contribs
+            Aggregation::BoundedSum => contribs
                 .iter()
                 .fold(0.0, |acc: f64, c| {
                     acc + c.imp.apply(c.w, self.shapes[c.term].degree(y))
                 })
                 .min(1.0),
+            // As fuzzylite: the s-norm folded from 0 (`None` is refused for Mamdani outputs
+            // at build).
+            agg => contribs.iter().fold(0.0, |acc: f64, c| {
+                agg.combine(acc, c.imp.apply(c.w, self.shapes[c.term].degree(y)))
+            }),
         }
     }
 

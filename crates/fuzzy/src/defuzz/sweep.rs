@@ -79,7 +79,8 @@ impl OutputShape {
                     }
                     (t.left.min(w), t.right.min(w))
                 }
-                Implication::AlgebraicProduct => {
+                // Other implications are refused for the exact defuzzifiers at build.
+                Implication::AlgebraicProduct | Implication::Other(_) => {
                     poly.extend(
                         t.pts
                             .iter()
@@ -162,7 +163,7 @@ impl OutputShape {
                 _ => match self.aggregation {
                     Aggregation::Maximum => envelope(x, next, lines, emit),
                     // `None` is refused for Mamdani outputs at build.
-                    Aggregation::BoundedSum | Aggregation::None => {
+                    Aggregation::BoundedSum | Aggregation::None | Aggregation::Other(_) => {
                         let (sa, ss) = lines
                             .iter()
                             .fold((0.0, 0.0), |acc, l| (acc.0 + l.0, acc.1 + l.1));

@@ -45,6 +45,7 @@ impl Engine {
         for (bi, b) in def.rule_blocks.iter().enumerate() {
             p.block(&def, n_mu, bi, b, &mut outputs)?;
         }
+        check_exact(&def, &outputs)?;
         let (max_terms, max_contribs, max_xs) = buffer_sizes(&outputs);
         Ok(Engine {
             def,
@@ -62,6 +63,25 @@ impl Engine {
             max_xs,
         })
     }
+}
+
+/// The exact defuzzifiers integrate piecewise-linear sets: they need maximum or bounded-sum
+/// aggregation and clip or scale implication.
+fn check_exact(def: &EngineBuilder, outputs: &[COutput]) -> Result<(), FuzzyError> {
+    for (v, o) in def.outputs.iter().zip(outputs) {
+        let exact = matches!(v.defuzzifier.parts(), Some((_, None)));
+        let linear_agg = matches!(
+            v.aggregation,
+            Aggregation::Maximum | Aggregation::BoundedSum
+        );
+        if exact && (!linear_agg || o.listed) {
+            return Err(FuzzyError::InvalidParameter {
+                name: format!("defuzzifier of output '{}'", v.name),
+                reason: "an exact defuzzifier needs Maximum or BoundedSum aggregation and Minimum or AlgebraicProduct implication; use a sampled one".into(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// At least one input and one output, and a usable knot count.
@@ -95,11 +115,20 @@ fn check_settings(def: &EngineBuilder) -> Result<(), FuzzyError> {
 }
 
 /// A variable's name (valid, unique among all variables), range and terms.
+/// What a variable may lack: an input may have no terms (a Takagi-Sugeno `Linear` term can
+/// still read it), a weighted output an empty range (its value is not bounded by it).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Role {
+    Input,
+    WeightedOutput,
+    MamdaniOutput,
+}
+
 fn check_variable(
     name: &str,
-    min: f64,
-    max: f64,
+    (min, max): (f64, f64),
     terms: &[Term],
+    role: Role,
     names: &mut HashSet<String>,
 ) -> Result<(), FuzzyError> {
     check_name(|| "variable".into(), name)?;
@@ -109,8 +138,12 @@ fn check_variable(
             name: name.into(),
         });
     }
-    if !(min.is_finite() && max.is_finite() && min < max)
-        || min.abs().max(max.abs()) > MAX_MAGNITUDE
+    let ordered = if role == Role::WeightedOutput {
+        min <= max
+    } else {
+        min < max
+    };
+    if !(min.is_finite() && max.is_finite() && ordered) || min.abs().max(max.abs()) > MAX_MAGNITUDE
     {
         return Err(FuzzyError::InvalidRange {
             variable: name.into(),
@@ -118,7 +151,7 @@ fn check_variable(
             max,
         });
     }
-    if terms.is_empty() {
+    if terms.is_empty() && role != Role::Input {
         return Err(FuzzyError::NoTerms {
             variable: name.into(),
         });
@@ -151,7 +184,7 @@ fn compile_inputs(
     let mut inputs = Vec::with_capacity(def.inputs.len());
     let mut n_mu = 0;
     for v in &def.inputs {
-        check_variable(&v.name, v.min, v.max, &v.terms, names)?;
+        check_variable(&v.name, (v.min, v.max), &v.terms, Role::Input, names)?;
         if let Some(t) = v.terms.iter().find(|t| t.membership.is_takagi_sugeno()) {
             return Err(FuzzyError::InvalidTerm {
                 variable: v.name.clone(),
@@ -209,7 +242,12 @@ fn compile_outputs(
 ) -> Result<Vec<COutput>, FuzzyError> {
     let mut outputs = Vec::with_capacity(def.outputs.len());
     for v in &def.outputs {
-        check_variable(&v.name, v.min, v.max, &v.terms, names)?;
+        let role = if v.defuzzifier.weighted().is_some() {
+            Role::WeightedOutput
+        } else {
+            Role::MamdaniOutput
+        };
+        check_variable(&v.name, (v.min, v.max), &v.terms, role, names)?;
         check_defuzzifier(&v.name, v.defuzzifier)?;
         let weighted = weighted_kind(v, def.inputs.len())?;
         outputs.push(COutput {
@@ -229,6 +267,7 @@ fn compile_outputs(
             cons: Vec::new(),
             slots: Vec::new(),
             weighted,
+            listed: false,
         });
     }
     Ok(outputs)
@@ -423,6 +462,7 @@ impl Program {
                 });
             };
             outputs[oi].cons.push(self.cons.len() as u32);
+            outputs[oi].listed |= matches!(b.implication, Implication::Other(_));
             let slot = 2 * ti + usize::from(b.implication != Implication::Minimum);
             outputs[oi].slots.push((rule, slot as u32));
             self.cons.push(CCons {
@@ -446,14 +486,10 @@ impl Program {
 fn form_of(prog: &[Op], b: &RuleBlock) -> Form {
     match prog {
         [_] => Form::Single,
-        [_, _, Op::And(2)] => match b.conjunction {
-            TNorm::Minimum => Form::Min2,
-            TNorm::AlgebraicProduct => Form::Prod2,
-        },
-        [_, _, Op::Or(2)] => match b.disjunction {
-            SNorm::Maximum => Form::Max2,
-            SNorm::AlgebraicSum => Form::PSum2,
-        },
+        [_, _, Op::And(2)] if b.conjunction == TNorm::Minimum => Form::Min2,
+        [_, _, Op::And(2)] if b.conjunction == TNorm::AlgebraicProduct => Form::Prod2,
+        [_, _, Op::Or(2)] if b.disjunction == SNorm::Maximum => Form::Max2,
+        [_, _, Op::Or(2)] if b.disjunction == SNorm::AlgebraicSum => Form::PSum2,
         [l @ .., Op::And(n)] if *n as usize == l.len() => Form::FlatAnd,
         [l @ .., Op::Or(n)] if *n as usize == l.len() => Form::FlatOr,
         _ => Form::General,
@@ -472,8 +508,8 @@ fn buffer_sizes(outputs: &[COutput]) -> (usize, usize, usize) {
     let mut max_xs = 0;
     for o in outputs {
         let n = match o.shape.aggregation {
-            Aggregation::Maximum => o.cons.len().min(2 * o.shape.shapes.len()),
-            Aggregation::BoundedSum | Aggregation::None => o.cons.len(),
+            Aggregation::Maximum if !o.listed => o.cons.len().min(2 * o.shape.shapes.len()),
+            _ => o.cons.len(),
         };
         let verts = o.shape.pl.iter().map(|t| t.pts.len()).max().unwrap_or(0);
         max_contribs = max_contribs.max(n);

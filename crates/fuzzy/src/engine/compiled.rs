@@ -66,6 +66,9 @@ pub(crate) struct COutput {
     /// A weighted output: whether it averages (else sums), and where `z` comes from
     /// (resolved: never `Automatic` unless the terms are neither kind).
     pub(super) weighted: Option<(bool, crate::Weighted)>,
+    /// Whether its contributions are listed one per consequent even under maximum
+    /// aggregation (an implication other than clip and scale targets it).
+    pub(super) listed: bool,
 }
 
 /// How rule strengths are computed from memberships.

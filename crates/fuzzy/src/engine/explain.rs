@@ -2,7 +2,7 @@
 
 use super::Firing;
 use super::scratch::Scratch;
-use crate::{Aggregation, Engine, FuzzyError};
+use crate::{Engine, FuzzyError};
 
 /// What [`Engine::explain`] reports about one evaluation.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,11 +48,7 @@ impl Engine {
             for &ci in &o.cons {
                 let t = self.cons[ci as usize].term as usize;
                 let w = s.strengths[self.rule_of(ci)];
-                act[t] = match o.shape.aggregation {
-                    Aggregation::Maximum => act[t].max(w),
-                    Aggregation::BoundedSum => (act[t] + w).min(1.0),
-                    Aggregation::None => act[t] + w,
-                };
+                act[t] = o.shape.aggregation.combine(act[t], w);
             }
             term_activations.push(act);
             outputs.push(match self.defuzzify_output(&mut s, oi) {

@@ -153,7 +153,9 @@ impl Engine {
         s.contribs.clear();
         let nt = o.shape.shapes.len();
         match o.shape.aggregation {
-            Aggregation::Maximum => {
+            // The max over rules of a t-norm of each strength is the t-norm of the largest:
+            // one slot per term and implication kind (clip, scale) suffices.
+            Aggregation::Maximum if !o.listed => {
                 let slots = &mut s.slots[..2 * nt];
                 slots.fill(0.0);
                 for &(ri, k) in &o.slots {
@@ -177,7 +179,7 @@ impl Engine {
                     }
                 }
             }
-            Aggregation::BoundedSum | Aggregation::None => {
+            _ => {
                 for &ci in &o.cons {
                     let c = self.cons[ci as usize];
                     let w = s.strengths[self.rule_of(ci)];

@@ -266,11 +266,7 @@ impl Engine {
             act[k] = if seen[k] == 0.0 {
                 w
             } else {
-                match o.shape.aggregation {
-                    crate::Aggregation::Maximum => act[k].max(w),
-                    crate::Aggregation::BoundedSum => (act[k] + w).min(1.0),
-                    crate::Aggregation::None => act[k] + w,
-                }
+                o.shape.aggregation.combine(act[k], w)
             };
             seen[k] = 1.0;
         }

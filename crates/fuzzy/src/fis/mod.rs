@@ -162,6 +162,13 @@ fn mf(line: usize, kind: &str, p: &[f64]) -> Result<Membership, FuzzyError> {
                 mean_b: p[3],
             }
         }
+        "constant" => {
+            need(1)?;
+            Membership::Constant { value: p[0] }
+        }
+        "linear" if !p.is_empty() => Membership::Linear {
+            coefficients: p.to_vec(),
+        },
         other => {
             return Err(unsup(
                 line,

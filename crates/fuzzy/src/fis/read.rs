@@ -44,6 +44,8 @@ struct Reader {
     /// `(line, text)` of each rule.
     rules: Vec<(usize, String)>,
     saw_system: bool,
+    /// `Type='sugeno'`: the outputs are Takagi-Sugeno.
+    sugeno: bool,
 }
 
 impl Engine {
@@ -106,6 +108,7 @@ impl Engine {
             outputs: Vec::new(),
             rules: Vec::new(),
             saw_system: false,
+            sugeno: false,
         };
         for (k, raw) in text.lines().enumerate() {
             let body = raw
@@ -191,10 +194,11 @@ impl Reader {
         let v = unquote(value);
         match key {
             "Name" => self.name = v.to_owned(),
+            "Type" if v.eq_ignore_ascii_case("sugeno") => self.sugeno = true,
             "Type" if !v.eq_ignore_ascii_case("mamdani") => {
                 return Err(unsup(
                     line,
-                    format!("'{}' systems (only Mamdani)", short(v)),
+                    format!("'{}' systems (Mamdani and Sugeno only)", short(v)),
                 ));
             }
             "AndMethod" => {
@@ -218,7 +222,8 @@ impl Reader {
                     o => return Err(unsup(line, format!("ImpMethod '{}'", short(o)))),
                 }
             }
-            "AggMethod" if v != "max" => {
+            // A Sugeno system sums every rule's weight, whatever its AggMethod.
+            "AggMethod" if v != "max" && !self.sugeno => {
                 return Err(unsup(line, format!("AggMethod '{}' (only max)", short(v))));
             }
             "DefuzzMethod" => {
@@ -228,6 +233,12 @@ impl Reader {
                         Defuzzifier::sampled(m, FIS_DEFAULT_POINTS, SampleGrid::Inclusive)
                     }
                     (None, "frta_exact_centroid") => Defuzzifier::Centroid,
+                    (None, "wtaver") => Defuzzifier::WeightedAverage {
+                        kind: crate::Weighted::TakagiSugeno,
+                    },
+                    (None, "wtsum") => Defuzzifier::WeightedSum {
+                        kind: crate::Weighted::TakagiSugeno,
+                    },
                     (None, o) => return Err(unsup(line, format!("DefuzzMethod '{}'", short(o)))),
                 }
             }
@@ -272,10 +283,21 @@ impl Reader {
             }
             def.inputs.push(iv);
         }
+        if self.sugeno != defuzz.weighted().is_some() {
+            return Err(perr(
+                1,
+                "a Sugeno system needs DefuzzMethod 'wtaver' or 'wtsum', and those need Type='sugeno'",
+            ));
+        }
         for (k, v) in self.outputs.iter().enumerate() {
             let (lo, hi) = range(v, "Output", k)?;
             let mut ov = OutputVariable::new(v.name.clone(), lo, hi)
                 .defuzzifier(defuzz)
+                .aggregation(if self.sugeno {
+                    crate::Aggregation::None
+                } else {
+                    crate::Aggregation::Maximum
+                })
                 .no_fire(v.default.unwrap_or(NoFirePolicy::Value(0.5 * (lo + hi))));
             for (n, m) in &v.mfs {
                 ov = ov.term(n.clone(), m.clone());
@@ -406,7 +428,14 @@ fn membership(line: usize, var: &str, value: &str) -> Result<(String, Membership
     };
     let name = unquote(mname);
     // No membership function takes more than four parameters.
-    let p = vector(params, 5).ok_or_else(|| {
+    // No membership function takes more than four parameters but MATLAB's `linear`, one per
+    // input and the constant.
+    let most = if unquote(kind) == "linear" {
+        crate::limits::MAX_LINEAR_COEFFICIENTS
+    } else {
+        5
+    };
+    let p = vector(params, most).ok_or_else(|| {
         perr(
             line,
             format!(

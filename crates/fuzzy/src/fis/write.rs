@@ -23,9 +23,11 @@ impl Engine {
         let d = self.definition();
         let (and, or, imp) = operators(d)?;
         let (method, resolution) = defuzzifier(d)?;
-        if d.outputs
-            .iter()
-            .any(|o| o.aggregation != Aggregation::Maximum)
+        let sugeno = sugeno(d)?;
+        if !sugeno
+            && d.outputs
+                .iter()
+                .any(|o| o.aggregation != Aggregation::Maximum)
         {
             return no("aggregation other than max");
         }
@@ -33,8 +35,9 @@ impl Engine {
         let n_rules: usize = d.rule_blocks.iter().map(|b| b.rules.len()).sum();
         let _ = writeln!(
             s,
-            "[System]\nName='{}'\nType='mamdani'\nVersion=2.0",
-            d.name
+            "[System]\nName='{}'\nType='{}'\nVersion=2.0",
+            d.name,
+            if sugeno { "sugeno" } else { "mamdani" }
         );
         let _ = writeln!(
             s,
@@ -69,6 +72,42 @@ impl Engine {
         }
         Ok(s)
     }
+}
+
+/// Whether the engine is a Sugeno system (every output weighted, with Constant and Linear
+/// terms, aggregation none: MATLAB sums every rule's weight), or a Mamdani one (no weighted
+/// output); anything between is refused.
+fn sugeno(d: &EngineBuilder) -> Result<bool, FuzzyError> {
+    let weighted = d
+        .outputs
+        .iter()
+        .filter(|o| o.defuzzifier.weighted().is_some())
+        .count();
+    if weighted == 0 {
+        return Ok(false);
+    }
+    if weighted != d.outputs.len() {
+        return no(
+            "Mamdani and Takagi-Sugeno outputs in one engine (a MATLAB system is one or the other)",
+        );
+    }
+    for o in &d.outputs {
+        if let Some(t) = o.terms.iter().find(|t| !t.membership.is_takagi_sugeno()) {
+            return no(format!(
+                "a weighted output with a {} term ('{}'; MATLAB's Sugeno outputs are constant or linear)",
+                t.membership.kind(),
+                t.name
+            ));
+        }
+        if o.aggregation != Aggregation::None {
+            return no(format!(
+                "aggregation {} on Sugeno output '{}' (MATLAB sums every rule: only none matches)",
+                o.aggregation.snorm().map_or("none", SNorm::name),
+                o.name
+            ));
+        }
+    }
+    Ok(true)
 }
 
 /// The one set of operators of every rule block.
@@ -120,7 +159,7 @@ fn defuzzifier(d: &EngineBuilder) -> Result<(&'static str, usize), FuzzyError> {
 }
 
 /// `NumMFs` and the `MFk=` lines of a variable.
-fn mfs(s: &mut String, terms: &[Term]) -> Result<(), FuzzyError> {
+fn mfs(s: &mut String, terms: &[Term], inputs: usize) -> Result<(), FuzzyError> {
     let _ = writeln!(s, "NumMFs={}", terms.len());
     for (k, t) in terms.iter().enumerate() {
         let (kind, p) = match &t.membership {
@@ -159,6 +198,15 @@ fn mfs(s: &mut String, terms: &[Term]) -> Result<(), FuzzyError> {
                 mean_b,
                 sigma_b,
             } => ("gauss2mf", vec![sigma_a, mean_a, sigma_b, mean_b]),
+            Membership::Constant { value } => ("constant", vec![value]),
+            Membership::Linear { coefficients } => {
+                // MATLAB writes the constant always.
+                let mut c: Vec<&f64> = coefficients.iter().collect();
+                if c.len() == inputs {
+                    c.push(&0.0);
+                }
+                ("linear", c)
+            }
             other => return no(format!("{} terms (term '{}')", other.kind(), t.name)),
         };
         let p: Vec<String> = p.into_iter().map(|x| num(*x)).collect();
@@ -183,7 +231,7 @@ fn variables(s: &mut String, d: &EngineBuilder) -> Result<(), FuzzyError> {
             RangePolicy::AsGiven => s.push_str("FrtaRangePolicy='asgiven'\n"),
             _ => s.push_str("FrtaRangePolicy='error'\n"),
         }
-        mfs(s, &v.terms)?;
+        mfs(s, &v.terms, d.inputs.len())?;
     }
     for (k, v) in d.outputs.iter().enumerate() {
         let _ = writeln!(
@@ -201,7 +249,7 @@ fn variables(s: &mut String, d: &EngineBuilder) -> Result<(), FuzzyError> {
             }
             _ => s.push_str("FrtaDefault='error'\n"),
         }
-        mfs(s, &v.terms)?;
+        mfs(s, &v.terms, d.inputs.len())?;
     }
     Ok(())
 }

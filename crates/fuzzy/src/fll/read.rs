@@ -266,7 +266,7 @@ impl Reader {
             "term" => {
                 let var = self.def.inputs[i].name.clone();
                 let t = self.term(&var, e)?;
-                self.def.inputs[i].terms.push(t);
+                Self::push_term(&mut self.lines, &mut self.def.inputs[i].terms, t, &var, e)?;
             }
             _ => return Err(unknown_key(e)),
         }
@@ -288,12 +288,12 @@ impl Reader {
             }
             "aggregation" => {
                 self.def.outputs[i].aggregation = match e.value {
-                    "Maximum" => Aggregation::Maximum,
-                    "BoundedSum" => Aggregation::BoundedSum,
                     "none" | "" => Aggregation::None,
-                    other => {
-                        return Err(unsupported(line, format!("aggregation '{}'", short(other))));
-                    }
+                    other => SNorm::from_name(other)
+                        .map(Aggregation::of)
+                        .ok_or_else(|| {
+                            unsupported(line, format!("aggregation '{}'", short(other)))
+                        })?,
                 };
             }
             "defuzzifier" => {
@@ -311,7 +311,7 @@ impl Reader {
             "term" => {
                 let var = self.def.outputs[i].name.clone();
                 let t = self.term(&var, e)?;
-                self.def.outputs[i].terms.push(t);
+                Self::push_term(&mut self.lines, &mut self.def.outputs[i].terms, t, &var, e)?;
             }
             _ => return Err(unknown_key(e)),
         }
@@ -324,29 +324,28 @@ impl Reader {
         match e.key {
             "conjunction" => {
                 block.conjunction = match v {
-                    "Minimum" | "none" | "" => TNorm::Minimum,
-                    "AlgebraicProduct" => TNorm::AlgebraicProduct,
-                    other => {
-                        return Err(unsupported(line, format!("conjunction '{}'", short(other))));
-                    }
+                    "none" | "" => TNorm::Minimum,
+                    other => TNorm::from_name(other).ok_or_else(|| {
+                        unsupported(line, format!("conjunction '{}'", short(other)))
+                    })?,
                 };
             }
             "disjunction" => {
                 block.disjunction = match v {
-                    "Maximum" | "none" | "" => SNorm::Maximum,
-                    "AlgebraicSum" => SNorm::AlgebraicSum,
-                    other => {
-                        return Err(unsupported(line, format!("disjunction '{}'", short(other))));
-                    }
+                    "none" | "" => SNorm::Maximum,
+                    other => SNorm::from_name(other).ok_or_else(|| {
+                        unsupported(line, format!("disjunction '{}'", short(other)))
+                    })?,
                 };
             }
             "implication" => {
                 block.implication = match v {
-                    "Minimum" | "none" | "" => Implication::Minimum,
-                    "AlgebraicProduct" => Implication::AlgebraicProduct,
-                    other => {
-                        return Err(unsupported(line, format!("implication '{}'", short(other))));
-                    }
+                    "none" | "" => Implication::Minimum,
+                    other => TNorm::from_name(other)
+                        .map(Implication::of)
+                        .ok_or_else(|| {
+                            unsupported(line, format!("implication '{}'", short(other)))
+                        })?,
                 };
             }
             "activation" => {
@@ -393,7 +392,9 @@ impl Reader {
                 short(e.value)
             )));
         };
-        if lo >= hi {
+        // An empty range is for the builder to judge (an input's, a weighted output's is
+        // fine); a reversed one is an error here.
+        if lo > hi {
             return Err(e.err(format!(
                 "variable '{name}' has range [{}, {}]: the minimum must be below the maximum",
                 crate::error::num(lo),
@@ -439,18 +440,43 @@ impl Reader {
                 short(name)
             )));
         }
-        if self
-            .lines
-            .terms
-            .insert((var.to_owned(), name.to_owned()), e.line)
-            .is_some()
-        {
-            return Err(e.err(format!(
-                "variable '{var}' has two terms named '{}'",
-                short(name)
-            )));
-        }
         Ok(Term::new(name, m))
+    }
+
+    /// Adds term `t` to `terms` (of variable `var`). fuzzylite keeps terms of the same name
+    /// and its rules reach only the last one: an earlier one is renamed `NAME_2`, `NAME_3`,
+    /// ... (unreachable by name, as in fuzzylite).
+    fn push_term(
+        lines: &mut Lines,
+        terms: &mut Vec<Term>,
+        t: Term,
+        var: &str,
+        e: &Entry<'_>,
+    ) -> Result<(), FuzzyError> {
+        let key = |n: &str| (var.to_owned(), n.to_owned());
+        if let Some(old_line) = lines.terms.get(&key(&t.name)).copied() {
+            let mut k = 1;
+            let unique = loop {
+                k += 1;
+                let candidate = format!("{}_{k}", t.name);
+                if !lines.terms.contains_key(&key(&candidate)) {
+                    break candidate;
+                }
+                if k > crate::limits::MAX_TERMS {
+                    return Err(e.err(format!(
+                        "variable '{var}' has too many terms named '{}'",
+                        short(&t.name)
+                    )));
+                }
+            };
+            if let Some(old) = terms.iter_mut().find(|o| o.name == t.name) {
+                old.name.clone_from(&unique);
+            }
+            lines.terms.insert(key(&unique), old_line);
+        }
+        lines.terms.insert(key(&t.name), e.line);
+        terms.push(t);
+        Ok(())
     }
 
     /// The definition, built; a builder error is put on the line it comes from.

@@ -4,8 +4,8 @@ use std::fmt::Write as _;
 
 use super::{FLL_DEFAULT_RESOLUTION, num};
 use crate::{
-    Aggregation, DEFAULT_SMOOTH_KNOTS, Defuzzifier, Engine, FuzzyError, Implication, InputVariable,
-    NoFirePolicy, OutputVariable, RangePolicy, RuleBlock, SNorm, SampleGrid, TNorm, Term, Weighted,
+    DEFAULT_SMOOTH_KNOTS, Defuzzifier, Engine, FuzzyError, InputVariable, NoFirePolicy,
+    OutputVariable, RangePolicy, RuleBlock, SNorm, SampleGrid, Term, Weighted,
 };
 
 impl Engine {
@@ -108,11 +108,7 @@ fn output(s: &mut String, v: &OutputVariable, portable: bool) {
     let _ = writeln!(s, "  enabled: true");
     let _ = writeln!(s, "  range: {} {}", num(v.min), num(v.max));
     let _ = writeln!(s, "  lock-range: false");
-    let agg = match v.aggregation {
-        Aggregation::BoundedSum => "BoundedSum",
-        Aggregation::None => "none",
-        _ => "Maximum",
-    };
+    let agg = v.aggregation.snorm().map_or("none", SNorm::name);
     let _ = writeln!(s, "  aggregation: {agg}");
     let defuzz = match v.defuzzifier.parts() {
         None => weighted(v.defuzzifier),
@@ -155,21 +151,9 @@ fn output(s: &mut String, v: &OutputVariable, portable: bool) {
 fn block(s: &mut String, b: &RuleBlock) {
     let _ = writeln!(s, "RuleBlock: {}", b.name);
     let _ = writeln!(s, "  enabled: true");
-    let conj = if b.conjunction == TNorm::AlgebraicProduct {
-        "AlgebraicProduct"
-    } else {
-        "Minimum"
-    };
-    let disj = if b.disjunction == SNorm::AlgebraicSum {
-        "AlgebraicSum"
-    } else {
-        "Maximum"
-    };
-    let imp = if b.implication == Implication::AlgebraicProduct {
-        "AlgebraicProduct"
-    } else {
-        "Minimum"
-    };
+    let conj = b.conjunction.name();
+    let disj = b.disjunction.name();
+    let imp = b.implication.tnorm().name();
     let _ = writeln!(s, "  conjunction: {conj}");
     let _ = writeln!(s, "  disjunction: {disj}");
     let _ = writeln!(s, "  implication: {imp}");
