@@ -25,5 +25,5 @@ pub use engine::{DEFAULT_SMOOTH_KNOTS, Engine, EngineBuilder, Explanation, Scrat
 pub use error::FuzzyError;
 pub use membership::Membership;
 pub use ops::{Aggregation, Implication, SNorm, TNorm};
-pub use rule::{Consequent, Expr, RESERVED_WORDS, Rule, RuleBlock};
+pub use rule::{Consequent, Expr, Hedge, RESERVED_WORDS, Rule, RuleBlock};
 pub use variable::{InputVariable, NoFirePolicy, OutputVariable, RangePolicy, Term};

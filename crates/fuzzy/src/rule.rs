@@ -8,6 +8,88 @@ use serde::{Deserialize, Serialize};
 use crate::limits::MAX_RULE_DEPTH;
 use crate::{FuzzyError, Implication, SNorm, TNorm};
 
+/// A hedge: fuzzylite's, with its formula, applied to a proposition's degree (in a rule's
+/// antecedent) or to a rule's activation (in a consequent). Several apply from the one next to
+/// the term outwards: `x is not very low` is `1 - low(x)^2`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[non_exhaustive]
+pub enum Hedge {
+    /// `1 - x`.
+    Not,
+    /// `x^2`.
+    Very,
+    /// `sqrt(x)`.
+    Somewhat,
+    /// `sqrt(x / 2)` up to 1/2, `1 - sqrt((1 - x) / 2)` above.
+    Seldom,
+    /// `2 x^2` up to 1/2, `1 - 2 (1 - x)^2` above.
+    Extremely,
+    /// 1, whatever `x` (`variable is any` needs no term).
+    Any,
+}
+
+impl Hedge {
+    /// Every hedge with its word.
+    pub const ALL: [(Hedge, &'static str); 6] = [
+        (Hedge::Not, "not"),
+        (Hedge::Very, "very"),
+        (Hedge::Somewhat, "somewhat"),
+        (Hedge::Seldom, "seldom"),
+        (Hedge::Extremely, "extremely"),
+        (Hedge::Any, "any"),
+    ];
+
+    /// Applies the hedge.
+    #[inline]
+    #[must_use]
+    pub fn apply(self, x: f64) -> f64 {
+        match self {
+            Hedge::Not => 1.0 - x,
+            Hedge::Very => x * x,
+            Hedge::Somewhat => x.sqrt(),
+            Hedge::Seldom => {
+                if x <= 0.5 {
+                    (0.5 * x).sqrt()
+                } else {
+                    1.0 - (0.5 * (1.0 - x)).sqrt()
+                }
+            }
+            Hedge::Extremely => {
+                if x <= 0.5 {
+                    2.0 * x * x
+                } else {
+                    1.0 - 2.0 * (1.0 - x) * (1.0 - x)
+                }
+            }
+            Hedge::Any => 1.0,
+        }
+    }
+
+    /// Applies `hedges` as written before a term: the last first.
+    #[inline]
+    #[must_use]
+    pub fn apply_all(hedges: &[Hedge], x: f64) -> f64 {
+        hedges.iter().rev().fold(x, |y, h| h.apply(y))
+    }
+
+    /// The word.
+    #[must_use]
+    pub fn word(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|e| e.0 == self)
+            .map_or("not", |e| e.1)
+    }
+
+    /// The hedge of `word`.
+    #[must_use]
+    pub fn from_word(word: &str) -> Option<Self> {
+        Self::ALL.iter().find(|e| e.1 == word).map(|e| e.0)
+    }
+}
+
 /// An antecedent expression: propositions joined by AND and OR.
 ///
 /// A variable that a rule does not mention is a don't-care for that rule.
@@ -15,14 +97,19 @@ use crate::{FuzzyError, Implication, SNorm, TNorm};
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Expr {
-    /// `variable is term`, or `variable is not term` when `negated` (degree `1 - mu`).
+    /// `variable is [hedges] term`: the term's degree with the hedges applied (`not` gives
+    /// `1 - mu`). `term` is empty only after `any`.
     Is {
         /// The input variable.
         variable: String,
         /// One of its terms.
         term: String,
-        /// Whether the `not` hedge applies.
-        negated: bool,
+        /// The hedges, as written (the last is applied first).
+        #[cfg_attr(
+            feature = "serde",
+            serde(default, skip_serializing_if = "Vec::is_empty")
+        )]
+        hedges: Vec<Hedge>,
     },
     /// Conjunction of two or more expressions (the block's t-norm).
     And(Vec<Expr>),
@@ -37,17 +124,27 @@ impl Expr {
         Expr::Is {
             variable: variable.into(),
             term: term.into(),
-            negated: false,
+            hedges: Vec::new(),
         }
     }
 
     /// `variable is not term`.
     #[must_use]
     pub fn is_not(variable: impl Into<String>, term: impl Into<String>) -> Self {
+        Expr::hedged(variable, vec![Hedge::Not], term)
+    }
+
+    /// `variable is hedges term` (the hedges as written: the last is applied first).
+    #[must_use]
+    pub fn hedged(
+        variable: impl Into<String>,
+        hedges: Vec<Hedge>,
+        term: impl Into<String>,
+    ) -> Self {
         Expr::Is {
             variable: variable.into(),
             term: term.into(),
-            negated: true,
+            hedges,
         }
     }
 
@@ -107,10 +204,15 @@ impl fmt::Display for Expr {
                 Piece::Expr(Expr::Is {
                     variable,
                     term,
-                    negated,
+                    hedges,
                 }) => {
-                    let not = if *negated { "not " } else { "" };
-                    write!(f, "{variable} is {not}{term}")?;
+                    write!(f, "{variable} is")?;
+                    for h in hedges {
+                        write!(f, " {}", h.word())?;
+                    }
+                    if !term.is_empty() {
+                        write!(f, " {term}")?;
+                    }
                 }
                 Piece::Expr(e @ (Expr::And(v) | Expr::Or(v))) => {
                     let sep = if matches!(e, Expr::And(_)) {
@@ -161,6 +263,13 @@ pub struct Consequent {
     pub variable: String,
     /// One of its terms.
     pub term: String,
+    /// Hedges on the rule's activation for this consequent, as written (fuzzylite's `then y is
+    /// very z`).
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Vec::is_empty")
+    )]
+    pub hedges: Vec<Hedge>,
 }
 
 /// `if antecedent then consequents with weight`.
@@ -204,6 +313,7 @@ impl Rule {
         self.consequents.push(Consequent {
             variable: output.into(),
             term: term.into(),
+            hedges: Vec::new(),
         });
         self
     }
@@ -234,7 +344,11 @@ impl fmt::Display for Rule {
             if k > 0 {
                 f.write_str(" and ")?;
             }
-            write!(f, "{} is {}", c.variable, c.term)?;
+            write!(f, "{} is", c.variable)?;
+            for h in &c.hedges {
+                write!(f, " {}", h.word())?;
+            }
+            write!(f, " {}", c.term)?;
         }
         if self.weight != 1.0 {
             write!(f, " with {}", self.weight)?;
@@ -415,8 +529,16 @@ impl<'a> Parser<'a> {
         loop {
             let variable = self.name("an output variable")?;
             self.expect("is")?;
+            let hedges = self.hedges();
+            if hedges.contains(&Hedge::Any) {
+                return Err(self.err("'any' has no meaning in a consequent"));
+            }
             let term = self.name("a term")?;
-            consequents.push(Consequent { variable, term });
+            consequents.push(Consequent {
+                variable,
+                term,
+                hedges,
+            });
             if self.peek() == Some("and") {
                 self.pos += 1;
             } else {
@@ -491,26 +613,33 @@ impl<'a> Parser<'a> {
         }
         let variable = self.name("an input variable or '('")?;
         self.expect("is")?;
-        let negated = if self.peek() == Some("not") {
-            self.pos += 1;
-            true
+        let hedges = self.hedges();
+        // `any` stands alone: `x is any`.
+        let bare = hedges.last() == Some(&Hedge::Any)
+            && !matches!(self.peek(), Some(t) if !is_keyword(t) && t != "(" && t != ")");
+        let term = if bare {
+            String::new()
         } else {
-            false
+            self.name("a term")?
         };
-        if let Some(h) = self.peek().filter(|t| is_unsupported_hedge(t)) {
-            let column = self.column();
-            return Err(FuzzyError::RuleUnsupported {
-                text: self.text.to_owned(),
-                column,
-                construct: format!("the hedge '{h}' (only 'not' is supported)"),
-            });
-        }
-        let term = self.name("a term")?;
         Ok(Expr::Is {
             variable,
             term,
-            negated,
+            hedges,
         })
+    }
+
+    /// The hedges before a term (at most `MAX_RULE_DEPTH`, like the nesting).
+    fn hedges(&mut self) -> Vec<Hedge> {
+        let mut hedges = Vec::new();
+        while let Some(h) = self.peek().and_then(Hedge::from_word) {
+            if hedges.len() >= MAX_RULE_DEPTH {
+                break;
+            }
+            hedges.push(h);
+            self.pos += 1;
+        }
+        hedges
     }
 }
 
@@ -532,11 +661,7 @@ pub const RESERVED_WORDS: [&str; 12] = [
 ];
 
 fn is_keyword(t: &str) -> bool {
-    matches!(t, "if" | "then" | "is" | "and" | "or" | "with" | "not")
-}
-
-fn is_unsupported_hedge(t: &str) -> bool {
-    matches!(t, "very" | "somewhat" | "seldom" | "extremely" | "any")
+    RESERVED_WORDS.contains(&t)
 }
 
 #[cfg(test)]
@@ -571,7 +696,20 @@ mod tests {
         assert!(Rule::parse("a is x then o is t").is_err());
         assert!(Rule::parse("if a is x then o is t with heavy").is_err());
         assert!(Rule::parse("if a is x then o is t extra").is_err());
-        assert!(Rule::parse("if a is very x then o is t").is_err());
+        assert!(Rule::parse("if a is very then o is t").is_err());
+        let r =
+            Rule::parse("if a is not extremely x and b is any then o is very t").expect("parses");
+        assert_eq!(
+            r.antecedent,
+            Expr::And(vec![
+                Expr::hedged("a", vec![Hedge::Not, Hedge::Extremely], "x"),
+                Expr::hedged("b", vec![Hedge::Any], ""),
+            ])
+        );
+        assert_eq!(r.consequents[0].hedges, vec![Hedge::Very]);
+        assert_eq!(Rule::parse(&r.to_string()).expect("round trip"), r);
+        // not very x = 1 - x^2, applied from the term outwards.
+        assert!((Hedge::apply_all(&[Hedge::Not, Hedge::Very], 0.5) - 0.75).abs() < 1e-15);
         assert!(Rule::parse("if (a is x then o is t").is_err());
         assert!(Rule::parse("").is_err());
     }

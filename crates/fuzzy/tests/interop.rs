@@ -172,7 +172,6 @@ fn bad_files_are_refused_with_line_and_reason() {
             EVERY.replace("lock-previous: false", "lock-previous: true"),
             "lock-previous",
         ),
-        (EVERY.replace("x is low and", "x is very low and"), "hedge"),
         (
             EVERY.replace("Gaussian 2 1.5 1.0", "Discrete 0 1 2 0.5"),
             "Discrete",

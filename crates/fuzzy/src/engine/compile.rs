@@ -8,7 +8,7 @@ use crate::defuzz::{OutputShape, PlTerm};
 use crate::limits::{MAX_MAGNITUDE, MAX_RESOLUTION, MAX_RULE_DEPTH, MAX_SMOOTH_KNOTS};
 use crate::rule::RESERVED_WORDS;
 use crate::{
-    Aggregation, Defuzzifier, Engine, EngineBuilder, Expr, FuzzyError, Implication, Rule,
+    Aggregation, Defuzzifier, Engine, EngineBuilder, Expr, FuzzyError, Hedge, Implication, Rule,
     RuleBlock, SNorm, SampleGrid, TNorm, Term,
 };
 
@@ -56,6 +56,8 @@ impl Engine {
             max_stack: p.max_stack,
             rules: p.rules,
             cons: p.cons,
+            hedged: p.hedged,
+            chains: p.chains,
             blocks: p.blocks,
             outputs,
             max_terms,
@@ -362,6 +364,11 @@ fn weighted_kind(
 struct Program {
     ops: Vec<Op>,
     lits: Vec<u32>,
+    /// Hedged propositions: base degree index (`u32::MAX` for `any`) and hedges; their
+    /// literal index is `2 n_mu + k`.
+    hedged: Vec<(u32, Vec<Hedge>)>,
+    /// The consequents' hedges, flat (each `CCons` holds its range).
+    chains: Vec<Hedge>,
     rules: Vec<CRule>,
     cons: Vec<CCons>,
     blocks: Vec<(TNorm, SNorm)>,
@@ -430,7 +437,13 @@ impl Program {
             block_index: bi,
             rule: ri,
         };
-        let depth = compile_expr(&r.antecedent, def, n_mu, &mut self.ops, &at)?;
+        let depth = compile_expr(
+            &r.antecedent,
+            def,
+            n_mu,
+            (&mut self.ops, &mut self.hedged),
+            &at,
+        )?;
         self.max_stack = self.max_stack.max(depth);
         let prog = &self.ops[start..];
         let form = form_of(prog, b);
@@ -442,7 +455,15 @@ impl Program {
             }));
         }
         let rule = self.rules.len() as u32;
+        // fuzzylite (C++ and Python alike) applies a consequent's hedges to the rule's
+        // activation and goes on with the hedged value: hedges carry over to the consequents
+        // after them in the rule. Kept, for the same outputs: each consequent's chain is its
+        // own hedges, then those before it (applied last to first).
+        let mut carried: Vec<Hedge> = Vec::new();
         for c in &r.consequents {
+            let mut chain = c.hedges.clone();
+            chain.extend_from_slice(&carried);
+            carried.clone_from(&chain);
             let Some(oi) = def.outputs.iter().position(|o| o.name == c.variable) else {
                 return Err(FuzzyError::UnknownVariable {
                     block: b.name.clone(),
@@ -462,13 +483,20 @@ impl Program {
                 });
             };
             outputs[oi].cons.push(self.cons.len() as u32);
-            outputs[oi].listed |= matches!(b.implication, Implication::Other(_));
+            // Listed one per consequent when the slot per term and implication cannot hold
+            // them: another implication, or hedges on this consequent's activation.
+            outputs[oi].listed |=
+                matches!(b.implication, Implication::Other(_)) || !chain.is_empty();
+            let h0 = self.chains.len() as u32;
+            self.chains.extend_from_slice(&chain);
+            let hedges = (h0, self.chains.len() as u32);
             let slot = 2 * ti + usize::from(b.implication != Implication::Minimum);
             outputs[oi].slots.push((rule, slot as u32));
             self.cons.push(CCons {
                 term: ti as u32,
                 imp: b.implication,
                 rule,
+                hedges,
             });
         }
         self.rules.push(CRule {
@@ -533,19 +561,21 @@ fn compile_expr(
     e: &Expr,
     def: &EngineBuilder,
     n_mu: usize,
-    ops: &mut Vec<Op>,
+    (ops, hedged): (&mut Vec<Op>, &mut Vec<(u32, Vec<Hedge>)>),
     at: &RuleAt<'_>,
 ) -> Result<usize, FuzzyError> {
     match e {
         Expr::Is {
             variable,
             term,
-            negated,
+            hedges,
         } => {
             let mut offset = 0;
             for v in &def.inputs {
                 if v.name == *variable {
-                    let Some(k) = v.terms.iter().position(|t| t.name == *term) else {
+                    let any = hedges.contains(&Hedge::Any) && term.is_empty();
+                    let k = v.terms.iter().position(|t| t.name == *term);
+                    if k.is_none() && !any {
                         return Err(FuzzyError::UnknownTerm {
                             block: at.block.into(),
                             block_index: at.block_index,
@@ -553,9 +583,9 @@ fn compile_expr(
                             variable: variable.clone(),
                             term: term.clone(),
                         });
-                    };
-                    let idx = offset + k + if *negated { n_mu } else { 0 };
-                    ops.push(Op::Lit(idx as u32));
+                    }
+                    let base = k.map_or(u32::MAX, |k| (offset + k) as u32);
+                    ops.push(Op::Lit(literal(base, hedges, n_mu, hedged)));
                     return Ok(1);
                 }
                 offset += v.terms.len();
@@ -587,7 +617,7 @@ fn compile_expr(
             }
             let mut depth = 0;
             for (k, it) in items.iter().enumerate() {
-                depth = depth.max(k + compile_expr(it, def, n_mu, ops, at)?);
+                depth = depth.max(k + compile_expr(it, def, n_mu, (&mut *ops, &mut *hedged), at)?);
             }
             let n = items.len() as u32;
             ops.push(if matches!(e, Expr::And(_)) {
@@ -596,6 +626,25 @@ fn compile_expr(
                 Op::Or(n)
             });
             Ok(depth)
+        }
+    }
+}
+
+/// The literal index of the degree at `base` (`u32::MAX`: none, for `any`) under `hedges`:
+/// the degree itself, its complement (`not`), or a hedged slot (shared by equal propositions).
+fn literal(base: u32, hedges: &[Hedge], n_mu: usize, hedged: &mut Vec<(u32, Vec<Hedge>)>) -> u32 {
+    match hedges {
+        [] if base != u32::MAX => base,
+        [Hedge::Not] if base != u32::MAX => base + n_mu as u32,
+        _ => {
+            let k = hedged
+                .iter()
+                .position(|(b, h)| *b == base && h == hedges)
+                .unwrap_or_else(|| {
+                    hedged.push((base, hedges.to_vec()));
+                    hedged.len() - 1
+                });
+            (2 * n_mu + k) as u32
         }
     }
 }

@@ -51,6 +51,8 @@ pub(crate) struct CCons {
     pub(super) term: u32,
     pub(super) imp: Implication,
     pub(super) rule: u32,
+    /// Range of its hedges in `Engine::chains`.
+    pub(super) hedges: (u32, u32),
 }
 
 #[derive(Debug, Clone)]

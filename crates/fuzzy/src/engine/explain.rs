@@ -47,7 +47,7 @@ impl Engine {
             let mut act = vec![0.0_f64; o.shape.shapes.len()];
             for &ci in &o.cons {
                 let t = self.cons[ci as usize].term as usize;
-                let w = s.strengths[self.rule_of(ci)];
+                let w = self.cons_strength(&s.strengths, ci);
                 act[t] = o.shape.aggregation.combine(act[t], w);
             }
             term_activations.push(act);

@@ -14,6 +14,12 @@ impl Engine {
         firing: Firing,
     ) -> Result<(), FuzzyError> {
         self.fuzzify(s, inputs)?;
+        if matches!(firing, Firing::Intuitionistic { .. }) && !self.hedged.is_empty() {
+            return Err(FuzzyError::InvalidParameter {
+                name: "intuitionistic evaluation".into(),
+                reason: "it takes no hedges but 'not'".into(),
+            });
+        }
         match firing {
             Firing::Standard => self.fire_standard(s),
             Firing::Intuitionistic { lambda } => self.fire_intuitionistic(s, lambda),
@@ -64,12 +70,20 @@ impl Engine {
         for (d, m) in neg[..n].iter_mut().zip(mu.iter()) {
             *d = 1.0 - *m;
         }
+        for (k, (base, hedges)) in self.hedged.iter().enumerate() {
+            let x = if *base == u32::MAX {
+                0.0
+            } else {
+                s.mu[*base as usize]
+            };
+            s.mu[2 * n + k] = crate::Hedge::apply_all(hedges, x);
+        }
         Ok(())
     }
 
     /// Mamdani firing: each rule's antecedent under its block's operators, times its weight.
     fn fire_standard(&self, s: &mut Scratch) {
-        let mu = &s.mu[..2 * self.n_mu];
+        let mu = &s.mu[..2 * self.n_mu + self.hedged.len()];
         for (ri, r) in self.rules.iter().enumerate() {
             let (l0, l1) = (r.lits.0 as usize, r.lits.1 as usize);
             let lit = |k: usize| mu[self.lits[k] as usize];
@@ -182,7 +196,7 @@ impl Engine {
             _ => {
                 for &ci in &o.cons {
                     let c = self.cons[ci as usize];
-                    let w = s.strengths[self.rule_of(ci)];
+                    let w = self.cons_strength(&s.strengths, ci);
                     if w > 0.0 {
                         s.contribs.push(Contribution {
                             term: c.term as usize,
@@ -195,9 +209,17 @@ impl Engine {
         }
     }
 
+    /// The activation consequent `ci` receives: its rule's, under its hedges.
     #[inline]
-    pub(super) fn rule_of(&self, ci: u32) -> usize {
-        self.cons[ci as usize].rule as usize
+    pub(super) fn cons_strength(&self, strengths: &[f64], ci: u32) -> f64 {
+        let c = &self.cons[ci as usize];
+        let w = strengths[c.rule as usize];
+        let (h0, h1) = (c.hedges.0 as usize, c.hedges.1 as usize);
+        if h0 == h1 {
+            w
+        } else {
+            crate::Hedge::apply_all(&self.chains[h0..h1], w)
+        }
     }
 }
 

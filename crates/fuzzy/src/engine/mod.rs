@@ -64,6 +64,11 @@ pub struct Engine {
     max_stack: usize,
     rules: Vec<CRule>,
     cons: Vec<CCons>,
+    /// Hedged propositions (base degree index, `u32::MAX` for `any`; hedges), computed after
+    /// fuzzification into `mu[2 n_mu + k]`.
+    hedged: Vec<(u32, Vec<crate::Hedge>)>,
+    /// The consequents' hedges, flat.
+    chains: Vec<crate::Hedge>,
     blocks: Vec<(TNorm, SNorm)>,
     outputs: Vec<COutput>,
     max_terms: usize,
@@ -262,7 +267,7 @@ impl Engine {
         seen.fill(0.0);
         for &ci in &o.cons {
             let k = self.cons[ci as usize].term as usize;
-            let w = s.strengths[self.rule_of(ci)];
+            let w = self.cons_strength(&s.strengths, ci);
             act[k] = if seen[k] == 0.0 {
                 w
             } else {

@@ -267,10 +267,15 @@ fn rule(s: &mut String, d: &EngineBuilder, r: &Rule) -> Result<(), FuzzyError> {
         let Expr::Is {
             variable,
             term,
-            negated,
+            hedges,
         } = p
         else {
             return no("nested AND / OR in an antecedent");
+        };
+        let negated = match hedges.as_slice() {
+            [] => false,
+            [crate::Hedge::Not] => true,
+            _ => return no("hedges other than not (MATLAB has none)"),
         };
         let Some(i) = d.inputs.iter().position(|v| &v.name == variable) else {
             return no("an antecedent on an output variable");
@@ -283,10 +288,13 @@ fn rule(s: &mut String, d: &EngineBuilder, r: &Rule) -> Result<(), FuzzyError> {
         if ins[i] != 0 {
             return no("two propositions on one input in a rule");
         }
-        ins[i] = if *negated { -t } else { t };
+        ins[i] = if negated { -t } else { t };
     }
     let mut outs = vec![0i64; d.outputs.len()];
     for c in &r.consequents {
+        if !c.hedges.is_empty() {
+            return no("hedges in a consequent (MATLAB has none)");
+        }
         let Some(o) = d.outputs.iter().position(|v| v.name == c.variable) else {
             return no("a consequent on an unknown output");
         };
