@@ -31,3 +31,6 @@ pub const MAX_QUOTED_CHARS: usize = 80;
 /// The most coefficients a `Linear` term may have: one per input (at most
 /// [`MAX_VARIABLES`]) and the constant.
 pub const MAX_LINEAR_COEFFICIENTS: usize = MAX_VARIABLES + 1;
+
+/// The most points a `Discrete` term may have.
+pub const MAX_DISCRETE_POINTS: usize = 1 << 16;

@@ -27,6 +27,13 @@ use serde::{Deserialize, Serialize};
 #[cfg_attr(feature = "serde", serde(tag = "shape", rename_all = "snake_case"))]
 #[non_exhaustive]
 pub enum Membership {
+    /// fuzzylite's `Discrete`: the polyline through `points` (sorted by `x`, degrees in
+    /// `[0, 1]`), constant beyond its ends (numpy's `interp`). Piecewise linear: exact in the
+    /// exact defuzzifiers.
+    Discrete {
+        /// `(x, degree)` pairs, by increasing `x`.
+        points: Vec<(f64, f64)>,
+    },
     /// A Takagi-Sugeno output term: the value `value`, whatever the inputs (fuzzylite's
     /// `Constant`, MATLAB's `constant`). Only in outputs with a weighted defuzzifier
     /// ([`Defuzzifier::WeightedAverage`](crate::Defuzzifier::WeightedAverage),
@@ -296,6 +303,7 @@ impl Membership {
             Membership::Sigmoid { inflection, slope } => shapes::sigmoid(inflection, slope, x),
             Membership::Constant { value } => value.clamp(0.0, 1.0),
             Membership::Linear { .. } => 0.0,
+            Membership::Discrete { ref points } => discrete(points, x),
             _ => self.fuzzylite_degree(x),
         }
     }
@@ -370,6 +378,7 @@ impl Membership {
             Membership::Binary { .. } => "Binary",
             Membership::Constant { .. } => "Constant",
             Membership::Linear { .. } => "Linear",
+            Membership::Discrete { .. } => "Discrete",
         }
     }
 
@@ -482,6 +491,14 @@ impl Membership {
     /// ```
     #[must_use]
     pub fn from_parameters(kind: &str, p: &[f64]) -> Option<Membership> {
+        if kind == "Discrete" {
+            return (p.len() >= 2
+                && p.len().is_multiple_of(2)
+                && p.len() / 2 <= crate::limits::MAX_DISCRETE_POINTS)
+                .then(|| Membership::Discrete {
+                    points: p.chunks_exact(2).map(|c| (c[0], c[1])).collect(),
+                });
+        }
         if kind == "Linear" {
             return (!p.is_empty() && p.len() <= crate::limits::MAX_LINEAR_COEFFICIENTS).then(
                 || Membership::Linear {
@@ -592,6 +609,7 @@ impl Membership {
         match *self {
             Membership::Constant { value } => vec![value],
             Membership::Linear { ref coefficients } => coefficients.clone(),
+            Membership::Discrete { ref points } => points.iter().flat_map(|p| [p.0, p.1]).collect(),
             Membership::Triangle { a, b, c } => vec![a, b, c],
             Membership::Trapezoid { a, b, c, d } => vec![a, b, c, d],
             Membership::Rectangle { start, end } | Membership::Ramp { start, end } => {
@@ -649,6 +667,7 @@ impl Membership {
                 | Membership::Trapezoid { .. }
                 | Membership::Rectangle { .. }
                 | Membership::Ramp { .. }
+                | Membership::Discrete { .. }
         )
     }
 
@@ -733,6 +752,21 @@ impl Membership {
 
     /// [`check`](Self::check) for the shapes of [`shapes`].
     fn check_fuzzylite(&self) -> Result<(), String> {
+        if let Membership::Discrete { points } = self {
+            if points.is_empty() || points.len() > crate::limits::MAX_DISCRETE_POINTS {
+                return Err(format!(
+                    "is a Discrete with {} points (1 to {}, frta_fuzzy::limits::MAX_DISCRETE_POINTS)",
+                    points.len(),
+                    crate::limits::MAX_DISCRETE_POINTS
+                ));
+            }
+            if points.windows(2).any(|w| w[0].0 > w[1].0) {
+                return Err("is a Discrete whose points are not sorted by x".to_owned());
+            }
+            if let Some(p) = points.iter().find(|p| !(0.0..=1.0).contains(&p.1)) {
+                return Err(format!("is a Discrete with a degree outside [0, 1] ({})", p.1));
+            }
+        }
         match *self {
             Membership::Cosine { width, .. } if width <= 0.0 => {
                 return Err(format!("is a Cosine with width <= 0 ({width})"));
@@ -1100,5 +1134,26 @@ mod tests {
             }
         }
         pts[v.len - 1].1
+    }
+}
+
+/// numpy's `interp` over `points` (sorted by x): the polyline, constant beyond its ends.
+fn discrete(points: &[(f64, f64)], x: f64) -> f64 {
+    let (Some(first), Some(last)) = (points.first(), points.last()) else {
+        return 0.0;
+    };
+    if x <= first.0 {
+        return first.1;
+    }
+    if x >= last.0 {
+        return last.1;
+    }
+    // The last point at or left of x; x < last.0, so one lies to its right.
+    let j = points.partition_point(|p| p.0 <= x) - 1;
+    let (a, b) = (points[j], points[j + 1]);
+    if x == a.0 || b.0 == a.0 {
+        a.1
+    } else {
+        a.1 + (x - a.0) * (b.1 - a.1) / (b.0 - a.0)
     }
 }

@@ -17,6 +17,11 @@ pub(crate) struct PlTerm {
 
 impl PlTerm {
     pub(crate) fn new(m: &Membership, min: f64, max: f64, knots: usize) -> Self {
+        if let Membership::Discrete { points } = m
+            && let (Some(first), Some(last)) = (points.first(), points.last())
+        {
+            return Self::with_slopes(points.clone(), first.1, last.1);
+        }
         if let Some(v) = m.vertices() {
             let mut t = Self::with_slopes(v.pts[..v.len].to_vec(), v.left, v.right);
             t.trap = Some(match *m {

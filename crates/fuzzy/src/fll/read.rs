@@ -412,16 +412,16 @@ impl Reader {
             return Err(e.err("a term needs a name and a shape"));
         };
         reserved(e, name, &format!("a term of '{var}'"))?;
-        if Membership::arity(kind).is_none() && kind != "Linear" {
+        if Membership::arity(kind).is_none() && !matches!(kind, "Linear" | "Discrete") {
             // Before the parameters: a Function's are an expression, not numbers.
             return Err(unsupported(e.line, format!("term shape '{}'", short(kind))));
         }
         // No shape takes more than five parameters, a Linear one per input and a constant:
         // more is an error, not an allocation.
-        let most = if kind == "Linear" {
-            crate::limits::MAX_LINEAR_COEFFICIENTS + 1
-        } else {
-            6
+        let most = match kind {
+            "Linear" => crate::limits::MAX_LINEAR_COEFFICIENTS + 1,
+            "Discrete" => 2 * crate::limits::MAX_DISCRETE_POINTS + 2,
+            _ => 6,
         };
         let params: Vec<f64> = toks
             .take(most)
@@ -545,6 +545,31 @@ fn shape(line: usize, col: usize, kind: &str, p: &[f64]) -> Result<Membership, F
         }
     };
     let unknown = || unsupported(line, format!("term shape '{}'", short(kind)));
+    if kind == "Discrete" {
+        // `x1 y1 ... xn yn [height]`.
+        let pairs = if p.len() % 2 == 1 {
+            if p[p.len() - 1] != 1.0 {
+                return Err(unsupported(
+                    line,
+                    format!("term height {} (only 1 is supported)", p[p.len() - 1]),
+                ));
+            }
+            &p[..p.len() - 1]
+        } else {
+            p
+        };
+        return Membership::from_parameters(kind, pairs).ok_or_else(|| {
+            parse_err(
+                line,
+                col,
+                format!(
+                    "a Discrete takes 1 to {} pairs x y (frta_fuzzy::limits::MAX_DISCRETE_POINTS), got {} numbers",
+                    crate::limits::MAX_DISCRETE_POINTS,
+                    p.len()
+                ),
+            )
+        });
+    }
     if kind == "Linear" {
         return Membership::from_parameters(kind, p).ok_or_else(|| {
             parse_err(
