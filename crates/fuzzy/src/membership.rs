@@ -764,7 +764,10 @@ impl Membership {
                 return Err("is a Discrete whose points are not sorted by x".to_owned());
             }
             if let Some(p) = points.iter().find(|p| !(0.0..=1.0).contains(&p.1)) {
-                return Err(format!("is a Discrete with a degree outside [0, 1] ({})", p.1));
+                return Err(format!(
+                    "is a Discrete with a degree outside [0, 1] ({})",
+                    p.1
+                ));
             }
         }
         match *self {
@@ -840,6 +843,27 @@ impl Membership {
             _ => return None,
         }
         Some(v)
+    }
+}
+
+/// numpy's `interp` over `points` (sorted by x): the polyline, constant beyond its ends.
+fn discrete(points: &[(f64, f64)], x: f64) -> f64 {
+    let (Some(first), Some(last)) = (points.first(), points.last()) else {
+        return 0.0;
+    };
+    if x <= first.0 {
+        return first.1;
+    }
+    if x >= last.0 {
+        return last.1;
+    }
+    // The last point at or left of x; x < last.0, so one lies to its right.
+    let j = points.partition_point(|p| p.0 <= x) - 1;
+    let (a, b) = (points[j], points[j + 1]);
+    if x == a.0 || b.0 == a.0 {
+        a.1
+    } else {
+        a.1 + (x - a.0) * (b.1 - a.1) / (b.0 - a.0)
     }
 }
 
@@ -1134,26 +1158,5 @@ mod tests {
             }
         }
         pts[v.len - 1].1
-    }
-}
-
-/// numpy's `interp` over `points` (sorted by x): the polyline, constant beyond its ends.
-fn discrete(points: &[(f64, f64)], x: f64) -> f64 {
-    let (Some(first), Some(last)) = (points.first(), points.last()) else {
-        return 0.0;
-    };
-    if x <= first.0 {
-        return first.1;
-    }
-    if x >= last.0 {
-        return last.1;
-    }
-    // The last point at or left of x; x < last.0, so one lies to its right.
-    let j = points.partition_point(|p| p.0 <= x) - 1;
-    let (a, b) = (points[j], points[j + 1]);
-    if x == a.0 || b.0 == a.0 {
-        a.1
-    } else {
-        a.1 + (x - a.0) * (b.1 - a.1) / (b.0 - a.0)
     }
 }

@@ -170,6 +170,20 @@ impl Expr {
         }
     }
 
+    /// Whether a proposition names a variable for which `is_one` holds (without recursion).
+    #[must_use]
+    pub fn reads_any(&self, is_one: impl Fn(&str) -> bool) -> bool {
+        let mut stack = vec![self];
+        while let Some(e) = stack.pop() {
+            match e {
+                Expr::Is { variable, .. } if is_one(variable) => return true,
+                Expr::Is { .. } => {}
+                Expr::And(v) | Expr::Or(v) => stack.extend(v.iter()),
+            }
+        }
+        false
+    }
+
     /// The depth of the tree: 1 for a proposition, one more for each AND / OR level. Computed
     /// without recursion, so it is safe on any tree.
     #[must_use]

@@ -173,8 +173,8 @@ fn bad_files_are_refused_with_line_and_reason() {
             "lock-previous",
         ),
         (
-            EVERY.replace("Gaussian 2 1.5 1.0", "Discrete 0 1 2 0.5"),
-            "Discrete",
+            EVERY.replace("Gaussian 2 1.5 1.0", "Function 2 * x"),
+            "Function",
         ),
         (
             EVERY.replace("activation: General", "activation: Highest"),
@@ -187,13 +187,6 @@ fn bad_files_are_refused_with_line_and_reason() {
         (
             EVERY.replace("Gaussian 2 1.5 1.0", "Gaussian 2 1.5 0.5"),
             "height",
-        ),
-        (
-            EVERY.replace(
-                "then a is small with 0.8",
-                "then a is small with 0.8\n  rule: if a is small then b is lo",
-            ),
-            "chained",
         ),
     ];
     for (text, what) in cases {

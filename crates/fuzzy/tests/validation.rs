@@ -121,14 +121,20 @@ fn rejects_unknown_variables_terms_and_bad_rules() {
             "weight {w}"
         );
     }
+    // A chained rule (fuzzylite's) reads the output's activation from the rules before it:
+    // at x = 0.3, lo = 0.5 and hi = 0, so a = 0.5 and b = 0 after the first block; then
+    // 'y is a' gives 0.5 (and adds 0.5 to b), and 'y is b' reads max(0, 0.5).
+    let d = base().rule_block(
+        RuleBlock::new("s")
+            .rule(Rule::when(Expr::is("y", "a")).then("y", "b"))
+            .rule(Rule::when(Expr::is("y", "b")).then("y", "a")),
+    );
+    let e = d.build().expect("chained rules build");
+    let x = e.explain(&[0.3]).expect("evaluates");
+    assert_eq!(x.rule_strengths.concat(), vec![0.5, 0.0, 0.5, 0.5]);
     let d =
-        base().rule_block(RuleBlock::new("s").rule(Rule::when(Expr::is("y", "a")).then("y", "a")));
-    match d.build() {
-        Err(e @ FuzzyError::OutputInAntecedent { .. }) => {
-            assert!(e.to_string().contains("not supported"), "{e}")
-        }
-        other => panic!("{other:?}"),
-    }
+        base().rule_block(RuleBlock::new("s").rule(Rule::when(Expr::is("y", "zz")).then("y", "a")));
+    assert!(matches!(d.build(), Err(FuzzyError::UnknownTerm { .. })));
 }
 
 #[test]

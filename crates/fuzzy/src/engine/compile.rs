@@ -3,7 +3,7 @@
 
 use std::collections::HashSet;
 
-use super::compiled::{CCons, CInput, COutput, CRule, Form, Op};
+use super::compiled::{CCons, CInput, COutput, CRule, Extra, Form, Op};
 use crate::defuzz::{OutputShape, PlTerm};
 use crate::limits::{MAX_MAGNITUDE, MAX_RESOLUTION, MAX_RULE_DEPTH, MAX_SMOOTH_KNOTS};
 use crate::rule::RESERVED_WORDS;
@@ -56,7 +56,7 @@ impl Engine {
             max_stack: p.max_stack,
             rules: p.rules,
             cons: p.cons,
-            hedged: p.hedged,
+            extras: p.extras,
             chains: p.chains,
             blocks: p.blocks,
             outputs,
@@ -364,9 +364,9 @@ fn weighted_kind(
 struct Program {
     ops: Vec<Op>,
     lits: Vec<u32>,
-    /// Hedged propositions: base degree index (`u32::MAX` for `any`) and hedges; their
-    /// literal index is `2 n_mu + k`.
-    hedged: Vec<(u32, Vec<Hedge>)>,
+    /// Literals beyond the degrees and complements (hedged propositions, outputs read by
+    /// chained rules); literal index `2 n_mu + k`.
+    extras: Vec<Extra>,
     /// The consequents' hedges, flat (each `CCons` holds its range).
     chains: Vec<Hedge>,
     rules: Vec<CRule>,
@@ -441,9 +441,12 @@ impl Program {
             &r.antecedent,
             def,
             n_mu,
-            (&mut self.ops, &mut self.hedged),
+            (&mut self.ops, &mut self.extras),
             &at,
         )?;
+        let reads_outputs = r
+            .antecedent
+            .reads_any(|v| def.outputs.iter().any(|o| o.name == v));
         self.max_stack = self.max_stack.max(depth);
         let prog = &self.ops[start..];
         let form = form_of(prog, b);
@@ -500,6 +503,7 @@ impl Program {
             });
         }
         self.rules.push(CRule {
+            reads_outputs,
             ops: (start as u32, self.ops.len() as u32),
             lits: (lstart as u32, self.lits.len() as u32),
             form,
@@ -561,7 +565,7 @@ fn compile_expr(
     e: &Expr,
     def: &EngineBuilder,
     n_mu: usize,
-    (ops, hedged): (&mut Vec<Op>, &mut Vec<(u32, Vec<Hedge>)>),
+    (ops, extras): (&mut Vec<Op>, &mut Vec<Extra>),
     at: &RuleAt<'_>,
 ) -> Result<usize, FuzzyError> {
     match e {
@@ -585,18 +589,38 @@ fn compile_expr(
                         });
                     }
                     let base = k.map_or(u32::MAX, |k| (offset + k) as u32);
-                    ops.push(Op::Lit(literal(base, hedges, n_mu, hedged)));
+                    ops.push(Op::Lit(literal(base, hedges, n_mu, extras)));
                     return Ok(1);
                 }
                 offset += v.terms.len();
             }
-            if def.outputs.iter().any(|o| o.name == *variable) {
-                return Err(FuzzyError::OutputInAntecedent {
-                    block: at.block.into(),
-                    block_index: at.block_index,
-                    rule: at.rule,
-                    variable: variable.clone(),
+            if let Some(oi) = def.outputs.iter().position(|o| o.name == *variable) {
+                // A chained rule: it reads the output's activation so far.
+                let any = hedges.contains(&Hedge::Any) && term.is_empty();
+                let Some(ti) = def.outputs[oi].terms.iter().position(|t| t.name == *term) else {
+                    if any {
+                        ops.push(Op::Lit(literal(u32::MAX, hedges, n_mu, extras)));
+                        return Ok(1);
+                    }
+                    return Err(FuzzyError::UnknownTerm {
+                        block: at.block.into(),
+                        block_index: at.block_index,
+                        rule: at.rule,
+                        variable: variable.clone(),
+                        term: term.clone(),
+                    });
+                };
+                let extra = Extra::Output {
+                    output: oi as u32,
+                    term: ti as u32,
+                    hedges: hedges.clone(),
+                };
+                let k = extras.iter().position(|e| *e == extra).unwrap_or_else(|| {
+                    extras.push(extra);
+                    extras.len() - 1
                 });
+                ops.push(Op::Lit((2 * n_mu + k) as u32));
+                return Ok(1);
             }
             Err(FuzzyError::UnknownVariable {
                 block: at.block.into(),
@@ -617,7 +641,7 @@ fn compile_expr(
             }
             let mut depth = 0;
             for (k, it) in items.iter().enumerate() {
-                depth = depth.max(k + compile_expr(it, def, n_mu, (&mut *ops, &mut *hedged), at)?);
+                depth = depth.max(k + compile_expr(it, def, n_mu, (&mut *ops, &mut *extras), at)?);
             }
             let n = items.len() as u32;
             ops.push(if matches!(e, Expr::And(_)) {
@@ -632,18 +656,19 @@ fn compile_expr(
 
 /// The literal index of the degree at `base` (`u32::MAX`: none, for `any`) under `hedges`:
 /// the degree itself, its complement (`not`), or a hedged slot (shared by equal propositions).
-fn literal(base: u32, hedges: &[Hedge], n_mu: usize, hedged: &mut Vec<(u32, Vec<Hedge>)>) -> u32 {
+fn literal(base: u32, hedges: &[Hedge], n_mu: usize, extras: &mut Vec<Extra>) -> u32 {
     match hedges {
         [] if base != u32::MAX => base,
         [Hedge::Not] if base != u32::MAX => base + n_mu as u32,
         _ => {
-            let k = hedged
-                .iter()
-                .position(|(b, h)| *b == base && h == hedges)
-                .unwrap_or_else(|| {
-                    hedged.push((base, hedges.to_vec()));
-                    hedged.len() - 1
-                });
+            let extra = Extra::Hedged {
+                base,
+                hedges: hedges.to_vec(),
+            };
+            let k = extras.iter().position(|e| *e == extra).unwrap_or_else(|| {
+                extras.push(extra);
+                extras.len() - 1
+            });
             (2 * n_mu + k) as u32
         }
     }

@@ -38,6 +38,8 @@ pub(crate) struct CInput {
 
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct CRule {
+    /// Whether its antecedent reads an output's activation (fuzzylite's chained rules).
+    pub(super) reads_outputs: bool,
     pub(super) ops: (u32, u32),
     /// For the flat forms: the literal indices, in `Engine::lits`.
     pub(super) lits: (u32, u32),
@@ -80,5 +82,24 @@ pub(crate) enum Firing {
     /// Intuitionistic (vague) firing with the Sugeno complement of parameter `lambda`.
     Intuitionistic {
         lambda: f64,
+    },
+}
+
+/// A literal beyond the fuzzified degrees and their complements, at `mu[2 n_mu + k]`.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Extra {
+    /// An input's degree at `base` (`u32::MAX`: none, for `any`) under hedges; computed after
+    /// fuzzification.
+    Hedged {
+        base: u32,
+        hedges: Vec<crate::Hedge>,
+    },
+    /// The activation of `term` of `output` from the rules fired before (fuzzylite: the
+    /// output's aggregated activation of the term so far), under hedges; computed before each
+    /// rule that reads it.
+    Output {
+        output: u32,
+        term: u32,
+        hedges: Vec<crate::Hedge>,
     },
 }

@@ -1,6 +1,6 @@
 //! Fuzzification, rule firing and the collection of each output's contributions.
 
-use super::compiled::{Firing, Form, Op};
+use super::compiled::{Extra, Firing, Form, Op};
 use super::scratch::Scratch;
 use crate::defuzz::Contribution;
 use crate::{Aggregation, Engine, FuzzyError, Implication, RangePolicy, SNorm, TNorm};
@@ -14,10 +14,10 @@ impl Engine {
         firing: Firing,
     ) -> Result<(), FuzzyError> {
         self.fuzzify(s, inputs)?;
-        if matches!(firing, Firing::Intuitionistic { .. }) && !self.hedged.is_empty() {
+        if matches!(firing, Firing::Intuitionistic { .. }) && !self.extras.is_empty() {
             return Err(FuzzyError::InvalidParameter {
                 name: "intuitionistic evaluation".into(),
-                reason: "it takes no hedges but 'not'".into(),
+                reason: "it takes no hedges but 'not', and no rule reading an output".into(),
             });
         }
         match firing {
@@ -70,21 +70,27 @@ impl Engine {
         for (d, m) in neg[..n].iter_mut().zip(mu.iter()) {
             *d = 1.0 - *m;
         }
-        for (k, (base, hedges)) in self.hedged.iter().enumerate() {
-            let x = if *base == u32::MAX {
-                0.0
-            } else {
-                s.mu[*base as usize]
-            };
-            s.mu[2 * n + k] = crate::Hedge::apply_all(hedges, x);
+        for (k, e) in self.extras.iter().enumerate() {
+            if let Extra::Hedged { base, hedges } = e {
+                let x = if *base == u32::MAX {
+                    0.0
+                } else {
+                    s.mu[*base as usize]
+                };
+                s.mu[2 * n + k] = crate::Hedge::apply_all(hedges, x);
+            }
         }
         Ok(())
     }
 
     /// Mamdani firing: each rule's antecedent under its block's operators, times its weight.
     fn fire_standard(&self, s: &mut Scratch) {
-        let mu = &s.mu[..2 * self.n_mu + self.hedged.len()];
+        let total = 2 * self.n_mu + self.extras.len();
         for (ri, r) in self.rules.iter().enumerate() {
+            if r.reads_outputs {
+                self.read_outputs(s, ri);
+            }
+            let mu = &s.mu[..total];
             let (l0, l1) = (r.lits.0 as usize, r.lits.1 as usize);
             let lit = |k: usize| mu[self.lits[k] as usize];
             let v = match r.form {
@@ -206,6 +212,35 @@ impl Engine {
                     }
                 }
             }
+        }
+    }
+
+    /// The output literals before rule `ri`: each read term's activation from the rules fired
+    /// before it (aggregated as its output aggregates; 0 if none concluded on it), hedged.
+    fn read_outputs(&self, s: &mut Scratch, ri: usize) {
+        let n = self.n_mu;
+        for (k, e) in self.extras.iter().enumerate() {
+            let Extra::Output {
+                output,
+                term,
+                hedges,
+            } = e
+            else {
+                continue;
+            };
+            let o = &self.outputs[*output as usize];
+            let mut act: Option<f64> = None;
+            for &ci in &o.cons {
+                let c = &self.cons[ci as usize];
+                if c.rule as usize >= ri {
+                    break;
+                }
+                if c.term == *term {
+                    let w = self.cons_strength(&s.strengths, ci);
+                    act = Some(act.map_or(w, |a| o.shape.aggregation.combine(a, w)));
+                }
+            }
+            s.mu[2 * n + k] = crate::Hedge::apply_all(hedges, act.unwrap_or(0.0));
         }
     }
 

@@ -64,9 +64,8 @@ pub struct Engine {
     max_stack: usize,
     rules: Vec<CRule>,
     cons: Vec<CCons>,
-    /// Hedged propositions (base degree index, `u32::MAX` for `any`; hedges), computed after
-    /// fuzzification into `mu[2 n_mu + k]`.
-    hedged: Vec<(u32, Vec<crate::Hedge>)>,
+    /// Literals beyond the degrees and complements, at `mu[2 n_mu + k]`.
+    extras: Vec<compiled::Extra>,
     /// The consequents' hedges, flat.
     chains: Vec<crate::Hedge>,
     blocks: Vec<(TNorm, SNorm)>,

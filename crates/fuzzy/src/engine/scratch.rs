@@ -41,8 +41,8 @@ impl Scratch {
                 v.reserve(n - v.len());
             }
         }
-        grow(&mut self.mu, 2 * e.n_mu + e.hedged.len(), 0.0);
-        grow(&mut self.nu, 2 * e.n_mu + e.hedged.len(), 0.0);
+        grow(&mut self.mu, 2 * e.n_mu + e.extras.len(), 0.0);
+        grow(&mut self.nu, 2 * e.n_mu + e.extras.len(), 0.0);
         grow(&mut self.strengths, e.rules.len(), 0.0);
         grow(&mut self.slots, 2 * e.max_terms, 0.0);
         grow(&mut self.inputs, e.inputs.len(), 0.0);
