@@ -8,6 +8,7 @@ mod engine;
 mod error;
 pub mod fis;
 pub mod fll;
+mod function;
 pub mod intuitionistic;
 pub mod limits;
 mod membership;
@@ -21,8 +22,9 @@ mod variable;
 
 pub use coverage::{MAX_COVERAGE_POINTS, NoFireRegion};
 pub use defuzz::{Defuzzifier, SampleGrid, Weighted};
-pub use engine::{DEFAULT_SMOOTH_KNOTS, Engine, EngineBuilder, Explanation, Scratch};
+pub use engine::{DEFAULT_SMOOTH_KNOTS, Engine, EngineBuilder, Explanation, Scratch, Session};
 pub use error::FuzzyError;
+pub use function::Function;
 pub use membership::Membership;
 pub use ops::{Aggregation, Implication, SNorm, TNorm};
 pub use rule::{Consequent, Expr, Hedge, RESERVED_WORDS, Rule, RuleBlock};

@@ -34,3 +34,6 @@ pub const MAX_LINEAR_COEFFICIENTS: usize = MAX_VARIABLES + 1;
 
 /// The most points a `Discrete` term may have.
 pub const MAX_DISCRETE_POINTS: usize = 1 << 16;
+
+/// The longest formula a `Function` term may have, in characters.
+pub const MAX_FUNCTION_CHARS: usize = 4_096;

@@ -34,6 +34,12 @@ pub enum Membership {
         /// `(x, degree)` pairs, by increasing `x`.
         points: Vec<(f64, f64)>,
     },
+    /// fuzzylite's `Function`: a formula of `x` (and, in a weighted output, of the inputs and
+    /// of the outputs before it), evaluated as written, not clamped. See [`crate::Function`].
+    Function {
+        /// The parsed formula.
+        function: crate::Function,
+    },
     /// A Takagi-Sugeno output term: the value `value`, whatever the inputs (fuzzylite's
     /// `Constant`, MATLAB's `constant`). Only in outputs with a weighted defuzzifier
     /// ([`Defuzzifier::WeightedAverage`](crate::Defuzzifier::WeightedAverage),
@@ -304,6 +310,7 @@ impl Membership {
             Membership::Constant { value } => value.clamp(0.0, 1.0),
             Membership::Linear { .. } => 0.0,
             Membership::Discrete { ref points } => discrete(points, x),
+            Membership::Function { ref function } => function.eval(x, &[]),
             _ => self.fuzzylite_degree(x),
         }
     }
@@ -379,6 +386,7 @@ impl Membership {
             Membership::Constant { .. } => "Constant",
             Membership::Linear { .. } => "Linear",
             Membership::Discrete { .. } => "Discrete",
+            Membership::Function { .. } => "Function",
         }
     }
 
@@ -610,6 +618,7 @@ impl Membership {
             Membership::Constant { value } => vec![value],
             Membership::Linear { ref coefficients } => coefficients.clone(),
             Membership::Discrete { ref points } => points.iter().flat_map(|p| [p.0, p.1]).collect(),
+            Membership::Function { .. } => Vec::new(),
             Membership::Triangle { a, b, c } => vec![a, b, c],
             Membership::Trapezoid { a, b, c, d } => vec![a, b, c, d],
             Membership::Rectangle { start, end } | Membership::Ramp { start, end } => {

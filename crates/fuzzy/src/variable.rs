@@ -132,6 +132,11 @@ pub struct OutputVariable {
     /// What to return when no rule fires.
     #[cfg_attr(feature = "serde", serde(default))]
     pub no_fire: NoFirePolicy,
+    /// fuzzylite's `lock-previous`: when the output comes out NaN (no rule fired), the value of
+    /// the previous evaluation of a [`Session`](crate::Session), before the no-fire policy.
+    /// [`Engine::eval`](crate::Engine::eval) starts afresh every call, so it has none.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub lock_previous: bool,
 }
 
 impl OutputVariable {
@@ -146,6 +151,7 @@ impl OutputVariable {
             aggregation: Aggregation::default(),
             defuzzifier: Defuzzifier::default(),
             no_fire: NoFirePolicy::default(),
+            lock_previous: false,
         }
     }
 
@@ -174,6 +180,13 @@ impl OutputVariable {
     #[must_use]
     pub fn no_fire(mut self, policy: NoFirePolicy) -> Self {
         self.no_fire = policy;
+        self
+    }
+
+    /// Sets fuzzylite's `lock-previous` (see [`lock_previous`](Self::lock_previous)).
+    #[must_use]
+    pub fn lock_previous(mut self, lock: bool) -> Self {
+        self.lock_previous = lock;
         self
     }
 }

@@ -169,14 +169,6 @@ fn bad_files_are_refused_with_line_and_reason() {
     }
     let cases = [
         (
-            EVERY.replace("lock-previous: false", "lock-previous: true"),
-            "lock-previous",
-        ),
-        (
-            EVERY.replace("Gaussian 2 1.5 1.0", "Function 2 * x"),
-            "Function",
-        ),
-        (
             EVERY.replace("activation: General", "activation: Highest"),
             "Highest",
         ),

@@ -197,6 +197,20 @@ fn compile_inputs(
                 ),
             });
         }
+        for t in &v.terms {
+            if let crate::Membership::Function { function } = &t.membership
+                && let Some(name) = function.variables().first()
+            {
+                return Err(FuzzyError::InvalidTerm {
+                    variable: v.name.clone(),
+                    term: t.name.clone(),
+                    reason: format!(
+                        "is a Function reading '{}': only a weighted output's Function may read variables",
+                        crate::error::short(name)
+                    ),
+                });
+            }
+        }
         inputs.push(CInput {
             min: v.min,
             max: v.max,
@@ -252,6 +266,7 @@ fn compile_outputs(
         check_variable(&v.name, (v.min, v.max), &v.terms, role, names)?;
         check_defuzzifier(&v.name, v.defuzzifier)?;
         let weighted = weighted_kind(v, def.inputs.len())?;
+        let bindings = function_bindings(def, outputs.len(), weighted.is_some())?;
         outputs.push(COutput {
             shape: OutputShape {
                 min: v.min,
@@ -270,9 +285,56 @@ fn compile_outputs(
             slots: Vec::new(),
             weighted,
             listed: false,
+            bindings,
+            lock_previous: v.lock_previous,
         });
     }
     Ok(outputs)
+}
+
+/// Where each variable of each `Function` term of output `oi` is in the values of an
+/// evaluation (the inputs, then the outputs): a weighted output's may read any input and the
+/// outputs before it (fuzzylite reads their values of this evaluation); elsewhere a Function
+/// reads only `x`.
+fn function_bindings(
+    def: &EngineBuilder,
+    oi: usize,
+    weighted: bool,
+) -> Result<Vec<Vec<u32>>, FuzzyError> {
+    let v = &def.outputs[oi];
+    v.terms
+        .iter()
+        .map(|t| {
+            let crate::Membership::Function { function } = &t.membership else {
+                return Ok(Vec::new());
+            };
+            function
+                .variables()
+                .iter()
+                .map(|name| {
+                    let input = def.inputs.iter().position(|i| i.name == *name);
+                    let output = def.outputs[..oi].iter().position(|o| o.name == *name);
+                    match (weighted, input, output) {
+                        (true, Some(i), _) => Ok(i as u32),
+                        (true, None, Some(j)) => Ok((def.inputs.len() + j) as u32),
+                        _ => Err(FuzzyError::InvalidTerm {
+                            variable: v.name.clone(),
+                            term: t.name.clone(),
+                            reason: format!(
+                                "is a Function reading '{}': {}",
+                                crate::error::short(name),
+                                if weighted {
+                                    "not an input nor an output before this one (fuzzylite would read its previous value)"
+                                } else {
+                                    "only a weighted output's Function may read variables"
+                                }
+                            ),
+                        }),
+                    }
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// For a weighted output, whether it averages and the kind of its terms (resolved as
@@ -322,10 +384,14 @@ fn weighted_kind(
             ));
         }
     }
+    // fuzzylite counts a Function as a Takagi-Sugeno term.
     let ts = v
         .terms
         .iter()
-        .filter(|t| t.membership.is_takagi_sugeno())
+        .filter(|t| {
+            t.membership.is_takagi_sugeno()
+                || matches!(t.membership, crate::Membership::Function { .. })
+        })
         .count();
     let mono = v
         .terms

@@ -73,6 +73,11 @@ pub(crate) struct COutput {
     /// Whether its contributions are listed one per consequent even under maximum
     /// aggregation (an implication other than clip and scale targets it).
     pub(super) listed: bool,
+    /// Per term, for a `Function` term: where each of its variables is in the evaluation's
+    /// values (inputs, then outputs).
+    pub(super) bindings: Vec<Vec<u32>>,
+    /// fuzzylite's `lock-previous`.
+    pub(super) lock_previous: bool,
 }
 
 /// How rule strengths are computed from memberships.

@@ -51,11 +51,13 @@ impl Engine {
                 act[t] = o.shape.aggregation.combine(act[t], w);
             }
             term_activations.push(act);
-            outputs.push(match self.defuzzify_output(&mut s, oi) {
+            let y = match self.defuzzify_output(&mut s, oi, None) {
                 Ok(y) => Some(y),
                 Err(FuzzyError::NoRuleFired { .. }) => None,
                 Err(e) => return Err(e),
-            });
+            };
+            s.outputs[oi] = y.unwrap_or(f64::NAN);
+            outputs.push(y);
         }
         Ok(Explanation {
             rule_strengths,

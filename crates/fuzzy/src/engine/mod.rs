@@ -173,15 +173,45 @@ impl Engine {
                 got: outputs.len(),
             });
         }
+        self.eval_full(s, inputs, outputs, firing, None)
+    }
+
+    /// [`eval_impl`](Self::eval_impl) with the previous evaluation's outputs for
+    /// `lock-previous` (updated with this evaluation's).
+    pub(crate) fn eval_full(
+        &self,
+        s: &mut Scratch,
+        inputs: &[f64],
+        outputs: &mut [f64],
+        firing: Firing,
+        previous: Option<&mut [f64]>,
+    ) -> Result<(), FuzzyError> {
+        if outputs.len() != self.outputs.len() {
+            return Err(FuzzyError::Arity {
+                what: "outputs",
+                expected: self.outputs.len(),
+                got: outputs.len(),
+            });
+        }
         s.ensure(self);
         self.fire(s, inputs, firing)?;
         for (oi, slot) in outputs.iter_mut().enumerate() {
-            *slot = self.defuzzify_output(s, oi)?;
+            let before = previous.as_deref().map(|p| p[oi]);
+            *slot = self.defuzzify_output(s, oi, before)?;
+            s.outputs[oi] = *slot;
+        }
+        if let Some(p) = previous {
+            p.copy_from_slice(outputs);
         }
         Ok(())
     }
 
-    pub(super) fn defuzzify_output(&self, s: &mut Scratch, oi: usize) -> Result<f64, FuzzyError> {
+    pub(super) fn defuzzify_output(
+        &self,
+        s: &mut Scratch,
+        oi: usize,
+        previous: Option<f64>,
+    ) -> Result<f64, FuzzyError> {
         let o = &self.outputs[oi];
         let value = match o.weighted {
             Some((average, kind)) => self.weighted_output(s, oi, average, kind),
@@ -190,6 +220,10 @@ impl Engine {
                 o.shape.defuzzify(o.defuzzifier, &s.contribs, &mut s.sweep)
             }
         };
+        // fuzzylite: a NaN output takes the previous value when locked, then the default.
+        let value = value
+            .filter(|y| !y.is_nan())
+            .or_else(|| previous.filter(|p| o.lock_previous && !p.is_nan()));
         match value {
             Some(y) => Ok(y),
             None => match o.no_fire {
@@ -280,15 +314,98 @@ impl Engine {
                 continue;
             }
             let (w, term) = (act[k], &o.shape.shapes[k]);
-            let z = match kind {
-                crate::Weighted::Tsukamoto => term.tsukamoto(w).unwrap_or(f64::NAN),
-                _ => term.weighted_value(w, &s.inputs[..self.inputs.len()]),
+            let ni = self.inputs.len();
+            let z = match (kind, term) {
+                (crate::Weighted::Tsukamoto, _) => term.tsukamoto(w).unwrap_or(f64::NAN),
+                (_, crate::Membership::Function { function }) => {
+                    let (inputs, outputs) = (&s.inputs, &s.outputs);
+                    function.eval_with(w, |v| {
+                        let at = o.bindings[k][v] as usize;
+                        if at < ni {
+                            inputs[at]
+                        } else {
+                            outputs[at - ni]
+                        }
+                    })
+                }
+                _ => term.weighted_value(w, &s.inputs[..ni]),
             };
             sum += w * z;
             weights += w;
         }
         let y = if average { sum / weights } else { sum };
         (!y.is_nan()).then_some(y)
+    }
+}
+
+/// A sequence of evaluations of one engine that carries each output's previous value, for
+/// fuzzylite's `lock-previous` (the only state an evaluation can need): each
+/// [`eval`](Self::eval) sees the outputs of the one before. Owns its scratch buffers, so a
+/// session allocates nothing once warm.
+///
+/// ```
+/// use frta_fuzzy::Engine;
+/// let fll = "Engine: e
+/// InputVariable: x
+///   range: 0 1
+///   term: low Triangle 0 0 0.5
+/// OutputVariable: y
+///   range: 0 1
+///   lock-previous: true
+///   default: nan
+///   defuzzifier: Centroid 100
+///   term: a Triangle 0 0.5 1
+/// RuleBlock:
+///   rule: if x is low then y is a";
+/// let e = Engine::from_fll(fll)?;
+/// let mut session = e.session();
+/// let mut y = [0.0];
+/// session.eval(&[0.1], &mut y)?;
+/// let first = y[0];
+/// session.eval(&[0.9], &mut y)?; // no rule fires: the previous value
+/// assert_eq!(y[0], first);
+/// assert!(e.eval_one(&[0.9])?.is_nan()); // a fresh evaluation has none
+/// # Ok::<(), frta_fuzzy::FuzzyError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Session<'e> {
+    engine: &'e Engine,
+    scratch: Scratch,
+    previous: Vec<f64>,
+}
+
+impl Engine {
+    /// A [`Session`] of evaluations that carry the previous outputs (all NaN at first).
+    #[must_use]
+    pub fn session(&self) -> Session<'_> {
+        Session {
+            engine: self,
+            scratch: Scratch::new(),
+            previous: vec![f64::NAN; self.outputs.len()],
+        }
+    }
+}
+
+impl Session<'_> {
+    /// Evaluates `inputs` into `outputs`, a `lock-previous` output that comes out NaN taking
+    /// its value of the previous call.
+    ///
+    /// # Errors
+    /// As [`Engine::eval`].
+    pub fn eval(&mut self, inputs: &[f64], outputs: &mut [f64]) -> Result<(), FuzzyError> {
+        self.engine.eval_full(
+            &mut self.scratch,
+            inputs,
+            outputs,
+            Firing::Standard,
+            Some(&mut self.previous),
+        )
+    }
+
+    /// The outputs of the last evaluation (NaN before the first).
+    #[must_use]
+    pub fn previous(&self) -> &[f64] {
+        &self.previous
     }
 }
 

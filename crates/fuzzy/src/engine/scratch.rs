@@ -21,6 +21,9 @@ pub struct Scratch {
     pub(super) sweep: SweepBuf,
     /// The inputs as given (Takagi-Sugeno `Linear` terms read them).
     pub(super) inputs: Vec<f64>,
+    /// The outputs computed so far in this evaluation (a weighted output's Function reads
+    /// them).
+    pub(super) outputs: Vec<f64>,
 }
 
 impl Scratch {
@@ -46,6 +49,7 @@ impl Scratch {
         grow(&mut self.strengths, e.rules.len(), 0.0);
         grow(&mut self.slots, 2 * e.max_terms, 0.0);
         grow(&mut self.inputs, e.inputs.len(), 0.0);
+        grow(&mut self.outputs, e.outputs.len(), 0.0);
         reserve(&mut self.stack, e.max_stack);
         reserve(&mut self.stack_nu, e.max_stack);
         reserve(&mut self.contribs, e.max_contribs);

@@ -301,12 +301,7 @@ impl Reader {
             }
             "default" => self.def.outputs[i].no_fire = no_fire(e)?,
             "lock-previous" => {
-                if boolean(line, e.vcol, e.value)? {
-                    return Err(unsupported(
-                        line,
-                        "lock-previous: true (it needs state an immutable engine does not keep)",
-                    ));
-                }
+                self.def.outputs[i].lock_previous = boolean(line, e.vcol, e.value)?;
             }
             "term" => {
                 let var = self.def.outputs[i].name.clone();
@@ -412,6 +407,14 @@ impl Reader {
             return Err(e.err("a term needs a name and a shape"));
         };
         reserved(e, name, &format!("a term of '{var}'"))?;
+        if kind == "Function" {
+            // The rest of the line is the formula.
+            let formula = e.value.split_once("Function").map_or("", |x| x.1).trim();
+            let function = crate::Function::parse(formula).map_err(|err| {
+                e.err(format!("term '{}' of variable '{var}': {err}", short(name)))
+            })?;
+            return Ok(Term::new(name, Membership::Function { function }));
+        }
         if Membership::arity(kind).is_none() && !matches!(kind, "Linear" | "Discrete") {
             // Before the parameters: a Function's are an expression, not numbers.
             return Err(unsupported(e.line, format!("term shape '{}'", short(kind))));

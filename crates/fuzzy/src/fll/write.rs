@@ -74,6 +74,10 @@ fn write(e: &Engine, portable: bool) -> String {
 }
 
 fn term(s: &mut String, t: &Term) {
+    if let crate::Membership::Function { function } = &t.membership {
+        let _ = writeln!(s, "  term: {} Function {}", t.name, function.formula());
+        return;
+    }
     let p: Vec<String> = t.membership.parameters().into_iter().map(num).collect();
     let _ = writeln!(
         s,
@@ -142,7 +146,7 @@ fn output(s: &mut String, v: &OutputVariable, portable: bool) {
         _ => "error".into(),
     };
     let _ = writeln!(s, "  default: {default}");
-    let _ = writeln!(s, "  lock-previous: false");
+    let _ = writeln!(s, "  lock-previous: {}", v.lock_previous);
     for t in &v.terms {
         term(s, t);
     }
