@@ -212,4 +212,54 @@ fn every_engine_read_matches_pyfuzzylite_and_the_rest_are_refused_in_one_line() 
     for r in &refused {
         eprintln!("  {r}");
     }
+    fis_round_trips(&engines, &jobs);
+}
+
+/// Every engine that `.fis` can express is written, read back and gives the same outputs;
+/// every other is refused with a one-line `Unsupported` reason.
+fn fis_round_trips(engines: &[Engine], jobs: &[(PathBuf, Vec<Vec<f64>>)]) {
+    let (mut written, mut worst) = (0, 0.0_f64);
+    let mut reasons: Vec<String> = Vec::new();
+    for (e, (f, rows)) in engines.iter().zip(jobs) {
+        let text = match e.to_fis() {
+            Ok(t) => t,
+            Err(err @ FuzzyError::Unsupported { .. }) => {
+                let msg = err.to_string();
+                assert!(!msg.contains('\n'), "{}: {msg}", f.display());
+                reasons.push(format!(
+                    "{}: {msg}",
+                    f.file_name().unwrap_or_default().display()
+                ));
+                continue;
+            }
+            Err(other) => panic!("{}: to_fis failed with {other:?}", f.display()),
+        };
+        let back = Engine::from_fis(&text).unwrap_or_else(|err| {
+            panic!("{}: its FIS does not read back: {err}\n{text}", f.display())
+        });
+        let (mut a, mut b) = (vec![0.0; e.num_outputs()], vec![0.0; e.num_outputs()]);
+        for x in rows {
+            e.eval(x, &mut a).expect("evaluates");
+            back.eval(x, &mut b).expect("evaluates");
+            for (p, q) in a.iter().zip(&b) {
+                assert!(
+                    common::close(*p, *q),
+                    "{} at {x:?}: {p} before FIS, {q} after",
+                    f.display()
+                );
+                if p.is_finite() {
+                    worst = worst.max((p - q).abs());
+                }
+            }
+        }
+        written += 1;
+    }
+    eprintln!(
+        "FIS: {written} of {} written and read back with the same outputs (worst difference {worst:.1e}); {} refused:",
+        engines.len(),
+        reasons.len()
+    );
+    for r in &reasons {
+        eprintln!("  {r}");
+    }
 }

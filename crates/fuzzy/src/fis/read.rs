@@ -5,8 +5,9 @@ use crate::error::short;
 use crate::fll::parse_num;
 use crate::limits::{MAX_RESOLUTION, MAX_TERMS, MAX_VARIABLES};
 use crate::{
-    Defuzzifier, Engine, EngineBuilder, Expr, FuzzyError, Implication, InputVariable, Membership,
-    NoFirePolicy, OutputVariable, RangePolicy, Rule, RuleBlock, SNorm, SampleGrid, TNorm,
+    Aggregation, Defuzzifier, Engine, EngineBuilder, Expr, FuzzyError, Implication, InputVariable,
+    Membership, NoFirePolicy, OutputVariable, RangePolicy, Rule, RuleBlock, SNorm, SampleGrid,
+    TNorm,
 };
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -39,6 +40,10 @@ struct Reader {
     imp: Implication,
     defuzz: Defuzzifier,
     resolution: usize,
+    /// `AggMethod` of a Mamdani system.
+    agg: Aggregation,
+    /// `FrtaGrid='midpoint'`: fuzzylite's sampling grid.
+    grid: SampleGrid,
     inputs: Vec<Var>,
     outputs: Vec<Var>,
     /// `(line, text)` of each rule.
@@ -104,6 +109,8 @@ impl Engine {
                 grid: SampleGrid::Inclusive,
             },
             resolution: FIS_DEFAULT_POINTS,
+            grid: SampleGrid::Inclusive,
+            agg: Aggregation::Maximum,
             inputs: Vec::new(),
             outputs: Vec::new(),
             rules: Vec::new(),
@@ -223,8 +230,18 @@ impl Reader {
                 }
             }
             // A Sugeno system sums every rule's weight, whatever its AggMethod.
-            "AggMethod" if v != "max" && !self.sugeno => {
-                return Err(unsup(line, format!("AggMethod '{}' (only max)", short(v))));
+            "AggMethod" if !self.sugeno => {
+                self.agg = match v {
+                    "max" => Aggregation::Maximum,
+                    "probor" => Aggregation::Other(SNorm::AlgebraicSum),
+                    "sum" => Aggregation::Other(SNorm::UnboundedSum),
+                    o => {
+                        return Err(unsup(
+                            line,
+                            format!("AggMethod '{}' (max, probor, sum)", short(o)),
+                        ));
+                    }
+                }
             }
             "DefuzzMethod" => {
                 let m = MATLAB_METHODS.iter().find(|(_, n)| *n == v);
@@ -240,6 +257,13 @@ impl Reader {
                         kind: crate::Weighted::TakagiSugeno,
                     },
                     (None, o) => return Err(unsup(line, format!("DefuzzMethod '{}'", short(o)))),
+                }
+            }
+            "FrtaGrid" => {
+                self.grid = match v {
+                    "midpoint" => SampleGrid::Midpoint,
+                    "inclusive" => SampleGrid::Inclusive,
+                    o => return Err(unsup(line, format!("FrtaGrid '{}'", short(o)))),
                 }
             }
             "FrtaResolution" => {
@@ -270,7 +294,7 @@ impl Reader {
         }
         // A grid other than MATLAB's 101 points, for every sampled method.
         let defuzz = match self.defuzz.parts() {
-            Some((m, Some(_))) => Defuzzifier::sampled(m, self.resolution, SampleGrid::Inclusive),
+            Some((m, Some(_))) => Defuzzifier::sampled(m, self.resolution, self.grid),
             _ => self.defuzz,
         };
         let mut def = EngineBuilder::new(self.name.clone());
@@ -294,9 +318,9 @@ impl Reader {
             let mut ov = OutputVariable::new(v.name.clone(), lo, hi)
                 .defuzzifier(defuzz)
                 .aggregation(if self.sugeno {
-                    crate::Aggregation::None
+                    Aggregation::None
                 } else {
-                    crate::Aggregation::Maximum
+                    self.agg
                 })
                 .no_fire(v.default.unwrap_or(NoFirePolicy::Value(0.5 * (lo + hi))));
             for (n, m) in &v.mfs {

@@ -22,15 +22,9 @@ impl Engine {
     pub fn to_fis(&self) -> Result<String, FuzzyError> {
         let d = self.definition();
         let (and, or, imp) = operators(d)?;
-        let (method, resolution) = defuzzifier(d)?;
+        let (method, resolution, grid) = defuzzifier(d)?;
         let sugeno = sugeno(d)?;
-        if !sugeno
-            && d.outputs
-                .iter()
-                .any(|o| o.aggregation != Aggregation::Maximum)
-        {
-            return no("aggregation other than max");
-        }
+        let agg = if sugeno { "max" } else { aggregation(d)? };
         let mut s = String::new();
         let n_rules: usize = d.rule_blocks.iter().map(|b| b.rules.len()).sum();
         let _ = writeln!(
@@ -61,9 +55,12 @@ impl Engine {
             "ImpMethod='{}'",
             pick(imp == Implication::AlgebraicProduct, "prod", "min")
         );
-        let _ = writeln!(s, "AggMethod='max'\nDefuzzMethod='{method}'");
+        let _ = writeln!(s, "AggMethod='{agg}'\nDefuzzMethod='{method}'");
         if resolution != FIS_DEFAULT_POINTS {
             let _ = writeln!(s, "FrtaResolution={resolution}");
+        }
+        if grid == SampleGrid::Midpoint {
+            s.push_str("FrtaGrid='midpoint'\n");
         }
         variables(&mut s, d)?;
         s.push_str("\n[Rules]\n");
@@ -110,6 +107,27 @@ fn sugeno(d: &EngineBuilder) -> Result<bool, FuzzyError> {
     Ok(true)
 }
 
+/// MATLAB's name of the one aggregation of every (Mamdani) output: max, probor (fuzzylite's
+/// AlgebraicSum) or sum (its UnboundedSum).
+fn aggregation(d: &EngineBuilder) -> Result<&'static str, FuzzyError> {
+    let first = d
+        .outputs
+        .first()
+        .map_or(Aggregation::Maximum, |o| o.aggregation);
+    if d.outputs.iter().any(|o| o.aggregation != first) {
+        return no("outputs with different aggregations");
+    }
+    match first {
+        Aggregation::Maximum => Ok("max"),
+        Aggregation::Other(SNorm::AlgebraicSum) => Ok("probor"),
+        Aggregation::Other(SNorm::UnboundedSum) => Ok("sum"),
+        other => no(format!(
+            "aggregation {} (MATLAB has max, probor and sum)",
+            other.snorm().map_or("none", SNorm::name)
+        )),
+    }
+}
+
 /// The one set of operators of every rule block.
 fn operators(d: &EngineBuilder) -> Result<(TNorm, SNorm, Implication), FuzzyError> {
     let ops = d.rule_blocks.first().map_or(
@@ -126,17 +144,17 @@ fn operators(d: &EngineBuilder) -> Result<(TNorm, SNorm, Implication), FuzzyErro
 }
 
 /// MATLAB's name and grid size of the one defuzzifier of every output.
-fn defuzzifier(d: &EngineBuilder) -> Result<(&'static str, usize), FuzzyError> {
+fn defuzzifier(d: &EngineBuilder) -> Result<(&'static str, usize, SampleGrid), FuzzyError> {
     let defuzz = d.outputs.first().map(|o| o.defuzzifier);
     if d.outputs.iter().any(|o| Some(o.defuzzifier) != defuzz) {
         return no("outputs with different defuzzifiers");
     }
     match defuzz {
         Some(Defuzzifier::WeightedAverage { kind }) if kind != Weighted::Tsukamoto => {
-            return Ok(("wtaver", FIS_DEFAULT_POINTS));
+            return Ok(("wtaver", FIS_DEFAULT_POINTS, SampleGrid::Inclusive));
         }
         Some(Defuzzifier::WeightedSum { kind }) if kind != Weighted::Tsukamoto => {
-            return Ok(("wtsum", FIS_DEFAULT_POINTS));
+            return Ok(("wtsum", FIS_DEFAULT_POINTS, SampleGrid::Inclusive));
         }
         Some(d) if d.weighted().is_some() => {
             return no("Tsukamoto outputs (MATLAB has no Tsukamoto systems)");
@@ -144,16 +162,22 @@ fn defuzzifier(d: &EngineBuilder) -> Result<(&'static str, usize), FuzzyError> {
         _ => {}
     }
     match defuzz.and_then(Defuzzifier::parts) {
-        Some((m, Some((resolution, SampleGrid::Inclusive)))) => {
+        // fuzzylite's midpoint grid is this writer's extension `FrtaGrid='midpoint'`.
+        Some((m, Some((resolution, grid)))) => {
             let name = MATLAB_METHODS
                 .iter()
                 .find(|x| x.0 == m)
                 .map_or("centroid", |x| x.1);
-            Ok((name, resolution))
+            Ok((name, resolution, grid))
         }
-        Some((Method::Centroid, None)) | None => Ok(("frta_exact_centroid", FIS_DEFAULT_POINTS)),
-        Some(_) => no(format!(
-            "the defuzzifier {defuzz:?} (MATLAB samples on its inclusive grid; the only exact one is the centroid)"
+        Some((Method::Centroid, None)) | None => Ok((
+            "frta_exact_centroid",
+            FIS_DEFAULT_POINTS,
+            SampleGrid::Inclusive,
+        )),
+        Some((m, None)) => no(format!(
+            "the exact {} (MATLAB samples; the only exact method FIS can carry is the centroid)",
+            m.name()
         )),
     }
 }
