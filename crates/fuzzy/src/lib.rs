@@ -27,5 +27,5 @@ pub use error::FuzzyError;
 pub use function::Function;
 pub use membership::Membership;
 pub use ops::{Aggregation, Implication, SNorm, TNorm};
-pub use rule::{Consequent, Expr, Hedge, RESERVED_WORDS, Rule, RuleBlock};
+pub use rule::{Activation, Comparator, Consequent, Expr, Hedge, RESERVED_WORDS, Rule, RuleBlock};
 pub use variable::{InputVariable, NoFirePolicy, OutputVariable, RangePolicy, Term};

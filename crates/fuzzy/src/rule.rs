@@ -386,8 +386,106 @@ pub struct RuleBlock {
     /// Implication operator.
     #[cfg_attr(feature = "serde", serde(default))]
     pub implication: Implication,
+    /// Which rules are triggered, from their activation degrees (fuzzylite's activation).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub activation: Activation,
     /// The rules.
     pub rules: Vec<Rule>,
+}
+
+/// How a rule's strength is compared with a [`Activation::Threshold`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum Comparator {
+    /// `<`.
+    Less,
+    /// `<=`.
+    LessOrEqual,
+    /// `==`.
+    Equal,
+    /// `!=`.
+    NotEqual,
+    /// `>=`.
+    GreaterOrEqual,
+    /// `>`.
+    Greater,
+}
+
+impl Comparator {
+    /// Every comparator with its symbol.
+    pub const ALL: [(Comparator, &'static str); 6] = [
+        (Comparator::Less, "<"),
+        (Comparator::LessOrEqual, "<="),
+        (Comparator::Equal, "=="),
+        (Comparator::NotEqual, "!="),
+        (Comparator::GreaterOrEqual, ">="),
+        (Comparator::Greater, ">"),
+    ];
+
+    /// Whether `a` compares so with `b`.
+    #[must_use]
+    pub fn holds(self, a: f64, b: f64) -> bool {
+        match self {
+            Comparator::Less => a < b,
+            Comparator::LessOrEqual => a <= b,
+            Comparator::Equal => a == b,
+            Comparator::NotEqual => a != b,
+            Comparator::GreaterOrEqual => a >= b,
+            Comparator::Greater => a > b,
+        }
+    }
+
+    /// The symbol.
+    #[must_use]
+    pub fn symbol(self) -> &'static str {
+        Self::ALL.iter().find(|e| e.0 == self).map_or(">", |e| e.1)
+    }
+}
+
+/// fuzzylite's activation methods: which rules of a block are triggered (contribute to the
+/// outputs), once every rule's strength is known.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(tag = "method", rename_all = "snake_case"))]
+#[non_exhaustive]
+pub enum Activation {
+    /// Every rule (the default).
+    #[default]
+    General,
+    /// The first `rules` rules, in order, whose strength is above 0 and at least `threshold`.
+    First {
+        /// How many.
+        rules: u32,
+        /// The least strength.
+        threshold: f64,
+    },
+    /// The last `rules` rules likewise, from the end.
+    Last {
+        /// How many.
+        rules: u32,
+        /// The least strength.
+        threshold: f64,
+    },
+    /// The `rules` strongest rules above 0 (ties: the earlier rule).
+    Highest {
+        /// How many.
+        rules: u32,
+    },
+    /// The `rules` weakest rules above 0 (ties: the earlier rule).
+    Lowest {
+        /// How many.
+        rules: u32,
+    },
+    /// Every rule above 0, its strength divided by the sum of those strengths.
+    Proportional,
+    /// Every rule whose strength compares with `threshold` by `comparator` (0 included).
+    Threshold {
+        /// The comparison.
+        comparator: Comparator,
+        /// The threshold.
+        threshold: f64,
+    },
 }
 
 impl Default for RuleBlock {
@@ -405,8 +503,16 @@ impl RuleBlock {
             conjunction: TNorm::default(),
             disjunction: SNorm::default(),
             implication: Implication::default(),
+            activation: Activation::default(),
             rules: Vec::new(),
         }
+    }
+
+    /// Sets the activation method.
+    #[must_use]
+    pub fn activation(mut self, a: Activation) -> Self {
+        self.activation = a;
+        self
     }
 
     /// Sets the AND operator.

@@ -213,6 +213,66 @@ fn every_engine_read_matches_pyfuzzylite_and_the_rest_are_refused_in_one_line() 
         eprintln!("  {r}");
     }
     fis_round_trips(&engines, &jobs);
+    activations(&dir);
+}
+
+/// fuzzylite's activation methods, each put into a Mamdani, a Takagi-Sugeno and a hybrid
+/// example: the same outputs as pyfuzzylite.
+fn activations(dir: &Path) {
+    let methods = [
+        "First 2 0.1",
+        "Last 2 0.1",
+        "Highest 2",
+        "Lowest 2",
+        "Proportional",
+        "Threshold >= 0.2",
+        "Threshold < 0.5",
+    ];
+    let bases = [
+        "mamdani/matlab/tipper.fll",
+        "takagi_sugeno/octave/linear_tip_calculator.fll",
+        "hybrid/tipper.fll",
+    ];
+    let tmp = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzzylite-activations");
+    std::fs::create_dir_all(&tmp).expect("temporary folder");
+    let (mut jobs, mut engines) = (Vec::new(), Vec::new());
+    for (b, base) in bases.iter().enumerate() {
+        let text = std::fs::read_to_string(dir.join(base)).expect("example present");
+        for (m, method) in methods.iter().enumerate() {
+            let changed = text.replace("activation: General", &format!("activation: {method}"));
+            assert_ne!(changed, text, "{base} has an activation line");
+            let file = tmp.join(format!("{b}-{m}.fll"));
+            std::fs::write(&file, &changed).expect("written");
+            let e = Engine::from_fll(&changed)
+                .unwrap_or_else(|err| panic!("{base} with {method}: {err}"));
+            jobs.push((file, points(&e, (b * 10 + m) as u64)));
+            engines.push(e);
+        }
+    }
+    let Some(theirs) = pyfuzzylite(&jobs) else {
+        eprintln!("skipped: pyfuzzylite could not evaluate the activation variants");
+        return;
+    };
+    for ((e, (f, rows)), expected) in engines.iter().zip(&jobs).zip(&theirs) {
+        let mut out = vec![0.0; e.num_outputs()];
+        let mut session = e.session();
+        for (x, want) in rows.iter().zip(expected) {
+            session.eval(x, &mut out).expect("evaluates");
+            for (mine, theirs) in out.iter().zip(want) {
+                assert!(
+                    common::close(*mine, *theirs),
+                    "{} at {x:?}: frta-fuzzy {mine}, pyfuzzylite {theirs}",
+                    f.display()
+                );
+            }
+        }
+    }
+    eprintln!(
+        "activation methods: {} variants ({} methods x {} engines) match pyfuzzylite",
+        engines.len(),
+        methods.len(),
+        bases.len()
+    );
 }
 
 /// Every engine that `.fis` can express is written, read back and gives the same outputs;

@@ -169,8 +169,8 @@ fn bad_files_are_refused_with_line_and_reason() {
     }
     let cases = [
         (
-            EVERY.replace("activation: General", "activation: Highest"),
-            "Highest",
+            EVERY.replace("activation: General", "activation: Loudest"),
+            "Loudest",
         ),
         (
             EVERY.replace("aggregation: Maximum", "aggregation: Frobnicate"),

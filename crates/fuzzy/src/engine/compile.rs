@@ -59,6 +59,7 @@ impl Engine {
             extras: p.extras,
             chains: p.chains,
             blocks: p.blocks,
+            activations: p.activations,
             outputs,
             max_terms,
             max_contribs,
@@ -428,6 +429,7 @@ fn weighted_kind(
 /// The rules compiled so far: antecedent programs, flat literal lists, consequents.
 #[derive(Default)]
 struct Program {
+    activations: Vec<(crate::Activation, u32, u32)>,
     ops: Vec<Op>,
     lits: Vec<u32>,
     /// Literals beyond the degrees and complements (hedged propositions, outputs read by
@@ -459,8 +461,14 @@ impl Program {
             });
         }
         self.blocks.push((b.conjunction, b.disjunction));
+        let first = self.rules.len() as u32;
         for (ri, r) in b.rules.iter().enumerate() {
             self.rule(def, n_mu, bi, b, ri, r, outputs)?;
+        }
+        if b.activation != crate::Activation::General {
+            check_activation(b, bi, &self.rules[first as usize..])?;
+            self.activations
+                .push((b.activation, first, self.rules.len() as u32));
         }
         Ok(())
     }
@@ -616,6 +624,31 @@ fn buffer_sizes(outputs: &[COutput]) -> (usize, usize, usize) {
         max_xs = max_xs.max(n * 2 * verts + 2);
     }
     (max_terms, max_contribs, max_xs)
+}
+
+/// An activation method's parameters are in range, and its block has no chained rule (which
+/// would read the outputs in an order only General defines).
+fn check_activation(b: &RuleBlock, bi: usize, rules: &[CRule]) -> Result<(), FuzzyError> {
+    let bad = |reason: String| FuzzyError::InvalidParameter {
+        name: format!("activation of rule block {bi} ('{}')", b.name),
+        reason,
+    };
+    match b.activation {
+        crate::Activation::First { threshold, .. }
+        | crate::Activation::Last { threshold, .. }
+        | crate::Activation::Threshold { threshold, .. }
+            if !threshold.is_finite() =>
+        {
+            return Err(bad(format!("the threshold {threshold} is not finite")));
+        }
+        _ => {}
+    }
+    if let Some(k) = rules.iter().position(|r| r.reads_outputs) {
+        return Err(bad(format!(
+            "rule {k} reads an output: chained rules need the General activation"
+        )));
+    }
+    Ok(())
 }
 
 /// Where a rule is, for its errors.

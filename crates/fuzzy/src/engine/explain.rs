@@ -46,6 +46,9 @@ impl Engine {
             let o = &self.outputs[oi];
             let mut act = vec![0.0_f64; o.shape.shapes.len()];
             for &ci in &o.cons {
+                if !s.triggered[self.cons[ci as usize].rule as usize] {
+                    continue;
+                }
                 let t = self.cons[ci as usize].term as usize;
                 let w = self.cons_strength(&s.strengths, ci);
                 act[t] = o.shape.aggregation.combine(act[t], w);

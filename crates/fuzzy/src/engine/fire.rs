@@ -24,6 +24,7 @@ impl Engine {
             Firing::Standard => self.fire_standard(s),
             Firing::Intuitionistic { lambda } => self.fire_intuitionistic(s, lambda),
         }
+        self.activate(s);
         Ok(())
     }
 
@@ -179,6 +180,9 @@ impl Engine {
                 let slots = &mut s.slots[..2 * nt];
                 slots.fill(0.0);
                 for &(ri, k) in &o.slots {
+                    if !s.triggered[ri as usize] {
+                        continue;
+                    }
                     let w = s.strengths[ri as usize];
                     let k = k as usize;
                     if w > slots[k] {
@@ -202,6 +206,9 @@ impl Engine {
             _ => {
                 for &ci in &o.cons {
                     let c = self.cons[ci as usize];
+                    if !s.triggered[c.rule as usize] {
+                        continue;
+                    }
                     let w = self.cons_strength(&s.strengths, ci);
                     if w > 0.0 {
                         s.contribs.push(Contribution {
@@ -209,6 +216,75 @@ impl Engine {
                             w,
                             imp: c.imp,
                         });
+                    }
+                }
+            }
+        }
+    }
+
+    /// The activation methods: which rules are triggered (fuzzylite's `First`, `Last`,
+    /// `Highest`, `Lowest`, `Proportional` and `Threshold`; `General` triggers every rule).
+    fn activate(&self, s: &mut Scratch) {
+        use crate::Activation as A;
+        s.triggered[..self.rules.len()].fill(true);
+        for &(method, r0, r1) in &self.activations {
+            let (r0, r1) = (r0 as usize, r1 as usize);
+            let strengths = &mut s.strengths[r0..r1];
+            let triggered = &mut s.triggered[r0..r1];
+            match method {
+                A::General => {}
+                A::First { rules, threshold } | A::Last { rules, threshold } => {
+                    triggered.fill(false);
+                    let mut n = 0;
+                    let pass = |w: f64| w > 0.0 && w >= threshold;
+                    let len = strengths.len();
+                    let first = matches!(method, A::First { .. });
+                    for i in 0..len {
+                        let k = if first { i } else { len - 1 - i };
+                        if n < rules && pass(strengths[k]) {
+                            triggered[k] = true;
+                            n += 1;
+                        }
+                    }
+                }
+                A::Highest { rules } | A::Lowest { rules } => {
+                    triggered.fill(false);
+                    s.ranked.clear();
+                    s.ranked.extend(
+                        strengths
+                            .iter()
+                            .enumerate()
+                            .filter(|(_, w)| **w > 0.0)
+                            .map(|(k, w)| (*w, k as u32)),
+                    );
+                    let highest = matches!(method, A::Highest { .. });
+                    s.ranked.sort_by(|a, b| {
+                        let by = if highest {
+                            b.0.total_cmp(&a.0)
+                        } else {
+                            a.0.total_cmp(&b.0)
+                        };
+                        by.then(a.1.cmp(&b.1))
+                    });
+                    for &(_, k) in s.ranked.iter().take(rules as usize) {
+                        triggered[k as usize] = true;
+                    }
+                }
+                A::Proportional => {
+                    let sum: f64 = strengths.iter().filter(|w| **w > 0.0).sum();
+                    for (w, t) in strengths.iter_mut().zip(triggered.iter_mut()) {
+                        *t = *w > 0.0;
+                        if *t {
+                            *w /= sum;
+                        }
+                    }
+                }
+                A::Threshold {
+                    comparator,
+                    threshold,
+                } => {
+                    for (w, t) in strengths.iter().zip(triggered.iter_mut()) {
+                        *t = comparator.holds(*w, threshold);
                     }
                 }
             }

@@ -69,6 +69,8 @@ pub struct Engine {
     /// The consequents' hedges, flat.
     chains: Vec<crate::Hedge>,
     blocks: Vec<(TNorm, SNorm)>,
+    /// The blocks whose activation is not General: method and rule range.
+    activations: Vec<(crate::Activation, u32, u32)>,
     outputs: Vec<COutput>,
     max_terms: usize,
     max_contribs: usize,
@@ -299,6 +301,9 @@ impl Engine {
         let (act, seen) = s.slots[..2 * nt].split_at_mut(nt);
         seen.fill(0.0);
         for &ci in &o.cons {
+            if !s.triggered[self.cons[ci as usize].rule as usize] {
+                continue;
+            }
             let k = self.cons[ci as usize].term as usize;
             let w = self.cons_strength(&s.strengths, ci);
             act[k] = if seen[k] == 0.0 {
@@ -307,6 +312,9 @@ impl Engine {
                 o.shape.aggregation.combine(act[k], w)
             };
             seen[k] = 1.0;
+        }
+        if seen.iter().all(|f| *f == 0.0) {
+            return None;
         }
         let (mut sum, mut weights) = (0.0, 0.0);
         for k in 0..nt {

@@ -24,6 +24,10 @@ pub struct Scratch {
     /// The outputs computed so far in this evaluation (a weighted output's Function reads
     /// them).
     pub(super) outputs: Vec<f64>,
+    /// Per rule: whether its activation method triggers it.
+    pub(super) triggered: Vec<bool>,
+    /// Strengths and rule indices, sorted by the Highest and Lowest activations.
+    pub(super) ranked: Vec<(f64, u32)>,
 }
 
 impl Scratch {
@@ -50,6 +54,8 @@ impl Scratch {
         grow(&mut self.slots, 2 * e.max_terms, 0.0);
         grow(&mut self.inputs, e.inputs.len(), 0.0);
         grow(&mut self.outputs, e.outputs.len(), 0.0);
+        grow(&mut self.triggered, e.rules.len(), true);
+        reserve(&mut self.ranked, e.rules.len());
         reserve(&mut self.stack, e.max_stack);
         reserve(&mut self.stack_nu, e.max_stack);
         reserve(&mut self.contribs, e.max_contribs);

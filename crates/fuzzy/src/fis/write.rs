@@ -130,6 +130,16 @@ fn aggregation(d: &EngineBuilder) -> Result<&'static str, FuzzyError> {
 
 /// The one set of operators of every rule block.
 fn operators(d: &EngineBuilder) -> Result<(TNorm, SNorm, Implication), FuzzyError> {
+    if let Some(b) = d
+        .rule_blocks
+        .iter()
+        .find(|b| b.activation != crate::Activation::General)
+    {
+        return no(format!(
+            "the activation {:?} of rule block '{}' (MATLAB triggers every rule)",
+            b.activation, b.name
+        ));
+    }
     let ops = d.rule_blocks.first().map_or(
         (TNorm::Minimum, SNorm::Maximum, Implication::Minimum),
         |b| (b.conjunction, b.disjunction, b.implication),

@@ -343,14 +343,7 @@ impl Reader {
                         })?,
                 };
             }
-            "activation" => {
-                if !matches!(v, "General" | "none" | "") {
-                    return Err(unsupported(
-                        line,
-                        format!("activation '{}' (only General)", short(v)),
-                    ));
-                }
-            }
+            "activation" => block.activation = activation(line, e.vcol, v)?,
             "rule" => {
                 let rule = Rule::parse(v).map_err(|err| match err {
                     FuzzyError::RuleSyntax { column, reason, .. } => {
@@ -740,4 +733,67 @@ fn rule_line(lines: &Lines, block: usize, rule: usize) -> usize {
         .or(lines.blocks.get(block))
         .copied()
         .unwrap_or(lines.engine.max(1))
+}
+
+/// `activation: General | First [rules threshold] | Last [rules threshold] | Highest [rules] |
+/// Lowest [rules] | Proportional | Threshold [comparator threshold]` (fuzzylite's defaults: 1
+/// rule, threshold 0, `>`).
+fn activation(line: usize, col: usize, v: &str) -> Result<crate::Activation, FuzzyError> {
+    use crate::Activation as A;
+    let mut it = v.split_whitespace();
+    let name = it.next().unwrap_or("none");
+    let args: Vec<&str> = it.by_ref().take(3).collect();
+    let bad = |what: &str| parse_err(line, col, format!("activation {name}: {what}"));
+    let count = |s: Option<&&str>| -> Result<u32, FuzzyError> {
+        s.map_or(Ok(1), |s| {
+            s.parse::<u32>()
+                .map_err(|_| bad("the rule count must be a whole number"))
+        })
+    };
+    let threshold = |s: Option<&&str>| -> Result<f64, FuzzyError> {
+        s.map_or(Ok(0.0), |s| {
+            parse_num(s).ok_or_else(|| bad("the threshold must be a finite number"))
+        })
+    };
+    let most = match name {
+        "General" | "none" | "Proportional" => 0,
+        "Highest" | "Lowest" => 1,
+        _ => 2,
+    };
+    if args.len() > most {
+        return Err(bad(&format!("takes at most {most} parameters")));
+    }
+    Ok(match name {
+        "General" | "none" => A::General,
+        "Proportional" => A::Proportional,
+        "First" => A::First {
+            rules: count(args.first())?,
+            threshold: threshold(args.get(1))?,
+        },
+        "Last" => A::Last {
+            rules: count(args.first())?,
+            threshold: threshold(args.get(1))?,
+        },
+        "Highest" => A::Highest {
+            rules: count(args.first())?,
+        },
+        "Lowest" => A::Lowest {
+            rules: count(args.first())?,
+        },
+        "Threshold" => {
+            let comparator = match args.first() {
+                None => crate::Comparator::Greater,
+                Some(c) => crate::Comparator::ALL
+                    .iter()
+                    .find(|e| e.1 == *c)
+                    .map(|e| e.0)
+                    .ok_or_else(|| bad("the comparator must be one of < <= == != >= >"))?,
+            };
+            A::Threshold {
+                comparator,
+                threshold: threshold(args.get(1))?,
+            }
+        }
+        other => return Err(unsupported(line, format!("activation '{}'", short(other)))),
+    })
 }

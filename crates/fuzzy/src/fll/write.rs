@@ -161,7 +161,7 @@ fn block(s: &mut String, b: &RuleBlock) {
     let _ = writeln!(s, "  conjunction: {conj}");
     let _ = writeln!(s, "  disjunction: {disj}");
     let _ = writeln!(s, "  implication: {imp}");
-    let _ = writeln!(s, "  activation: General");
+    let _ = writeln!(s, "  activation: {}", activation(b.activation));
     for r in &b.rules {
         let mut text = r.to_string();
         if r.weight != 1.0 && !text.contains(" with ") {
@@ -192,5 +192,22 @@ fn weighted(d: Defuzzifier) -> String {
         Weighted::TakagiSugeno => format!("{name} TakagiSugeno"),
         Weighted::Tsukamoto => format!("{name} Tsukamoto"),
         _ => name.to_owned(),
+    }
+}
+
+/// The activation method in FLL.
+fn activation(a: crate::Activation) -> String {
+    use crate::Activation as A;
+    match a {
+        A::First { rules, threshold } => format!("First {rules} {}", num(threshold)),
+        A::Last { rules, threshold } => format!("Last {rules} {}", num(threshold)),
+        A::Highest { rules } => format!("Highest {rules}"),
+        A::Lowest { rules } => format!("Lowest {rules}"),
+        A::Proportional => "Proportional".into(),
+        A::Threshold {
+            comparator,
+            threshold,
+        } => format!("Threshold {} {}", comparator.symbol(), num(threshold)),
+        _ => "General".into(),
     }
 }
