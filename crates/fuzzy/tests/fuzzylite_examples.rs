@@ -249,6 +249,11 @@ fn activations(dir: &Path) {
             engines.push(e);
         }
     }
+    // And one engine of every kind at once (tests/data/every_kind.fll).
+    let every = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/every_kind.fll");
+    let e = Engine::from_fll(&std::fs::read_to_string(&every).expect("present")).expect("valid");
+    jobs.push((every, points(&e, 99)));
+    engines.push(e);
     let Some(theirs) = pyfuzzylite(&jobs) else {
         eprintln!("skipped: pyfuzzylite could not evaluate the activation variants");
         return;
@@ -268,8 +273,8 @@ fn activations(dir: &Path) {
         }
     }
     eprintln!(
-        "activation methods: {} variants ({} methods x {} engines) match pyfuzzylite",
-        engines.len(),
+        "activation methods: {} variants ({} methods x {} engines) and every_kind.fll match pyfuzzylite",
+        engines.len() - 1,
         methods.len(),
         bases.len()
     );

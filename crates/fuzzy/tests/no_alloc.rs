@@ -45,3 +45,32 @@ fn eval_does_not_allocate() {
     drop(std::hint::black_box(vec![1u8; 16]));
     assert!(frta_testkit::allocations() > b);
 }
+
+/// An engine with every kind of output and rule (Takagi-Sugeno with Constant, Linear and a
+/// Function reading an input and an earlier output; Tsukamoto; a Discrete Mamdani output on
+/// an Einstein aggregation; hedges, a chained rule, an activation method, lock-previous)
+/// evaluates without allocating, through `eval` and through a session.
+const EVERY_KIND: &str = include_str!("data/every_kind.fll");
+
+#[test]
+fn every_kind_of_engine_evaluates_without_allocating() {
+    let e = frta_fuzzy::Engine::from_fll(EVERY_KIND).expect("valid");
+    let mut out = [0.0; 4];
+    let mut session = e.session();
+    let xs: Vec<[f64; 2]> = (0..200)
+        .map(|k| [f64::from(k % 11) / 10.0, f64::from(k % 7) * 1.5])
+        .collect();
+    e.eval(&xs[0], &mut out).expect("in range");
+    session.eval(&xs[0], &mut out).expect("in range");
+    let before = frta_testkit::allocations();
+    let mut sum = 0.0;
+    for x in &xs {
+        e.eval(x, &mut out).expect("in range");
+        sum += out.iter().filter(|v| v.is_finite()).sum::<f64>();
+        session.eval(x, &mut out).expect("in range");
+        sum += out.iter().filter(|v| v.is_finite()).sum::<f64>();
+    }
+    let after = frta_testkit::allocations();
+    assert!(sum.is_finite() && sum != 0.0);
+    assert_eq!(after - before, 0, "eval allocated {} times", after - before);
+}
