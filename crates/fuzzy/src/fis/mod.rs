@@ -1,4 +1,13 @@
-//! MATLAB's Fuzzy Logic Toolbox `.fis` files: read and write Mamdani engines.
+//! MATLAB's Fuzzy Logic Toolbox `.fis` files: read and write Mamdani and Sugeno engines.
+//!
+//! Sugeno systems (`Type='sugeno'`) have `constant` and `linear` output functions and
+//! `DefuzzMethod` `wtaver` or `wtsum`; they read as outputs with Takagi-Sugeno terms, a
+//! weighted defuzzifier and aggregation none (MATLAB sums every rule's weight). `AggMethod`
+//! `max`, `probor` and `sum` read as Maximum, AlgebraicSum and UnboundedSum.
+//! `FrtaGrid='midpoint'` (this writer's extension) carries fuzzylite's sampling grid, so the
+//! fuzzylite example engines that FIS can express round-trip exactly (39 of 61; the others are
+//! refused with their reason: Tsukamoto and hybrid systems, hedges, activation methods,
+//! shapes MATLAB lacks, several rule blocks with different operators).
 //!
 //! Reading follows MATLAB: `DefuzzMethod` `centroid`, `bisector`, `mom`, `som` and `lom` are
 //! MATLAB's algorithms on its 101-point inclusive grid (the first point where the running area

@@ -282,8 +282,11 @@ impl Reader {
                 (v.min, v.max) = (lo, hi);
             }
             "lock-range" => {
-                if e.value != "error" {
-                    boolean(line, e.vcol, e.value)?;
+                if e.value != "error" && boolean(line, e.vcol, e.value)? {
+                    return Err(unsupported(
+                        line,
+                        "lock-range: true on an output (fuzzylite clips the output to its range)",
+                    ));
                 }
             }
             "aggregation" => {
