@@ -78,5 +78,34 @@ fn batch(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, eval, batch);
+criterion_group!(benches, eval, batch, weighted);
 criterion_main!(benches);
+
+/// One evaluation of a Takagi-Sugeno engine (2 inputs, 9 rules, Linear outputs) and of a
+/// Tsukamoto engine (1 input, 3 rules, 2 monotonic outputs): `benches/data/*.fll`, which
+/// `docs/benchmarks.md` also times in pyfuzzylite.
+fn weighted(c: &mut Criterion) {
+    let ts = frta::fuzzy::Engine::from_fll(include_str!("data/takagi_sugeno.fll")).expect("valid");
+    let tsu = frta::fuzzy::Engine::from_fll(include_str!("data/tsukamoto.fll")).expect("valid");
+    let pts = points(1024, 11);
+    let mut g = c.benchmark_group("fuzzy_weighted");
+    g.bench_function("takagi_sugeno_2_inputs_9_rules", |b| {
+        let (mut k, mut out) = (0, [0.0]);
+        b.iter(|| {
+            let x = [10.0 * pts[k], 2.0 * pts[k + 1] - 1.0];
+            k = (k + 2) % pts.len();
+            ts.eval(black_box(&x), &mut out).expect("in range");
+            black_box(out[0])
+        });
+    });
+    g.bench_function("tsukamoto_1_input_3_rules_2_outputs", |b| {
+        let (mut k, mut out) = (0, [0.0; 2]);
+        b.iter(|| {
+            let x = [20.0 * pts[k] - 10.0];
+            k = (k + 1) % pts.len();
+            tsu.eval(black_box(&x), &mut out).expect("in range");
+            black_box(out[0])
+        });
+    });
+    g.finish();
+}
