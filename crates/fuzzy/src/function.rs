@@ -12,7 +12,7 @@
 //! exponent form (`1e-3`) is split at its sign.
 
 use crate::FuzzyError;
-use crate::limits::{MAX_FUNCTION_CHARS, MAX_RULE_DEPTH};
+use crate::limits::{MAX_FUNCTION_CHARS, MAX_FUNCTION_STACK};
 
 /// One step of a compiled formula.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -200,7 +200,6 @@ pub struct Function {
     formula: String,
     program: Vec<Op>,
     names: Vec<String>,
-    stack: usize,
 }
 
 impl PartialEq for Function {
@@ -215,7 +214,7 @@ impl Function {
     /// # Errors
     /// [`FuzzyError::InvalidParameter`] naming the problem: a mismatched parenthesis, an
     /// operator without its operands, a formula over [`MAX_FUNCTION_CHARS`] characters or
-    /// nested deeper than [`MAX_RULE_DEPTH`].
+    /// holding more than [`MAX_FUNCTION_STACK`] operands pending at once.
     ///
     /// ```
     /// use frta_fuzzy::Function;
@@ -271,17 +270,15 @@ impl Function {
                 crate::error::short(formula)
             )));
         }
-        if deepest > MAX_RULE_DEPTH * 4 {
+        if deepest > MAX_FUNCTION_STACK {
             return Err(bad(format!(
-                "nested too deep (more than {} pending operands)",
-                MAX_RULE_DEPTH * 4
+                "nested too deep (more than {MAX_FUNCTION_STACK} pending operands, frta_fuzzy::limits::MAX_FUNCTION_STACK)"
             )));
         }
         Ok(Function {
             formula: formula.trim().to_owned(),
             program,
             names,
-            stack: deepest,
         })
     }
 
@@ -298,7 +295,7 @@ impl Function {
     }
 
     /// Evaluates at `x` with `vars[k]` the value of [`variables`](Self::variables)`[k]`
-    /// (NaN for a missing one). No allocation for formulas of up to 32 pending operands.
+    /// (NaN for a missing one). Never allocates: the stack is bounded at parse.
     #[must_use]
     pub fn eval(&self, x: f64, vars: &[f64]) -> f64 {
         self.eval_with(x, |k| vars.get(k).copied().unwrap_or(f64::NAN))
@@ -306,14 +303,7 @@ impl Function {
 
     /// Evaluates at `x`, reading variable `k` through `var`.
     pub(crate) fn eval_with(&self, x: f64, var: impl Fn(usize) -> f64) -> f64 {
-        let mut small = [0.0_f64; 32];
-        let mut big = Vec::new();
-        let stack: &mut [f64] = if self.stack <= small.len() {
-            &mut small
-        } else {
-            big.resize(self.stack, 0.0);
-            &mut big
-        };
+        let mut stack = [0.0_f64; MAX_FUNCTION_STACK];
         let mut n = 0;
         for &op in &self.program {
             match op {

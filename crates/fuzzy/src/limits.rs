@@ -37,3 +37,7 @@ pub const MAX_DISCRETE_POINTS: usize = 1 << 16;
 
 /// The longest formula a `Function` term may have, in characters.
 pub const MAX_FUNCTION_CHARS: usize = 4_096;
+
+/// The most operands a `Function` formula may hold pending at once (its evaluation stack,
+/// which lives on the call stack, so that evaluation never allocates).
+pub const MAX_FUNCTION_STACK: usize = 32;

@@ -212,6 +212,7 @@ fn every_engine_read_matches_pyfuzzylite_and_the_rest_are_refused_in_one_line() 
     for r in &refused {
         eprintln!("  {r}");
     }
+    fll_round_trips(&engines, &jobs);
     fis_round_trips(&engines, &jobs);
     activations(&dir);
 }
@@ -277,6 +278,35 @@ fn activations(dir: &Path) {
         engines.len() - 1,
         methods.len(),
         bases.len()
+    );
+}
+
+/// Every engine written as FLL reads back with the same outputs.
+fn fll_round_trips(engines: &[Engine], jobs: &[(PathBuf, Vec<Vec<f64>>)]) {
+    for (e, (f, rows)) in engines.iter().zip(jobs) {
+        let text = e
+            .to_fll()
+            .unwrap_or_else(|err| panic!("{}: to_fll failed: {err}", f.display()));
+        let back = Engine::from_fll(&text).unwrap_or_else(|err| {
+            panic!("{}: its FLL does not read back: {err}\n{text}", f.display())
+        });
+        let (mut s1, mut s2) = (e.session(), back.session());
+        let (mut a, mut b) = (vec![0.0; e.num_outputs()], vec![0.0; e.num_outputs()]);
+        for x in rows {
+            s1.eval(x, &mut a).expect("evaluates");
+            s2.eval(x, &mut b).expect("evaluates");
+            assert!(
+                a.iter()
+                    .zip(&b)
+                    .all(|(p, q)| p == q || (p.is_nan() && q.is_nan())),
+                "{} at {x:?}: {a:?} before FLL, {b:?} after",
+                f.display()
+            );
+        }
+    }
+    eprintln!(
+        "FLL: all {} written and read back with identical outputs",
+        engines.len()
     );
 }
 
