@@ -514,5 +514,33 @@ mod tests {
         for bad in ["(1 + 2", "1 + 2)", "*", "1 2", "max(1)"] {
             assert!(Function::parse(bad).is_err(), "{bad}");
         }
+        let deep = format!("{}1{}", "(1+".repeat(40), ")".repeat(40));
+        assert!(Function::parse(&deep).is_err(), "bounded stack");
+    }
+
+    /// Random token soups never panic the parser or the evaluator.
+    #[test]
+    fn random_formulas_never_panic() {
+        const ALPHABET: [&str; 22] = [
+            "x", "1", "2.5", "(", ")", ",", "+", "-", "*", "/", "%", "^", "**", ".-", "~", "!",
+            "and", "or", "max", "sin", "pi", "v",
+        ];
+        let mut z = 0x1234_5678_u64;
+        let mut next = || {
+            z = z
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (z >> 33) as usize
+        };
+        let mut parsed = 0;
+        for _ in 0..20_000 {
+            let n = 1 + next() % 12;
+            let text: Vec<&str> = (0..n).map(|_| ALPHABET[next() % ALPHABET.len()]).collect();
+            if let Ok(f) = Function::parse(&text.join(" ")) {
+                parsed += 1;
+                let _ = f.eval(0.5, &[2.0]);
+            }
+        }
+        assert!(parsed > 100, "{parsed} formulas parsed");
     }
 }
