@@ -7,8 +7,7 @@ use std::sync::Arc;
 
 use frta_alloc::paper_algorithms;
 use frta_sim::{
-    Arrivals, Cell, Comm, Experiment, FailureModel, Scenario, SimConfig, TaskSpec, TaskStatus,
-    World,
+    Arrivals, Cell, Comm, Experiment, FailureModel, Scenario, SimConfig, TaskStatus, World,
 };
 use frta_token::TaskId;
 use proptest::prelude::*;
@@ -16,46 +15,7 @@ use proptest::prelude::*;
 mod common;
 
 fn scenario() -> impl Strategy<Value = Scenario> {
-    (1usize..7, 0usize..16, 40u32..160, 30.0f64..150.0).prop_flat_map(|(p, m, mission, w)| {
-        (
-            proptest::collection::vec(
-                (
-                    proptest::collection::vec(0usize..4, 1..3),
-                    0.0..=1.0f64,
-                    0.0..=1.0f64,
-                    proptest::option::of(1u32..80),
-                ),
-                p,
-            ),
-            proptest::collection::vec(
-                (
-                    0usize..4,
-                    0.0..=1.0f64,
-                    0.0..=1.0f64,
-                    0u32..12,
-                    proptest::option::of(0u32..60),
-                    proptest::option::of(0u32..90),
-                ),
-                m,
-            ),
-            Just(mission),
-            Just(w),
-        )
-            .prop_map(|(robots, tasks, mission, w)| {
-                let tasks = tasks
-                    .into_iter()
-                    .enumerate()
-                    .map(|(k, (ty, x, y, e, arrive, due))| {
-                        let arrival_tick = arrive.map(|a| a.min(mission));
-                        TaskSpec {
-                            arrival_tick,
-                            deadline_tick: due.map(|d| d.max(arrival_tick.unwrap_or(0)).max(1)),
-                            ..common::task(k, ty, x, y, e, w)
-                        }
-                    });
-                common::scenario(common::robots(robots, w, 0, 4), tasks.collect(), mission, w)
-            })
-    })
+    common::with_arrivals(7, 16, 150.0)
 }
 
 fn comm() -> impl Strategy<Value = Comm> {

@@ -12,46 +12,7 @@ use proptest::prelude::*;
 mod common;
 
 fn scenario() -> impl Strategy<Value = Scenario> {
-    (1usize..9, 0usize..60, 40u32..200, 30.0f64..300.0).prop_flat_map(|(p, m, mission, w)| {
-        (
-            proptest::collection::vec(
-                (
-                    proptest::collection::vec(0usize..4, 1..3),
-                    0.0..=1.0f64,
-                    0.0..=1.0f64,
-                    proptest::option::of(1u32..80),
-                ),
-                p,
-            ),
-            proptest::collection::vec(
-                (
-                    0usize..4,
-                    0.0..=1.0f64,
-                    0.0..=1.0f64,
-                    0u32..12,
-                    proptest::option::of(0u32..60),
-                    proptest::option::of(0u32..90),
-                ),
-                m,
-            ),
-            Just(mission),
-            Just(w),
-        )
-            .prop_map(|(robots, tasks, mission, w)| {
-                let tasks = tasks
-                    .into_iter()
-                    .enumerate()
-                    .map(|(k, (ty, x, y, e, arrive, due))| {
-                        let arrival_tick = arrive.map(|a| a.min(mission));
-                        TaskSpec {
-                            arrival_tick,
-                            deadline_tick: due.map(|d| d.max(arrival_tick.unwrap_or(0)).max(1)),
-                            ..common::task(k, ty, x, y, e, w)
-                        }
-                    });
-                common::scenario(common::robots(robots, w, 0, 4), tasks.collect(), mission, w)
-            })
-    })
+    common::with_arrivals(9, 60, 300.0)
 }
 
 fn both(s: &Scenario, cfg: &SimConfig, seed: u64) -> Result<(), TestCaseError> {

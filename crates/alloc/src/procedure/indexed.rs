@@ -216,28 +216,15 @@ impl Procedure {
         ws: &mut Workspace,
         out: &mut Selection,
     ) -> Result<(), AllocError> {
-        let cfg = self.cfg.config();
         let mut round = 0;
         while !self.full(out) {
             if self.evaluate_indexed(robot, index, plan, false, keyed, round, local, ws)? == 0 {
                 break;
             }
-            let mut picked = None;
-            for k in 0..ws.order.len() {
-                let c = ws.order[k].2 as usize;
-                let t = &local.tasks[c];
-                let cost = cfg
-                    .cost
-                    .cost_from_distance(ws.dist[c], robot.speed, t.execution_ticks);
-                if self.accepts(keyed, round, t, ws.key[c])
-                    && cfg.resource_test.fits(cost, plan.avail)
-                {
-                    plan.take(out, t, ws.cap[c], cost);
-                    picked = Some(c);
-                    break;
-                }
-            }
-            let Some(c) = picked else { break };
+            let Some(c) = self.take_first(robot, &local.tasks, keyed, round, &mut plan, ws, out)
+            else {
+                break;
+            };
             local.mark(c);
             round += 1;
         }
@@ -251,40 +238,17 @@ impl Procedure {
         robot: &RobotView<'_>,
         index: &TaskIndex,
         keyed: Keyed,
-        mut plan: Plan,
+        plan: Plan,
         basis: CostBasis,
         local: &mut Local,
         ws: &mut Workspace,
         out: &mut Selection,
     ) -> Result<(), AllocError> {
-        let cfg = self.cfg.config();
         let moving = basis == CostBasis::CurrentPlan;
         if self.evaluate_indexed(robot, index, plan, moving, keyed, 0, local, ws)? == 0 {
             return Ok(());
         }
-        for k in 0..ws.order.len() {
-            if self.full(out) {
-                break;
-            }
-            let c = ws.order[k].2 as usize;
-            let t = &local.tasks[c];
-            let cost = match basis {
-                CostBasis::CurrentPlan => cfg.cost.cost(
-                    plan.at,
-                    t.position,
-                    plan.busy,
-                    robot.speed,
-                    t.execution_ticks,
-                ),
-                CostBasis::VisitStart => {
-                    cfg.cost
-                        .cost_from_distance(ws.dist[c], robot.speed, t.execution_ticks)
-                }
-            };
-            if self.accepts(keyed, 0, t, ws.key[c]) && cfg.resource_test.fits(cost, plan.avail) {
-                plan.take(out, t, ws.cap[c], cost);
-            }
-        }
+        self.walk_once(robot, &local.tasks, keyed, plan, basis, ws, out);
         Ok(())
     }
 }

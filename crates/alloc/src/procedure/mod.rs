@@ -264,35 +264,48 @@ impl Procedure {
         ws: &mut Workspace,
         out: &mut Selection,
     ) -> Result<(), AllocError> {
-        let cfg = self.cfg.config();
         let mut round = 0;
         while !self.full(out) {
             if self.evaluate(robot, cands, plan, false, ws)? == 0 {
                 break;
             }
             self.order(ws, cands, keyed, round);
-            let mut picked = false;
-            for k in 0..ws.order.len() {
-                let c = ws.order[k].2 as usize;
-                let t = &cands[c];
-                let cost = cfg
-                    .cost
-                    .cost_from_distance(ws.dist[c], robot.speed, t.execution_ticks);
-                if self.accepts(keyed, round, t, ws.key[c])
-                    && cfg.resource_test.fits(cost, plan.avail)
-                {
-                    plan.take(out, t, ws.cap[c], cost);
-                    ws.taken[c] = true;
-                    picked = true;
-                    break;
-                }
-            }
-            if !picked {
+            let Some(c) = self.take_first(robot, cands, keyed, round, &mut plan, ws, out) else {
                 break;
-            }
+            };
+            ws.taken[c] = true;
             round += 1;
         }
         Ok(())
+    }
+
+    /// Walks the ordered candidates of evaluation `round` and takes the first accepted one
+    /// that fits, its cost from `plan`; returns its index in `cands`.
+    #[allow(clippy::too_many_arguments)]
+    fn take_first(
+        &self,
+        robot: &RobotView<'_>,
+        cands: &[TaskView],
+        keyed: Keyed,
+        round: u32,
+        plan: &mut Plan,
+        ws: &Workspace,
+        out: &mut Selection,
+    ) -> Option<usize> {
+        let cfg = self.cfg.config();
+        for k in 0..ws.order.len() {
+            let c = ws.order[k].2 as usize;
+            let t = &cands[c];
+            let cost = cfg
+                .cost
+                .cost_from_distance(ws.dist[c], robot.speed, t.execution_ticks);
+            if self.accepts(keyed, round, t, ws.key[c]) && cfg.resource_test.fits(cost, plan.avail)
+            {
+                plan.take(out, t, ws.cap[c], cost);
+                return Some(c);
+            }
+        }
+        None
     }
 
     /// One evaluation from the visit's start; the list walked once, each accepted task taken
@@ -303,17 +316,34 @@ impl Procedure {
         robot: &RobotView<'_>,
         cands: &[TaskView],
         keyed: Keyed,
-        mut plan: Plan,
+        plan: Plan,
         basis: CostBasis,
         ws: &mut Workspace,
         out: &mut Selection,
     ) -> Result<(), AllocError> {
-        let cfg = self.cfg.config();
         let moving = basis == CostBasis::CurrentPlan;
         if self.evaluate(robot, cands, plan, moving, ws)? == 0 {
             return Ok(());
         }
         self.order(ws, cands, keyed, 0);
+        self.walk_once(robot, cands, keyed, plan, basis, ws, out);
+        Ok(())
+    }
+
+    /// The one walk of a visit evaluated once: each accepted candidate taken if it fits, its
+    /// cost measured from `basis`.
+    #[allow(clippy::too_many_arguments)]
+    fn walk_once(
+        &self,
+        robot: &RobotView<'_>,
+        cands: &[TaskView],
+        keyed: Keyed,
+        mut plan: Plan,
+        basis: CostBasis,
+        ws: &Workspace,
+        out: &mut Selection,
+    ) {
+        let cfg = self.cfg.config();
         for k in 0..ws.order.len() {
             if self.full(out) {
                 break;
@@ -337,6 +367,5 @@ impl Procedure {
                 plan.take(out, t, ws.cap[c], cost);
             }
         }
-        Ok(())
     }
 }

@@ -2,6 +2,7 @@
 #![allow(dead_code, unreachable_pub)]
 
 use frta_sim::{RobotSpec, Scenario, TaskSpec, WorldSize};
+use proptest::prelude::*;
 
 /// A robot drawn by a strategy: its AS combinations, its position as fractions of the world,
 /// and a failure tick.
@@ -57,4 +58,62 @@ pub fn scenario(robots: Vec<RobotSpec>, tasks: Vec<TaskSpec>, mission: u32, w: f
         robots,
         tasks,
     }
+}
+
+/// Random scenarios of up to `robots - 1` robots and `tasks - 1` tasks in a square world of
+/// 30 to `side` pixels, with failures, arrival ticks and deadlines (the radio's and the task
+/// grid's property tests).
+pub fn with_arrivals(
+    max_robots: usize,
+    max_tasks: usize,
+    side: f64,
+) -> impl Strategy<Value = Scenario> {
+    (
+        1usize..max_robots,
+        0usize..max_tasks,
+        40u32..160,
+        30.0f64..side,
+    )
+        .prop_flat_map(|(p, m, mission, w)| {
+            (
+                proptest::collection::vec(
+                    (
+                        proptest::collection::vec(0usize..4, 1..3),
+                        0.0..=1.0f64,
+                        0.0..=1.0f64,
+                        proptest::option::of(1u32..80),
+                    ),
+                    p,
+                ),
+                proptest::collection::vec(
+                    (
+                        0usize..4,
+                        0.0..=1.0f64,
+                        0.0..=1.0f64,
+                        0u32..12,
+                        proptest::option::of(0u32..60),
+                        proptest::option::of(0u32..90),
+                    ),
+                    m,
+                ),
+                Just(mission),
+                Just(w),
+            )
+                .prop_map(|(robots, tasks, mission, w)| {
+                    let tasks =
+                        tasks
+                            .into_iter()
+                            .enumerate()
+                            .map(|(k, (ty, x, y, e, arrive, due))| {
+                                let arrival_tick = arrive.map(|a| a.min(mission));
+                                TaskSpec {
+                                    arrival_tick,
+                                    deadline_tick: due
+                                        .map(|d| d.max(arrival_tick.unwrap_or(0)).max(1)),
+                                    ..task(k, ty, x, y, e, w)
+                                }
+                            });
+                    scenario(self::robots(robots, w, 0, 4), tasks.collect(), mission, w)
+                })
+        })
 }
