@@ -503,16 +503,8 @@ fn merge(
         seed,
         completed: done,
         tasks: m as u32,
-        completed_pct: if m == 0 {
-            100.0
-        } else {
-            100.0 * f64::from(done) / m as f64
-        },
-        normalized_affinity: if done == 0 {
-            0.0
-        } else {
-            affinity_sum / f64::from(done)
-        },
+        completed_pct: crate::report::completion(done, m, affinity_sum).0,
+        normalized_affinity: crate::report::completion(done, m, affinity_sum).1,
         reward_sum: parts.iter().map(|p| p.reward_sum).sum(),
         resource_utilization: match config.utilization {
             Utilization::Ticks => f64::from(ticks) / mission,

@@ -93,6 +93,22 @@ pub struct RunReport {
     pub completion_latency_p95: f64,
 }
 
+/// `done / tasks x 100` (100 for no task), and the mean of `sum` over `done` (0 for none):
+/// the report's completion and Eq. 2's normalised affinity.
+pub(crate) fn completion(done: u32, tasks: usize, sum: f64) -> (f64, f64) {
+    let pct = if tasks == 0 {
+        100.0
+    } else {
+        100.0 * f64::from(done) / tasks as f64
+    };
+    let mean = if done == 0 {
+        0.0
+    } else {
+        sum / f64::from(done)
+    };
+    (pct, mean)
+}
+
 /// Mean and 95th percentile (nearest rank) of `xs` (0 and 0 when empty).
 pub(crate) fn mean_p95(mut xs: Vec<f64>) -> (f64, f64) {
     if xs.is_empty() {

@@ -168,13 +168,6 @@ impl Engine {
         outputs: &mut [f64],
         firing: Firing,
     ) -> Result<(), FuzzyError> {
-        if outputs.len() != self.outputs.len() {
-            return Err(FuzzyError::Arity {
-                what: "outputs",
-                expected: self.outputs.len(),
-                got: outputs.len(),
-            });
-        }
         self.eval_full(s, inputs, outputs, firing, None)
     }
 
