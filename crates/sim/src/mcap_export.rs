@@ -179,14 +179,8 @@ fn tasks_and_events<W: Write + Seek>(
         let t = &s.tasks[k];
         json!({"tick": tick, "task": t.id, "x": t.x, "y": t.y, "target_type": t.target_type, "state": state, "robot": robot})
     };
-    let mut index: Vec<(u32, usize)> = s.tasks.iter().enumerate().map(|(k, t)| (t.id, k)).collect();
-    index.sort_unstable();
-    let at = |id: u32| {
-        index
-            .binary_search_by_key(&id, |e| e.0)
-            .ok()
-            .map(|k| index[k].1)
-    };
+    let index = crate::trace::IdIndex::new(s.tasks.iter().map(|t| t.id));
+    let at = |id: u32| index.get(id);
     for (k, t) in s.tasks.iter().enumerate() {
         let state = if t.arrival_tick.is_some_and(|a| a > 0) {
             "pending"
@@ -279,22 +273,11 @@ fn poses<W: Write + Seek>(o: &mut Out<W>, records: &[Record]) -> Result<(), SimE
         Some(Record::End(r)) => r.ticks,
         _ => 0,
     };
-    let mut index: Vec<(u32, usize)> = s
-        .robots
-        .iter()
-        .enumerate()
-        .map(|(i, r)| (r.id, i))
-        .collect();
-    index.sort_unstable();
+    let index = crate::trace::IdIndex::new(s.robots.iter().map(|r| r.id));
     let mut segs: Vec<Vec<Segment>> = vec![Vec::new(); s.robots.len()];
     let mut failed = vec![u32::MAX; s.robots.len()];
     for r in records {
-        let slot = |id: u32| {
-            index
-                .binary_search_by_key(&id, |e| e.0)
-                .ok()
-                .map(|k| index[k].1)
-        };
+        let slot = |id: u32| index.get(id);
         match r {
             Record::Move {
                 robot,

@@ -209,8 +209,8 @@ struct Segment {
 pub struct Tracer {
     records: Vec<Record>,
     /// `(robot id, index)` and `(task id, index)` into the header scenario, sorted by id.
-    robot_index: Vec<(u32, usize)>,
-    task_index: Vec<(u32, usize)>,
+    robot_index: IdIndex,
+    task_index: IdIndex,
     /// Robot ids by header index.
     robot_ids: Vec<u32>,
     segments: Vec<Segment>,
@@ -237,20 +237,8 @@ impl Tracer {
         seed: u64,
         run: u64,
     ) -> Self {
-        let mut robot_index: Vec<(u32, usize)> = scenario
-            .robots
-            .iter()
-            .enumerate()
-            .map(|(i, r)| (r.id, i))
-            .collect();
-        robot_index.sort_unstable();
-        let mut task_index: Vec<(u32, usize)> = scenario
-            .tasks
-            .iter()
-            .enumerate()
-            .map(|(k, t)| (t.id, k))
-            .collect();
-        task_index.sort_unstable();
+        let robot_index = IdIndex::new(scenario.robots.iter().map(|r| r.id));
+        let task_index = IdIndex::new(scenario.tasks.iter().map(|t| t.id));
         let segments = scenario
             .robots
             .iter()
@@ -299,11 +287,11 @@ impl Tracer {
     }
 
     fn robot(&self, id: u32) -> Option<usize> {
-        lookup(&self.robot_index, id)
+        self.robot_index.get(id)
     }
 
     fn task(&self, id: u32) -> Option<usize> {
-        lookup(&self.task_index, id)
+        self.task_index.get(id)
     }
 
     /// Closes every robot's segment, appends the report and gives the records.
@@ -404,11 +392,24 @@ impl Tracer {
     }
 }
 
-fn lookup(index: &[(u32, usize)], id: u32) -> Option<usize> {
-    index
-        .binary_search_by_key(&id, |e| e.0)
-        .ok()
-        .map(|k| index[k].1)
+/// Positions by id (of a scenario's robots or tasks): `(id, position)` sorted by id.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct IdIndex(Vec<(u32, usize)>);
+
+impl IdIndex {
+    pub(crate) fn new(ids: impl Iterator<Item = u32>) -> Self {
+        let mut v: Vec<(u32, usize)> = ids.enumerate().map(|(k, id)| (id, k)).collect();
+        v.sort_unstable();
+        IdIndex(v)
+    }
+
+    /// The position of `id`.
+    pub(crate) fn get(&self, id: u32) -> Option<usize> {
+        self.0
+            .binary_search_by_key(&id, |e| e.0)
+            .ok()
+            .map(|k| self.0[k].1)
+    }
 }
 
 impl Tracer {

@@ -117,13 +117,7 @@ fn flatten<'a>(records: &'a [Record]) -> Result<Run<'a>, SimError> {
             }
         })
         .collect();
-    let mut index: Vec<(u32, usize)> = s
-        .robots
-        .iter()
-        .enumerate()
-        .map(|(i, r)| (r.id, i))
-        .collect();
-    index.sort_unstable();
+    let index = crate::trace::IdIndex::new(s.robots.iter().map(|r| r.id));
     let mut moves: Vec<Vec<f64>> = vec![Vec::new(); robots.len()];
     let mut segs: Vec<Vec<[f64; 6]>> = vec![Vec::new(); robots.len()];
     let (mut events, mut ticks) = (Vec::new(), Vec::new());
@@ -136,8 +130,8 @@ fn flatten<'a>(records: &'a [Record]) -> Result<Run<'a>, SimError> {
                 t0,
                 t1,
             } => {
-                if let Ok(k) = index.binary_search_by_key(robot, |e| e.0) {
-                    segs[index[k].1].push([
+                if let Some(i) = index.get(*robot) {
+                    segs[i].push([
                         f64::from(*t0),
                         f64::from(*t1),
                         from[0],
