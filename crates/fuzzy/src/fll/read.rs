@@ -724,6 +724,11 @@ fn locate(e: FuzzyError, lines: &Lines) -> FuzzyError {
                     .find(|((_, t), _)| t == name)
                     .map(|(_, l)| l)
             })),
+        // "defuzzifier of output 'y'", "aggregation of output 'y'": the output's line.
+        FuzzyError::InvalidParameter { name, .. } => at(name
+            .split_once(" of output '")
+            .and_then(|(_, rest)| rest.strip_suffix('\''))
+            .and_then(|v| lines.variables.get(v))),
         _ => at(None),
     }
 }
