@@ -23,6 +23,8 @@ pub mod docs {
     pub mod sensitivity {}
     #[doc = include_str!("../docs/robustness.md")]
     pub mod robustness {}
+    #[doc = include_str!("../docs/viewer.md")]
+    pub mod viewer {}
 }
 
 #[doc(inline)]
