@@ -166,9 +166,6 @@ pub fn write<W: Write + Seek>(records: &[Record], out: W) -> Result<Counts, SimE
 /// A change of a task's state: task id, new state, robot.
 type Change = (u32, &'static str, Option<u32>);
 
-/// A motion segment: start and end tick, from, to.
-type Segment = (u32, u32, [f64; 2], [f64; 2]);
-
 /// `/tasks` (the start, then each change), `/token`, `/events` and `/figures`.
 fn tasks_and_events<W: Write + Seek>(
     o: &mut Out<W>,
@@ -274,32 +271,14 @@ fn poses<W: Write + Seek>(o: &mut Out<W>, records: &[Record]) -> Result<(), SimE
         _ => 0,
     };
     let index = crate::trace::IdIndex::new(s.robots.iter().map(|r| r.id));
-    let mut segs: Vec<Vec<Segment>> = vec![Vec::new(); s.robots.len()];
+    let segs = crate::trace::motions(records, s);
     let mut failed = vec![u32::MAX; s.robots.len()];
     for r in records {
-        let slot = |id: u32| index.get(id);
-        match r {
-            Record::Move {
-                robot,
-                from,
-                to,
-                t0,
-                t1,
-            } => {
-                if let Some(i) = slot(*robot) {
-                    segs[i].push((*t0, *t1, *from, *to));
-                }
-            }
-            Record::Failure { tick, robot, .. } => {
-                if let Some(i) = slot(*robot) {
-                    failed[i] = *tick;
-                }
-            }
-            _ => {}
+        if let Record::Failure { tick, robot, .. } = r
+            && let Some(i) = index.get(*robot)
+        {
+            failed[i] = *tick;
         }
-    }
-    for v in &mut segs {
-        v.sort_by_key(|s| s.0);
     }
     let mut cursor = vec![0usize; s.robots.len()];
     let mut at: Vec<[f64; 2]> = s.robots.iter().map(|r| [r.x, r.y]).collect();

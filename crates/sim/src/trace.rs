@@ -392,6 +392,32 @@ impl Tracer {
     }
 }
 
+/// A motion segment of a trace: start tick, end tick, from, to.
+pub(crate) type Motion = (u32, u32, [f64; 2], [f64; 2]);
+
+/// Each robot's motion segments (in `scenario`'s robot order), by start tick.
+pub(crate) fn motions(records: &[Record], scenario: &Scenario) -> Vec<Vec<Motion>> {
+    let index = IdIndex::new(scenario.robots.iter().map(|r| r.id));
+    let mut segs: Vec<Vec<Motion>> = vec![Vec::new(); scenario.robots.len()];
+    for r in records {
+        if let Record::Move {
+            robot,
+            from,
+            to,
+            t0,
+            t1,
+        } = r
+            && let Some(i) = index.get(*robot)
+        {
+            segs[i].push((*t0, *t1, *from, *to));
+        }
+    }
+    for v in &mut segs {
+        v.sort_by_key(|m| m.0);
+    }
+    segs
+}
+
 /// Positions by id (of a scenario's robots or tasks): `(id, position)` sorted by id.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct IdIndex(Vec<(u32, usize)>);

@@ -117,30 +117,17 @@ fn flatten<'a>(records: &'a [Record]) -> Result<Run<'a>, SimError> {
             }
         })
         .collect();
-    let index = crate::trace::IdIndex::new(s.robots.iter().map(|r| r.id));
-    let mut moves: Vec<Vec<f64>> = vec![Vec::new(); robots.len()];
-    let mut segs: Vec<Vec<[f64; 6]>> = vec![Vec::new(); robots.len()];
+    let moves: Vec<Vec<f64>> = crate::trace::motions(records, s)
+        .into_iter()
+        .map(|segs| {
+            segs.into_iter()
+                .flat_map(|(t0, t1, a, b)| [f64::from(t0), f64::from(t1), a[0], a[1], b[0], b[1]])
+                .collect()
+        })
+        .collect();
     let (mut events, mut ticks) = (Vec::new(), Vec::new());
     for r in records {
         match r {
-            Record::Move {
-                robot,
-                from,
-                to,
-                t0,
-                t1,
-            } => {
-                if let Some(i) = index.get(*robot) {
-                    segs[i].push([
-                        f64::from(*t0),
-                        f64::from(*t1),
-                        from[0],
-                        from[1],
-                        to[0],
-                        to[1],
-                    ]);
-                }
-            }
             Record::Arrived { tick, task } => events.push((*tick, "arrive", *task, 0.0)),
             Record::Pass {
                 tick,
@@ -179,10 +166,6 @@ fn flatten<'a>(records: &'a [Record]) -> Result<Run<'a>, SimError> {
             } => ticks.push((*tick, *completed, *messages, *reward, *resource_used)),
             _ => {}
         }
-    }
-    for (out, mut s) in moves.iter_mut().zip(segs) {
-        s.sort_by(|a, b| a[0].total_cmp(&b[0]));
-        *out = s.into_iter().flatten().collect();
     }
     Ok(Run {
         algorithm: &h.algorithm,
