@@ -194,9 +194,13 @@ fn tokens(formula: &str) -> Vec<String> {
     spaced.split_whitespace().map(str::to_owned).collect()
 }
 
-/// A parsed formula of fuzzylite's `Function` term.
+/// A parsed formula of fuzzylite's `Function` term. One pointer wide, so that it does not
+/// widen [`Membership`](crate::Membership), which evaluation walks for every term.
 #[derive(Debug, Clone)]
-pub struct Function {
+pub struct Function(Box<Parsed>);
+
+#[derive(Debug, Clone)]
+struct Parsed {
     formula: String,
     program: Vec<Op>,
     names: Vec<String>,
@@ -204,7 +208,7 @@ pub struct Function {
 
 impl PartialEq for Function {
     fn eq(&self, other: &Self) -> bool {
-        self.formula == other.formula
+        self.0.formula == other.0.formula
     }
 }
 
@@ -275,23 +279,23 @@ impl Function {
                 "nested too deep (more than {MAX_FUNCTION_STACK} pending operands, frta_fuzzy::limits::MAX_FUNCTION_STACK)"
             )));
         }
-        Ok(Function {
+        Ok(Function(Box::new(Parsed {
             formula: formula.trim().to_owned(),
             program,
             names,
-        })
+        })))
     }
 
     /// The formula as written.
     #[must_use]
     pub fn formula(&self) -> &str {
-        &self.formula
+        &self.0.formula
     }
 
     /// The variables the formula reads besides `x`, in order of first use.
     #[must_use]
     pub fn variables(&self) -> &[String] {
-        &self.names
+        &self.0.names
     }
 
     /// Evaluates at `x` with `vars[k]` the value of [`variables`](Self::variables)`[k]`
@@ -305,7 +309,7 @@ impl Function {
     pub(crate) fn eval_with(&self, x: f64, var: impl Fn(usize) -> f64) -> f64 {
         let mut stack = [0.0_f64; MAX_FUNCTION_STACK];
         let mut n = 0;
-        for &op in &self.program {
+        for &op in &self.0.program {
             match op {
                 Op::Const(v) => {
                     stack[n] = v;
@@ -478,7 +482,7 @@ fn binary(b: Binary, l: f64, r: f64) -> f64 {
 #[cfg(feature = "serde")]
 impl serde::Serialize for Function {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(&self.formula)
+        s.serialize_str(&self.0.formula)
     }
 }
 

@@ -46,7 +46,7 @@ impl Engine {
             let o = &self.outputs[oi];
             let mut act = vec![0.0_f64; o.shape.shapes.len()];
             for &ci in &o.cons {
-                if !s.triggered[self.cons[ci as usize].rule as usize] {
+                if !self.triggered(&s.triggered, self.cons[ci as usize].rule) {
                     continue;
                 }
                 let t = self.cons[ci as usize].term as usize;

@@ -1,6 +1,6 @@
 //! Fuzzification, rule firing and the collection of each output's contributions.
 
-use super::compiled::{Extra, Firing, Form, Op};
+use super::compiled::{CRule, Extra, Firing, Form, Op};
 use super::scratch::Scratch;
 use crate::defuzz::Contribution;
 use crate::{Aggregation, Engine, FuzzyError, Implication, RangePolicy, SNorm, TNorm};
@@ -87,43 +87,59 @@ impl Engine {
     /// Mamdani firing: each rule's antecedent under its block's operators, times its weight.
     fn fire_standard(&self, s: &mut Scratch) {
         let total = 2 * self.n_mu + self.extras.len();
+        if !self
+            .extras
+            .iter()
+            .any(|e| matches!(e, Extra::Output { .. }))
+        {
+            // No chained rule: the literals are all known before the first rule.
+            let mu = &s.mu[..total];
+            for (ri, r) in self.rules.iter().enumerate() {
+                s.strengths[ri] = r.weight * self.strength(r, mu, &mut s.stack);
+            }
+            return;
+        }
         for (ri, r) in self.rules.iter().enumerate() {
             if r.reads_outputs {
                 self.read_outputs(s, ri);
             }
-            let mu = &s.mu[..total];
-            let (l0, l1) = (r.lits.0 as usize, r.lits.1 as usize);
-            let lit = |k: usize| mu[self.lits[k] as usize];
-            let v = match r.form {
-                Form::Single => lit(l0),
-                Form::Min2 => {
-                    let (a, b) = (lit(l0), lit(l0 + 1));
-                    if b < a { b } else { a }
-                }
-                Form::Prod2 => lit(l0) * lit(l0 + 1),
-                Form::Max2 => {
-                    let (a, b) = (lit(l0), lit(l0 + 1));
-                    if b > a { b } else { a }
-                }
-                Form::PSum2 => {
-                    let (a, b) = (lit(l0), lit(l0 + 1));
-                    a + b - a * b
-                }
-                Form::FlatAnd => {
-                    let and = self.blocks[r.block as usize].0;
-                    fold(&self.lits[l0..l1], mu, |a, b| and.apply(a, b))
-                }
-                Form::FlatOr => {
-                    let or = self.blocks[r.block as usize].1;
-                    fold(&self.lits[l0..l1], mu, |a, b| or.apply(a, b))
-                }
-                Form::General => {
-                    let (and, or) = self.blocks[r.block as usize];
-                    let ops = &self.ops[r.ops.0 as usize..r.ops.1 as usize];
-                    run_ops(ops, mu, &mut s.stack, and, or)
-                }
-            };
-            s.strengths[ri] = r.weight * v;
+            s.strengths[ri] = r.weight * self.strength(r, &s.mu[..total], &mut s.stack);
+        }
+    }
+
+    /// Rule `r`'s antecedent over the literals `mu` (inlined: it is the firing loop's body).
+    #[inline(always)]
+    fn strength(&self, r: &CRule, mu: &[f64], stack: &mut Vec<f64>) -> f64 {
+        let (l0, l1) = (r.lits.0 as usize, r.lits.1 as usize);
+        let lit = |k: usize| mu[self.lits[k] as usize];
+        match r.form {
+            Form::Single => lit(l0),
+            Form::Min2 => {
+                let (a, b) = (lit(l0), lit(l0 + 1));
+                if b < a { b } else { a }
+            }
+            Form::Prod2 => lit(l0) * lit(l0 + 1),
+            Form::Max2 => {
+                let (a, b) = (lit(l0), lit(l0 + 1));
+                if b > a { b } else { a }
+            }
+            Form::PSum2 => {
+                let (a, b) = (lit(l0), lit(l0 + 1));
+                a + b - a * b
+            }
+            Form::FlatAnd => {
+                let and = self.blocks[r.block as usize].0;
+                fold(&self.lits[l0..l1], mu, |a, b| and.apply(a, b))
+            }
+            Form::FlatOr => {
+                let or = self.blocks[r.block as usize].1;
+                fold(&self.lits[l0..l1], mu, |a, b| or.apply(a, b))
+            }
+            Form::General => {
+                let (and, or) = self.blocks[r.block as usize];
+                let ops = &self.ops[r.ops.0 as usize..r.ops.1 as usize];
+                run_ops(ops, mu, stack, and, or)
+            }
         }
     }
 
@@ -180,7 +196,7 @@ impl Engine {
                 let slots = &mut s.slots[..2 * nt];
                 slots.fill(0.0);
                 for &(ri, k) in &o.slots {
-                    if !s.triggered[ri as usize] {
+                    if !self.triggered(&s.triggered, ri) {
                         continue;
                     }
                     let w = s.strengths[ri as usize];
@@ -206,7 +222,7 @@ impl Engine {
             _ => {
                 for &ci in &o.cons {
                     let c = self.cons[ci as usize];
-                    if !s.triggered[c.rule as usize] {
+                    if !self.triggered(&s.triggered, c.rule) {
                         continue;
                     }
                     let w = self.cons_strength(&s.strengths, ci);
@@ -226,6 +242,10 @@ impl Engine {
     /// `Highest`, `Lowest`, `Proportional` and `Threshold`; `General` triggers every rule).
     fn activate(&self, s: &mut Scratch) {
         use crate::Activation as A;
+        if self.activations.is_empty() {
+            // Every rule is triggered; `triggered` is not read (see `Engine::triggered`).
+            return;
+        }
         s.triggered[..self.rules.len()].fill(true);
         for &(method, r0, r1) in &self.activations {
             let (r0, r1) = (r0 as usize, r1 as usize);
@@ -318,6 +338,13 @@ impl Engine {
             }
             s.mu[2 * n + k] = crate::Hedge::apply_all(hedges, act.unwrap_or(0.0));
         }
+    }
+
+    /// Whether rule `r` is triggered: always under General activation (the flags are then
+    /// neither set nor read, so a hot path pays nothing for the other methods).
+    #[inline]
+    pub(super) fn triggered(&self, flags: &[bool], r: u32) -> bool {
+        self.activations.is_empty() || flags[r as usize]
     }
 
     /// The activation consequent `ci` receives: its rule's, under its hedges.

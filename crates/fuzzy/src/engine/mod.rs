@@ -294,7 +294,7 @@ impl Engine {
         let (act, seen) = s.slots[..2 * nt].split_at_mut(nt);
         seen.fill(0.0);
         for &ci in &o.cons {
-            if !s.triggered[self.cons[ci as usize].rule as usize] {
+            if !self.triggered(&s.triggered, self.cons[ci as usize].rule) {
                 continue;
             }
             let k = self.cons[ci as usize].term as usize;
