@@ -27,6 +27,7 @@ pub mod rng;
 mod robot;
 mod scenario;
 mod sim;
+pub mod station;
 pub mod trace;
 pub mod viewer;
 mod world;
@@ -49,7 +50,7 @@ pub use regions::{
     AUTO_ROBOTS_PER_TOKEN, MAX_TOKENS, Partition, Region, Regions, Tokens, region_seed,
 };
 pub use report::{RunReport, TypeCompletion};
-pub use robot::{Job, Phase, RobotState};
+pub use robot::{Job, Phase, RobotState, random_heading};
 pub use scenario::{MAX_MISSION_TICKS, RobotSpec, Scenario, TaskSpec, WorldSize};
 pub use sim::simulate;
 pub use world::{StepOutcome, World};

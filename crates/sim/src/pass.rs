@@ -212,13 +212,11 @@ impl World<'_> {
                 None => pick.capability,
             };
             chain = (self.tasks[k].position, true);
-            let r = &mut self.robots[ri];
-            r.schedule.push_back(Job {
+            self.robots[ri].take(Job {
                 task: k,
                 capability: reward,
                 cost: pick.cost,
             });
-            r.committed = r.committed.saturating_add(pick.cost);
             self.ledger.claim(k, ri, reward, self.tick);
         }
         let v = &mut self.visit;

@@ -62,8 +62,10 @@ pub struct RobotState {
     pub(crate) fail_at: Option<u32>,
 }
 
-/// A random integer heading in `[0, 360)` degrees (NetLogo's `random 360`).
-pub(crate) fn random_heading(rng: &mut ChaCha8Rng) -> f64 {
+/// A random integer heading in `[0, 360)` degrees (NetLogo's `random 360`): the draw an idle
+/// robot makes from the wander stream when it turns at the world's edge.
+#[must_use]
+pub fn random_heading(rng: &mut ChaCha8Rng) -> f64 {
     frta_rng::index_from_bits(rng.next_u64(), 360) as f64
 }
 
@@ -79,10 +81,17 @@ impl RobotState {
         resource: u32,
         wander: &mut ChaCha8Rng,
     ) -> Self {
+        Self::starting(spec, affinity, resource, random_heading(wander))
+    }
+
+    /// The robot of `spec` at the start of a run with `heading` (a robot process outside
+    /// the simulator gets its first heading from whoever owns the wander stream).
+    #[must_use]
+    pub fn starting(spec: &RobotSpec, affinity: Vec<f64>, resource: u32, heading: f64) -> Self {
         RobotState {
             id: RobotId(spec.id),
             position: Point2::new(spec.x, spec.y),
-            heading: random_heading(wander),
+            heading,
             speed: spec.speed.unwrap_or(1.0),
             resource,
             committed: 0,
@@ -172,8 +181,21 @@ impl RobotState {
         self.alive && self.resource > 0
     }
 
-    /// Stops it: it holds and plans nothing any more.
-    pub(crate) fn fail(&mut self) {
+    /// Takes `job` on after the tasks it already has: it goes there and executes it, and the
+    /// job's cost is committed (what a visit's claim does to the claimant).
+    pub fn take(&mut self, job: Job) {
+        self.schedule.push_back(job);
+        self.committed = self.committed.saturating_add(job.cost);
+    }
+
+    /// Whether it can act this tick: alive with resource left.
+    #[must_use]
+    pub fn is_active(&self) -> bool {
+        self.active()
+    }
+
+    /// Stops it: it holds and plans nothing any more (Algorithm 2's failed robot).
+    pub fn fail(&mut self) {
         self.alive = false;
         self.current = None;
         self.schedule.clear();
@@ -189,9 +211,24 @@ impl RobotState {
         arrival: Arrival,
         wander: &mut ChaCha8Rng,
     ) -> Option<Job> {
-        self.resource -= 1;
+        self.work_with(tasks, world, arrival, || random_heading(wander))
+    }
+
+    /// [`work`](Self::work) with the new heading of an idle robot at the world's edge taken
+    /// from `heading` (called at most once, as the tick's last act), so that a robot process
+    /// can leave the draw to the owner of the wander stream and set
+    /// [`heading`](Self::heading) when the draw comes back. For an active robot (see
+    /// [`is_active`](Self::is_active)); `tasks` are the scenario's, by index.
+    pub fn work_with(
+        &mut self,
+        tasks: &[TaskView],
+        world: WorldSize,
+        arrival: Arrival,
+        heading: impl FnOnce() -> f64,
+    ) -> Option<Job> {
+        self.resource = self.resource.saturating_sub(1);
         let Some((job, phase)) = self.current else {
-            self.start_or_wander(tasks, world, wander);
+            self.start_or_wander(tasks, world, heading);
             return None;
         };
         self.committed = self.committed.saturating_sub(1);
@@ -222,7 +259,12 @@ impl RobotState {
 
     /// With no task under way: start the next scheduled one (the tick a robot starts a task it
     /// only turns to face it), or wander one step along its heading, turning at the edge.
-    fn start_or_wander(&mut self, tasks: &[TaskView], world: WorldSize, wander: &mut ChaCha8Rng) {
+    fn start_or_wander(
+        &mut self,
+        tasks: &[TaskView],
+        world: WorldSize,
+        heading: impl FnOnce() -> f64,
+    ) {
         if let Some(job) = self.schedule.pop_front() {
             let to = Point2::from(tasks[job.task].position);
             if to != self.position {
@@ -241,7 +283,7 @@ impl RobotState {
             self.position = next;
             self.travelled += self.speed;
         } else {
-            self.heading = random_heading(wander);
+            self.heading = heading();
         }
     }
 

@@ -267,7 +267,7 @@ impl<'a> World<'a> {
 
     /// The termination test (spec §1.1): no active robot, every task completed, nothing
     /// left to visit and nothing under way, or one tick past the mission.
-    fn termination(&self) -> bool {
+    pub(crate) fn termination(&self) -> bool {
         debug_assert_eq!(
             self.ledger.in_progress(),
             (0..self.tasks.len())

@@ -23,7 +23,7 @@
 //! let mission = MissionId([7; 16]);
 //! let key = Key::for_mission(b"a secret of at least 16 bytes", mission)?;
 //! let token = MissionToken::new((0..3).map(RobotId), (0..5).map(TaskId))?;
-//! let env = Envelope { mission, epoch: 0, seq: 1, sender: Sender::BaseStation, token };
+//! let env = Envelope { mission, epoch: 0, seq: 1, sender: Sender::BaseStation, token, draws: Default::default() };
 //! let frame = encode(&env, Some(&key))?;
 //! assert_eq!(decode(&frame, Some(&key))?, env);
 //!
@@ -57,6 +57,8 @@ pub const HEADER_BYTES: usize = 9;
 pub const MIN_SECRET_BYTES: usize = 16;
 
 const MAGIC: [u8; 2] = *b"FT";
+/// The magic of a sealed control message ([`seal`]), so that one is never read as the other.
+const CONTROL_MAGIC: [u8; 2] = *b"FC";
 const TAGGED: u8 = 1;
 
 type HmacSha256 = Hmac<Sha256>;
@@ -72,6 +74,16 @@ impl MissionId {
         rng.fill_bytes(&mut id);
         MissionId(id)
     }
+}
+
+/// The word positions of the two seeded streams that travel with the token (ChaCha's
+/// `get_word_pos`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Draws {
+    /// The token stream (the next holder, re-issues).
+    pub token: u128,
+    /// The allocation stream (the allocators' shuffles and accept draws).
+    pub allocation: u128,
 }
 
 /// Who sent a frame.
@@ -96,6 +108,10 @@ pub struct Envelope {
     pub sender: Sender,
     /// The token.
     pub token: MissionToken,
+    /// The positions of the seeded streams the holder draws from (the token stream for the
+    /// next holder, the allocation stream for its allocator), so that a team in lockstep draws
+    /// what one simulator would; zero when unused.
+    pub draws: Draws,
 }
 
 /// A mission's key: HMAC-SHA256 of the mission id under a master secret, so that a frame of
@@ -210,7 +226,35 @@ pub enum WireError {
 /// # Errors
 /// [`WireError::Body`] if serialising fails, [`WireError::TooLarge`] past the limit.
 pub fn encode(env: &Envelope, key: Option<&Key>) -> Result<Vec<u8>, WireError> {
-    let body = postcard::to_allocvec(env).map_err(|e| WireError::Body(e.to_string()))?;
+    frame_of(MAGIC, env, key)
+}
+
+/// A control message (anything serde can write: a tick, an acknowledgement, a report) in a
+/// frame of its own kind (magic `FC`), authenticated as [`encode`]'s when `key` is given.
+///
+/// # Errors
+/// As [`encode`].
+pub fn seal<T: Serialize>(value: &T, key: Option<&Key>) -> Result<Vec<u8>, WireError> {
+    frame_of(CONTROL_MAGIC, value, key)
+}
+
+/// Reads a frame [`seal`] wrote, checking it as [`decode`] does.
+///
+/// # Errors
+/// As [`decode`].
+pub fn open<T: serde::de::DeserializeOwned>(
+    frame: &[u8],
+    key: Option<&Key>,
+) -> Result<T, WireError> {
+    body_of(CONTROL_MAGIC, frame, key)
+}
+
+fn frame_of<T: Serialize>(
+    magic: [u8; 2],
+    value: &T,
+    key: Option<&Key>,
+) -> Result<Vec<u8>, WireError> {
+    let body = postcard::to_allocvec(value).map_err(|e| WireError::Body(e.to_string()))?;
     let total = HEADER_BYTES + body.len() + if key.is_some() { TAG_BYTES } else { 0 };
     if total > MAX_FRAME_BYTES {
         return Err(WireError::TooLarge {
@@ -219,7 +263,7 @@ pub fn encode(env: &Envelope, key: Option<&Key>) -> Result<Vec<u8>, WireError> {
         });
     }
     let mut frame = Vec::with_capacity(total);
-    frame.extend_from_slice(&MAGIC);
+    frame.extend_from_slice(&magic);
     frame.extend_from_slice(&WIRE_VERSION.to_le_bytes());
     frame.push(if key.is_some() { TAGGED } else { 0 });
     frame.extend_from_slice(&(body.len() as u32).to_le_bytes());
@@ -238,6 +282,14 @@ pub fn encode(env: &Envelope, key: Option<&Key>) -> Result<Vec<u8>, WireError> {
 /// # Errors
 /// A [`WireError`] naming what is wrong; never panics, whatever the bytes.
 pub fn decode(frame: &[u8], key: Option<&Key>) -> Result<Envelope, WireError> {
+    body_of(MAGIC, frame, key)
+}
+
+fn body_of<T: serde::de::DeserializeOwned>(
+    magic: [u8; 2],
+    frame: &[u8],
+    key: Option<&Key>,
+) -> Result<T, WireError> {
     if frame.len() > MAX_FRAME_BYTES {
         return Err(WireError::TooLarge {
             len: frame.len(),
@@ -250,7 +302,7 @@ pub fn decode(frame: &[u8], key: Option<&Key>) -> Result<Envelope, WireError> {
             need: HEADER_BYTES,
         });
     };
-    if header[..2] != MAGIC {
+    if header[..2] != magic {
         return Err(WireError::Magic);
     }
     let version = u16::from_le_bytes([header[2], header[3]]);
@@ -292,7 +344,7 @@ pub fn decode(frame: &[u8], key: Option<&Key>) -> Result<Envelope, WireError> {
         mac.verify_slice(&frame[signed..])
             .map_err(|_| WireError::Tag)?;
     }
-    let (env, rest) = postcard::take_from_bytes::<Envelope>(&frame[HEADER_BYTES..signed])
+    let (env, rest) = postcard::take_from_bytes::<T>(&frame[HEADER_BYTES..signed])
         .map_err(|e| WireError::Body(e.to_string()))?;
     if !rest.is_empty() {
         return Err(WireError::Body(format!(

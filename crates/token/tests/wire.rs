@@ -24,6 +24,7 @@ fn envelope(token: MissionToken, epoch: u32, seq: u64) -> Envelope {
             Sender::Robot(RobotId(seq as u32))
         },
         token,
+        draws: Default::default(),
     }
 }
 

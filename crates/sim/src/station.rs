@@ -1,0 +1,433 @@
+//! The base station's side of a run whose robots are elsewhere (other processes, other
+//! machines): the simulator's tick with the token visit and the robots' motion done by the
+//! robots and reported back.
+//!
+//! A [`Station`] is a [`World`] that owns the failure stream, the wander stream, the
+//! ledger and the base station's copy of the token, and leaves two phases to the robots: the
+//! visit (the robot that holds the token runs its allocator on its own view) and motion (each
+//! robot steps its body). What the robots report is applied in the simulator's order, so a
+//! team that computes its phases as [`RobotState`] and the allocators do computes exactly
+//! [`simulate`](crate::simulate)'s run: `frta-net`'s lockstep mode is built on this.
+//!
+//! The random streams keep their draw order: failures (Eq. 8) and the idle robots' wander
+//! headings are drawn here, in robot order; the token stream (the next holder, re-issues) and
+//! the allocation stream travel with the token as ChaCha word positions
+//! ([`Station::draws`]), so whoever holds the token seeks to them.
+
+use frta_alloc::Allocator;
+use frta_token::{MissionToken, RobotId, TaskId};
+use rand_chacha::ChaCha8Rng;
+
+use crate::observer::Observer;
+use crate::{Job, PartialWork, Release, Reward, Scenario, SimConfig, SimError, World};
+
+/// The word positions of the two streams that travel with the token.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Draws {
+    /// The token stream (hand-overs, issues and re-issues).
+    pub token: u128,
+    /// The allocation stream (the allocators' shuffles and accept draws).
+    pub allocation: u128,
+}
+
+impl Draws {
+    /// Seeks `token` and `allocation` to these positions.
+    pub fn seek(&self, token: &mut ChaCha8Rng, allocation: &mut ChaCha8Rng) {
+        token.set_word_pos(self.token);
+        allocation.set_word_pos(self.allocation);
+    }
+
+    /// The positions `token` and `allocation` are at.
+    #[must_use]
+    pub fn of(token: &ChaCha8Rng, allocation: &ChaCha8Rng) -> Self {
+        Draws {
+            token: token.get_word_pos(),
+            allocation: allocation.get_word_pos(),
+        }
+    }
+}
+
+/// A robot that failed at the start of a tick, and what Algorithm 2 did.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Failure {
+    /// The failed robot.
+    pub robot: RobotId,
+    /// Its uncompleted tasks, released.
+    pub released: Vec<TaskId>,
+    /// Whom the token was re-issued to, if the robot held it.
+    pub reissued_to: Option<RobotId>,
+}
+
+/// What the token does in a tick's visit phase.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Action {
+    /// Nothing: no task unallocated, or no robot left to visit.
+    None,
+    /// `robot` holds the token with its visit pending (the base station issued or re-issued
+    /// it): it visits.
+    Visit(RobotId),
+    /// `holder` hands the token over to a robot it draws (Algorithm 1), which visits.
+    HandOver(RobotId),
+}
+
+/// The first half of a tick: its failures and the token's action.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TickStart {
+    /// The tick (1 for the first).
+    pub tick: u32,
+    /// The robots that failed, in the order Algorithm 2 was applied.
+    pub failures: Vec<Failure>,
+    /// What the token does.
+    pub action: Action,
+    /// Whether the base station issued the token this tick (it has no holder before).
+    pub issued: bool,
+}
+
+/// A robot's claim in a visit: the task, and its reward and committed cost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Claim {
+    /// The task.
+    pub task: TaskId,
+    /// Its reward (the capability it was allocated with).
+    pub capability: f64,
+    /// The resource committed to it.
+    pub cost: u32,
+}
+
+/// What a robot's body did in one tick, as it reports it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion {
+    /// Where it is.
+    pub x: f64,
+    /// Where it is.
+    pub y: f64,
+    /// Resource left.
+    pub resource: u32,
+    /// Pixels travelled since the start.
+    pub travelled: f64,
+    /// Ticks spent idle since the start.
+    pub idle_ticks: u64,
+    /// The task it completed this tick.
+    pub completed: Option<TaskId>,
+    /// Whether it turned at the world's edge and needs a heading from the wander stream.
+    pub wants_heading: bool,
+}
+
+/// The failures of a tick, as the failure phase tells them.
+#[derive(Default)]
+struct Failures(Vec<Failure>);
+
+impl Observer for Failures {
+    fn on_failure(
+        &mut self,
+        _: u32,
+        robot: RobotId,
+        released: &[TaskId],
+        reissued_to: Option<RobotId>,
+    ) {
+        self.0.push(Failure {
+            robot,
+            released: released.to_vec(),
+            reissued_to,
+        });
+    }
+}
+
+/// The base station of a run whose robots visit and move elsewhere.
+///
+/// A tick is [`begin_tick`](Self::begin_tick) (failures, and the token's action), then the
+/// visit's result ([`apply_visit`](Self::apply_visit)), each active robot's motion
+/// ([`apply_motion`](Self::apply_motion), in robot order), and
+/// [`end_tick`](Self::end_tick) (the termination test, the wander headings drawn).
+///
+/// ```
+/// use frta_sim::station::{Action, Station};
+/// use frta_sim::{Scenario, SimConfig};
+/// let scenario = Scenario::paper_instance(1)?;
+/// let frta = frta_alloc::Frta::new();
+/// let config = SimConfig::static_scenario();
+/// let mut station = Station::new(&scenario, &frta, &config, 7, 0)?;
+/// let start = station.begin_tick()?;
+/// // Tick 1: the base station issues the token to a random robot, which visits.
+/// assert!(start.issued && matches!(start.action, Action::Visit(_)));
+/// # Ok::<(), frta_sim::SimError>(())
+/// ```
+#[derive(Debug)]
+pub struct Station<'a> {
+    world: World<'a>,
+    /// Allocator evaluations and wall time reported by the robots.
+    evaluations: u64,
+    runtime_ns: u128,
+}
+
+impl<'a> Station<'a> {
+    /// The base station of a run of `scenario` under `config`, its streams derived from
+    /// `run_seed`, as [`World::new`]; `allocator` names the run in its report.
+    ///
+    /// # Errors
+    /// As [`World::new`]; [`SimError::InvalidParameter`] for a setting only the simulator
+    /// can run (see [`Station::supports`]).
+    pub fn new(
+        scenario: &'a Scenario,
+        allocator: &'a dyn Allocator,
+        config: &'a SimConfig,
+        run_seed: u64,
+        run: u64,
+    ) -> Result<Self, SimError> {
+        Self::supports(config)?;
+        Ok(Station {
+            world: World::new(scenario, allocator, config, run_seed, run)?,
+            evaluations: 0,
+            runtime_ns: 0,
+        })
+    }
+
+    /// Whether a team of robot processes can run `config`: the perfect radio (the network
+    /// is the radio), one token, one hop a tick, the visit before motion, known tasks, the
+    /// robots' own rewards, the failed robot's tasks released and its partial work lost.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] naming the first setting that is not so.
+    pub fn supports(config: &SimConfig) -> Result<(), SimError> {
+        let refuse = |name: &'static str, what: &str| {
+            Err(SimError::InvalidParameter {
+                name,
+                reason: format!("{what} runs in the simulator only, not over a network"),
+            })
+        };
+        if config.comm.hops_per_tick != 1 {
+            return refuse("hops_per_tick", "more than one hop a tick");
+        }
+        if config.comm != crate::Comm::default() {
+            return refuse("comm", "a simulated radio");
+        }
+        if config.tokens != crate::Tokens::One {
+            return refuse("tokens", "more than one token");
+        }
+        if config.pass_timing != crate::PassTiming::BeforeMotion {
+            return refuse("pass_timing", "the visit after motion");
+        }
+        if config.arrivals != crate::Arrivals::default() {
+            return refuse("arrivals", "tasks that arrive");
+        }
+        if config.reward != Reward::Own {
+            return refuse("reward", "the common reward");
+        }
+        if config.release != Release::FailedRobot {
+            return refuse("release", "the full reshuffle");
+        }
+        if config.partial_work != PartialWork::Lost {
+            return refuse("partial_work", "resumed partial work");
+        }
+        Ok(())
+    }
+
+    /// The world as the base station knows it: its token, the ledger, its copy of each
+    /// robot (as last reported).
+    #[must_use]
+    pub fn world(&self) -> &World<'a> {
+        &self.world
+    }
+
+    /// Each robot's first heading, drawn from the wander stream at the start (robot order).
+    #[must_use]
+    pub fn initial_headings(&self) -> Vec<f64> {
+        self.world.robots.iter().map(|r| r.heading).collect()
+    }
+
+    /// The streams' positions that travel with the token.
+    #[must_use]
+    pub fn draws(&self) -> Draws {
+        let s = &self.world.streams;
+        Draws::of(&s.token, &s.allocation)
+    }
+
+    /// Fails robot `id` at the start of the next tick ([`World::fail_next_tick`]).
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] if no robot has this id.
+    pub fn fail_next_tick(&mut self, id: RobotId) -> Result<(), SimError> {
+        self.world.fail_next_tick(id)
+    }
+
+    /// Starts the next tick: failures (the model's draws, the schedule, the injected ones;
+    /// Algorithm 2 for each on the base station's token), then what the token does. When
+    /// the token has no holder the base station issues it here (the token stream's draw).
+    ///
+    /// # Errors
+    /// [`SimError::Finished`] once the run has ended; [`SimError::Token`] from the token.
+    pub fn begin_tick(&mut self) -> Result<TickStart, SimError> {
+        let w = &mut self.world;
+        if w.done {
+            return Err(SimError::Finished { tick: w.tick });
+        }
+        w.tick += 1;
+        w.arrival_phase()?;
+        let mut failures = Failures::default();
+        w.failure_phase(&mut failures)?;
+        let token = &mut w.token;
+        let mut issued = false;
+        let action = if token.num_unallocated() == 0 {
+            Action::None
+        } else {
+            match token.holder() {
+                Some(h) if !token.visit_done() => Action::Visit(h),
+                _ if token.unvisited().len() == 0 => Action::None,
+                None => {
+                    issued = true;
+                    Action::Visit(token.issue_random(&mut w.streams.token)?)
+                }
+                Some(h) => Action::HandOver(h),
+            }
+        };
+        Ok(TickStart {
+            tick: w.tick,
+            failures: failures.0,
+            action,
+            issued,
+        })
+    }
+
+    /// The visit of `robot`: the token it holds after the visit (its claims made and its
+    /// visit finished), the streams' positions after it, its claims, and the allocator's
+    /// evaluations and wall time.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for a robot or task not in the scenario, or a claim the
+    /// token does not hold; [`SimError::Token`] for a token that breaks its invariants.
+    pub fn apply_visit(
+        &mut self,
+        robot: RobotId,
+        token: MissionToken,
+        draws: Draws,
+        claims: &[Claim],
+        evaluations: u64,
+        runtime_ns: u128,
+    ) -> Result<(), SimError> {
+        token.check_invariants()?;
+        let ri = self.robot_index(robot)?;
+        let w = &mut self.world;
+        // Completions are the base station's to record: the travelling token has not seen
+        // the ones since it left, so they are merged in.
+        let mut token = token;
+        for k in 0..w.tasks.len() {
+            let id = w.tasks[k].id;
+            if matches!(w.ledger.status()[k], crate::TaskStatus::Completed { .. })
+                && !token.is_completed(id)?
+            {
+                token.mark_completed(id)?;
+            }
+        }
+        for c in claims {
+            let k = w.index_of(c.task).ok_or_else(|| unknown("task", c.task))?;
+            if token.claimant(c.task)? != Some(robot) {
+                return Err(SimError::InvalidParameter {
+                    name: "claim",
+                    reason: format!("{robot} reports {} but the token does not hold it", c.task),
+                });
+            }
+            w.robots[ri].take(Job {
+                task: k,
+                capability: c.capability,
+                cost: c.cost,
+            });
+            w.ledger.claim(k, ri, c.capability, w.tick);
+        }
+        w.token = token;
+        w.visit.stale = true;
+        draws.seek(&mut w.streams.token, &mut w.streams.allocation);
+        self.evaluations += evaluations;
+        self.runtime_ns += runtime_ns;
+        Ok(())
+    }
+
+    /// Robot `robot`'s motion this tick (an active robot: alive with resource left).
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for a robot or task not in the scenario;
+    /// [`SimError::Token`] for a completion the token does not allow.
+    pub fn apply_motion(&mut self, robot: RobotId, motion: &Motion) -> Result<(), SimError> {
+        let ri = self.robot_index(robot)?;
+        let w = &mut self.world;
+        let k = match motion.completed {
+            Some(t) => Some(w.index_of(t).ok_or_else(|| unknown("task", t))?),
+            None => None,
+        };
+        let r = &mut w.robots[ri];
+        r.position = nalgebra::Point2::new(motion.x, motion.y);
+        r.resource = motion.resource;
+        r.travelled = motion.travelled;
+        r.idle_ticks = motion.idle_ticks;
+        if let (Some(t), Some(k)) = (motion.completed, k) {
+            // The base station's copy of the robot plans nothing: its schedule is the
+            // robot's own (only the claims' costs are kept, for Algorithm 2's release).
+            if let Some(at) = r.schedule.iter().position(|j| j.task == k) {
+                r.schedule.remove(at);
+            }
+            w.token.mark_completed(t)?;
+            w.ledger.complete(k, w.tick);
+        }
+        Ok(())
+    }
+
+    /// Ends the tick: deadlines, the termination test, and the new headings of the robots
+    /// that `wants_heading` names (robot order, one wander draw each). Returns whether the
+    /// run has ended and the headings as `(robot, heading)`.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for a robot not in the scenario.
+    pub fn end_tick(
+        &mut self,
+        wants_heading: &[RobotId],
+    ) -> Result<(bool, Vec<(RobotId, f64)>), SimError> {
+        let w = &mut self.world;
+        w.deadline_phase()?;
+        let mut headings = Vec::with_capacity(wants_heading.len());
+        for i in 0..w.robots.len() {
+            let id = w.robots[i].id;
+            if wants_heading.contains(&id) {
+                let h = crate::robot::random_heading(&mut w.streams.wander);
+                w.robots[i].heading = h;
+                headings.push((id, h));
+            }
+        }
+        if let Some(&id) = wants_heading
+            .iter()
+            .find(|id| !w.robots.iter().any(|r| r.id == **id))
+        {
+            return Err(unknown("robot", id));
+        }
+        w.done = w.termination();
+        Ok((w.done, headings))
+    }
+
+    /// Whether the run has ended.
+    #[must_use]
+    pub fn is_done(&self) -> bool {
+        self.world.done
+    }
+
+    /// The run's report, with the robots' allocator evaluations and wall time.
+    #[must_use]
+    pub fn report(&self) -> crate::RunReport {
+        let mut r = self.world.report();
+        r.evaluations += self.evaluations;
+        r.runtime_ms = self.runtime_ns as f64 / 1e6;
+        r
+    }
+
+    fn robot_index(&self, id: RobotId) -> Result<usize, SimError> {
+        self.world
+            .robots
+            .iter()
+            .position(|r| r.id == id)
+            .ok_or_else(|| unknown("robot", id))
+    }
+}
+
+fn unknown(name: &'static str, what: impl std::fmt::Display) -> SimError {
+    SimError::InvalidParameter {
+        name,
+        reason: format!("{what} is not in the scenario"),
+    }
+}
