@@ -1,0 +1,184 @@
+//! The control messages between the base station and the robots (everything but the token's
+//! envelope), sealed in frames of their own kind ([`frta_token::wire::seal`]).
+
+use std::collections::BTreeMap;
+
+use frta_token::wire::{Key, MissionId, WireError, open, seal};
+use frta_token::{RobotId, TaskId};
+use serde::{Deserialize, Serialize};
+
+/// A control message: its mission, the sender's epoch, what it says.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Control {
+    /// The mission it belongs to.
+    pub mission: MissionId,
+    /// The epoch its sender is in.
+    pub epoch: u32,
+    /// What it says.
+    pub message: Message,
+}
+
+impl Control {
+    /// The sealed frame, authenticated under `key` when given.
+    ///
+    /// # Errors
+    /// [`WireError`] when it cannot be written.
+    pub fn to_frame(&self, key: Option<&Key>) -> Result<Vec<u8>, WireError> {
+        seal(self, key)
+    }
+
+    /// Reads a sealed frame.
+    ///
+    /// # Errors
+    /// [`WireError`] for anything that is not a well-formed, authentic control frame.
+    pub fn from_frame(frame: &[u8], key: Option<&Key>) -> Result<Self, WireError> {
+        open(frame, key)
+    }
+}
+
+/// What the token does in a lockstep tick's visit phase (see
+/// [`frta_sim::station::Action`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Act {
+    /// No visit.
+    None,
+    /// This robot holds the token with its visit pending: it visits.
+    Visit(RobotId),
+    /// This robot hands the token over; the receiver visits.
+    HandOver(RobotId),
+}
+
+/// A robot's claim in a visit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WireClaim {
+    /// The task.
+    pub task: TaskId,
+    /// Its reward.
+    pub capability: f64,
+    /// The resource committed.
+    pub cost: u32,
+}
+
+/// A robot's body after a tick.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WireMotion {
+    /// Whether it worked this tick (alive with resource left).
+    pub worked: bool,
+    /// Position.
+    pub x: f64,
+    /// Position.
+    pub y: f64,
+    /// Resource left.
+    pub resource: u32,
+    /// Pixels travelled.
+    pub travelled: f64,
+    /// Ticks idle.
+    pub idle_ticks: u64,
+    /// The task completed this tick.
+    pub completed: Option<TaskId>,
+    /// Whether it needs a wander heading.
+    pub wants_heading: bool,
+}
+
+/// A node's counts, cumulative since it started.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct NodeStats {
+    /// Token envelopes published (first sends and resends).
+    pub transmissions: u64,
+    /// Of which resends after a missing acknowledgement.
+    pub retransmissions: u64,
+    /// Transmissions dropped on purpose at the sender (`--drop`).
+    pub dropped: u64,
+    /// Frames refused, by reason ([`frta_token::wire::Refusal::reason`]).
+    pub refused: BTreeMap<String, u64>,
+    /// Hand-over times (publish to acknowledgement), ms, not reported before.
+    pub hops_ms: Vec<f64>,
+}
+
+/// The visit a robot made: its token after it, and what it claimed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VisitReport {
+    /// The token's envelope after the visit (the robot's frame: `seq` of the envelope it
+    /// received).
+    pub frame: Vec<u8>,
+    /// The claims.
+    pub claims: Vec<WireClaim>,
+    /// Allocator evaluations of the visit.
+    pub evaluations: u64,
+    /// Wall time inside the allocator, ns.
+    pub runtime_ns: u64,
+}
+
+/// The messages.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Message {
+    /// Base station, lockstep: tick `tick` begins. `completed`: the completions of the tick
+    /// before (the holder records them in its token); `failed`: the robots failed at this
+    /// tick's start (the holder applies Algorithm 2); `headings`: wander headings drawn.
+    Tick {
+        /// The tick.
+        tick: u32,
+        /// Completions of the tick before.
+        completed: Vec<TaskId>,
+        /// Robots failed now.
+        failed: Vec<RobotId>,
+        /// `(robot, heading)`.
+        headings: Vec<(RobotId, f64)>,
+        /// The token's action.
+        action: Act,
+    },
+    /// Base station, lockstep: every robot steps its body.
+    Move {
+        /// The tick.
+        tick: u32,
+    },
+    /// Base station: the mission has ended; robots stop.
+    End,
+    /// Base station: the current epoch (in the header) and every failed robot.
+    Epoch {
+        /// The failed robots.
+        failed: Vec<RobotId>,
+    },
+    /// A receiver: it holds the token's envelope `seq`.
+    Ack {
+        /// The receiver.
+        robot: RobotId,
+        /// The envelope's sequence number.
+        seq: u64,
+    },
+    /// A robot, lockstep: its visit of tick `tick`.
+    Visited {
+        /// The robot.
+        robot: RobotId,
+        /// The tick.
+        tick: u32,
+        /// The visit.
+        visit: VisitReport,
+    },
+    /// A robot, lockstep: its motion of tick `tick`.
+    Moved {
+        /// The robot.
+        robot: RobotId,
+        /// The tick.
+        tick: u32,
+        /// Its body.
+        motion: WireMotion,
+        /// Its counts.
+        stats: NodeStats,
+    },
+    /// A robot, free-running: what happened since its last report.
+    Report {
+        /// The robot.
+        robot: RobotId,
+        /// Its own tick count.
+        tick: u32,
+        /// Tasks completed since the last report.
+        completed: Vec<TaskId>,
+        /// Its body now.
+        motion: WireMotion,
+        /// A visit since the last report.
+        visit: Option<VisitReport>,
+        /// Its counts.
+        stats: NodeStats,
+    },
+}
