@@ -304,20 +304,9 @@ impl<'a> Station<'a> {
         evaluations: u64,
         runtime_ns: u128,
     ) -> Result<(), SimError> {
-        token.check_invariants()?;
         let ri = self.robot_index(robot)?;
+        let token = self.merged(token)?;
         let w = &mut self.world;
-        // Completions are the base station's to record: the travelling token has not seen
-        // the ones since it left, so they are merged in.
-        let mut token = token;
-        for k in 0..w.tasks.len() {
-            let id = w.tasks[k].id;
-            if matches!(w.ledger.status()[k], crate::TaskStatus::Completed { .. })
-                && !token.is_completed(id)?
-            {
-                token.mark_completed(id)?;
-            }
-        }
         for c in claims {
             let k = w.index_of(c.task).ok_or_else(|| unknown("task", c.task))?;
             if token.claimant(c.task)? != Some(robot) {
@@ -339,6 +328,52 @@ impl<'a> Station<'a> {
         self.evaluations += evaluations;
         self.runtime_ns += runtime_ns;
         Ok(())
+    }
+
+    /// A token seen on its way (a hand-over in flight, say), newer than the base station's
+    /// copy: it becomes the copy, with the completions and failures the base station knows
+    /// merged in, so that a holder lost with it can be handled (Algorithm 2 re-issues it).
+    ///
+    /// # Errors
+    /// [`SimError::Token`] for a token that breaks its invariants.
+    pub fn observe_token(&mut self, token: MissionToken, draws: Draws) -> Result<(), SimError> {
+        let token = self.merged(token)?;
+        let w = &mut self.world;
+        w.token = token;
+        w.visit.stale = true;
+        draws.seek(&mut w.streams.token, &mut w.streams.allocation);
+        Ok(())
+    }
+
+    /// `token` with what the base station knows and a travelling token may not: the
+    /// completions since it left, the robots failed since (Algorithm 2 without a re-issue:
+    /// their holder is not among them).
+    fn merged(&mut self, mut token: MissionToken) -> Result<MissionToken, SimError> {
+        token.check_invariants()?;
+        let w = &mut self.world;
+        if token.robots().len() != w.robots.len() || token.tasks().len() != w.tasks.len() {
+            return Err(SimError::InvalidParameter {
+                name: "token",
+                reason: "a token of another mission (its robots or tasks differ)".into(),
+            });
+        }
+        for k in 0..w.tasks.len() {
+            let id = w.tasks[k].id;
+            if matches!(w.ledger.status()[k], crate::TaskStatus::Completed { .. })
+                && token.claimant(id)?.is_some()
+                && !token.is_completed(id)?
+            {
+                token.mark_completed(id)?;
+            }
+        }
+        for r in w.robots.iter().filter(|r| !r.alive) {
+            if token.status(r.id)? != frta_token::RobotStatus::Failed
+                && token.holder() != Some(r.id)
+            {
+                token.handle_failure(r.id, &mut w.streams.token)?;
+            }
+        }
+        Ok(token)
     }
 
     /// Robot `robot`'s motion this tick (an active robot: alive with resource left).

@@ -1,0 +1,245 @@
+//! A team of robot processes passing the mission token over zenoh on loopback.
+//!
+//! ```text
+//! cargo run --release -p frta-net --example team -- (--instance N | --scenario FILE)
+//!     [--algorithm NAME] [--seed S] [--run R] [--dynamic] [--lockstep | --tick-ms MS]
+//!     [--kill ROBOT@TICK]... [--pause ROBOT@TICK:MS]... [--drop P] [--lease-ms MS]
+//!     [--key FILE] [--compare-sim] [--out DIR]
+//! ```
+//!
+//! It spawns the base station and one process per robot (this same program, in their
+//! roles), waits for the mission to end, reaps every child, and writes `DIR/report.json`.
+//! `ROBOT` is a robot id or `holder`. Exit codes: 0 the mission ended, 1 `--compare-sim`
+//! found a difference (named on stderr), 2 anything else.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Parser;
+use frta_net::NetError;
+use frta_net::plan::{Clock, Fault, Plan, Target};
+use frta_net::team::{free_ports, launch, parse_pids};
+use frta_sim::{Scenario, SimConfig};
+use frta_token::RobotId;
+use frta_token::wire::MissionId;
+
+/// The seed the examples of the workspace use by default.
+const DEFAULT_SEED: u64 = 20_230_196;
+
+#[derive(Parser, Debug)]
+#[command(name = "team", version, about = "A team of robot processes passing the FRTA mission token over zenoh")]
+struct Args {
+    /// The paper's instance 1-4.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4), conflicts_with = "scenario", required_unless_present_any = ["scenario", "role"])]
+    instance: Option<u32>,
+    /// A scenario file (JSON; docs/scenario-format.md).
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// The allocator.
+    #[arg(long, default_value = "FRTA")]
+    algorithm: String,
+    /// The master seed.
+    #[arg(long, default_value_t = DEFAULT_SEED)]
+    seed: u64,
+    /// The run index (the run's streams are those of run R of an experiment).
+    #[arg(long, default_value_t = 0)]
+    run: u64,
+    /// The paper's dynamic scenario: failures drawn by Eq. 8 and applied as kills.
+    #[arg(long)]
+    dynamic: bool,
+    /// The base station drives the ticks (the default): the simulator's computation.
+    #[arg(long, conflicts_with = "tick_ms")]
+    lockstep: bool,
+    /// Free-running: each robot ticks every MS ms of real time.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    tick_ms: Option<u64>,
+    /// SIGKILL robot ROBOT (an id or `holder`) at tick TICK.
+    #[arg(long, value_name = "ROBOT@TICK", value_parser = parse_kill)]
+    kill: Vec<Fault>,
+    /// SIGSTOP robot ROBOT at tick TICK, SIGCONT MS ms later.
+    #[arg(long, value_name = "ROBOT@TICK:MS", value_parser = parse_pause)]
+    pause: Vec<Fault>,
+    /// The fraction of token transmissions dropped at the sender (seeded).
+    #[arg(long, default_value_t = 0.0, value_parser = fraction)]
+    drop: f64,
+    /// zenoh's link lease, ms: how long a silent robot takes to be declared lost.
+    #[arg(long, default_value_t = 2_000, value_parser = clap::value_parser!(u64).range(100..=600_000))]
+    lease_ms: u64,
+    /// How long a hand-over waits for its acknowledgement before it is resent, ms.
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..=60_000))]
+    ack_timeout_ms: u64,
+    /// A file holding the mission's secret (at least 16 bytes): every envelope and message
+    /// authenticated with HMAC-SHA256 under a key derived for the mission.
+    #[arg(long)]
+    key: Option<PathBuf>,
+    /// A zenoh configuration (JSON5) every session starts from: TLS, a router.
+    #[arg(long)]
+    zenoh_config: Option<PathBuf>,
+    /// Runs the simulator with the same seed and run index alongside (lockstep) and exits 1
+    /// at the first difference.
+    #[arg(long)]
+    compare_sim: bool,
+    /// Where the plan, the logs and report.json go.
+    #[arg(long, default_value = "target/frta-team")]
+    out: PathBuf,
+    /// A process's role in the team (set by the launcher).
+    #[arg(long, hide = true, value_parser = ["base", "robot"])]
+    role: Option<String>,
+    /// The plan file (set by the launcher).
+    #[arg(long, hide = true)]
+    plan: Option<PathBuf>,
+    /// The robot's id (set by the launcher).
+    #[arg(long, hide = true)]
+    robot: Option<u32>,
+    /// The robots' process ids (set by the launcher).
+    #[arg(long, hide = true)]
+    pids: Option<String>,
+}
+
+fn fraction(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if (0.0..1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} is outside [0, 1)"))
+    }
+}
+
+fn target(s: &str) -> Result<Target, String> {
+    if s == "holder" {
+        return Ok(Target::Holder);
+    }
+    s.parse().map(|id| Target::Robot(RobotId(id))).map_err(|_| format!("{s:?} is neither a robot id nor `holder`"))
+}
+
+fn tick(s: &str) -> Result<u32, String> {
+    match s.parse::<u32>() {
+        Ok(t) if t >= 1 => Ok(t),
+        _ => Err(format!("{s:?} is not a tick (1 or more)")),
+    }
+}
+
+fn parse_kill(s: &str) -> Result<Fault, String> {
+    let (r, t) = s.split_once('@').ok_or_else(|| format!("{s:?} is not ROBOT@TICK"))?;
+    Ok(Fault::Kill { target: target(r)?, tick: tick(t)? })
+}
+
+fn parse_pause(s: &str) -> Result<Fault, String> {
+    let (r, rest) = s.split_once('@').ok_or_else(|| format!("{s:?} is not ROBOT@TICK:MS"))?;
+    let (t, ms) = rest.split_once(':').ok_or_else(|| format!("{s:?} is not ROBOT@TICK:MS"))?;
+    let ms = ms.parse::<u64>().ok().filter(|m| (1..=600_000).contains(m)).ok_or_else(|| format!("{ms:?} is not 1..=600000 ms"))?;
+    Ok(Fault::Pause { target: target(r)?, tick: tick(t)?, ms })
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    let result = match args.role.as_deref() {
+        Some("robot") => robot(&args),
+        Some(_) => base(&args),
+        None => lead(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(NetError::Differs(d)) => {
+            eprintln!("team: {d}");
+            ExitCode::from(1)
+        }
+        Err(e) => {
+            eprintln!("team: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn load_plan(args: &Args) -> Result<Plan, NetError> {
+    let path = args.plan.as_ref().ok_or_else(|| NetError::InvalidParameter { name: "plan", reason: "a role needs --plan".into() })?;
+    Plan::load(path)
+}
+
+fn robot(args: &Args) -> Result<(), NetError> {
+    let plan = load_plan(args)?;
+    let id = args.robot.ok_or_else(|| NetError::InvalidParameter { name: "robot", reason: "the robot role needs --robot".into() })?;
+    let end = frta_net::robot::run_sim_robot(&plan, RobotId(id))?;
+    println!("robot {id}: {end:?}");
+    Ok(())
+}
+
+fn base(args: &Args) -> Result<(), NetError> {
+    let plan = load_plan(args)?;
+    let pids = parse_pids(args.pids.as_deref().unwrap_or(""))?;
+    let report = frta_net::base::run_base(&plan, &pids)?;
+    println!("base: {} of {} tasks completed in {} ticks", report.run.completed, report.run.tasks, report.run.ticks);
+    Ok(())
+}
+
+/// A mission id nobody else has: the clock and the process id, mixed.
+fn fresh_mission() -> MissionId {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64);
+    let a = frta_rng::splitmix64(nanos ^ u64::from(std::process::id()) << 32);
+    let b = frta_rng::splitmix64(a ^ nanos.rotate_left(17));
+    let mut id = [0u8; 16];
+    id[..8].copy_from_slice(&a.to_le_bytes());
+    id[8..].copy_from_slice(&b.to_le_bytes());
+    MissionId(id)
+}
+
+fn lead(args: &Args) -> Result<(), NetError> {
+    let scenario = match (&args.scenario, args.instance) {
+        (Some(path), _) => Scenario::from_path(path)?,
+        (None, Some(n)) => Scenario::paper_instance(n)?,
+        (None, None) => unreachable!("clap requires --instance or --scenario"),
+    };
+    let config = if args.dynamic { SimConfig::dynamic_scenario() } else { SimConfig::static_scenario() };
+    let ports = free_ports(scenario.robots.len() + 1)?;
+    let endpoint = |p: u16| format!("tcp/127.0.0.1:{p}");
+    let zenoh_json5 = match &args.zenoh_config {
+        Some(p) => Some(std::fs::read_to_string(p).map_err(|e| NetError::InvalidParameter { name: "zenoh_config", reason: format!("{}: {e}", p.display()) })?),
+        None => None,
+    };
+    let out = std::path::absolute(&args.out).unwrap_or_else(|_| args.out.clone());
+    let plan = Plan {
+        scenario_json: scenario.to_json(),
+        config,
+        algorithm: args.algorithm.clone(),
+        seed: args.seed,
+        run: args.run,
+        mission: fresh_mission(),
+        clock: args.tick_ms.map_or(Clock::Lockstep, |tick_ms| Clock::FreeRunning { tick_ms }),
+        ack_timeout_ms: args.ack_timeout_ms,
+        drop: args.drop,
+        key_file: args.key.as_ref().map(|k| std::path::absolute(k).unwrap_or_else(|_| k.clone())),
+        base_endpoint: endpoint(ports[0]),
+        robot_endpoints: ports[1..].iter().map(|&p| endpoint(p)).collect(),
+        lease_ms: args.lease_ms,
+        zenoh_json5,
+        faults: args.kill.iter().chain(&args.pause).copied().collect(),
+        compare_sim: args.compare_sim,
+        out,
+    };
+    let started = std::time::Instant::now();
+    let exe = std::env::current_exe().map_err(|e| NetError::Io { what: "finding this program".into(), source: e })?;
+    let outcome = launch(&plan, &exe)?;
+    let r = &outcome.report;
+    println!(
+        "team: {} robots, {} ({}): {} of {} tasks completed, {} ticks, {} messages; {} transmissions, {} re-issues, hop p50 {:.3} ms p99 {:.3} ms; {:.1} s",
+        r.net.processes,
+        r.run.algorithm,
+        r.net.clock,
+        r.run.completed,
+        r.run.tasks,
+        r.run.ticks,
+        r.run.messages,
+        r.net.transmissions,
+        r.net.reissues.len(),
+        r.net.hop_latency_ms.p50,
+        r.net.hop_latency_ms.p99,
+        started.elapsed().as_secs_f64()
+    );
+    if args.compare_sim {
+        println!("team: the same run as the simulator (seed {}, run {})", args.seed, args.run);
+    }
+    println!("team: wrote {}", plan.out.join("report.json").display());
+    Ok(())
+}

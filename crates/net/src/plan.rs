@@ -1,0 +1,252 @@
+//! What every process of a team knows: the mission, the scenario, the clock, the endpoints,
+//! the faults to inject. The launcher writes it once (`plan.json`); each process reads it.
+
+use std::path::{Path, PathBuf};
+
+use frta_sim::{Scenario, SimConfig};
+use frta_token::RobotId;
+use frta_token::wire::{Key, MissionId};
+use serde::{Deserialize, Serialize};
+
+use crate::NetError;
+use crate::transport::Endpoints;
+
+/// The largest team a plan may hold (one process each).
+pub const MAX_TEAM: usize = 64;
+
+/// The longest key file read, bytes.
+pub const MAX_KEY_FILE_BYTES: u64 = 4096;
+
+/// The largest plan file read, bytes.
+pub const MAX_PLAN_BYTES: u64 = 64 << 20;
+
+/// Who drives the ticks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Clock {
+    /// The base station, tick by tick: every robot steps and reports before the next tick,
+    /// so a run is [`frta_sim::simulate`]'s computation.
+    Lockstep,
+    /// Each robot at its own clock, one tick every `tick_ms` ms of real time.
+    FreeRunning {
+        /// Real milliseconds per tick.
+        tick_ms: u64,
+    },
+}
+
+/// A robot, given by id or as whoever holds the token (or is receiving it) at that tick.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Target {
+    /// This robot.
+    Robot(RobotId),
+    /// The token's holder.
+    Holder,
+}
+
+/// A fault the base station injects with a real signal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Fault {
+    /// SIGKILL at the tick.
+    Kill {
+        /// Whom.
+        target: Target,
+        /// When.
+        tick: u32,
+    },
+    /// SIGSTOP at the tick, SIGCONT `ms` later.
+    Pause {
+        /// Whom.
+        target: Target,
+        /// When.
+        tick: u32,
+        /// For how long, ms.
+        ms: u64,
+    },
+}
+
+impl Fault {
+    /// The tick it strikes at.
+    #[must_use]
+    pub fn tick(&self) -> u32 {
+        match *self {
+            Fault::Kill { tick, .. } | Fault::Pause { tick, .. } => tick,
+        }
+    }
+}
+
+/// A team's plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// The scenario, as its JSON.
+    pub scenario_json: String,
+    /// The simulator's settings (failure model, cost, arrival rule).
+    pub config: SimConfig,
+    /// The allocator's name ([`frta_alloc::by_name`]).
+    pub algorithm: String,
+    /// The master seed.
+    pub seed: u64,
+    /// The run index: the run's streams are `frta_sim::rng::run_seed(seed, run)`'s.
+    pub run: u64,
+    /// The mission's id.
+    pub mission: MissionId,
+    /// Who drives the ticks.
+    pub clock: Clock,
+    /// How long a hand-over waits for its acknowledgement before it is sent again, ms.
+    pub ack_timeout_ms: u64,
+    /// The fraction of token transmissions the sender drops on purpose (seeded).
+    pub drop: f64,
+    /// A file holding the mission's secret (every envelope and message authenticated).
+    pub key_file: Option<PathBuf>,
+    /// The base station's listening endpoint.
+    pub base_endpoint: String,
+    /// Each robot's listening endpoint, in scenario order.
+    pub robot_endpoints: Vec<String>,
+    /// The zenoh link lease, ms.
+    pub lease_ms: u64,
+    /// A zenoh configuration (JSON5) every session starts from (TLS and the like).
+    pub zenoh_json5: Option<String>,
+    /// Faults to inject.
+    pub faults: Vec<Fault>,
+    /// Whether the base station runs the simulator alongside and compares (lockstep).
+    pub compare_sim: bool,
+    /// Where the base station writes `report.json`.
+    pub out: PathBuf,
+}
+
+impl Plan {
+    /// The scenario.
+    ///
+    /// # Errors
+    /// [`NetError::Sim`] for a scenario the simulator refuses.
+    pub fn scenario(&self) -> Result<Scenario, NetError> {
+        Ok(Scenario::from_json(&self.scenario_json, "team")?)
+    }
+
+    /// The run's seed.
+    #[must_use]
+    pub fn run_seed(&self) -> u64 {
+        frta_sim::rng::run_seed(self.seed, self.run)
+    }
+
+    /// The mission's key, when the plan names a key file.
+    ///
+    /// # Errors
+    /// [`NetError::Io`] for a file that cannot be read; [`NetError::InvalidParameter`] for
+    /// one larger than [`MAX_KEY_FILE_BYTES`]; [`NetError::Wire`] for a secret too short.
+    pub fn key(&self) -> Result<Option<Key>, NetError> {
+        let Some(path) = &self.key_file else {
+            return Ok(None);
+        };
+        let secret = read_bounded(path, MAX_KEY_FILE_BYTES, "key file")?;
+        Ok(Some(Key::for_mission(&secret, self.mission)?))
+    }
+
+    /// The endpoints of robot `index`: it listens on its own and connects to the base
+    /// station's and to every robot's before it (a full mesh, each link made once).
+    ///
+    /// # Errors
+    /// [`NetError::InvalidParameter`] for an index outside the team.
+    pub fn robot_endpoints(&self, index: usize) -> Result<Endpoints, NetError> {
+        let listen = self.robot_endpoints.get(index).ok_or_else(|| NetError::InvalidParameter {
+            name: "robot",
+            reason: format!("index {index} is outside the team of {}", self.robot_endpoints.len()),
+        })?;
+        let mut connect = vec![self.base_endpoint.clone()];
+        connect.extend(self.robot_endpoints[..index].iter().cloned());
+        Ok(Endpoints {
+            listen: vec![listen.clone()],
+            connect,
+            lease_ms: self.lease_ms,
+            zenoh_json5: self.zenoh_json5.clone(),
+        })
+    }
+
+    /// The base station's endpoints: it listens, the robots connect.
+    #[must_use]
+    pub fn base_endpoints(&self) -> Endpoints {
+        Endpoints {
+            listen: vec![self.base_endpoint.clone()],
+            connect: Vec::new(),
+            lease_ms: self.lease_ms,
+            zenoh_json5: self.zenoh_json5.clone(),
+        }
+    }
+
+    /// Checks the plan against its scenario.
+    ///
+    /// # Errors
+    /// [`NetError::InvalidParameter`] naming the first setting out of range.
+    pub fn validate(&self) -> Result<Scenario, NetError> {
+        let s = self.scenario()?;
+        frta_sim::station::Station::supports(&self.config)?;
+        let bad = |name, reason: String| Err(NetError::InvalidParameter { name, reason });
+        if s.robots.len() > MAX_TEAM {
+            return bad("scenario", format!("{} robots: at most {MAX_TEAM} processes", s.robots.len()));
+        }
+        if self.robot_endpoints.len() != s.robots.len() {
+            return bad("robot_endpoints", format!("{} for {} robots", self.robot_endpoints.len(), s.robots.len()));
+        }
+        if frta_alloc::by_name(&self.algorithm).is_none() {
+            return bad("algorithm", format!("{:?} is not an allocator's name", self.algorithm));
+        }
+        if !(0.0..1.0).contains(&self.drop) {
+            return bad("drop", format!("{} is outside [0, 1)", self.drop));
+        }
+        if !(1..=60_000).contains(&self.ack_timeout_ms) {
+            return bad("ack_timeout_ms", format!("{} is outside 1..=60000", self.ack_timeout_ms));
+        }
+        if let Clock::FreeRunning { tick_ms } = self.clock
+            && !(1..=10_000).contains(&tick_ms)
+        {
+            return bad("tick_ms", format!("{tick_ms} is outside 1..=10000"));
+        }
+        for f in &self.faults {
+            if let Fault::Kill { target: Target::Robot(r), .. } | Fault::Pause { target: Target::Robot(r), .. } = *f
+                && !s.robots.iter().any(|x| x.id == r.0)
+            {
+                return bad("fault", format!("{r} is not in the scenario"));
+            }
+        }
+        Ok(s)
+    }
+
+    /// Writes the plan to `path`.
+    ///
+    /// # Errors
+    /// [`NetError::Io`] when it cannot be written.
+    pub fn save(&self, path: &Path) -> Result<(), NetError> {
+        let text = serde_json::to_string_pretty(self)
+            .map_err(|e| NetError::Protocol(format!("plan: {e}")))?;
+        std::fs::write(path, text).map_err(|e| NetError::io(format!("writing {}", path.display()), e))
+    }
+
+    /// Reads a plan from `path`.
+    ///
+    /// # Errors
+    /// [`NetError::Io`] when it cannot be read; [`NetError::InvalidParameter`] when it is
+    /// not a plan.
+    pub fn load(path: &Path) -> Result<Self, NetError> {
+        let bytes = read_bounded(path, MAX_PLAN_BYTES, "plan")?;
+        serde_json::from_slice(&bytes).map_err(|e| NetError::InvalidParameter {
+            name: "plan",
+            reason: format!("{}: {e}", path.display()),
+        })
+    }
+}
+
+/// Reads at most `max` bytes of `path`, refusing a longer file.
+pub(crate) fn read_bounded(path: &Path, max: u64, what: &str) -> Result<Vec<u8>, NetError> {
+    use std::io::Read;
+    let file = std::fs::File::open(path)
+        .map_err(|e| NetError::io(format!("opening the {what} {}", path.display()), e))?;
+    let mut bytes = Vec::new();
+    file.take(max + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| NetError::io(format!("reading the {what} {}", path.display()), e))?;
+    if bytes.len() as u64 > max {
+        return Err(NetError::InvalidParameter {
+            name: "file",
+            reason: format!("the {what} {} is longer than {max} bytes", path.display()),
+        });
+    }
+    Ok(bytes)
+}

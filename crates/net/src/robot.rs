@@ -1,0 +1,548 @@
+//! A robot process: its body, its brain, its zenoh link; the token received, acknowledged,
+//! visited and handed over; the base station's clock (lockstep) or its own (free-running).
+
+use std::collections::BTreeSet;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use frta_alloc::TaskView;
+use frta_sim::rng::{Stream, stream};
+use frta_token::wire::{Acceptor, Envelope, Key, Sender, decode, encode};
+use frta_token::{RobotId, TaskId};
+use rand_chacha::ChaCha8Rng;
+
+use crate::NetError;
+use crate::body::{Body, SimBody};
+use crate::brain::{Brain, Held};
+use crate::keys::Keys;
+use crate::msg::{Act, Control, Message, NodeStats, VisitReport, WireMotion};
+use crate::plan::{Clock, Plan};
+use crate::transport::{Event, Link};
+
+/// How long a robot waits without a word from the base station before it gives up, ms
+/// (added to the lease).
+pub const BASE_SILENCE_MS: u64 = 30_000;
+
+/// The purpose of the stream that drops transmissions on purpose (`--drop`), mixed with
+/// the robot's id: a stream of its own, so dropping shifts no other draw.
+const DROP_STREAM: u64 = 0xD0_0D;
+
+/// The purpose of a free-running robot's own wander stream, mixed with its id.
+const OWN_WANDER_STREAM: u64 = 0x0A_11DE;
+
+/// How a robot process ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RobotEnd {
+    /// The base station ended the mission.
+    MissionEnded,
+    /// The base station declared it failed (it had been paused past its lease, say).
+    DeclaredFailed,
+}
+
+/// A hand-over sent and not yet acknowledged.
+#[derive(Debug)]
+struct Pending {
+    to: RobotId,
+    seq: u64,
+    frame: Vec<u8>,
+    first: Instant,
+    last: Instant,
+}
+
+/// A robot node.
+pub struct RobotNode<B: Body> {
+    id: RobotId,
+    brain: Brain<B>,
+    link: Link,
+    keys: Keys,
+    key: Option<Key>,
+    mission: frta_token::wire::MissionId,
+    acceptor: Acceptor,
+    clock: Clock,
+    ack_timeout: Duration,
+    drop: f64,
+    drop_rng: ChaCha8Rng,
+    wander_rng: ChaCha8Rng,
+    epoch: u32,
+    failed: BTreeSet<RobotId>,
+    held: Option<Held>,
+    /// `(epoch, seq)` of the last envelope accepted, to acknowledge its resends.
+    last_accepted: Option<(u32, u64)>,
+    pending: Option<Pending>,
+    tick: u32,
+    stats: NodeStats,
+    completed: Vec<TaskId>,
+    visit: Option<VisitReport>,
+    last_motion: WireMotion,
+    heard_base: Instant,
+    silence: Duration,
+}
+
+impl<B: Body> std::fmt::Debug for RobotNode<B> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RobotNode")
+            .field("id", &self.id)
+            .field("epoch", &self.epoch)
+            .field("tick", &self.tick)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Runs robot `id` of `plan` with the simulator's body until the mission ends or it is
+/// declared failed.
+///
+/// # Errors
+/// [`NetError`] when the plan is invalid, the session cannot open, or the base station
+/// falls silent for [`BASE_SILENCE_MS`] past the lease.
+pub fn run_sim_robot(plan: &Plan, id: RobotId) -> Result<RobotEnd, NetError> {
+    let scenario = plan.validate()?;
+    let index = scenario
+        .robots
+        .iter()
+        .position(|r| r.id == id.0)
+        .ok_or_else(|| NetError::InvalidParameter {
+            name: "robot",
+            reason: format!("{id} is not in the scenario"),
+        })?;
+    let spec = &scenario.robots[index];
+    let affinity = scenario.affinity.robot_affinity(&spec.as_combinations)?;
+    let tasks: Arc<[TaskView]> = scenario.tasks.iter().map(|t| t.view()).collect();
+    // The first heading comes from the base station with tick 1 (lockstep) or from the
+    // robot's own stream (free-running).
+    let state = frta_sim::RobotState::starting(spec, affinity, scenario.mission_ticks, 0.0);
+    let body = SimBody::new(state, tasks.clone(), scenario.world, plan.config.arrival);
+    let mut node = RobotNode::new(plan, id, index, body, tasks)?;
+    if let Clock::FreeRunning { .. } = plan.clock {
+        let h = frta_sim::random_heading(&mut node.wander_rng);
+        node.brain.body().set_heading(h);
+    }
+    node.run()
+}
+
+impl<B: Body> RobotNode<B> {
+    /// Robot `id` (at `index` in the scenario) of `plan`, driving `body`, its session open
+    /// and its liveliness announced.
+    ///
+    /// # Errors
+    /// As [`run_sim_robot`].
+    pub fn new(
+        plan: &Plan,
+        id: RobotId,
+        index: usize,
+        body: B,
+        tasks: Arc<[TaskView]>,
+    ) -> Result<Self, NetError> {
+        let allocator = frta_alloc::by_name(&plan.algorithm).ok_or_else(|| {
+            NetError::InvalidParameter {
+                name: "algorithm",
+                reason: format!("{:?} is not an allocator's name", plan.algorithm),
+            }
+        })?;
+        let run_seed = plan.run_seed();
+        let brain = Brain::new(id, body, allocator, plan.config.cost, tasks, run_seed);
+        let keys = Keys::new(plan.mission);
+        let key = plan.key()?;
+        let mut link = Link::open(&plan.robot_endpoints(index)?, keys.clone())?;
+        link.subscribe(&keys.token(id))?;
+        link.subscribe(&keys.all("ack"))?;
+        link.subscribe(&keys.tick())?;
+        link.subscribe(&keys.epoch())?;
+        link.announce(id)?;
+        let mix = |purpose: u64| frta_rng::splitmix64(run_seed ^ frta_rng::splitmix64(purpose ^ u64::from(id.0) << 20));
+        Ok(RobotNode {
+            id,
+            brain,
+            link,
+            keys,
+            acceptor: Acceptor::new(plan.mission, key.clone()),
+            key,
+            mission: plan.mission,
+            clock: plan.clock,
+            ack_timeout: Duration::from_millis(plan.ack_timeout_ms),
+            drop: plan.drop,
+            drop_rng: stream(mix(DROP_STREAM), Stream::Comm),
+            wander_rng: stream(mix(OWN_WANDER_STREAM), Stream::Wander),
+            epoch: 0,
+            failed: BTreeSet::new(),
+            held: None,
+            last_accepted: None,
+            pending: None,
+            tick: 0,
+            stats: NodeStats::default(),
+            completed: Vec::new(),
+            visit: None,
+            last_motion: WireMotion {
+                worked: false,
+                x: 0.0,
+                y: 0.0,
+                resource: 0,
+                travelled: 0.0,
+                idle_ticks: 0,
+                completed: None,
+                wants_heading: false,
+            },
+            heard_base: Instant::now(),
+            silence: Duration::from_millis(BASE_SILENCE_MS + plan.lease_ms),
+        })
+    }
+
+    /// The event loop, until the mission ends or the robot is declared failed.
+    ///
+    /// # Errors
+    /// As [`run_sim_robot`].
+    pub fn run(mut self) -> Result<RobotEnd, NetError> {
+        let tick_every = match self.clock {
+            Clock::Lockstep => None,
+            Clock::FreeRunning { tick_ms } => Some(Duration::from_millis(tick_ms)),
+        };
+        let mut next_tick = Instant::now() + tick_every.unwrap_or_default();
+        let end = loop {
+            let now = Instant::now();
+            let mut wait = self.ack_timeout.min(Duration::from_millis(50));
+            if tick_every.is_some() {
+                wait = wait.min(next_tick.saturating_duration_since(now));
+            }
+            if let Some(event) = self.link.recv_timeout(wait)
+                && let Some(end) = self.on_event(event)?
+            {
+                break end;
+            }
+            self.resend_if_due()?;
+            if let Some(every) = tick_every
+                && Instant::now() >= next_tick
+            {
+                next_tick += every;
+                self.free_tick()?;
+            }
+            if self.heard_base.elapsed() > self.silence {
+                return Err(NetError::Timeout {
+                    what: "the base station".into(),
+                    ms: self.silence.as_millis() as u64,
+                });
+            }
+        };
+        self.brain.body().stop();
+        self.link.close();
+        Ok(end)
+    }
+
+    fn on_event(&mut self, event: Event) -> Result<Option<RobotEnd>, NetError> {
+        let Event::Data { key, payload, at } = event else {
+            return Ok(None);
+        };
+        if key == self.keys.token(self.id) {
+            self.on_token(&payload)?;
+            return Ok(None);
+        }
+        let control = match Control::from_frame(&payload, self.key.as_ref()) {
+            Ok(c) if c.mission == self.mission => c,
+            Ok(_) => {
+                self.refused("mission");
+                return Ok(None);
+            }
+            Err(e) => {
+                self.refused(frta_token::wire::Refusal::Frame(e).reason());
+                return Ok(None);
+            }
+        };
+        if let Message::Ack { robot, seq } = control.message {
+            if self.keys.robot_of("ack", &key) == Some(robot) {
+                self.on_ack(robot, seq, at);
+            }
+            return Ok(None);
+        }
+        if key != self.keys.tick() && key != self.keys.epoch() {
+            return Ok(None);
+        }
+        // Only the base station publishes the clock and the epoch.
+        self.heard_base = Instant::now();
+        self.raise_epoch(control.epoch);
+        match control.message {
+            Message::End => Ok(Some(RobotEnd::MissionEnded)),
+            Message::Epoch { failed } => self.on_failed(&failed),
+            Message::Tick {
+                tick,
+                completed,
+                failed,
+                headings,
+                action,
+            } => {
+                self.tick = tick;
+                if let Some(&(_, h)) = headings.iter().find(|(r, _)| *r == self.id) {
+                    self.brain.body().set_heading(h);
+                }
+                if let Some(end) = self.on_failed(&failed)? {
+                    return Ok(Some(end));
+                }
+                if let Some(held) = self.held.as_mut() {
+                    self.brain.record(held, &completed, &failed)?;
+                }
+                if action == Act::HandOver(self.id) {
+                    self.hand_over()?;
+                }
+                Ok(None)
+            }
+            Message::Move { tick } => {
+                self.tick = tick;
+                let step = self.brain.body().step(&mut || None);
+                let mut motion = self.brain.body().motion();
+                motion.worked = step.worked;
+                motion.completed = step.completed;
+                motion.wants_heading = step.wants_heading;
+                let stats = self.take_stats();
+                self.send_control(
+                    &self.keys.tick_done(self.id),
+                    Message::Moved {
+                        robot: self.id,
+                        tick,
+                        motion,
+                        stats,
+                    },
+                )?;
+                Ok(None)
+            }
+            _ => Ok(None),
+        }
+    }
+
+    /// The failed set grows: stop if this robot is in it; forget a hand-over to a failed
+    /// robot (the base station re-issues that token); apply Algorithm 2 to the token held.
+    fn on_failed(&mut self, failed: &[RobotId]) -> Result<Option<RobotEnd>, NetError> {
+        if failed.contains(&self.id) {
+            return Ok(Some(RobotEnd::DeclaredFailed));
+        }
+        self.failed.extend(failed.iter().copied());
+        if self.pending.as_ref().is_some_and(|p| self.failed.contains(&p.to)) {
+            self.pending = None;
+        }
+        if let Some(held) = self.held.as_mut() {
+            let all: Vec<RobotId> = self.failed.iter().copied().collect();
+            self.brain.record(held, &[], &all)?;
+        }
+        Ok(None)
+    }
+
+    fn raise_epoch(&mut self, epoch: u32) {
+        if epoch > self.epoch {
+            self.epoch = epoch;
+            self.acceptor.raise_epoch(epoch);
+        }
+    }
+
+    fn on_token(&mut self, frame: &[u8]) -> Result<(), NetError> {
+        let env = match decode(frame, self.key.as_ref()) {
+            Ok(env) => env,
+            Err(e) => {
+                self.refused(frta_token::wire::Refusal::Frame(e).reason());
+                return Ok(());
+            }
+        };
+        if self.last_accepted == Some((env.epoch, env.seq)) && env.mission == self.mission {
+            // A resend after a lost acknowledgement: acknowledged again, not applied.
+            self.refused("duplicate");
+            return self.ack(env.epoch, env.seq);
+        }
+        let env = match self.acceptor.accept(frame) {
+            Ok(env) => env,
+            Err(r) => {
+                self.refused(r.reason());
+                return Ok(());
+            }
+        };
+        if env.token.holder() != Some(self.id) || env.token.check_invariants().is_err() {
+            self.refused("holder");
+            return Ok(());
+        }
+        self.last_accepted = Some((env.epoch, env.seq));
+        self.raise_epoch(env.epoch);
+        self.ack(env.epoch, env.seq)?;
+        let Envelope {
+            epoch,
+            seq,
+            token,
+            draws,
+            ..
+        } = env;
+        let mut held = Held {
+            token,
+            epoch,
+            seq,
+            draws,
+        };
+        let failed: Vec<RobotId> = self.failed.iter().copied().collect();
+        self.brain.record(&mut held, &[], &failed)?;
+        if !held.token.visit_done() {
+            self.visit(&mut held)?;
+        }
+        self.held = Some(held);
+        Ok(())
+    }
+
+    fn visit(&mut self, held: &mut Held) -> Result<(), NetError> {
+        let v = self.brain.visit(held)?;
+        let env = Envelope {
+            mission: self.mission,
+            epoch: held.epoch,
+            seq: held.seq,
+            sender: Sender::Robot(self.id),
+            token: held.token.clone(),
+            draws: held.draws,
+        };
+        let report = VisitReport {
+            frame: encode(&env, self.key.as_ref())?,
+            claims: v.claims,
+            evaluations: v.evaluations,
+            runtime_ns: v.runtime_ns,
+        };
+        match self.clock {
+            Clock::Lockstep => self.send_control(
+                &self.keys.tick_done(self.id),
+                Message::Visited {
+                    robot: self.id,
+                    tick: self.tick,
+                    visit: report,
+                },
+            ),
+            Clock::FreeRunning { .. } => {
+                self.visit = Some(report);
+                self.report()
+            }
+        }
+    }
+
+    fn ack(&mut self, epoch: u32, seq: u64) -> Result<(), NetError> {
+        let c = Control {
+            mission: self.mission,
+            epoch,
+            message: Message::Ack { robot: self.id, seq },
+        };
+        self.link.put(&self.keys.ack(self.id), c.to_frame(self.key.as_ref())?)
+    }
+
+    fn on_ack(&mut self, robot: RobotId, seq: u64, at: Instant) {
+        if let Some(p) = &self.pending
+            && p.to == robot
+            && p.seq == seq
+        {
+            let ms = at.saturating_duration_since(p.first).as_secs_f64() * 1e3;
+            self.stats.hops_ms.push(ms);
+            self.pending = None;
+        }
+    }
+
+    /// Algorithm 1's hand-over of the token this robot holds with its visit done.
+    fn hand_over(&mut self) -> Result<(), NetError> {
+        let Some(mut held) = self.held.take() else {
+            return Err(NetError::Protocol(format!(
+                "{} was told to hand over a token it does not hold",
+                self.id
+            )));
+        };
+        let next = self.brain.hand_over(&mut held)?;
+        let seq = held.seq + 1;
+        let env = Envelope {
+            mission: self.mission,
+            epoch: self.epoch.max(held.epoch),
+            seq,
+            sender: Sender::Robot(self.id),
+            token: held.token,
+            draws: held.draws,
+        };
+        let frame = encode(&env, self.key.as_ref())?;
+        let now = Instant::now();
+        self.transmit(next, &frame)?;
+        self.pending = Some(Pending {
+            to: next,
+            seq,
+            frame,
+            first: now,
+            last: now,
+        });
+        Ok(())
+    }
+
+    fn transmit(&mut self, to: RobotId, frame: &[u8]) -> Result<(), NetError> {
+        self.stats.transmissions += 1;
+        if self.drop > 0.0 && frta_rng::uniform01(&mut self.drop_rng) < self.drop {
+            self.stats.dropped += 1;
+            return Ok(());
+        }
+        self.link.put(&self.keys.token(to), frame.to_vec())
+    }
+
+    fn resend_if_due(&mut self) -> Result<(), NetError> {
+        let Some(p) = &self.pending else {
+            return Ok(());
+        };
+        if p.last.elapsed() < self.ack_timeout {
+            return Ok(());
+        }
+        let (to, frame) = (p.to, p.frame.clone());
+        self.stats.retransmissions += 1;
+        self.transmit(to, &frame)?;
+        if let Some(p) = self.pending.as_mut() {
+            p.last = Instant::now();
+        }
+        Ok(())
+    }
+
+    /// One tick of the robot's own clock: hand the token on when its visit is done, step
+    /// the body (its own wander draws), report.
+    fn free_tick(&mut self) -> Result<(), NetError> {
+        self.tick += 1;
+        let can_pass = self.held.as_ref().is_some_and(|h| {
+            h.token.visit_done() && h.token.num_unallocated() > 0 && h.token.unvisited().len() > 0
+        });
+        if can_pass && self.pending.is_none() {
+            self.hand_over()?;
+        }
+        let rng = &mut self.wander_rng;
+        let step = self
+            .brain
+            .body()
+            .step(&mut || Some(frta_sim::random_heading(rng)));
+        let mut motion = self.brain.body().motion();
+        motion.worked = step.worked;
+        motion.completed = step.completed;
+        self.completed.extend(step.completed);
+        let changed = motion != self.last_motion;
+        self.last_motion = motion;
+        if changed || self.tick.is_multiple_of(10) {
+            self.report()?;
+        }
+        Ok(())
+    }
+
+    fn report(&mut self) -> Result<(), NetError> {
+        let message = Message::Report {
+            robot: self.id,
+            tick: self.tick,
+            completed: std::mem::take(&mut self.completed),
+            motion: self.last_motion,
+            visit: self.visit.take(),
+            stats: self.take_stats(),
+        };
+        self.send_control(&self.keys.report(self.id), message)
+    }
+
+    fn take_stats(&mut self) -> NodeStats {
+        let hops = std::mem::take(&mut self.stats.hops_ms);
+        NodeStats {
+            hops_ms: hops,
+            ..self.stats.clone()
+        }
+    }
+
+    fn send_control(&self, key: &str, message: Message) -> Result<(), NetError> {
+        let c = Control {
+            mission: self.mission,
+            epoch: self.epoch,
+            message,
+        };
+        self.link.put(key, c.to_frame(self.key.as_ref())?)
+    }
+
+    fn refused(&mut self, reason: &str) {
+        *self.stats.refused.entry(reason.to_owned()).or_default() += 1;
+    }
+}

@@ -1,0 +1,230 @@
+//! zenoh for the team: sessions in peer mode with scouting off and explicit endpoints,
+//! subscriptions and liveliness delivered as [`Event`]s on one channel.
+
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::time::{Duration, Instant};
+
+use frta_token::RobotId;
+use serde::{Deserialize, Serialize};
+use zenoh::Wait;
+use zenoh::qos::CongestionControl;
+use zenoh::sample::SampleKind;
+
+use crate::NetError;
+use crate::keys::Keys;
+
+/// The shortest zenoh lease the team accepts, ms (keep-alives go out four times a lease).
+pub const MIN_LEASE_MS: u64 = 100;
+
+/// The longest, ms.
+pub const MAX_LEASE_MS: u64 = 600_000;
+
+/// How long opening a session waits for its `connect` endpoints, ms.
+pub const CONNECT_TIMEOUT_MS: u64 = 20_000;
+
+/// Where a node listens and whom it connects to, and zenoh settings passed through.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Endpoints {
+    /// Endpoints to listen on, e.g. `tcp/127.0.0.1:7447` (or `tls/...` with the `tls`
+    /// feature).
+    pub listen: Vec<String>,
+    /// Endpoints to connect to.
+    pub connect: Vec<String>,
+    /// The link lease, ms: a peer silent that long is gone (its liveliness tokens with it).
+    pub lease_ms: u64,
+    /// A zenoh configuration in JSON5 to start from (TLS certificates, a router to connect
+    /// to, ...); the team's settings (mode, scouting, endpoints, lease) are applied over it.
+    pub zenoh_json5: Option<String>,
+}
+
+/// The zenoh configuration of `e`: peer mode, multicast and gossip scouting off, the
+/// endpoints, the lease.
+///
+/// # Errors
+/// [`NetError::InvalidParameter`] for a lease out of range; [`NetError::Zenoh`] for a
+/// configuration zenoh refuses.
+pub fn zenoh_config(e: &Endpoints) -> Result<zenoh::Config, NetError> {
+    if !(MIN_LEASE_MS..=MAX_LEASE_MS).contains(&e.lease_ms) {
+        return Err(NetError::InvalidParameter {
+            name: "lease_ms",
+            reason: format!(
+                "{} ms is outside {MIN_LEASE_MS}..={MAX_LEASE_MS}",
+                e.lease_ms
+            ),
+        });
+    }
+    let mut c = match &e.zenoh_json5 {
+        Some(text) => zenoh::Config::from_json5(text).map_err(NetError::zenoh)?,
+        None => zenoh::Config::default(),
+    };
+    let json = |v: serde_json::Value| v.to_string();
+    let settings = [
+        ("mode", json("peer".into())),
+        ("scouting/multicast/enabled", json(false.into())),
+        ("scouting/gossip/enabled", json(false.into())),
+        ("listen/endpoints", json(e.listen.clone().into())),
+        ("connect/endpoints", json(e.connect.clone().into())),
+        ("connect/timeout_ms", json(CONNECT_TIMEOUT_MS.into())),
+        ("connect/exit_on_failure", json(true.into())),
+        ("transport/link/tx/lease", json(e.lease_ms.into())),
+        ("transport/link/tx/keep_alive", json(4.into())),
+    ];
+    for (key, value) in settings {
+        c.insert_json5(key, &value).map_err(NetError::zenoh)?;
+    }
+    Ok(c)
+}
+
+/// What arrives at a node.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Event {
+    /// A publication on a subscribed key.
+    Data {
+        /// Its key.
+        key: String,
+        /// Its bytes.
+        payload: Vec<u8>,
+        /// When it arrived.
+        at: Instant,
+    },
+    /// A robot's liveliness token appeared (`present`) or was lost.
+    Alive {
+        /// The robot.
+        robot: RobotId,
+        /// Whether it is there.
+        present: bool,
+        /// When it was seen.
+        at: Instant,
+    },
+}
+
+/// A node's zenoh session and its inbox.
+pub struct Link {
+    session: zenoh::Session,
+    keys: Keys,
+    tx: Sender<Event>,
+    rx: Receiver<Event>,
+    alive: Option<zenoh::liveliness::LivelinessToken>,
+}
+
+impl std::fmt::Debug for Link {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Link")
+            .field("prefix", &self.keys.prefix())
+            .finish_non_exhaustive()
+    }
+}
+
+impl Link {
+    /// Opens a session with `endpoints` for the mission of `keys`.
+    ///
+    /// # Errors
+    /// As [`zenoh_config`]; [`NetError::Zenoh`] when the session cannot open (an endpoint
+    /// taken, a peer not reachable within [`CONNECT_TIMEOUT_MS`]).
+    pub fn open(endpoints: &Endpoints, keys: Keys) -> Result<Self, NetError> {
+        let session = zenoh::open(zenoh_config(endpoints)?)
+            .wait()
+            .map_err(NetError::zenoh)?;
+        let (tx, rx) = channel();
+        Ok(Link {
+            session,
+            keys,
+            tx,
+            rx,
+            alive: None,
+        })
+    }
+
+    /// The mission's keys.
+    #[must_use]
+    pub fn keys(&self) -> &Keys {
+        &self.keys
+    }
+
+    /// Delivers every publication on `key_expr` to the inbox.
+    ///
+    /// # Errors
+    /// [`NetError::Zenoh`] if zenoh refuses the subscription.
+    pub fn subscribe(&self, key_expr: &str) -> Result<(), NetError> {
+        let tx = self.tx.clone();
+        self.session
+            .declare_subscriber(key_expr)
+            .callback(move |sample| {
+                let _ = tx.send(Event::Data {
+                    key: sample.key_expr().as_str().to_owned(),
+                    payload: sample.payload().to_bytes().into_owned(),
+                    at: Instant::now(),
+                });
+            })
+            .background()
+            .wait()
+            .map_err(NetError::zenoh)
+    }
+
+    /// Delivers the robots' liveliness (the present ones first) to the inbox.
+    ///
+    /// # Errors
+    /// [`NetError::Zenoh`] if zenoh refuses the subscription.
+    pub fn watch_alive(&self) -> Result<(), NetError> {
+        let tx = self.tx.clone();
+        let keys = self.keys.clone();
+        self.session
+            .liveliness()
+            .declare_subscriber(keys.all("alive"))
+            .history(true)
+            .callback(move |sample| {
+                if let Some(robot) = keys.robot_of("alive", sample.key_expr().as_str()) {
+                    let _ = tx.send(Event::Alive {
+                        robot,
+                        present: sample.kind() == SampleKind::Put,
+                        at: Instant::now(),
+                    });
+                }
+            })
+            .background()
+            .wait()
+            .map_err(NetError::zenoh)
+    }
+
+    /// Announces robot `r` with a liveliness token, held as long as this link.
+    ///
+    /// # Errors
+    /// [`NetError::Zenoh`] if zenoh refuses the token.
+    pub fn announce(&mut self, r: RobotId) -> Result<(), NetError> {
+        let token = self
+            .session
+            .liveliness()
+            .declare_token(self.keys.alive(r))
+            .wait()
+            .map_err(NetError::zenoh)?;
+        self.alive = Some(token);
+        Ok(())
+    }
+
+    /// Publishes `payload` on `key`, reliably (blocking on congestion rather than dropping)
+    /// and without batching.
+    ///
+    /// # Errors
+    /// [`NetError::Zenoh`] if zenoh cannot send.
+    pub fn put(&self, key: &str, payload: Vec<u8>) -> Result<(), NetError> {
+        self.session
+            .put(key, payload)
+            .congestion_control(CongestionControl::Block)
+            .express(true)
+            .wait()
+            .map_err(NetError::zenoh)
+    }
+
+    /// The next event, waiting at most `timeout`.
+    #[must_use]
+    pub fn recv_timeout(&self, timeout: Duration) -> Option<Event> {
+        // A timeout and a closed channel (the session gone) both mean: nothing came.
+        self.rx.recv_timeout(timeout).ok()
+    }
+
+    /// Closes the session (its liveliness token goes with it).
+    pub fn close(self) {
+        drop(self.alive);
+        let _ = self.session.close().wait();
+    }
+}
