@@ -27,7 +27,11 @@ use frta_token::wire::MissionId;
 const DEFAULT_SEED: u64 = 20_230_196;
 
 #[derive(Parser, Debug)]
-#[command(name = "team", version, about = "A team of robot processes passing the FRTA mission token over zenoh")]
+#[command(
+    name = "team",
+    version,
+    about = "A team of robot processes passing the FRTA mission token over zenoh"
+)]
 struct Args {
     /// The paper's instance 1-4.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4), conflicts_with = "scenario", required_unless_present_any = ["scenario", "role"])]
@@ -79,11 +83,15 @@ struct Args {
     /// at the first difference.
     #[arg(long)]
     compare_sim: bool,
+    /// Adds an intruder process that publishes forged, replayed, mutated and malformed
+    /// frames on the mission's keys every MS ms (a test of belonging; use with --key).
+    #[arg(long, value_name = "MS", value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    intruder: Option<u64>,
     /// Where the plan, the logs and report.json go.
     #[arg(long, default_value = "target/frta-team")]
     out: PathBuf,
     /// A process's role in the team (set by the launcher).
-    #[arg(long, hide = true, value_parser = ["base", "robot"])]
+    #[arg(long, hide = true, value_parser = ["base", "robot", "intruder"])]
     role: Option<String>,
     /// The plan file (set by the launcher).
     #[arg(long, hide = true)]
@@ -109,7 +117,9 @@ fn target(s: &str) -> Result<Target, String> {
     if s == "holder" {
         return Ok(Target::Holder);
     }
-    s.parse().map(|id| Target::Robot(RobotId(id))).map_err(|_| format!("{s:?} is neither a robot id nor `holder`"))
+    s.parse()
+        .map(|id| Target::Robot(RobotId(id)))
+        .map_err(|_| format!("{s:?} is neither a robot id nor `holder`"))
 }
 
 fn tick(s: &str) -> Result<u32, String> {
@@ -120,21 +130,39 @@ fn tick(s: &str) -> Result<u32, String> {
 }
 
 fn parse_kill(s: &str) -> Result<Fault, String> {
-    let (r, t) = s.split_once('@').ok_or_else(|| format!("{s:?} is not ROBOT@TICK"))?;
-    Ok(Fault::Kill { target: target(r)?, tick: tick(t)? })
+    let (r, t) = s
+        .split_once('@')
+        .ok_or_else(|| format!("{s:?} is not ROBOT@TICK"))?;
+    Ok(Fault::Kill {
+        target: target(r)?,
+        tick: tick(t)?,
+    })
 }
 
 fn parse_pause(s: &str) -> Result<Fault, String> {
-    let (r, rest) = s.split_once('@').ok_or_else(|| format!("{s:?} is not ROBOT@TICK:MS"))?;
-    let (t, ms) = rest.split_once(':').ok_or_else(|| format!("{s:?} is not ROBOT@TICK:MS"))?;
-    let ms = ms.parse::<u64>().ok().filter(|m| (1..=600_000).contains(m)).ok_or_else(|| format!("{ms:?} is not 1..=600000 ms"))?;
-    Ok(Fault::Pause { target: target(r)?, tick: tick(t)?, ms })
+    let (r, rest) = s
+        .split_once('@')
+        .ok_or_else(|| format!("{s:?} is not ROBOT@TICK:MS"))?;
+    let (t, ms) = rest
+        .split_once(':')
+        .ok_or_else(|| format!("{s:?} is not ROBOT@TICK:MS"))?;
+    let ms = ms
+        .parse::<u64>()
+        .ok()
+        .filter(|m| (1..=600_000).contains(m))
+        .ok_or_else(|| format!("{ms:?} is not 1..=600000 ms"))?;
+    Ok(Fault::Pause {
+        target: target(r)?,
+        tick: tick(t)?,
+        ms,
+    })
 }
 
 fn main() -> ExitCode {
     let args = Args::parse();
     let result = match args.role.as_deref() {
         Some("robot") => robot(&args),
+        Some("intruder") => intruder(&args),
         Some(_) => base(&args),
         None => lead(&args),
     };
@@ -152,15 +180,32 @@ fn main() -> ExitCode {
 }
 
 fn load_plan(args: &Args) -> Result<Plan, NetError> {
-    let path = args.plan.as_ref().ok_or_else(|| NetError::InvalidParameter { name: "plan", reason: "a role needs --plan".into() })?;
+    let path = args
+        .plan
+        .as_ref()
+        .ok_or_else(|| NetError::InvalidParameter {
+            name: "plan",
+            reason: "a role needs --plan".into(),
+        })?;
     Plan::load(path)
 }
 
 fn robot(args: &Args) -> Result<(), NetError> {
     let plan = load_plan(args)?;
-    let id = args.robot.ok_or_else(|| NetError::InvalidParameter { name: "robot", reason: "the robot role needs --robot".into() })?;
+    let id = args.robot.ok_or_else(|| NetError::InvalidParameter {
+        name: "robot",
+        reason: "the robot role needs --robot".into(),
+    })?;
     let end = frta_net::robot::run_sim_robot(&plan, RobotId(id))?;
     println!("robot {id}: {end:?}");
+    Ok(())
+}
+
+fn intruder(args: &Args) -> Result<(), NetError> {
+    let plan = load_plan(args)?;
+    let every = std::time::Duration::from_millis(plan.intruder_every_ms.unwrap_or(20));
+    let attacks = frta_net::intruder::run_intruder(&plan, every)?;
+    println!("intruder: {attacks:?}");
     Ok(())
 }
 
@@ -168,7 +213,10 @@ fn base(args: &Args) -> Result<(), NetError> {
     let plan = load_plan(args)?;
     let pids = parse_pids(args.pids.as_deref().unwrap_or(""))?;
     let report = frta_net::base::run_base(&plan, &pids)?;
-    println!("base: {} of {} tasks completed in {} ticks", report.run.completed, report.run.tasks, report.run.ticks);
+    println!(
+        "base: {} of {} tasks completed in {} ticks",
+        report.run.completed, report.run.tasks, report.run.ticks
+    );
     Ok(())
 }
 
@@ -191,11 +239,20 @@ fn lead(args: &Args) -> Result<(), NetError> {
         (None, Some(n)) => Scenario::paper_instance(n)?,
         (None, None) => unreachable!("clap requires --instance or --scenario"),
     };
-    let config = if args.dynamic { SimConfig::dynamic_scenario() } else { SimConfig::static_scenario() };
+    let config = if args.dynamic {
+        SimConfig::dynamic_scenario()
+    } else {
+        SimConfig::static_scenario()
+    };
     let ports = free_ports(scenario.robots.len() + 1)?;
     let endpoint = |p: u16| format!("tcp/127.0.0.1:{p}");
     let zenoh_json5 = match &args.zenoh_config {
-        Some(p) => Some(std::fs::read_to_string(p).map_err(|e| NetError::InvalidParameter { name: "zenoh_config", reason: format!("{}: {e}", p.display()) })?),
+        Some(p) => Some(
+            std::fs::read_to_string(p).map_err(|e| NetError::InvalidParameter {
+                name: "zenoh_config",
+                reason: format!("{}: {e}", p.display()),
+            })?,
+        ),
         None => None,
     };
     let out = std::path::absolute(&args.out).unwrap_or_else(|_| args.out.clone());
@@ -206,10 +263,15 @@ fn lead(args: &Args) -> Result<(), NetError> {
         seed: args.seed,
         run: args.run,
         mission: fresh_mission(),
-        clock: args.tick_ms.map_or(Clock::Lockstep, |tick_ms| Clock::FreeRunning { tick_ms }),
+        clock: args
+            .tick_ms
+            .map_or(Clock::Lockstep, |tick_ms| Clock::FreeRunning { tick_ms }),
         ack_timeout_ms: args.ack_timeout_ms,
         drop: args.drop,
-        key_file: args.key.as_ref().map(|k| std::path::absolute(k).unwrap_or_else(|_| k.clone())),
+        key_file: args
+            .key
+            .as_ref()
+            .map(|k| std::path::absolute(k).unwrap_or_else(|_| k.clone())),
         base_endpoint: endpoint(ports[0]),
         robot_endpoints: ports[1..].iter().map(|&p| endpoint(p)).collect(),
         lease_ms: args.lease_ms,
@@ -217,9 +279,13 @@ fn lead(args: &Args) -> Result<(), NetError> {
         faults: args.kill.iter().chain(&args.pause).copied().collect(),
         compare_sim: args.compare_sim,
         out,
+        intruder_every_ms: args.intruder,
     };
     let started = std::time::Instant::now();
-    let exe = std::env::current_exe().map_err(|e| NetError::Io { what: "finding this program".into(), source: e })?;
+    let exe = std::env::current_exe().map_err(|e| NetError::Io {
+        what: "finding this program".into(),
+        source: e,
+    })?;
     let outcome = launch(&plan, &exe)?;
     let r = &outcome.report;
     println!(
@@ -238,7 +304,10 @@ fn lead(args: &Args) -> Result<(), NetError> {
         started.elapsed().as_secs_f64()
     );
     if args.compare_sim {
-        println!("team: the same run as the simulator (seed {}, run {})", args.seed, args.run);
+        println!(
+            "team: the same run as the simulator (seed {}, run {})",
+            args.seed, args.run
+        );
     }
     println!("team: wrote {}", plan.out.join("report.json").display());
     Ok(())

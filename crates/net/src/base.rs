@@ -24,7 +24,8 @@ pub const START_TIMEOUT_MS: u64 = 60_000;
 /// How long a lockstep phase may take, ms (added to twice the lease).
 pub const PHASE_TIMEOUT_MS: u64 = 15_000;
 
-/// How often the base station repeats the epoch in free-running mode, ms.
+/// How often the base station repeats the epoch (its heartbeat: a robot that hears nothing
+/// for the lease and two of these fences itself), ms.
 pub const EPOCH_EVERY_MS: u64 = 200;
 
 /// The base station.
@@ -60,8 +61,15 @@ struct Base<'a> {
     reports: Vec<(RobotId, Message)>,
     reissue: Option<(RobotId, u64, Vec<u8>, Instant)>,
     token_frame_bytes: usize,
+    control_seq: u64,
+    seen: BTreeMap<String, u64>,
+    /// Whom the token was re-issued to when the current epoch began.
+    reissued_to: Option<RobotId>,
     phase_timeout: Duration,
     started: Instant,
+    /// Whether the heartbeat runs (from the mission's start) and when it last beat.
+    beating: bool,
+    last_beat: Instant,
 }
 
 /// Runs the base station of `plan`; `pids` are the robot processes (for the faults).
@@ -73,10 +81,11 @@ struct Base<'a> {
 /// any other [`NetError`] from the session, the plan or the model.
 pub fn run_base(plan: &Plan, pids: &BTreeMap<RobotId, u32>) -> Result<TeamReport, NetError> {
     let scenario = plan.validate()?;
-    let allocator = frta_alloc::by_name(&plan.algorithm).ok_or_else(|| NetError::InvalidParameter {
-        name: "algorithm",
-        reason: plan.algorithm.clone(),
-    })?;
+    let allocator =
+        frta_alloc::by_name(&plan.algorithm).ok_or_else(|| NetError::InvalidParameter {
+            name: "algorithm",
+            reason: plan.algorithm.clone(),
+        })?;
     let mut base = Base::new(plan, &scenario, allocator.as_ref(), pids)?;
     base.wait_for_team()?;
     let outcome = match plan.clock {
@@ -110,9 +119,12 @@ fn first_report_difference(net: &frta_sim::RunReport, sim: &frta_sim::RunReport)
     let a = serde_json::to_value(net.without_runtime()).ok()?;
     let b = serde_json::to_value(sim.without_runtime()).ok()?;
     let (a, b) = (a.as_object()?, b.as_object()?);
-    a.iter()
-        .find(|(k, v)| b.get(*k) != Some(*v))
-        .map(|(k, v)| format!("report field {k}: network {v}, simulator {}", b.get(k).unwrap_or(&serde_json::Value::Null)))
+    a.iter().find(|(k, v)| b.get(*k) != Some(*v)).map(|(k, v)| {
+        format!(
+            "report field {k}: network {v}, simulator {}",
+            b.get(k).unwrap_or(&serde_json::Value::Null)
+        )
+    })
 }
 
 impl<'a> Base<'a> {
@@ -132,7 +144,13 @@ impl<'a> Base<'a> {
         let seed = plan.run_seed();
         let station = Station::new(scenario, allocator, &plan.config, seed, plan.run)?;
         let sim = match (plan.compare_sim, plan.clock) {
-            (true, Clock::Lockstep) => Some(World::new(scenario, allocator, &plan.config, seed, plan.run)?),
+            (true, Clock::Lockstep) => Some(World::new(
+                scenario,
+                allocator,
+                &plan.config,
+                seed,
+                plan.run,
+            )?),
             (true, Clock::FreeRunning { .. }) => {
                 return Err(NetError::InvalidParameter {
                     name: "compare_sim",
@@ -172,8 +190,13 @@ impl<'a> Base<'a> {
             reports: Vec::new(),
             reissue: None,
             token_frame_bytes: 0,
+            control_seq: 0,
+            seen: BTreeMap::new(),
+            reissued_to: None,
             phase_timeout: Duration::from_millis(PHASE_TIMEOUT_MS + 2 * plan.lease_ms),
             started: Instant::now(),
+            beating: false,
+            last_beat: Instant::now(),
         })
     }
 
@@ -186,7 +209,10 @@ impl<'a> Base<'a> {
         let deadline = Instant::now() + Duration::from_millis(START_TIMEOUT_MS);
         while !team.is_subset(&self.present) {
             if Instant::now() > deadline {
-                let missing: Vec<String> = team.difference(&self.present).map(ToString::to_string).collect();
+                let missing: Vec<String> = team
+                    .difference(&self.present)
+                    .map(ToString::to_string)
+                    .collect();
                 return Err(NetError::Timeout {
                     what: format!("robots {} to announce themselves", missing.join(", ")),
                     ms: START_TIMEOUT_MS,
@@ -201,7 +227,8 @@ impl<'a> Base<'a> {
             self.pump(Duration::from_millis(20))?;
         }
         self.started = Instant::now();
-        Ok(())
+        self.beating = true;
+        self.announce_epoch()
     }
 
     /// Handles events for at most `wait`, resumes paused robots when due, resends an
@@ -210,8 +237,16 @@ impl<'a> Base<'a> {
         if let Some(ev) = self.link.recv_timeout(wait) {
             self.on_event(ev)?;
         }
+        if self.beating && self.last_beat.elapsed() >= Duration::from_millis(EPOCH_EVERY_MS) {
+            self.announce_epoch()?;
+        }
         let now = Instant::now();
-        let due: Vec<RobotId> = self.resume.iter().filter(|(_, at)| *at <= now).map(|(r, _)| *r).collect();
+        let due: Vec<RobotId> = self
+            .resume
+            .iter()
+            .filter(|(_, at)| *at <= now)
+            .map(|(r, _)| *r)
+            .collect();
         self.resume.retain(|(_, at)| *at > now);
         for r in due {
             self.signal(r, "CONT");
@@ -268,6 +303,11 @@ impl<'a> Base<'a> {
                         return Ok(());
                     }
                 };
+                if self.seen.get(&key).is_some_and(|&s| control.seq <= s) {
+                    self.refused("replay");
+                    return Ok(());
+                }
+                self.seen.insert(key, control.seq);
                 if self.failed.contains(&r) {
                     // A robot declared failed speaks again (it was paused): not applied.
                     self.refused("failed");
@@ -278,20 +318,39 @@ impl<'a> Base<'a> {
         }
     }
 
-    fn on_control(&mut self, what: &str, r: RobotId, m: Message, at: Instant) -> Result<(), NetError> {
+    fn on_control(
+        &mut self,
+        what: &str,
+        r: RobotId,
+        m: Message,
+        at: Instant,
+    ) -> Result<(), NetError> {
         match (what, m) {
             ("ack", Message::Ack { robot, seq }) if robot == r => {
-                if self.reissue.as_ref().is_some_and(|p| p.0 == robot && p.1 == seq) {
+                if self
+                    .reissue
+                    .as_ref()
+                    .is_some_and(|p| p.0 == robot && p.1 == seq)
+                {
                     self.reissue = None;
                 }
                 if let Some(t) = self.fault_at.take() {
-                    self.recoveries.push(at.saturating_duration_since(t).as_secs_f64() * 1e3);
+                    self.recoveries
+                        .push(at.saturating_duration_since(t).as_secs_f64() * 1e3);
                 }
             }
             ("tick-done", Message::Visited { robot, visit, .. }) if robot == r => {
                 self.visited = Some((robot, visit));
             }
-            ("tick-done", Message::Moved { robot, motion, stats, .. }) if robot == r => {
+            (
+                "tick-done",
+                Message::Moved {
+                    robot,
+                    motion,
+                    stats,
+                    ..
+                },
+            ) if robot == r => {
                 self.take_stats(robot, stats);
                 self.moved.insert(robot, motion);
             }
@@ -318,7 +377,10 @@ impl<'a> Base<'a> {
         }
         self.seq = self.seq.max(env.seq);
         let newer = (env.epoch, env.seq) > self.copy_at;
-        if newer && !self.failed.contains(&to) && matches!(self.plan.clock, Clock::FreeRunning { .. }) {
+        if newer
+            && !self.failed.contains(&to)
+            && matches!(self.plan.clock, Clock::FreeRunning { .. })
+        {
             let draws = SimDraws {
                 token: env.draws.token,
                 allocation: env.draws.allocation,
@@ -350,9 +412,11 @@ impl<'a> Base<'a> {
     }
 
     fn send_control(&mut self, key: &str, message: Message) -> Result<(), NetError> {
+        self.control_seq += 1;
         let c = Control {
             mission: self.mission,
             epoch: self.epoch,
+            seq: self.control_seq,
             message,
         };
         let frame = c.to_frame(self.key.as_ref())?;
@@ -362,7 +426,15 @@ impl<'a> Base<'a> {
     fn announce_epoch(&mut self) -> Result<(), NetError> {
         let failed = self.failed.iter().copied().collect();
         let key = self.keys.epoch();
-        self.send_control(&key, Message::Epoch { failed })
+        let reissued_to = self.reissued_to;
+        self.last_beat = Instant::now();
+        self.send_control(
+            &key,
+            Message::Epoch {
+                failed,
+                reissued_to,
+            },
+        )
     }
 
     /// Sends the base station's token to its holder (an issue or a re-issue).
@@ -403,11 +475,19 @@ impl<'a> Base<'a> {
     /// The plan's faults of tick `t`: kills become failures at this tick's start (the
     /// simulator's scheduled failures, when it runs alongside); pauses are signalled now.
     fn inject(&mut self, t: u32) -> Result<(), NetError> {
-        let faults: Vec<Fault> = self.plan.faults.iter().copied().filter(|f| f.tick() == t).collect();
+        let faults: Vec<Fault> = self
+            .plan
+            .faults
+            .iter()
+            .copied()
+            .filter(|f| f.tick() == t)
+            .collect();
         for f in faults {
             match f {
                 Fault::Kill { target, .. } => {
-                    let Some(r) = self.resolve(target) else { continue };
+                    let Some(r) = self.resolve(target) else {
+                        continue;
+                    };
                     if self.failed.contains(&r) {
                         continue;
                     }
@@ -422,14 +502,17 @@ impl<'a> Base<'a> {
                     }
                 }
                 Fault::Pause { target, ms, .. } => {
-                    let Some(r) = self.resolve(target) else { continue };
+                    let Some(r) = self.resolve(target) else {
+                        continue;
+                    };
                     if self.failed.contains(&r) {
                         continue;
                     }
                     self.signal(r, "STOP");
                     self.signalled.insert(r, Instant::now());
                     self.fault_at.get_or_insert_with(Instant::now);
-                    self.resume.push((r, Instant::now() + Duration::from_millis(ms)));
+                    self.resume
+                        .push((r, Instant::now() + Duration::from_millis(ms)));
                 }
             }
         }
@@ -461,17 +544,27 @@ impl<'a> Base<'a> {
 
     fn lockstep(&mut self) -> Result<(), NetError> {
         let ids = self.robot_ids();
-        let mut headings: Vec<(RobotId, f64)> = ids.iter().copied().zip(self.station.initial_headings()).collect();
+        let mut headings: Vec<(RobotId, f64)> = ids
+            .iter()
+            .copied()
+            .zip(self.station.initial_headings())
+            .collect();
         let mut completed_before: Vec<TaskId> = Vec::new();
         loop {
             let t = self.station.world().tick() + 1;
             self.inject(t)?;
             let start = self.station.begin_tick()?;
             let failed_now: Vec<RobotId> = start.failures.iter().map(|f| f.robot).collect();
-            self.fail_processes(&failed_now, t)?;
             let reissued = start.failures.iter().any(|f| f.reissued_to.is_some());
+            if !failed_now.is_empty() {
+                self.reissued_to = self.station.world().token().holder().filter(|_| reissued);
+            }
+            self.fail_processes(&failed_now, t)?;
             if reissued {
-                self.reissues.push(Reissue { tick: t, epoch: self.epoch });
+                self.reissues.push(Reissue {
+                    tick: t,
+                    epoch: self.epoch,
+                });
             }
             if start.issued || reissued {
                 self.send_token()?;
@@ -557,7 +650,14 @@ impl<'a> Base<'a> {
             token: env.draws.token,
             allocation: env.draws.allocation,
         };
-        self.station.apply_visit(robot, env.token, draws, &claims, visit.evaluations, u128::from(visit.runtime_ns))?;
+        self.station.apply_visit(
+            robot,
+            env.token,
+            draws,
+            &claims,
+            visit.evaluations,
+            u128::from(visit.runtime_ns),
+        )?;
         Ok(())
     }
 
@@ -574,10 +674,14 @@ impl<'a> Base<'a> {
             .filter(|r| r.alive)
             .map(|r| r.id)
             .collect();
-        self.wait(&format!("the motion of tick {t}"), |b| alive.iter().all(|r| b.moved.contains_key(r)))?;
+        self.wait(&format!("the motion of tick {t}"), |b| {
+            alive.iter().all(|r| b.moved.contains_key(r))
+        })?;
         let mut completed = Vec::new();
         for r in alive {
-            let Some(m) = self.moved.get(&r).copied() else { continue };
+            let Some(m) = self.moved.get(&r).copied() else {
+                continue;
+            };
             if !m.worked {
                 continue;
             }
@@ -607,10 +711,14 @@ impl<'a> Base<'a> {
         }
         let (a, b) = (net.view().messages, sim.view().messages);
         if a != b {
-            return Err(NetError::Differs(format!("tick {t}: {a} messages in the network, {b} in the simulator")));
+            return Err(NetError::Differs(format!(
+                "tick {t}: {a} messages in the network, {b} in the simulator"
+            )));
         }
         if net.is_done() != sim.is_done() {
-            return Err(NetError::Differs(format!("tick {t}: the run has ended in one and not the other")));
+            return Err(NetError::Differs(format!(
+                "tick {t}: the run has ended in one and not the other"
+            )));
         }
         Ok(())
     }
@@ -618,11 +726,15 @@ impl<'a> Base<'a> {
     fn free_running(&mut self, tick: Duration) -> Result<(), NetError> {
         let limit = tick * (self.scenario.mission_ticks + 2) + Duration::from_secs(30);
         let mut next = Instant::now();
-        let mut last_epoch = Instant::now();
         loop {
             let t = self.station.world().tick() + 1;
             self.inject(t)?;
-            let newly_lost: Vec<RobotId> = self.lost.iter().copied().filter(|r| !self.failed.contains(r)).collect();
+            let newly_lost: Vec<RobotId> = self
+                .lost
+                .iter()
+                .copied()
+                .filter(|r| !self.failed.contains(r))
+                .collect();
             for &r in &newly_lost {
                 self.station.fail_next_tick(r)?;
             }
@@ -632,28 +744,30 @@ impl<'a> Base<'a> {
                 // The failure model's draws (`--dynamic`) become real kills.
                 self.kill(r);
             }
+            let reissued = start.failures.iter().any(|f| f.reissued_to.is_some());
             if !failed_now.is_empty() {
+                self.reissued_to = self.station.world().token().holder().filter(|_| reissued);
                 self.failed.extend(failed_now.iter().copied());
                 self.epoch += 1;
                 self.announce_epoch()?;
-                last_epoch = Instant::now();
             }
-            let reissued = start.failures.iter().any(|f| f.reissued_to.is_some());
             if reissued {
-                self.reissues.push(Reissue { tick: t, epoch: self.epoch });
+                self.reissues.push(Reissue {
+                    tick: t,
+                    epoch: self.epoch,
+                });
             }
             if start.issued || reissued {
                 self.send_token()?;
             }
             next += tick;
             while Instant::now() < next {
-                self.pump(next.saturating_duration_since(Instant::now()).min(Duration::from_millis(10)))?;
+                self.pump(
+                    next.saturating_duration_since(Instant::now())
+                        .min(Duration::from_millis(10)),
+                )?;
             }
             self.apply_reports()?;
-            if last_epoch.elapsed() >= Duration::from_millis(EPOCH_EVERY_MS) {
-                self.announce_epoch()?;
-                last_epoch = Instant::now();
-            }
             let (done, _) = self.station.end_tick(&[])?;
             if done {
                 return Ok(());
@@ -695,10 +809,12 @@ impl<'a> Base<'a> {
                     self.refused("completion");
                     continue;
                 }
-                self.station.apply_motion(robot, &motion_of(&motion, Some(task)))?;
+                self.station
+                    .apply_motion(robot, &motion_of(&motion, Some(task)))?;
                 *self.counts.entry(task).or_default() += 1;
             }
-            self.station.apply_motion(robot, &motion_of(&motion, None))?;
+            self.station
+                .apply_motion(robot, &motion_of(&motion, None))?;
         }
         Ok(())
     }
@@ -722,8 +838,16 @@ impl<'a> Base<'a> {
             allocation: env.draws.allocation,
         };
         let at = (env.epoch, env.seq);
-        let keep = (at < self.copy_at).then(|| (self.station.world().token().clone(), self.station.draws()));
-        self.station.apply_visit(robot, env.token, draws, &claims, v.evaluations, u128::from(v.runtime_ns))?;
+        let keep = (at < self.copy_at)
+            .then(|| (self.station.world().token().clone(), self.station.draws()));
+        self.station.apply_visit(
+            robot,
+            env.token,
+            draws,
+            &claims,
+            v.evaluations,
+            u128::from(v.runtime_ns),
+        )?;
         match keep {
             // An older visit: its claims recorded, the newer copy kept.
             Some((token, d)) => self.station.observe_token(token, d)?,

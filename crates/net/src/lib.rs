@@ -2,14 +2,15 @@
 pub mod body;
 pub mod brain;
 mod error;
-pub mod transport;
 pub mod keys;
 pub mod msg;
+pub mod transport;
 
 pub use error::NetError;
 pub use zenoh;
-pub mod plan;
-pub mod robot;
 pub mod base;
+pub mod intruder;
+pub mod plan;
 pub mod report;
+pub mod robot;
 pub mod team;

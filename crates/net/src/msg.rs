@@ -14,6 +14,9 @@ pub struct Control {
     pub mission: MissionId,
     /// The epoch its sender is in.
     pub epoch: u32,
+    /// The sender's count of its control messages: a receiver refuses one not above the
+    /// last it took on the same key (a replay).
+    pub seq: u64,
     /// What it says.
     pub message: Message,
 }
@@ -138,6 +141,9 @@ pub enum Message {
     Epoch {
         /// The failed robots.
         failed: Vec<RobotId>,
+        /// Whom the token was re-issued to when this epoch began (`None`: the token was not
+        /// lost; a sender whose receiver failed keeps it and chooses again).
+        reissued_to: Option<RobotId>,
     },
     /// A receiver: it holds the token's envelope `seq`.
     Ack {

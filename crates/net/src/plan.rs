@@ -110,6 +110,10 @@ pub struct Plan {
     pub compare_sim: bool,
     /// Where the base station writes `report.json`.
     pub out: PathBuf,
+    /// An intruder process publishing forged and replayed frames every this many ms, for
+    /// the tests ([`crate::intruder`]).
+    #[serde(default)]
+    pub intruder_every_ms: Option<u64>,
 }
 
 impl Plan {
@@ -146,10 +150,16 @@ impl Plan {
     /// # Errors
     /// [`NetError::InvalidParameter`] for an index outside the team.
     pub fn robot_endpoints(&self, index: usize) -> Result<Endpoints, NetError> {
-        let listen = self.robot_endpoints.get(index).ok_or_else(|| NetError::InvalidParameter {
-            name: "robot",
-            reason: format!("index {index} is outside the team of {}", self.robot_endpoints.len()),
-        })?;
+        let listen = self
+            .robot_endpoints
+            .get(index)
+            .ok_or_else(|| NetError::InvalidParameter {
+                name: "robot",
+                reason: format!(
+                    "index {index} is outside the team of {}",
+                    self.robot_endpoints.len()
+                ),
+            })?;
         let mut connect = vec![self.base_endpoint.clone()];
         connect.extend(self.robot_endpoints[..index].iter().cloned());
         Ok(Endpoints {
@@ -180,19 +190,35 @@ impl Plan {
         frta_sim::station::Station::supports(&self.config)?;
         let bad = |name, reason: String| Err(NetError::InvalidParameter { name, reason });
         if s.robots.len() > MAX_TEAM {
-            return bad("scenario", format!("{} robots: at most {MAX_TEAM} processes", s.robots.len()));
+            return bad(
+                "scenario",
+                format!("{} robots: at most {MAX_TEAM} processes", s.robots.len()),
+            );
         }
         if self.robot_endpoints.len() != s.robots.len() {
-            return bad("robot_endpoints", format!("{} for {} robots", self.robot_endpoints.len(), s.robots.len()));
+            return bad(
+                "robot_endpoints",
+                format!(
+                    "{} for {} robots",
+                    self.robot_endpoints.len(),
+                    s.robots.len()
+                ),
+            );
         }
         if frta_alloc::by_name(&self.algorithm).is_none() {
-            return bad("algorithm", format!("{:?} is not an allocator's name", self.algorithm));
+            return bad(
+                "algorithm",
+                format!("{:?} is not an allocator's name", self.algorithm),
+            );
         }
         if !(0.0..1.0).contains(&self.drop) {
             return bad("drop", format!("{} is outside [0, 1)", self.drop));
         }
         if !(1..=60_000).contains(&self.ack_timeout_ms) {
-            return bad("ack_timeout_ms", format!("{} is outside 1..=60000", self.ack_timeout_ms));
+            return bad(
+                "ack_timeout_ms",
+                format!("{} is outside 1..=60000", self.ack_timeout_ms),
+            );
         }
         if let Clock::FreeRunning { tick_ms } = self.clock
             && !(1..=10_000).contains(&tick_ms)
@@ -200,7 +226,14 @@ impl Plan {
             return bad("tick_ms", format!("{tick_ms} is outside 1..=10000"));
         }
         for f in &self.faults {
-            if let Fault::Kill { target: Target::Robot(r), .. } | Fault::Pause { target: Target::Robot(r), .. } = *f
+            if let Fault::Kill {
+                target: Target::Robot(r),
+                ..
+            }
+            | Fault::Pause {
+                target: Target::Robot(r),
+                ..
+            } = *f
                 && !s.robots.iter().any(|x| x.id == r.0)
             {
                 return bad("fault", format!("{r} is not in the scenario"));
@@ -216,7 +249,8 @@ impl Plan {
     pub fn save(&self, path: &Path) -> Result<(), NetError> {
         let text = serde_json::to_string_pretty(self)
             .map_err(|e| NetError::Protocol(format!("plan: {e}")))?;
-        std::fs::write(path, text).map_err(|e| NetError::io(format!("writing {}", path.display()), e))
+        std::fs::write(path, text)
+            .map_err(|e| NetError::io(format!("writing {}", path.display()), e))
     }
 
     /// Reads a plan from `path`.

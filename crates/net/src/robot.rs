@@ -25,10 +25,10 @@ pub const BASE_SILENCE_MS: u64 = 30_000;
 
 /// The purpose of the stream that drops transmissions on purpose (`--drop`), mixed with
 /// the robot's id: a stream of its own, so dropping shifts no other draw.
-const DROP_STREAM: u64 = 0xD0_0D;
+const DROP_STREAM: u64 = 0xD00D;
 
 /// The purpose of a free-running robot's own wander stream, mixed with its id.
-const OWN_WANDER_STREAM: u64 = 0x0A_11DE;
+const OWN_WANDER_STREAM: u64 = 0x000A_11DE;
 
 /// How a robot process ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -37,11 +37,17 @@ pub enum RobotEnd {
     MissionEnded,
     /// The base station declared it failed (it had been paused past its lease, say).
     DeclaredFailed,
+    /// It heard nothing from the base station for longer than the lease and the epoch's
+    /// repetition: it must have been declared failed, so it stops (it fences itself).
+    CutOff,
 }
 
 /// A hand-over sent and not yet acknowledged.
 #[derive(Debug)]
 struct Pending {
+    /// The token as it was before the hand-over, taken back if the receiver is lost with
+    /// the token never seen by the base station.
+    before: Held,
     to: RobotId,
     seq: u64,
     frame: Vec<u8>,
@@ -71,11 +77,18 @@ pub struct RobotNode<B: Body> {
     pending: Option<Pending>,
     tick: u32,
     stats: NodeStats,
+    /// This node's count of control messages sent, and the last taken per key.
+    control_seq: std::cell::Cell<u64>,
+    seen: std::collections::HashMap<String, u64>,
     completed: Vec<TaskId>,
     visit: Option<VisitReport>,
     last_motion: WireMotion,
     heard_base: Instant,
     silence: Duration,
+    /// When the base station was last heard (`None` before its first word).
+    base_seen: Option<Instant>,
+    /// The silence after which a robot fences itself.
+    fence: Duration,
 }
 
 impl<B: Body> std::fmt::Debug for RobotNode<B> {
@@ -132,12 +145,11 @@ impl<B: Body> RobotNode<B> {
         body: B,
         tasks: Arc<[TaskView]>,
     ) -> Result<Self, NetError> {
-        let allocator = frta_alloc::by_name(&plan.algorithm).ok_or_else(|| {
-            NetError::InvalidParameter {
+        let allocator =
+            frta_alloc::by_name(&plan.algorithm).ok_or_else(|| NetError::InvalidParameter {
                 name: "algorithm",
                 reason: format!("{:?} is not an allocator's name", plan.algorithm),
-            }
-        })?;
+            })?;
         let run_seed = plan.run_seed();
         let brain = Brain::new(id, body, allocator, plan.config.cost, tasks, run_seed);
         let keys = Keys::new(plan.mission);
@@ -148,7 +160,9 @@ impl<B: Body> RobotNode<B> {
         link.subscribe(&keys.tick())?;
         link.subscribe(&keys.epoch())?;
         link.announce(id)?;
-        let mix = |purpose: u64| frta_rng::splitmix64(run_seed ^ frta_rng::splitmix64(purpose ^ u64::from(id.0) << 20));
+        let mix = |purpose: u64| {
+            frta_rng::splitmix64(run_seed ^ frta_rng::splitmix64(purpose ^ u64::from(id.0) << 20))
+        };
         Ok(RobotNode {
             id,
             brain,
@@ -169,6 +183,8 @@ impl<B: Body> RobotNode<B> {
             pending: None,
             tick: 0,
             stats: NodeStats::default(),
+            control_seq: std::cell::Cell::new(0),
+            seen: std::collections::HashMap::new(),
             completed: Vec::new(),
             visit: None,
             last_motion: WireMotion {
@@ -183,6 +199,8 @@ impl<B: Body> RobotNode<B> {
             },
             heard_base: Instant::now(),
             silence: Duration::from_millis(BASE_SILENCE_MS + plan.lease_ms),
+            base_seen: None,
+            fence: Duration::from_millis(plan.lease_ms + 2 * crate::base::EPOCH_EVERY_MS),
         })
     }
 
@@ -197,6 +215,13 @@ impl<B: Body> RobotNode<B> {
         };
         let mut next_tick = Instant::now() + tick_every.unwrap_or_default();
         let end = loop {
+            // Checked before anything queued is handled: a robot back from a pause must not
+            // act on what it heard before it.
+            if let Some(last) = self.base_seen
+                && last.elapsed() > self.fence
+            {
+                break RobotEnd::CutOff;
+            }
             let now = Instant::now();
             let mut wait = self.ack_timeout.min(Duration::from_millis(50));
             if tick_every.is_some() {
@@ -208,11 +233,14 @@ impl<B: Body> RobotNode<B> {
                 break end;
             }
             self.resend_if_due()?;
-            if let Some(every) = tick_every
-                && Instant::now() >= next_tick
-            {
-                next_tick += every;
-                self.free_tick()?;
+            if let Some(every) = tick_every {
+                if self.base_seen.is_none() {
+                    // The robot's clock starts with the mission: the base station's first word.
+                    next_tick = Instant::now() + every;
+                } else if Instant::now() >= next_tick {
+                    next_tick += every;
+                    self.free_tick()?;
+                }
             }
             if self.heard_base.elapsed() > self.silence {
                 return Err(NetError::Timeout {
@@ -245,6 +273,11 @@ impl<B: Body> RobotNode<B> {
                 return Ok(None);
             }
         };
+        if self.seen.get(&key).is_some_and(|&s| control.seq <= s) {
+            self.refused("replay");
+            return Ok(None);
+        }
+        self.seen.insert(key.clone(), control.seq);
         if let Message::Ack { robot, seq } = control.message {
             if self.keys.robot_of("ack", &key) == Some(robot) {
                 self.on_ack(robot, seq, at);
@@ -256,10 +289,17 @@ impl<B: Body> RobotNode<B> {
         }
         // Only the base station publishes the clock and the epoch.
         self.heard_base = Instant::now();
+        self.base_seen = Some(self.heard_base);
         self.raise_epoch(control.epoch);
         match control.message {
             Message::End => Ok(Some(RobotEnd::MissionEnded)),
-            Message::Epoch { failed } => self.on_failed(&failed),
+            Message::Epoch {
+                failed,
+                reissued_to,
+            } => {
+                self.take_back(&failed, reissued_to)?;
+                self.on_failed(&failed)
+            }
             Message::Tick {
                 tick,
                 completed,
@@ -312,7 +352,11 @@ impl<B: Body> RobotNode<B> {
             return Ok(Some(RobotEnd::DeclaredFailed));
         }
         self.failed.extend(failed.iter().copied());
-        if self.pending.as_ref().is_some_and(|p| self.failed.contains(&p.to)) {
+        if self
+            .pending
+            .as_ref()
+            .is_some_and(|p| self.failed.contains(&p.to))
+        {
             self.pending = None;
         }
         if let Some(held) = self.held.as_mut() {
@@ -320,6 +364,33 @@ impl<B: Body> RobotNode<B> {
             self.brain.record(held, &[], &all)?;
         }
         Ok(None)
+    }
+
+    /// A hand-over whose receiver failed: if the base station re-issued the token, it is
+    /// its copy that circulates; if not (it never saw this hand-over: the transmission was
+    /// lost), this robot takes its token back and chooses again.
+    fn take_back(
+        &mut self,
+        failed: &[RobotId],
+        reissued_to: Option<RobotId>,
+    ) -> Result<(), NetError> {
+        let Some(p) = self.pending.as_ref() else {
+            return Ok(());
+        };
+        if !failed.contains(&p.to) || self.held.is_some() {
+            return Ok(());
+        }
+        let Some(p) = self.pending.take() else {
+            return Ok(());
+        };
+        if reissued_to.is_none() {
+            let mut held = p.before;
+            held.epoch = held.epoch.max(self.epoch);
+            held.seq = held.seq.max(p.seq);
+            self.brain.record(&mut held, &[], failed)?;
+            self.held = Some(held);
+        }
+        Ok(())
     }
 
     fn raise_epoch(&mut self, epoch: u32) {
@@ -414,9 +485,14 @@ impl<B: Body> RobotNode<B> {
         let c = Control {
             mission: self.mission,
             epoch,
-            message: Message::Ack { robot: self.id, seq },
+            seq: self.next_control_seq(),
+            message: Message::Ack {
+                robot: self.id,
+                seq,
+            },
         };
-        self.link.put(&self.keys.ack(self.id), c.to_frame(self.key.as_ref())?)
+        self.link
+            .put(&self.keys.ack(self.id), c.to_frame(self.key.as_ref())?)
     }
 
     fn on_ack(&mut self, robot: RobotId, seq: u64, at: Instant) {
@@ -438,6 +514,7 @@ impl<B: Body> RobotNode<B> {
                 self.id
             )));
         };
+        let before = held.clone();
         let next = self.brain.hand_over(&mut held)?;
         let seq = held.seq + 1;
         let env = Envelope {
@@ -452,6 +529,7 @@ impl<B: Body> RobotNode<B> {
         let now = Instant::now();
         self.transmit(next, &frame)?;
         self.pending = Some(Pending {
+            before,
             to: next,
             seq,
             frame,
@@ -533,10 +611,17 @@ impl<B: Body> RobotNode<B> {
         }
     }
 
+    fn next_control_seq(&self) -> u64 {
+        let s = self.control_seq.get() + 1;
+        self.control_seq.set(s);
+        s
+    }
+
     fn send_control(&self, key: &str, message: Message) -> Result<(), NetError> {
         let c = Control {
             mission: self.mission,
             epoch: self.epoch,
+            seq: self.next_control_seq(),
             message,
         };
         self.link.put(key, c.to_frame(self.key.as_ref())?)

@@ -38,20 +38,30 @@ impl Guard {
     /// The process ids, by name.
     #[must_use]
     pub fn pids(&self) -> Vec<(String, u32)> {
-        self.children.iter().map(|(n, c)| (n.clone(), c.id())).collect()
+        self.children
+            .iter()
+            .map(|(n, c)| (n.clone(), c.id()))
+            .collect()
     }
 
     /// Waits for child `name` to exit, at most `limit`; `None` if it is still running.
     ///
     /// # Errors
     /// [`NetError::Io`] if waiting fails.
-    pub fn wait_for(&mut self, name: &str, limit: Duration) -> Result<Option<ExitStatus>, NetError> {
+    pub fn wait_for(
+        &mut self,
+        name: &str,
+        limit: Duration,
+    ) -> Result<Option<ExitStatus>, NetError> {
         let deadline = Instant::now() + limit;
         let Some((_, child)) = self.children.iter_mut().find(|(n, _)| n == name) else {
             return Ok(None);
         };
         loop {
-            if let Some(status) = child.try_wait().map_err(|e| NetError::io(format!("waiting for {name}"), e))? {
+            if let Some(status) = child
+                .try_wait()
+                .map_err(|e| NetError::io(format!("waiting for {name}"), e))?
+            {
                 return Ok(Some(status));
             }
             if Instant::now() > deadline {
@@ -98,11 +108,18 @@ pub struct Outcome {
 /// [`NetError::Io`] if no port can be bound.
 pub fn free_ports(count: usize) -> Result<Vec<u16>, NetError> {
     let listeners: Vec<std::net::TcpListener> = (0..count)
-        .map(|_| std::net::TcpListener::bind("127.0.0.1:0").map_err(|e| NetError::io("binding a port", e)))
+        .map(|_| {
+            std::net::TcpListener::bind("127.0.0.1:0")
+                .map_err(|e| NetError::io("binding a port", e))
+        })
         .collect::<Result<_, _>>()?;
     listeners
         .iter()
-        .map(|l| l.local_addr().map(|a| a.port()).map_err(|e| NetError::io("reading a port", e)))
+        .map(|l| {
+            l.local_addr()
+                .map(|a| a.port())
+                .map_err(|e| NetError::io("reading a port", e))
+        })
         .collect()
 }
 
@@ -116,7 +133,8 @@ pub fn free_ports(count: usize) -> Result<Vec<u16>, NetError> {
 /// station fails (with the end of its log); [`NetError::Io`] for files and processes.
 pub fn launch(plan: &Plan, exe: &Path) -> Result<Outcome, NetError> {
     let scenario = plan.validate()?;
-    std::fs::create_dir_all(&plan.out).map_err(|e| NetError::io(format!("creating {}", plan.out.display()), e))?;
+    std::fs::create_dir_all(&plan.out)
+        .map_err(|e| NetError::io(format!("creating {}", plan.out.display()), e))?;
     let _ = std::fs::remove_file(plan.out.join("report.json"));
     let plan_path = plan.out.join("plan.json");
     plan.save(&plan_path)?;
@@ -124,23 +142,59 @@ pub fn launch(plan: &Plan, exe: &Path) -> Result<Outcome, NetError> {
     let mut pids = Vec::new();
     for r in &scenario.robots {
         let name = format!("robot-{}", r.id);
-        let child = spawn(exe, &plan.out, &name, &["--role", "robot", "--plan", &path_arg(&plan_path), "--robot", &r.id.to_string()])?;
+        let child = spawn(
+            exe,
+            &plan.out,
+            &name,
+            &[
+                "--role",
+                "robot",
+                "--plan",
+                &path_arg(&plan_path),
+                "--robot",
+                &r.id.to_string(),
+            ],
+        )?;
         pids.push(format!("{}:{}", r.id, child.id()));
         guard.push(name, child);
     }
-    let base = spawn(exe, &plan.out, "base", &["--role", "base", "--plan", &path_arg(&plan_path), "--pids", &pids.join(",")])?;
+    let base = spawn(
+        exe,
+        &plan.out,
+        "base",
+        &[
+            "--role",
+            "base",
+            "--plan",
+            &path_arg(&plan_path),
+            "--pids",
+            &pids.join(","),
+        ],
+    )?;
     guard.push("base", base);
+    if plan.intruder_every_ms.is_some() {
+        let intruder = spawn(
+            exe,
+            &plan.out,
+            "intruder",
+            &["--role", "intruder", "--plan", &path_arg(&plan_path)],
+        )?;
+        guard.push("intruder", intruder);
+    }
     let limit = match plan.clock {
         Clock::Lockstep => Duration::from_millis(LOCKSTEP_LIMIT_MS),
-        Clock::FreeRunning { tick_ms } => {
-            Duration::from_millis(tick_ms.saturating_mul(u64::from(scenario.mission_ticks) + 2) + 120_000)
-        }
+        Clock::FreeRunning { tick_ms } => Duration::from_millis(
+            tick_ms.saturating_mul(u64::from(scenario.mission_ticks) + 2) + 120_000,
+        ),
     };
     let status = guard.wait_for("base", limit)?;
     let mut killed_at_end = 0;
     for r in &scenario.robots {
         let name = format!("robot-{}", r.id);
-        if guard.wait_for(&name, Duration::from_millis(EXIT_GRACE_MS))?.is_none() {
+        if guard
+            .wait_for(&name, Duration::from_millis(EXIT_GRACE_MS))?
+            .is_none()
+        {
             killed_at_end += 1;
         }
     }
@@ -156,12 +210,19 @@ pub fn launch(plan: &Plan, exe: &Path) -> Result<Outcome, NetError> {
         return Err(NetError::Differs(log));
     }
     if !status.success() {
-        return Err(NetError::Protocol(format!("the base station failed ({status}): {log}")));
+        return Err(NetError::Protocol(format!(
+            "the base station failed ({status}): {log}"
+        )));
     }
     let path = plan.out.join("report.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| NetError::io(format!("reading {}", path.display()), e))?;
-    let report = serde_json::from_str(&text).map_err(|e| NetError::Protocol(format!("{}: {e}", path.display())))?;
-    Ok(Outcome { report, killed_at_end })
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| NetError::io(format!("reading {}", path.display()), e))?;
+    let report = serde_json::from_str(&text)
+        .map_err(|e| NetError::Protocol(format!("{}: {e}", path.display())))?;
+    Ok(Outcome {
+        report,
+        killed_at_end,
+    })
 }
 
 fn path_arg(p: &Path) -> String {
@@ -170,8 +231,11 @@ fn path_arg(p: &Path) -> String {
 
 fn spawn(exe: &Path, dir: &Path, name: &str, args: &[&str]) -> Result<Child, NetError> {
     let log_path = dir.join(format!("{name}.log"));
-    let log = File::create(&log_path).map_err(|e| NetError::io(format!("creating {}", log_path.display()), e))?;
-    let err = log.try_clone().map_err(|e| NetError::io("duplicating a log", e))?;
+    let log = File::create(&log_path)
+        .map_err(|e| NetError::io(format!("creating {}", log_path.display()), e))?;
+    let err = log
+        .try_clone()
+        .map_err(|e| NetError::io("duplicating a log", e))?;
     Command::new(exe)
         .args(args)
         .stdin(Stdio::null())
@@ -185,7 +249,12 @@ fn spawn(exe: &Path, dir: &Path, name: &str, args: &[&str]) -> Result<Child, Net
 fn tail(path: &PathBuf) -> String {
     std::fs::read_to_string(path)
         .ok()
-        .and_then(|t| t.lines().rev().find(|l| !l.trim().is_empty()).map(str::to_owned))
+        .and_then(|t| {
+            t.lines()
+                .rev()
+                .find(|l| !l.trim().is_empty())
+                .map(str::to_owned)
+        })
         .unwrap_or_default()
 }
 
@@ -202,7 +271,10 @@ pub fn parse_pids(text: &str) -> Result<BTreeMap<RobotId, u32>, NetError> {
         .filter(|s| !s.is_empty())
         .map(|p| {
             let (id, pid) = p.split_once(':').ok_or_else(bad)?;
-            Ok((RobotId(id.parse().map_err(|_| bad())?), pid.parse().map_err(|_| bad())?))
+            Ok((
+                RobotId(id.parse().map_err(|_| bad())?),
+                pid.parse().map_err(|_| bad())?,
+            ))
         })
         .collect()
 }
