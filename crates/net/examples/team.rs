@@ -18,10 +18,9 @@ use std::process::ExitCode;
 use clap::Parser;
 use frta_net::NetError;
 use frta_net::plan::{Clock, Fault, Plan, Target};
-use frta_net::team::{free_ports, launch, parse_pids};
+use frta_net::team::launch;
 use frta_sim::{Scenario, SimConfig};
 use frta_token::RobotId;
-use frta_token::wire::MissionId;
 
 /// The seed the examples of the workspace use by default.
 const DEFAULT_SEED: u64 = 20_230_196;
@@ -34,7 +33,7 @@ const DEFAULT_SEED: u64 = 20_230_196;
 )]
 struct Args {
     /// The paper's instance 1-4.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4), conflicts_with = "scenario", required_unless_present_any = ["scenario", "role"])]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4), conflicts_with = "scenario", required_unless_present = "scenario")]
     instance: Option<u32>,
     /// A scenario file (JSON; docs/scenario-format.md).
     #[arg(long)]
@@ -90,18 +89,6 @@ struct Args {
     /// Where the plan, the logs and report.json go.
     #[arg(long, default_value = "target/frta-team")]
     out: PathBuf,
-    /// A process's role in the team (set by the launcher).
-    #[arg(long, hide = true, value_parser = ["base", "robot", "intruder"])]
-    role: Option<String>,
-    /// The plan file (set by the launcher).
-    #[arg(long, hide = true)]
-    plan: Option<PathBuf>,
-    /// The robot's id (set by the launcher).
-    #[arg(long, hide = true)]
-    robot: Option<u32>,
-    /// The robots' process ids (set by the launcher).
-    #[arg(long, hide = true)]
-    pids: Option<String>,
 }
 
 fn fraction(s: &str) -> Result<f64, String> {
@@ -159,13 +146,10 @@ fn parse_pause(s: &str) -> Result<Fault, String> {
 }
 
 fn main() -> ExitCode {
+    // The launcher starts this same program as the base station and the robots.
+    frta_net::team::exit_if_role();
     let args = Args::parse();
-    let result = match args.role.as_deref() {
-        Some("robot") => robot(&args),
-        Some("intruder") => intruder(&args),
-        Some(_) => base(&args),
-        None => lead(&args),
-    };
+    let result = lead(&args);
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(NetError::Differs(d)) => {
@@ -179,73 +163,22 @@ fn main() -> ExitCode {
     }
 }
 
-fn load_plan(args: &Args) -> Result<Plan, NetError> {
-    let path = args
-        .plan
-        .as_ref()
-        .ok_or_else(|| NetError::InvalidParameter {
-            name: "plan",
-            reason: "a role needs --plan".into(),
-        })?;
-    Plan::load(path)
-}
-
-fn robot(args: &Args) -> Result<(), NetError> {
-    let plan = load_plan(args)?;
-    let id = args.robot.ok_or_else(|| NetError::InvalidParameter {
-        name: "robot",
-        reason: "the robot role needs --robot".into(),
-    })?;
-    let end = frta_net::robot::run_sim_robot(&plan, RobotId(id))?;
-    println!("robot {id}: {end:?}");
-    Ok(())
-}
-
-fn intruder(args: &Args) -> Result<(), NetError> {
-    let plan = load_plan(args)?;
-    let every = std::time::Duration::from_millis(plan.intruder_every_ms.unwrap_or(20));
-    let attacks = frta_net::intruder::run_intruder(&plan, every)?;
-    println!("intruder: {attacks:?}");
-    Ok(())
-}
-
-fn base(args: &Args) -> Result<(), NetError> {
-    let plan = load_plan(args)?;
-    let pids = parse_pids(args.pids.as_deref().unwrap_or(""))?;
-    let report = frta_net::base::run_base(&plan, &pids)?;
-    println!(
-        "base: {} of {} tasks completed in {} ticks",
-        report.run.completed, report.run.tasks, report.run.ticks
-    );
-    Ok(())
-}
-
-/// A mission id nobody else has: the clock and the process id, mixed.
-fn fresh_mission() -> MissionId {
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_nanos() as u64);
-    let a = frta_rng::splitmix64(nanos ^ u64::from(std::process::id()) << 32);
-    let b = frta_rng::splitmix64(a ^ nanos.rotate_left(17));
-    let mut id = [0u8; 16];
-    id[..8].copy_from_slice(&a.to_le_bytes());
-    id[8..].copy_from_slice(&b.to_le_bytes());
-    MissionId(id)
-}
-
 fn lead(args: &Args) -> Result<(), NetError> {
     let scenario = match (&args.scenario, args.instance) {
         (Some(path), _) => Scenario::from_path(path)?,
         (None, Some(n)) => Scenario::paper_instance(n)?,
-        (None, None) => unreachable!("clap requires --instance or --scenario"),
+        (None, None) => {
+            return Err(NetError::InvalidParameter {
+                name: "scenario",
+                reason: "give --instance N or --scenario FILE".into(),
+            });
+        }
     };
     let config = if args.dynamic {
         SimConfig::dynamic_scenario()
     } else {
         SimConfig::static_scenario()
     };
-    let ports = free_ports(scenario.robots.len() + 1)?;
-    let endpoint = |p: u16| format!("tcp/127.0.0.1:{p}");
     let zenoh_json5 = match &args.zenoh_config {
         Some(p) => Some(
             std::fs::read_to_string(p).map_err(|e| NetError::InvalidParameter {
@@ -257,12 +190,6 @@ fn lead(args: &Args) -> Result<(), NetError> {
     };
     let out = std::path::absolute(&args.out).unwrap_or_else(|_| args.out.clone());
     let plan = Plan {
-        scenario_json: scenario.to_json(),
-        config,
-        algorithm: args.algorithm.clone(),
-        seed: args.seed,
-        run: args.run,
-        mission: fresh_mission(),
         clock: args
             .tick_ms
             .map_or(Clock::Lockstep, |tick_ms| Clock::FreeRunning { tick_ms }),
@@ -272,14 +199,12 @@ fn lead(args: &Args) -> Result<(), NetError> {
             .key
             .as_ref()
             .map(|k| std::path::absolute(k).unwrap_or_else(|_| k.clone())),
-        base_endpoint: endpoint(ports[0]),
-        robot_endpoints: ports[1..].iter().map(|&p| endpoint(p)).collect(),
         lease_ms: args.lease_ms,
         zenoh_json5,
         faults: args.kill.iter().chain(&args.pause).copied().collect(),
         compare_sim: args.compare_sim,
-        out,
         intruder_every_ms: args.intruder,
+        ..Plan::local(&scenario, config, &args.algorithm, args.seed, args.run, out)?
     };
     let started = std::time::Instant::now();
     let exe = std::env::current_exe().map_err(|e| NetError::Io {

@@ -427,11 +427,24 @@ impl<'a> Base<'a> {
         let failed = self.failed.iter().copied().collect();
         let key = self.keys.epoch();
         let reissued_to = self.reissued_to;
+        let world = self.station.world();
+        let completed = world
+            .task_status()
+            .iter()
+            .zip(world.tasks())
+            .filter_map(|(s, t)| match *s {
+                frta_sim::TaskStatus::Completed { robot, .. } if !world.robots()[robot].alive => {
+                    Some(TaskId(t.id))
+                }
+                _ => None,
+            })
+            .collect();
         self.last_beat = Instant::now();
         self.send_control(
             &key,
             Message::Epoch {
                 failed,
+                completed,
                 reissued_to,
             },
         )

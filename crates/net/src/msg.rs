@@ -141,6 +141,9 @@ pub enum Message {
     Epoch {
         /// The failed robots.
         failed: Vec<RobotId>,
+        /// The tasks they completed, as the base station counted them: a holder marks them
+        /// in its token before Algorithm 2 releases the rest (its token has not seen them).
+        completed: Vec<TaskId>,
         /// Whom the token was re-issued to when this epoch began (`None`: the token was not
         /// lost; a sender whose receiver failed keeps it and chooses again).
         reissued_to: Option<RobotId>,

@@ -117,6 +117,44 @@ pub struct Plan {
 }
 
 impl Plan {
+    /// A plan for a team on loopback: a fresh mission id, free ports on 127.0.0.1 for the
+    /// base station and each robot, lockstep, a 2 s lease, 200 ms acknowledgement timeout,
+    /// no key, no faults.
+    ///
+    /// # Errors
+    /// [`NetError::Io`] if no port can be had.
+    pub fn local(
+        scenario: &Scenario,
+        config: SimConfig,
+        algorithm: &str,
+        seed: u64,
+        run: u64,
+        out: PathBuf,
+    ) -> Result<Self, NetError> {
+        let ports = crate::team::free_ports(scenario.robots.len() + 1)?;
+        let endpoint = |p: &u16| format!("tcp/127.0.0.1:{p}");
+        Ok(Plan {
+            scenario_json: scenario.to_json(),
+            config,
+            algorithm: algorithm.to_owned(),
+            seed,
+            run,
+            mission: fresh_mission(),
+            clock: Clock::Lockstep,
+            ack_timeout_ms: 200,
+            drop: 0.0,
+            key_file: None,
+            base_endpoint: endpoint(&ports[0]),
+            robot_endpoints: ports[1..].iter().map(endpoint).collect(),
+            lease_ms: 2_000,
+            zenoh_json5: None,
+            faults: Vec::new(),
+            compare_sim: false,
+            out,
+            intruder_every_ms: None,
+        })
+    }
+
     /// The scenario.
     ///
     /// # Errors
@@ -265,6 +303,22 @@ impl Plan {
             reason: format!("{}: {e}", path.display()),
         })
     }
+}
+
+/// A mission id nobody else has: the clock and the process id, mixed (random per mission;
+/// what keeps missions apart on a shared network is this id, what keeps intruders out is
+/// the key).
+#[must_use]
+pub fn fresh_mission() -> MissionId {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64);
+    let a = frta_rng::splitmix64(nanos ^ (u64::from(std::process::id()) << 32));
+    let b = frta_rng::splitmix64(a ^ nanos.rotate_left(17));
+    let mut id = [0u8; 16];
+    id[..8].copy_from_slice(&a.to_le_bytes());
+    id[8..].copy_from_slice(&b.to_le_bytes());
+    MissionId(id)
 }
 
 /// Reads at most `max` bytes of `path`, refusing a longer file.

@@ -71,6 +71,8 @@ pub struct RobotNode<B: Body> {
     wander_rng: ChaCha8Rng,
     epoch: u32,
     failed: BTreeSet<RobotId>,
+    /// The tasks the failed robots completed (from the base station's epoch).
+    failed_completed: Vec<TaskId>,
     held: Option<Held>,
     /// `(epoch, seq)` of the last envelope accepted, to acknowledge its resends.
     last_accepted: Option<(u32, u64)>,
@@ -178,6 +180,7 @@ impl<B: Body> RobotNode<B> {
             wander_rng: stream(mix(OWN_WANDER_STREAM), Stream::Wander),
             epoch: 0,
             failed: BTreeSet::new(),
+            failed_completed: Vec::new(),
             held: None,
             last_accepted: None,
             pending: None,
@@ -295,8 +298,10 @@ impl<B: Body> RobotNode<B> {
             Message::End => Ok(Some(RobotEnd::MissionEnded)),
             Message::Epoch {
                 failed,
+                completed,
                 reissued_to,
             } => {
+                self.failed_completed = completed;
                 self.take_back(&failed, reissued_to)?;
                 self.on_failed(&failed)
             }
@@ -361,7 +366,7 @@ impl<B: Body> RobotNode<B> {
         }
         if let Some(held) = self.held.as_mut() {
             let all: Vec<RobotId> = self.failed.iter().copied().collect();
-            self.brain.record(held, &[], &all)?;
+            self.brain.record(held, &self.failed_completed, &all)?;
         }
         Ok(None)
     }
@@ -387,7 +392,8 @@ impl<B: Body> RobotNode<B> {
             let mut held = p.before;
             held.epoch = held.epoch.max(self.epoch);
             held.seq = held.seq.max(p.seq);
-            self.brain.record(&mut held, &[], failed)?;
+            self.brain
+                .record(&mut held, &self.failed_completed, failed)?;
             self.held = Some(held);
         }
         Ok(())
@@ -441,7 +447,8 @@ impl<B: Body> RobotNode<B> {
             draws,
         };
         let failed: Vec<RobotId> = self.failed.iter().copied().collect();
-        self.brain.record(&mut held, &[], &failed)?;
+        self.brain
+            .record(&mut held, &self.failed_completed, &failed)?;
         if !held.token.visit_done() {
             self.visit(&mut held)?;
         }

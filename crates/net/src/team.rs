@@ -258,6 +258,77 @@ fn tail(path: &PathBuf) -> String {
         .unwrap_or_default()
 }
 
+/// Runs this process in the role its arguments give, when they give one: `--role robot
+/// --plan FILE --robot ID`, `--role base --plan FILE --pids ID:PID,...` or `--role intruder
+/// --plan FILE` (what [`launch`] starts). `None` when `args` (without the program name) do
+/// not begin with `--role`, so that a program can be the launcher and its own team.
+#[must_use]
+pub fn run_role(args: &[String]) -> Option<Result<String, NetError>> {
+    if args.first().map(String::as_str) != Some("--role") {
+        return None;
+    }
+    let value = |name: &str| args.windows(2).find(|w| w[0] == name).map(|w| w[1].clone());
+    Some((|| {
+        let plan_path = value("--plan").ok_or_else(|| NetError::InvalidParameter {
+            name: "plan",
+            reason: "a role needs --plan FILE".into(),
+        })?;
+        let plan = Plan::load(Path::new(&plan_path))?;
+        match value("--role").as_deref() {
+            Some("robot") => {
+                let id = value("--robot")
+                    .and_then(|v| v.parse().ok())
+                    .ok_or_else(|| NetError::InvalidParameter {
+                        name: "robot",
+                        reason: "the robot role needs --robot ID".into(),
+                    })?;
+                let end = crate::robot::run_sim_robot(&plan, RobotId(id))?;
+                Ok(format!("robot {id}: {end:?}"))
+            }
+            Some("base") => {
+                let pids = parse_pids(&value("--pids").unwrap_or_default())?;
+                let r = crate::base::run_base(&plan, &pids)?;
+                Ok(format!(
+                    "base: {} of {} tasks completed in {} ticks",
+                    r.run.completed, r.run.tasks, r.run.ticks
+                ))
+            }
+            Some("intruder") => {
+                let every = Duration::from_millis(plan.intruder_every_ms.unwrap_or(20));
+                let attacks = crate::intruder::run_intruder(&plan, every)?;
+                Ok(format!("intruder: {attacks:?}"))
+            }
+            other => Err(NetError::InvalidParameter {
+                name: "role",
+                reason: format!("{other:?} is not base, robot or intruder"),
+            }),
+        }
+    })())
+}
+
+/// [`run_role`] as a program's start: runs the role and exits (0, 1 for a difference from
+/// the simulator, 2 for any other error) when the arguments give one; returns otherwise.
+pub fn exit_if_role() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if let Some(result) = run_role(&args) {
+        let code = match result {
+            Ok(line) => {
+                println!("{line}");
+                0
+            }
+            Err(NetError::Differs(d)) => {
+                eprintln!("team: {d}");
+                EXIT_DIFFERS
+            }
+            Err(e) => {
+                eprintln!("team: {e}");
+                2
+            }
+        };
+        std::process::exit(code);
+    }
+}
+
 /// Parses `ID:PID,ID:PID`.
 ///
 /// # Errors

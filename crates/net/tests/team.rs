@@ -1,0 +1,324 @@
+//! Teams of real processes on loopback: lockstep runs equal to the simulator's, and
+//! free-running runs under real faults (SIGKILL, SIGSTOP past the lease, dropped
+//! hand-overs, an intruder). Every run is bounded in time, sends traffic to 127.0.0.1 only,
+//! and every child process is killed (by its own pid) and reaped by the launcher's guard.
+//!
+//! This test has its own `main`: the launcher starts this same binary in the team's roles.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use frta_net::plan::{Clock, Fault, Plan, Target};
+use frta_net::report::TeamReport;
+use frta_net::team::{Outcome, launch};
+use frta_sim::{Scenario, SimConfig};
+use frta_token::{RobotId, RobotStatus};
+
+const SEED: u64 = 20_230_196;
+const LEASE_MS: u64 = 1_000;
+
+fn out(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("team")
+        .join(name)
+}
+
+fn exe() -> PathBuf {
+    std::env::current_exe().expect("the test's own path")
+}
+
+fn plan(name: &str, scenario: &Scenario, config: SimConfig) -> Plan {
+    Plan::local(scenario, config, "FRTA", SEED, 0, out(name)).expect("ports")
+}
+
+fn instance1() -> Scenario {
+    Scenario::paper_instance(1).expect("instance 1")
+}
+
+/// A lockstep run with the simulator alongside: `launch` fails with the first difference.
+fn lockstep(
+    name: &str,
+    scenario: &Scenario,
+    config: SimConfig,
+    faults: Vec<Fault>,
+) -> Result<(), String> {
+    let p = Plan {
+        compare_sim: true,
+        faults,
+        ..plan(name, scenario, config)
+    };
+    let o = launch(&p, &exe()).map_err(|e| e.to_string())?;
+    all_reaped(&o)?;
+    let r = &o.report;
+    if r.net.processes != scenario.robots.len() {
+        return Err(format!(
+            "{} robot processes, {} robots",
+            r.net.processes,
+            scenario.robots.len()
+        ));
+    }
+    once_at_most(r)?;
+    println!(
+        "    {name}: {} of {} completed, {} messages, {} failures, {} re-issues, hop p50 {:.3} ms",
+        r.run.completed,
+        r.run.tasks,
+        r.run.messages,
+        r.run.failures,
+        r.net.reissues.len(),
+        r.net.hop_latency_ms.p50
+    );
+    Ok(())
+}
+
+fn all_reaped(o: &Outcome) -> Result<(), String> {
+    // Every robot process ended by itself (the mission's end, or its declared failure);
+    // the killed ones were reaped.
+    if o.killed_at_end > 0 {
+        return Err(format!(
+            "{} robot processes had to be killed at the end",
+            o.killed_at_end
+        ));
+    }
+    Ok(())
+}
+
+fn once_at_most(r: &TeamReport) -> Result<(), String> {
+    if let Some(c) = r.completions.iter().find(|c| c.count > 1) {
+        return Err(format!("task {} completed {} times", c.task, c.count));
+    }
+    let counted = r.completions.iter().filter(|c| c.count == 1).count() as u32;
+    if counted != r.run.completed {
+        return Err(format!(
+            "{counted} completions counted, the report says {}",
+            r.run.completed
+        ));
+    }
+    Ok(())
+}
+
+/// After a fault: nothing completed twice, nothing lost (every task completed, claimed by a
+/// live robot or unallocated), the token back within the lease plus 500 ms.
+fn sound(r: &TeamReport, token_lost: bool) -> Result<(), String> {
+    once_at_most(r)?;
+    let t = &r.final_token;
+    for &task in t.tasks() {
+        let done = t.is_completed(task).map_err(|e| e.to_string())?;
+        let by = t.claimant(task).map_err(|e| e.to_string())?;
+        if let Some(robot) = by
+            && !done
+            && t.status(robot).map_err(|e| e.to_string())? == RobotStatus::Failed
+        {
+            return Err(format!("{task} is lost: claimed by failed {robot}"));
+        }
+        let counted = r
+            .completions
+            .iter()
+            .any(|c| c.task == task.0 && c.count == 1);
+        if done != counted {
+            return Err(format!(
+                "{task}: completed in the token {done}, counted {counted}"
+            ));
+        }
+    }
+    if token_lost {
+        if r.net.reissues.is_empty() {
+            return Err("the token was lost and never re-issued".into());
+        }
+        let back = r
+            .net
+            .recoveries_ms
+            .first()
+            .copied()
+            .unwrap_or(f64::INFINITY);
+        if back > (LEASE_MS + 500) as f64 {
+            return Err(format!(
+                "the token came back after {back:.0} ms (lease {LEASE_MS} ms)"
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn free(
+    name: &str,
+    faults: Vec<Fault>,
+    tweak: impl FnOnce(Plan) -> Plan,
+) -> Result<TeamReport, String> {
+    let p = tweak(Plan {
+        clock: Clock::FreeRunning { tick_ms: 10 },
+        lease_ms: LEASE_MS,
+        faults,
+        ..plan(name, &instance1(), SimConfig::static_scenario())
+    });
+    let o = launch(&p, &exe()).map_err(|e| e.to_string())?;
+    all_reaped(&o)?;
+    let r = o.report;
+    println!(
+        "    {name}: {} of {} completed, {} failures, re-issues {:?}, detections {:?}, back after {:?} ms, {} transmissions ({} resent, {} dropped), refused {:?}",
+        r.run.completed,
+        r.run.tasks,
+        r.run.failures,
+        r.net.reissues,
+        r.net.detections,
+        r.net.recoveries_ms.first(),
+        r.net.transmissions,
+        r.net.retransmissions,
+        r.net.dropped,
+        r.net.refused
+    );
+    Ok(r)
+}
+
+fn kill(target: Target, tick: u32) -> Fault {
+    Fault::Kill { target, tick }
+}
+
+/// A named test case.
+type Case = (&'static str, fn() -> Result<(), String>);
+
+fn cases() -> Vec<Case> {
+    vec![
+        ("lockstep_instance1_static_is_the_simulators_run", || {
+            lockstep("static", &instance1(), SimConfig::static_scenario(), vec![])
+        }),
+        ("lockstep_instance1_dynamic_is_the_simulators_run", || {
+            lockstep(
+                "dynamic",
+                &instance1(),
+                SimConfig::dynamic_scenario(),
+                vec![],
+            )
+        }),
+        ("lockstep_firebird_is_the_simulators_run", || {
+            let s = Scenario::firebird().map_err(|e| e.to_string())?;
+            lockstep("firebird", &s, SimConfig::static_scenario(), vec![])?;
+            let d = frta_sim::firebird::dynamic_scenario().map_err(|e| e.to_string())?;
+            lockstep("firebird-dynamic", &d, SimConfig::static_scenario(), vec![])
+        }),
+        (
+            "lockstep_kill_of_a_non_holder_is_the_simulators_run",
+            || {
+                lockstep(
+                    "kill-3",
+                    &instance1(),
+                    SimConfig::static_scenario(),
+                    vec![kill(Target::Robot(RobotId(3)), 40)],
+                )
+            },
+        ),
+        ("lockstep_kill_of_the_holder_is_the_simulators_run", || {
+            lockstep(
+                "kill-holder",
+                &instance1(),
+                SimConfig::static_scenario(),
+                vec![kill(Target::Holder, 40)],
+            )
+        }),
+        ("free_sigkill_of_a_non_holder", || {
+            let r = free(
+                "free-kill-3",
+                vec![kill(Target::Robot(RobotId(3)), 40)],
+                |p| p,
+            )?;
+            expect_failures(&r, 1)?;
+            sound(&r, false)
+        }),
+        ("free_sigkill_of_the_holder", || {
+            let r = free("free-kill-holder", vec![kill(Target::Holder, 40)], |p| p)?;
+            expect_failures(&r, 1)?;
+            sound(&r, true)
+        }),
+        ("free_sigstop_past_the_lease_then_sigcont", || {
+            let pause = Fault::Pause {
+                target: Target::Holder,
+                tick: 40,
+                ms: 3 * LEASE_MS,
+            };
+            let r = free("free-pause-holder", vec![pause], |p| p)?;
+            expect_failures(&r, 1)?;
+            let d = r.net.detections.first().map_or(f64::INFINITY, |d| d.ms);
+            if d < (LEASE_MS / 2) as f64 || d > (LEASE_MS + 500) as f64 {
+                return Err(format!(
+                    "a paused robot detected after {d:.0} ms (lease {LEASE_MS} ms)"
+                ));
+            }
+            sound(&r, true)
+        }),
+        ("free_twenty_percent_of_hand_overs_dropped", || {
+            let r = free("free-drop", vec![], |p| Plan {
+                drop: 0.2,
+                seed: SEED + 1,
+                ..p
+            })?;
+            if r.net.dropped == 0 || r.net.retransmissions < r.net.dropped {
+                return Err(format!(
+                    "{} dropped, {} resent",
+                    r.net.dropped, r.net.retransmissions
+                ));
+            }
+            sound(&r, false)
+        }),
+        ("free_intruder_forged_and_replayed_frames_refused", || {
+            let key = out("intruder-key");
+            std::fs::create_dir_all(out("")).map_err(|e| e.to_string())?;
+            std::fs::write(&key, b"the mission's own secret, 32 b..").map_err(|e| e.to_string())?;
+            let r = free("free-intruder", vec![], |p| Plan {
+                key_file: Some(key),
+                intruder_every_ms: Some(5),
+                ..p
+            })?;
+            for reason in ["tag", "replay"] {
+                if r.net.refused.get(reason).copied().unwrap_or(0) == 0 {
+                    return Err(format!(
+                        "no frame refused for {reason}: {:?}",
+                        r.net.refused
+                    ));
+                }
+            }
+            if r.run.failures != 0 || !r.net.reissues.is_empty() {
+                return Err("the intruder changed the mission".into());
+            }
+            sound(&r, false)
+        }),
+    ]
+}
+
+fn expect_failures(r: &TeamReport, n: u32) -> Result<(), String> {
+    if r.run.failures != n {
+        return Err(format!("{} failures, {n} expected", r.run.failures));
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    frta_net::team::exit_if_role();
+    let filters: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with('-'))
+        .collect();
+    let mut failed = 0;
+    let cases = cases();
+    let chosen: Vec<_> = cases
+        .iter()
+        .filter(|(name, _)| filters.is_empty() || filters.iter().any(|f| name.contains(f.as_str())))
+        .collect();
+    println!("\nrunning {} tests", chosen.len());
+    for (name, case) in chosen {
+        match case() {
+            Ok(()) => println!("test {name} ... ok"),
+            Err(e) => {
+                failed += 1;
+                println!("test {name} ... FAILED: {e}");
+            }
+        }
+    }
+    println!(
+        "\ntest result: {}. {failed} failed",
+        if failed == 0 { "ok" } else { "FAILED" }
+    );
+    if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
+}
