@@ -814,21 +814,33 @@ impl<'a> Base<'a> {
             {
                 self.refused("visit");
             }
-            for task in completed {
-                let token = self.station.world().token();
-                let holds = token.claimant(task).ok().flatten() == Some(robot)
-                    && !token.is_completed(task).unwrap_or(true);
-                if !holds {
-                    self.refused("completion");
-                    continue;
-                }
-                self.station
-                    .apply_motion(robot, &motion_of(&motion, Some(task)))?;
-                *self.counts.entry(task).or_default() += 1;
+            if self.apply_free_motion(robot, completed, &motion).is_err() {
+                self.refused("report");
+            }
+        }
+        Ok(())
+    }
+
+    /// A free-running robot's completions (counted when it holds the claim) and body.
+    fn apply_free_motion(
+        &mut self,
+        robot: RobotId,
+        completed: Vec<TaskId>,
+        motion: &WireMotion,
+    ) -> Result<(), NetError> {
+        for task in completed {
+            let token = self.station.world().token();
+            let holds = token.claimant(task).ok().flatten() == Some(robot)
+                && !token.is_completed(task).unwrap_or(true);
+            if !holds {
+                self.refused("completion");
+                continue;
             }
             self.station
-                .apply_motion(robot, &motion_of(&motion, None))?;
+                .apply_motion(robot, &motion_of(motion, Some(task)))?;
+            *self.counts.entry(task).or_default() += 1;
         }
+        self.station.apply_motion(robot, &motion_of(motion, None))?;
         Ok(())
     }
 

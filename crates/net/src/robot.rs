@@ -70,6 +70,8 @@ pub struct RobotNode<B: Body> {
     drop_rng: ChaCha8Rng,
     wander_rng: ChaCha8Rng,
     epoch: u32,
+    /// The mission's robots and tasks, in the token's order.
+    roster: (Vec<RobotId>, Vec<TaskId>),
     failed: BTreeSet<RobotId>,
     /// The tasks the failed robots completed (from the base station's epoch).
     failed_completed: Vec<TaskId>,
@@ -153,6 +155,11 @@ impl<B: Body> RobotNode<B> {
                 reason: format!("{:?} is not an allocator's name", plan.algorithm),
             })?;
         let run_seed = plan.run_seed();
+        let scenario = plan.scenario()?;
+        let roster = (
+            scenario.robots.iter().map(|r| RobotId(r.id)).collect(),
+            tasks.iter().map(|t| t.id).collect(),
+        );
         let brain = Brain::new(id, body, allocator, plan.config.cost, tasks, run_seed);
         let keys = Keys::new(plan.mission);
         let key = plan.key()?;
@@ -179,6 +186,7 @@ impl<B: Body> RobotNode<B> {
             drop_rng: stream(mix(DROP_STREAM), Stream::Comm),
             wander_rng: stream(mix(OWN_WANDER_STREAM), Stream::Wander),
             epoch: 0,
+            roster,
             failed: BTreeSet::new(),
             failed_completed: Vec::new(),
             held: None,
@@ -419,6 +427,21 @@ impl<B: Body> RobotNode<B> {
             self.refused("duplicate");
             return self.ack(env.epoch, env.seq);
         }
+        // What the frame says is checked before the acceptor moves its epoch: a token for
+        // another robot, of another team or breaking its invariants changes nothing.
+        if env.mission == self.mission {
+            if env.token.holder() != Some(self.id) {
+                self.refused("holder");
+                return Ok(());
+            }
+            if env.token.robots() != self.roster.0.as_slice()
+                || env.token.tasks() != self.roster.1.as_slice()
+                || env.token.check_invariants().is_err()
+            {
+                self.refused("token");
+                return Ok(());
+            }
+        }
         let env = match self.acceptor.accept(frame) {
             Ok(env) => env,
             Err(r) => {
@@ -426,10 +449,6 @@ impl<B: Body> RobotNode<B> {
                 return Ok(());
             }
         };
-        if env.token.holder() != Some(self.id) || env.token.check_invariants().is_err() {
-            self.refused("holder");
-            return Ok(());
-        }
         self.last_accepted = Some((env.epoch, env.seq));
         self.raise_epoch(env.epoch);
         self.ack(env.epoch, env.seq)?;
@@ -447,12 +466,23 @@ impl<B: Body> RobotNode<B> {
             draws,
         };
         let failed: Vec<RobotId> = self.failed.iter().copied().collect();
-        self.brain
-            .record(&mut held, &self.failed_completed, &failed)?;
-        if !held.token.visit_done() {
-            self.visit(&mut held)?;
+        let applied = self
+            .brain
+            .record(&mut held, &self.failed_completed, &failed)
+            .and_then(|()| {
+                if held.token.visit_done() {
+                    Ok(())
+                } else {
+                    self.visit(&mut held)
+                }
+            });
+        match applied {
+            Ok(()) => self.held = Some(held),
+            // A token of the mission's shape that its robot cannot act on: refused, the
+            // node goes on.
+            Err(NetError::Token(_) | NetError::Protocol(_)) => self.refused("token"),
+            Err(e) => return Err(e),
         }
-        self.held = Some(held);
         Ok(())
     }
 

@@ -351,7 +351,7 @@ impl<'a> Station<'a> {
     fn merged(&mut self, mut token: MissionToken) -> Result<MissionToken, SimError> {
         token.check_invariants()?;
         let w = &mut self.world;
-        if token.robots().len() != w.robots.len() || token.tasks().len() != w.tasks.len() {
+        if token.robots() != w.token.robots() || token.tasks() != w.token.tasks() {
             return Err(SimError::InvalidParameter {
                 name: "token",
                 reason: "a token of another mission (its robots or tasks differ)".into(),
