@@ -38,7 +38,23 @@ pub struct Endpoints {
 }
 
 /// The zenoh configuration of `e`: peer mode, multicast and gossip scouting off, the
-/// endpoints, the lease.
+/// endpoints (with any the given JSON5 names after them), the lease.
+///
+/// ```
+/// use frta_net::transport::{Endpoints, zenoh_config};
+/// let e = Endpoints {
+///     listen: vec!["tcp/127.0.0.1:7447".into()],
+///     connect: vec![],
+///     lease_ms: 1_000,
+///     zenoh_json5: Some(r#"{ connect: { endpoints: ["tcp/10.0.0.1:7447"] } }"#.into()),
+/// };
+/// let c = zenoh_config(&e)?;
+/// assert_eq!(c.get_json("scouting/multicast/enabled")?, "false");
+/// assert_eq!(c.get_json("connect/endpoints")?, r#"["tcp/10.0.0.1:7447"]"#);
+/// assert_eq!(c.get_json("transport/link/tx/lease")?, "1000");
+/// assert!(zenoh_config(&Endpoints { lease_ms: 5, ..e }).is_err());
+/// # Ok::<(), Box<dyn std::error::Error + Send + Sync>>(())
+/// ```
 ///
 /// # Errors
 /// [`NetError::InvalidParameter`] for a lease out of range; [`NetError::Zenoh`] for a
@@ -58,12 +74,29 @@ pub fn zenoh_config(e: &Endpoints) -> Result<zenoh::Config, NetError> {
         None => zenoh::Config::default(),
     };
     let json = |v: serde_json::Value| v.to_string();
+    // Endpoints the given configuration names (a zenoh router, say) are kept, after ours.
+    let merged = |key: &str, ours: &[String]| -> Vec<String> {
+        let mut all = ours.to_vec();
+        let theirs: Vec<String> = c
+            .get_json(key)
+            .ok()
+            .and_then(|text| serde_json::from_str::<Vec<String>>(&text).ok())
+            .unwrap_or_default();
+        for t in theirs {
+            if !all.contains(&t) {
+                all.push(t);
+            }
+        }
+        all
+    };
+    let listen = merged("listen/endpoints", &e.listen);
+    let connect = merged("connect/endpoints", &e.connect);
     let settings = [
         ("mode", json("peer".into())),
         ("scouting/multicast/enabled", json(false.into())),
         ("scouting/gossip/enabled", json(false.into())),
-        ("listen/endpoints", json(e.listen.clone().into())),
-        ("connect/endpoints", json(e.connect.clone().into())),
+        ("listen/endpoints", json(listen.into())),
+        ("connect/endpoints", json(connect.into())),
         ("connect/timeout_ms", json(CONNECT_TIMEOUT_MS.into())),
         ("connect/exit_on_failure", json(true.into())),
         ("transport/link/tx/lease", json(e.lease_ms.into())),
