@@ -214,11 +214,13 @@ impl RobotState {
         self.work_with(tasks, world, arrival, || random_heading(wander))
     }
 
-    /// [`work`](Self::work) with the new heading of an idle robot at the world's edge taken
-    /// from `heading` (called at most once, as the tick's last act), so that a robot process
-    /// can leave the draw to the owner of the wander stream and set
-    /// [`heading`](Self::heading) when the draw comes back. For an active robot (see
-    /// [`is_active`](Self::is_active)); `tasks` are the scenario's, by index.
+    /// One tick of an active robot, as the simulator steps it (it spends one unit of
+    /// resource and starts, moves towards, executes or wanders), with the new heading of an
+    /// idle robot at the world's edge taken from `heading` (called at most once, as the
+    /// tick's last act), so that a robot process can leave the draw to the owner of the
+    /// wander stream and set [`heading`](Self::heading) when the draw comes back. For an active robot (see
+    /// [`is_active`](Self::is_active)); `tasks` are the scenario's, by index. Returns the job
+    /// it completed this tick, if any.
     pub fn work_with(
         &mut self,
         tasks: &[TaskView],

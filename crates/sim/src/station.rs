@@ -6,7 +6,7 @@
 //! ledger and the base station's copy of the token, and leaves two phases to the robots: the
 //! visit (the robot that holds the token runs its allocator on its own view) and motion (each
 //! robot steps its body). What the robots report is applied in the simulator's order, so a
-//! team that computes its phases as [`RobotState`] and the allocators do computes exactly
+//! team that computes its phases as [`RobotState`](crate::RobotState) and the allocators do computes exactly
 //! [`simulate`](crate::simulate)'s run: `frta-net`'s lockstep mode is built on this.
 //!
 //! The random streams keep their draw order: failures (Eq. 8) and the idle robots' wander
