@@ -249,7 +249,8 @@ impl<'a> Base<'a> {
             .collect();
         self.resume.retain(|(_, at)| *at > now);
         for r in due {
-            self.signal(r, "CONT");
+            // Best effort: a robot that has exited meanwhile needs no SIGCONT.
+            let _ = self.signal(r, "CONT");
         }
         let ack_timeout = Duration::from_millis(self.plan.ack_timeout_ms);
         if let Some((to, _, frame, last)) = &self.reissue
@@ -401,14 +402,24 @@ impl<'a> Base<'a> {
         *self.own.refused.entry(reason.to_owned()).or_default() += 1;
     }
 
-    fn signal(&mut self, r: RobotId, sig: &str) {
-        if let Some(pid) = self.pids.get(&r) {
-            // By process id, never by name: only the team's own processes.
-            let _ = std::process::Command::new("kill")
-                .arg(format!("-{sig}"))
-                .arg(pid.to_string())
-                .status();
-        }
+    /// Sends `SIG<sig>` to robot `r`'s process, by its id (never by name: only the team's
+    /// own processes), with the system's `kill`.
+    fn signal(&mut self, r: RobotId, sig: &str) -> Result<(), NetError> {
+        let pid = *self
+            .pids
+            .get(&r)
+            .ok_or_else(|| NetError::InvalidParameter {
+                name: "pids",
+                reason: format!("no process id for {r}: faults by signal need the launcher's pids"),
+            })?;
+        // Its exit status is not looked at: a process already gone is what the signal was for.
+        std::process::Command::new("kill")
+            .arg(format!("-{sig}"))
+            .arg(pid.to_string())
+            .stderr(std::process::Stdio::null())
+            .status()
+            .map(drop)
+            .map_err(|e| NetError::io(format!("sending SIG{sig} to {r} (pid {pid}) with kill"), e))
     }
 
     fn send_control(&mut self, key: &str, message: Message) -> Result<(), NetError> {
@@ -511,7 +522,7 @@ impl<'a> Base<'a> {
                                 sim.fail_next_tick(r)?;
                             }
                         }
-                        Clock::FreeRunning { .. } => self.kill(r),
+                        Clock::FreeRunning { .. } => self.kill(r)?,
                     }
                 }
                 Fault::Pause { target, ms, .. } => {
@@ -521,7 +532,7 @@ impl<'a> Base<'a> {
                     if self.failed.contains(&r) {
                         continue;
                     }
-                    self.signal(r, "STOP");
+                    self.signal(r, "STOP")?;
                     self.signalled.insert(r, Instant::now());
                     self.fault_at.get_or_insert_with(Instant::now);
                     self.resume
@@ -532,12 +543,13 @@ impl<'a> Base<'a> {
         Ok(())
     }
 
-    fn kill(&mut self, r: RobotId) {
+    fn kill(&mut self, r: RobotId) -> Result<(), NetError> {
         if !self.lost.contains(&r) && !self.signalled.contains_key(&r) {
-            self.signal(r, "KILL");
+            self.signal(r, "KILL")?;
             self.signalled.insert(r, Instant::now());
             self.fault_at.get_or_insert_with(Instant::now);
         }
+        Ok(())
     }
 
     /// Waits until `done` holds, handling events.
@@ -622,7 +634,7 @@ impl<'a> Base<'a> {
             return Ok(());
         }
         for &r in failed {
-            self.kill(r);
+            self.kill(r)?;
             let what = format!("the loss of robot {r} at tick {t}");
             self.wait(&what, |b| b.lost.contains(&r))?;
         }
@@ -755,7 +767,7 @@ impl<'a> Base<'a> {
             let failed_now: Vec<RobotId> = start.failures.iter().map(|f| f.robot).collect();
             for &r in &failed_now {
                 // The failure model's draws (`--dynamic`) become real kills.
-                self.kill(r);
+                self.kill(r)?;
             }
             let reissued = start.failures.iter().any(|f| f.reissued_to.is_some());
             if !failed_now.is_empty() {
@@ -889,7 +901,7 @@ impl<'a> Base<'a> {
         }
         // A robot still stopped is let go, so that it can read the end and exit.
         for (r, _) in std::mem::take(&mut self.resume) {
-            self.signal(r, "CONT");
+            let _ = self.signal(r, "CONT");
         }
     }
 

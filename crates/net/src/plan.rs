@@ -338,3 +338,153 @@ pub(crate) fn read_bounded(path: &Path, max: u64, what: &str) -> Result<Vec<u8>,
     }
     Ok(bytes)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan() -> Plan {
+        let s = Scenario::paper_instance(1).expect("instance 1");
+        Plan::local(
+            &s,
+            SimConfig::static_scenario(),
+            "FRTA",
+            1,
+            0,
+            "target/plan-test".into(),
+        )
+        .expect("ports")
+    }
+
+    fn refused(p: Plan) -> String {
+        match p.validate() {
+            Err(
+                NetError::InvalidParameter { name, .. }
+                | NetError::Sim(frta_sim::SimError::InvalidParameter { name, .. }),
+            ) => name.to_owned(),
+            Err(e) => format!("{e}"),
+            Ok(_) => "accepted".into(),
+        }
+    }
+
+    #[test]
+    fn a_plan_out_of_range_is_refused_by_name() {
+        assert!(plan().validate().is_ok());
+        assert_eq!(
+            refused(Plan {
+                drop: 1.0,
+                ..plan()
+            }),
+            "drop"
+        );
+        assert_eq!(
+            refused(Plan {
+                drop: f64::NAN,
+                ..plan()
+            }),
+            "drop"
+        );
+        assert_eq!(
+            refused(Plan {
+                algorithm: "nope".into(),
+                ..plan()
+            }),
+            "algorithm"
+        );
+        assert_eq!(
+            refused(Plan {
+                ack_timeout_ms: 0,
+                ..plan()
+            }),
+            "ack_timeout_ms"
+        );
+        assert_eq!(
+            refused(Plan {
+                clock: Clock::FreeRunning { tick_ms: 0 },
+                ..plan()
+            }),
+            "tick_ms"
+        );
+        let mut p = plan();
+        p.robot_endpoints.pop();
+        assert_eq!(refused(p), "robot_endpoints");
+        let ghost = Fault::Kill {
+            target: Target::Robot(RobotId(99)),
+            tick: 3,
+        };
+        assert_eq!(
+            refused(Plan {
+                faults: vec![ghost],
+                ..plan()
+            }),
+            "fault"
+        );
+        let radio = SimConfig {
+            comm: frta_sim::Comm {
+                loss: 0.5,
+                ..frta_sim::Comm::default()
+            },
+            ..SimConfig::default()
+        };
+        assert_eq!(
+            refused(Plan {
+                config: radio,
+                ..plan()
+            }),
+            "comm"
+        );
+        assert!(plan().robot_endpoints(6).is_err());
+        assert_eq!(plan().robot_endpoints(2).expect("robot 2").connect.len(), 3);
+    }
+
+    #[test]
+    fn keys_and_plans_round_trip_through_files() {
+        let dir = std::env::temp_dir().join(format!("frta-plan-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("a directory");
+        let short = dir.join("short.key");
+        std::fs::write(&short, b"too short").expect("written");
+        assert!(matches!(
+            Plan {
+                key_file: Some(short),
+                ..plan()
+            }
+            .key(),
+            Err(NetError::Wire(_))
+        ));
+        let long = dir.join("long.key");
+        std::fs::write(&long, vec![7u8; (MAX_KEY_FILE_BYTES + 1) as usize]).expect("written");
+        assert!(matches!(
+            Plan {
+                key_file: Some(long),
+                ..plan()
+            }
+            .key(),
+            Err(NetError::InvalidParameter { .. })
+        ));
+        assert!(matches!(
+            Plan {
+                key_file: Some(dir.join("absent")),
+                ..plan()
+            }
+            .key(),
+            Err(NetError::Io { .. })
+        ));
+        let p = plan();
+        let path = dir.join("plan.json");
+        p.save(&path).expect("saved");
+        assert_eq!(Plan::load(&path).expect("loaded"), p);
+        std::fs::write(&path, b"{ not a plan").expect("written");
+        assert!(Plan::load(&path).is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn pids_parse_or_are_refused() {
+        let pids = crate::team::parse_pids("0:10,3:42").expect("parses");
+        assert_eq!(pids.get(&RobotId(3)), Some(&42));
+        assert!(crate::team::parse_pids("").expect("empty").is_empty());
+        for bad in ["3", "a:1", "1:b", "1:2:3"] {
+            assert!(crate::team::parse_pids(bad).is_err(), "{bad}");
+        }
+    }
+}
