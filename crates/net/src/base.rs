@@ -577,39 +577,8 @@ impl<'a> Base<'a> {
         let mut completed_before: Vec<TaskId> = Vec::new();
         loop {
             let t = self.station.world().tick() + 1;
-            self.inject(t)?;
-            let start = self.station.begin_tick()?;
-            let failed_now: Vec<RobotId> = start.failures.iter().map(|f| f.robot).collect();
-            let reissued = start.failures.iter().any(|f| f.reissued_to.is_some());
-            if !failed_now.is_empty() {
-                self.reissued_to = self.station.world().token().holder().filter(|_| reissued);
-            }
-            self.fail_processes(&failed_now, t)?;
-            if reissued {
-                self.reissues.push(Reissue {
-                    tick: t,
-                    epoch: self.epoch,
-                });
-            }
-            if start.issued || reissued {
-                self.send_token()?;
-            }
-            let action = match start.action {
-                Action::None => Act::None,
-                Action::Visit(r) => Act::Visit(r),
-                Action::HandOver(r) => Act::HandOver(r),
-            };
-            let tick_key = self.keys.tick();
-            self.send_control(
-                &tick_key,
-                Message::Tick {
-                    tick: t,
-                    completed: std::mem::take(&mut completed_before),
-                    failed: failed_now,
-                    headings: std::mem::take(&mut headings),
-                    action,
-                },
-            )?;
+            let completed = std::mem::take(&mut completed_before);
+            let action = self.start_tick(t, completed, std::mem::take(&mut headings))?;
             self.visit_phase(action, t)?;
             completed_before = self.motion_phase(t)?;
             let wants: Vec<RobotId> = ids
@@ -625,6 +594,51 @@ impl<'a> Base<'a> {
                 return Ok(());
             }
         }
+    }
+
+    /// Lockstep: the faults of tick `t`, its failures (processes killed, the epoch raised),
+    /// the token issued or re-issued, and the tick announced with what the holder must
+    /// know. Returns the token's action.
+    fn start_tick(
+        &mut self,
+        t: u32,
+        completed: Vec<TaskId>,
+        headings: Vec<(RobotId, f64)>,
+    ) -> Result<Act, NetError> {
+        self.inject(t)?;
+        let start = self.station.begin_tick()?;
+        let failed: Vec<RobotId> = start.failures.iter().map(|f| f.robot).collect();
+        let reissued = start.failures.iter().any(|f| f.reissued_to.is_some());
+        if !failed.is_empty() {
+            self.reissued_to = self.station.world().token().holder().filter(|_| reissued);
+        }
+        self.fail_processes(&failed, t)?;
+        if reissued {
+            self.reissues.push(Reissue {
+                tick: t,
+                epoch: self.epoch,
+            });
+        }
+        if start.issued || reissued {
+            self.send_token()?;
+        }
+        let action = match start.action {
+            Action::None => Act::None,
+            Action::Visit(r) => Act::Visit(r),
+            Action::HandOver(r) => Act::HandOver(r),
+        };
+        let tick_key = self.keys.tick();
+        self.send_control(
+            &tick_key,
+            Message::Tick {
+                tick: t,
+                completed,
+                failed,
+                headings,
+                action,
+            },
+        )?;
+        Ok(action)
     }
 
     /// The robots Algorithm 2 just failed: each process killed (if it runs) and its loss

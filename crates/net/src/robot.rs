@@ -319,43 +319,56 @@ impl<B: Body> RobotNode<B> {
                 failed,
                 headings,
                 action,
-            } => {
-                self.tick = tick;
-                if let Some(&(_, h)) = headings.iter().find(|(r, _)| *r == self.id) {
-                    self.brain.body().set_heading(h);
-                }
-                if let Some(end) = self.on_failed(&failed)? {
-                    return Ok(Some(end));
-                }
-                if let Some(held) = self.held.as_mut() {
-                    self.brain.record(held, &completed, &failed)?;
-                }
-                if action == Act::HandOver(self.id) {
-                    self.hand_over()?;
-                }
-                Ok(None)
-            }
-            Message::Move { tick } => {
-                self.tick = tick;
-                let step = self.brain.body().step(&mut || None);
-                let mut motion = self.brain.body().motion();
-                motion.worked = step.worked;
-                motion.completed = step.completed;
-                motion.wants_heading = step.wants_heading;
-                let stats = self.take_stats();
-                self.send_control(
-                    &self.keys.tick_done(self.id),
-                    Message::Moved {
-                        robot: self.id,
-                        tick,
-                        motion,
-                        stats,
-                    },
-                )?;
-                Ok(None)
-            }
+            } => self.on_tick(tick, &completed, &failed, &headings, action),
+            Message::Move { tick } => self.on_move(tick).map(|()| None),
             _ => Ok(None),
         }
+    }
+
+    /// Lockstep: tick `tick` begins: the heading drawn for this robot, the failures and the
+    /// last tick's completions applied to the token it holds, the hand-over if it is told to.
+    fn on_tick(
+        &mut self,
+        tick: u32,
+        completed: &[TaskId],
+        failed: &[RobotId],
+        headings: &[(RobotId, f64)],
+        action: Act,
+    ) -> Result<Option<RobotEnd>, NetError> {
+        self.tick = tick;
+        if let Some(&(_, h)) = headings.iter().find(|(r, _)| *r == self.id) {
+            self.brain.body().set_heading(h);
+        }
+        if let Some(end) = self.on_failed(failed)? {
+            return Ok(Some(end));
+        }
+        if let Some(held) = self.held.as_mut() {
+            self.brain.record(held, completed, failed)?;
+        }
+        if action == Act::HandOver(self.id) {
+            self.hand_over()?;
+        }
+        Ok(None)
+    }
+
+    /// Lockstep: the body steps (a wander heading left to the base station) and reports.
+    fn on_move(&mut self, tick: u32) -> Result<(), NetError> {
+        self.tick = tick;
+        let step = self.brain.body().step(&mut || None);
+        let mut motion = self.brain.body().motion();
+        motion.worked = step.worked;
+        motion.completed = step.completed;
+        motion.wants_heading = step.wants_heading;
+        let stats = self.take_stats();
+        self.send_control(
+            &self.keys.tick_done(self.id),
+            Message::Moved {
+                robot: self.id,
+                tick,
+                motion,
+                stats,
+            },
+        )
     }
 
     /// The failed set grows: stop if this robot is in it; forget a hand-over to a failed
