@@ -6,7 +6,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::time::{Duration, Instant};
 
-use frta_sim::station::{Action, Claim, Draws as SimDraws, Motion, Station};
+use frta_sim::station::{Action, Motion, Station};
 use frta_sim::{Scenario, World};
 use frta_token::wire::{Envelope, Key, MissionId, Refusal, Sender, decode, encode};
 use frta_token::{RobotId, TaskId};
@@ -381,14 +381,9 @@ impl<'a> Base<'a> {
         if newer
             && !self.failed.contains(&to)
             && matches!(self.plan.clock, Clock::FreeRunning { .. })
+            && self.station.observe_token(env.token, env.draws).is_ok()
         {
-            let draws = SimDraws {
-                token: env.draws.token,
-                allocation: env.draws.allocation,
-            };
-            if self.station.observe_token(env.token, draws).is_ok() {
-                self.copy_at = (env.epoch, env.seq);
-            }
+            self.copy_at = (env.epoch, env.seq);
         }
         Ok(())
     }
@@ -475,10 +470,7 @@ impl<'a> Base<'a> {
             seq: self.seq,
             sender: Sender::BaseStation,
             token,
-            draws: frta_token::wire::Draws {
-                token: d.token,
-                allocation: d.allocation,
-            },
+            draws: d,
         };
         let frame = encode(&env, self.key.as_ref())?;
         self.copy_at = (self.epoch, self.seq);
@@ -676,24 +668,13 @@ impl<'a> Base<'a> {
         self.reissue = None;
         let env = decode(&visit.frame, self.key.as_ref())?;
         self.copy_at = (env.epoch, env.seq);
-        let claims: Vec<Claim> = visit
-            .claims
-            .iter()
-            .map(|c| Claim {
-                task: c.task,
-                capability: c.capability,
-                cost: c.cost,
-            })
-            .collect();
-        let draws = SimDraws {
-            token: env.draws.token,
-            allocation: env.draws.allocation,
-        };
+        let claims = &visit.claims;
+        let draws = env.draws;
         self.station.apply_visit(
             robot,
             env.token,
             draws,
-            &claims,
+            claims,
             visit.evaluations,
             u128::from(visit.runtime_ns),
         )?;
@@ -875,19 +856,8 @@ impl<'a> Base<'a> {
         if env.mission != self.mission || env.sender != Sender::Robot(robot) {
             return Err(NetError::Protocol("a visit in another's name".into()));
         }
-        let claims: Vec<Claim> = v
-            .claims
-            .iter()
-            .map(|c| Claim {
-                task: c.task,
-                capability: c.capability,
-                cost: c.cost,
-            })
-            .collect();
-        let draws = SimDraws {
-            token: env.draws.token,
-            allocation: env.draws.allocation,
-        };
+        let claims = &v.claims;
+        let draws = env.draws;
         let at = (env.epoch, env.seq);
         let keep = (at < self.copy_at)
             .then(|| (self.station.world().token().clone(), self.station.draws()));
@@ -895,7 +865,7 @@ impl<'a> Base<'a> {
             robot,
             env.token,
             draws,
-            &claims,
+            claims,
             v.evaluations,
             u128::from(v.runtime_ns),
         )?;

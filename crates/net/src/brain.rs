@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::NetError;
 use crate::body::Body;
-use crate::msg::WireClaim;
+use crate::msg::Claim;
 
 /// The token a robot holds, with where its envelope stands.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,7 +33,7 @@ pub struct Held {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Visit {
     /// The claims, in execution order.
-    pub claims: Vec<WireClaim>,
+    pub claims: Vec<Claim>,
     /// Allocator evaluations.
     pub evaluations: u64,
     /// Wall time inside the allocator, ns.
@@ -149,7 +149,7 @@ impl<B: Body> Brain<B> {
                 capability: pick.capability,
                 cost: pick.cost,
             });
-            claims.push(WireClaim {
+            claims.push(Claim {
                 task: pick.task,
                 capability: pick.capability,
                 cost: pick.cost,

@@ -57,8 +57,7 @@
 //! );
 //! let allocator = Box::new(frta_alloc::Frta::new());
 //! let mut brain = Brain::new(first, body, allocator, config.cost, tasks, 7);
-//! let d = station.draws();
-//! let draws = frta_token::wire::Draws { token: d.token, allocation: d.allocation };
+//! let draws = station.draws(); // the streams' positions travel with the token
 //! let mut held = Held { token: station.world().token().clone(), epoch: 0, seq: 1, draws };
 //! let visit = brain.visit(&mut held)?;
 //! assert!(!visit.claims.is_empty());

@@ -3,6 +3,7 @@
 
 use std::collections::BTreeMap;
 
+pub use frta_sim::station::Claim;
 use frta_token::wire::{Key, MissionId, WireError, open, seal};
 use frta_token::{RobotId, TaskId};
 use serde::{Deserialize, Serialize};
@@ -51,17 +52,6 @@ pub enum Act {
     HandOver(RobotId),
 }
 
-/// A robot's claim in a visit.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct WireClaim {
-    /// The task.
-    pub task: TaskId,
-    /// Its reward.
-    pub capability: f64,
-    /// The resource committed.
-    pub cost: u32,
-}
-
 /// A robot's body after a tick.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct WireMotion {
@@ -105,7 +95,7 @@ pub struct VisitReport {
     /// received).
     pub frame: Vec<u8>,
     /// The claims.
-    pub claims: Vec<WireClaim>,
+    pub claims: Vec<Claim>,
     /// Allocator evaluations of the visit.
     pub evaluations: u64,
     /// Wall time inside the allocator, ns.

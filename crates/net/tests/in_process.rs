@@ -6,9 +6,8 @@ use std::sync::Arc;
 use frta_alloc::TaskView;
 use frta_net::body::{Body, SimBody};
 use frta_net::brain::{Brain, Held};
-use frta_sim::station::{Action, Claim, Motion, Station};
+use frta_sim::station::{Action, Motion, Station};
 use frta_sim::{NoObserver, RunReport, Scenario, SimConfig, simulate};
-use frta_token::wire::Draws;
 
 fn lockstep(scenario: &Scenario, alg: &str, config: &SimConfig, seed: u64) -> RunReport {
     let allocator = frta_alloc::by_name(alg).expect("named");
@@ -65,10 +64,7 @@ fn lockstep(scenario: &Scenario, alg: &str, config: &SimConfig, seed: u64) -> Ru
                 token: station.world().token().clone(),
                 epoch: 0,
                 seq: 0,
-                draws: Draws {
-                    token: d.token,
-                    allocation: d.allocation,
-                },
+                draws: d,
             });
         }
         let visitor = match start.action {
@@ -83,21 +79,15 @@ fn lockstep(scenario: &Scenario, alg: &str, config: &SimConfig, seed: u64) -> Ru
             let h = held.as_mut().expect("a holder");
             assert_eq!(h.token.holder(), Some(v));
             let visit = brains[index(v)].visit(h).expect("visit");
-            let claims: Vec<Claim> = visit
-                .claims
-                .iter()
-                .map(|c| Claim {
-                    task: c.task,
-                    capability: c.capability,
-                    cost: c.cost,
-                })
-                .collect();
-            let draws = frta_sim::station::Draws {
-                token: h.draws.token,
-                allocation: h.draws.allocation,
-            };
             station
-                .apply_visit(v, h.token.clone(), draws, &claims, visit.evaluations, 0)
+                .apply_visit(
+                    v,
+                    h.token.clone(),
+                    h.draws,
+                    &visit.claims,
+                    visit.evaluations,
+                    0,
+                )
                 .expect("apply visit");
         }
         completed_before.clear();

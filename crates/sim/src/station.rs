@@ -21,29 +21,20 @@ use rand_chacha::ChaCha8Rng;
 use crate::observer::Observer;
 use crate::{Job, PartialWork, Release, Reward, Scenario, SimConfig, SimError, World};
 
-/// The word positions of the two streams that travel with the token.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Draws {
-    /// The token stream (hand-overs, issues and re-issues).
-    pub token: u128,
-    /// The allocation stream (the allocators' shuffles and accept draws).
-    pub allocation: u128,
+pub use frta_token::Draws;
+
+/// Seeks `token` and `allocation` to the positions of `draws`.
+pub fn seek(draws: &Draws, token: &mut ChaCha8Rng, allocation: &mut ChaCha8Rng) {
+    token.set_word_pos(draws.token);
+    allocation.set_word_pos(draws.allocation);
 }
 
-impl Draws {
-    /// Seeks `token` and `allocation` to these positions.
-    pub fn seek(&self, token: &mut ChaCha8Rng, allocation: &mut ChaCha8Rng) {
-        token.set_word_pos(self.token);
-        allocation.set_word_pos(self.allocation);
-    }
-
-    /// The positions `token` and `allocation` are at.
-    #[must_use]
-    pub fn of(token: &ChaCha8Rng, allocation: &ChaCha8Rng) -> Self {
-        Draws {
-            token: token.get_word_pos(),
-            allocation: allocation.get_word_pos(),
-        }
+/// The positions `token` and `allocation` are at.
+#[must_use]
+pub fn draws_of(token: &ChaCha8Rng, allocation: &ChaCha8Rng) -> Draws {
+    Draws {
+        token: token.get_word_pos(),
+        allocation: allocation.get_word_pos(),
     }
 }
 
@@ -84,7 +75,7 @@ pub struct TickStart {
 }
 
 /// A robot's claim in a visit: the task, and its reward and committed cost.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Claim {
     /// The task.
     pub task: TaskId,
@@ -239,7 +230,7 @@ impl<'a> Station<'a> {
     #[must_use]
     pub fn draws(&self) -> Draws {
         let s = &self.world.streams;
-        Draws::of(&s.token, &s.allocation)
+        draws_of(&s.token, &s.allocation)
     }
 
     /// Fails robot `id` at the start of the next tick ([`World::fail_next_tick`]).
@@ -324,7 +315,7 @@ impl<'a> Station<'a> {
         }
         w.token = token;
         w.visit.stale = true;
-        draws.seek(&mut w.streams.token, &mut w.streams.allocation);
+        seek(&draws, &mut w.streams.token, &mut w.streams.allocation);
         self.evaluations += evaluations;
         self.runtime_ns += runtime_ns;
         Ok(())
@@ -341,7 +332,7 @@ impl<'a> Station<'a> {
         let w = &mut self.world;
         w.token = token;
         w.visit.stale = true;
-        draws.seek(&mut w.streams.token, &mut w.streams.allocation);
+        seek(&draws, &mut w.streams.token, &mut w.streams.allocation);
         Ok(())
     }
 

@@ -55,3 +55,16 @@ impl fmt::Display for RobotStatus {
         })
     }
 }
+
+/// The word positions of the two seeded streams that travel with the token (ChaCha's
+/// `get_word_pos`), so that whoever holds it draws what one simulator would: the token stream
+/// (the next holder, re-issues) and the allocation stream (the allocators' shuffles and
+/// accept draws).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Draws {
+    /// The token stream's position.
+    pub token: u128,
+    /// The allocation stream's position.
+    pub allocation: u128,
+}

@@ -13,7 +13,7 @@ mod token;
 pub mod wire;
 
 pub use error::TokenError;
-pub use ids::{RobotId, RobotStatus, TaskId};
+pub use ids::{Draws, RobotId, RobotStatus, TaskId};
 pub use rand_core;
 pub use set::{MAX_TOKENS, TokenSet};
 pub use token::{FailureReport, MissionToken, NextHolderPolicy, SmallestId, UniformRandom};

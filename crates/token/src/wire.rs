@@ -39,6 +39,7 @@ use serde::{Deserialize, Serialize};
 use sha2::Sha256;
 use thiserror::Error;
 
+pub use crate::Draws;
 use crate::{MissionToken, RobotId};
 
 /// The envelope format's version, the frame's bytes 2 and 3.
@@ -74,16 +75,6 @@ impl MissionId {
         rng.fill_bytes(&mut id);
         MissionId(id)
     }
-}
-
-/// The word positions of the two seeded streams that travel with the token (ChaCha's
-/// `get_word_pos`).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub struct Draws {
-    /// The token stream (the next holder, re-issues).
-    pub token: u128,
-    /// The allocation stream (the allocators' shuffles and accept draws).
-    pub allocation: u128,
 }
 
 /// Who sent a frame.
