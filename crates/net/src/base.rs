@@ -576,7 +576,7 @@ impl<'a> Base<'a> {
             let wants: Vec<RobotId> = ids
                 .iter()
                 .copied()
-                .filter(|r| self.moved.get(r).is_some_and(|m| m.wants_heading))
+                .filter(|r| self.moved.get(r).is_some_and(|m| m.motion.wants_heading))
                 .collect();
             self.moved.clear();
             let (done, hs) = self.station.end_tick(&wants)?;
@@ -599,21 +599,7 @@ impl<'a> Base<'a> {
     ) -> Result<Act, NetError> {
         self.inject(t)?;
         let start = self.station.begin_tick()?;
-        let failed: Vec<RobotId> = start.failures.iter().map(|f| f.robot).collect();
-        let reissued = start.failures.iter().any(|f| f.reissued_to.is_some());
-        if !failed.is_empty() {
-            self.reissued_to = self.station.world().token().holder().filter(|_| reissued);
-        }
-        self.fail_processes(&failed, t)?;
-        if reissued {
-            self.reissues.push(Reissue {
-                tick: t,
-                epoch: self.epoch,
-            });
-        }
-        if start.issued || reissued {
-            self.send_token()?;
-        }
+        let failed = self.after_failures(t, &start, true)?;
         let action = match start.action {
             Action::None => Act::None,
             Action::Visit(r) => Act::Visit(r),
@@ -633,20 +619,41 @@ impl<'a> Base<'a> {
         Ok(action)
     }
 
-    /// The robots Algorithm 2 just failed: each process killed (if it runs) and its loss
-    /// seen, the epoch raised and announced.
-    fn fail_processes(&mut self, failed: &[RobotId], t: u32) -> Result<(), NetError> {
-        if failed.is_empty() {
-            return Ok(());
-        }
-        for &r in failed {
+    /// What a tick's start did, carried out on the network: each robot Algorithm 2 failed
+    /// is killed if its process runs (the failure model's draws and the plan's kills become
+    /// real signals) and, in lockstep (`wait_for_loss`), seen gone; the epoch raised and
+    /// announced; the token sent when it was issued or re-issued. Returns the failed robots.
+    fn after_failures(
+        &mut self,
+        t: u32,
+        start: &frta_sim::station::TickStart,
+        wait_for_loss: bool,
+    ) -> Result<Vec<RobotId>, NetError> {
+        let failed: Vec<RobotId> = start.failures.iter().map(|f| f.robot).collect();
+        let reissued = start.failures.iter().any(|f| f.reissued_to.is_some());
+        for &r in &failed {
             self.kill(r)?;
-            let what = format!("the loss of robot {r} at tick {t}");
-            self.wait(&what, |b| b.lost.contains(&r))?;
+            if wait_for_loss {
+                let what = format!("the loss of robot {r} at tick {t}");
+                self.wait(&what, |b| b.lost.contains(&r))?;
+            }
         }
-        self.failed.extend(failed.iter().copied());
-        self.epoch += 1;
-        self.announce_epoch()
+        if !failed.is_empty() {
+            self.reissued_to = self.station.world().token().holder().filter(|_| reissued);
+            self.failed.extend(failed.iter().copied());
+            self.epoch += 1;
+            self.announce_epoch()?;
+        }
+        if reissued {
+            self.reissues.push(Reissue {
+                tick: t,
+                epoch: self.epoch,
+            });
+        }
+        if start.issued || reissued {
+            self.send_token()?;
+        }
+        Ok(failed)
     }
 
     fn visit_phase(&mut self, action: Act, t: u32) -> Result<(), NetError> {
@@ -705,8 +712,8 @@ impl<'a> Base<'a> {
             if !m.worked {
                 continue;
             }
-            self.station.apply_motion(r, &motion_of(&m, m.completed))?;
-            if let Some(task) = m.completed {
+            self.station.apply_motion(r, &m.motion)?;
+            if let Some(task) = m.motion.completed {
                 *self.counts.entry(task).or_default() += 1;
                 completed.push(task);
             }
@@ -759,27 +766,7 @@ impl<'a> Base<'a> {
                 self.station.fail_next_tick(r)?;
             }
             let start = self.station.begin_tick()?;
-            let failed_now: Vec<RobotId> = start.failures.iter().map(|f| f.robot).collect();
-            for &r in &failed_now {
-                // The failure model's draws (`--dynamic`) become real kills.
-                self.kill(r)?;
-            }
-            let reissued = start.failures.iter().any(|f| f.reissued_to.is_some());
-            if !failed_now.is_empty() {
-                self.reissued_to = self.station.world().token().holder().filter(|_| reissued);
-                self.failed.extend(failed_now.iter().copied());
-                self.epoch += 1;
-                self.announce_epoch()?;
-            }
-            if reissued {
-                self.reissues.push(Reissue {
-                    tick: t,
-                    epoch: self.epoch,
-                });
-            }
-            if start.issued || reissued {
-                self.send_token()?;
-            }
+            self.after_failures(t, &start, false)?;
             next += tick;
             while Instant::now() < next {
                 self.pump(
@@ -929,12 +916,7 @@ impl<'a> Base<'a> {
 
 fn motion_of(m: &WireMotion, completed: Option<TaskId>) -> Motion {
     Motion {
-        x: m.x,
-        y: m.y,
-        resource: m.resource,
-        travelled: m.travelled,
-        idle_ticks: m.idle_ticks,
         completed,
-        wants_heading: m.wants_heading,
+        ..m.motion
     }
 }

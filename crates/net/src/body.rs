@@ -7,7 +7,7 @@ use frta_alloc::{RobotView, TaskView};
 use frta_sim::{Arrival, Job, RobotState, WorldSize};
 use frta_token::TaskId;
 
-use crate::msg::WireMotion;
+use crate::msg::Motion;
 
 /// What one tick (one control period) of a body did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -45,8 +45,8 @@ pub trait Body {
     /// Sets the wander heading (degrees, 0 = +y, clockwise) the base station drew.
     fn set_heading(&mut self, heading: f64);
 
-    /// Position, resource and odometry, for reports.
-    fn motion(&self) -> WireMotion;
+    /// Position, resource and odometry, for reports (no completion, no heading wanted).
+    fn motion(&self) -> Motion;
 
     /// Stops: the robot has been declared failed (or the mission ended); it plans nothing
     /// more.
@@ -121,9 +121,8 @@ impl Body for SimBody {
         self.state.heading = heading;
     }
 
-    fn motion(&self) -> WireMotion {
-        WireMotion {
-            worked: false,
+    fn motion(&self) -> Motion {
+        Motion {
             x: self.state.position.x,
             y: self.state.position.y,
             resource: self.state.resource,

@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-pub use frta_sim::station::Claim;
+pub use frta_sim::station::{Claim, Motion};
 use frta_token::wire::{Key, MissionId, WireError, open, seal};
 use frta_token::{RobotId, TaskId};
 use serde::{Deserialize, Serialize};
@@ -52,25 +52,13 @@ pub enum Act {
     HandOver(RobotId),
 }
 
-/// A robot's body after a tick.
+/// A robot's body after a tick, and whether it worked in it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct WireMotion {
     /// Whether it worked this tick (alive with resource left).
     pub worked: bool,
-    /// Position.
-    pub x: f64,
-    /// Position.
-    pub y: f64,
-    /// Resource left.
-    pub resource: u32,
-    /// Pixels travelled.
-    pub travelled: f64,
-    /// Ticks idle.
-    pub idle_ticks: u64,
-    /// The task completed this tick.
-    pub completed: Option<TaskId>,
-    /// Whether it needs a wander heading.
-    pub wants_heading: bool,
+    /// Position, resource, odometry, the completion, the need of a heading.
+    pub motion: Motion,
 }
 
 /// A node's counts, cumulative since it started.

@@ -15,7 +15,7 @@ use crate::NetError;
 use crate::body::{Body, SimBody};
 use crate::brain::{Brain, Held};
 use crate::keys::Keys;
-use crate::msg::{Act, Control, Message, NodeStats, VisitReport, WireMotion};
+use crate::msg::{Act, Control, Message, Motion, NodeStats, VisitReport, WireMotion};
 use crate::plan::{Clock, Plan};
 use crate::transport::{Event, Link};
 
@@ -200,13 +200,15 @@ impl<B: Body> RobotNode<B> {
             visit: None,
             last_motion: WireMotion {
                 worked: false,
-                x: 0.0,
-                y: 0.0,
-                resource: 0,
-                travelled: 0.0,
-                idle_ticks: 0,
-                completed: None,
-                wants_heading: false,
+                motion: Motion {
+                    x: 0.0,
+                    y: 0.0,
+                    resource: 0,
+                    travelled: 0.0,
+                    idle_ticks: 0,
+                    completed: None,
+                    wants_heading: false,
+                },
             },
             heard_base: Instant::now(),
             silence: Duration::from_millis(BASE_SILENCE_MS + plan.lease_ms),
@@ -355,10 +357,14 @@ impl<B: Body> RobotNode<B> {
     fn on_move(&mut self, tick: u32) -> Result<(), NetError> {
         self.tick = tick;
         let step = self.brain.body().step(&mut || None);
-        let mut motion = self.brain.body().motion();
-        motion.worked = step.worked;
-        motion.completed = step.completed;
-        motion.wants_heading = step.wants_heading;
+        let motion = WireMotion {
+            worked: step.worked,
+            motion: Motion {
+                completed: step.completed,
+                wants_heading: step.wants_heading,
+                ..self.brain.body().motion()
+            },
+        };
         let stats = self.take_stats();
         self.send_control(
             &self.keys.tick_done(self.id),
@@ -629,9 +635,13 @@ impl<B: Body> RobotNode<B> {
             .brain
             .body()
             .step(&mut || Some(frta_sim::random_heading(rng)));
-        let mut motion = self.brain.body().motion();
-        motion.worked = step.worked;
-        motion.completed = step.completed;
+        let motion = WireMotion {
+            worked: step.worked,
+            motion: Motion {
+                completed: step.completed,
+                ..self.brain.body().motion()
+            },
+        };
         self.completed.extend(step.completed);
         let changed = motion != self.last_motion;
         self.last_motion = motion;

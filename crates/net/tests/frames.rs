@@ -2,7 +2,7 @@
 //! frames are refused; a token envelope is never read as a control message nor the other
 //! way round.
 
-use frta_net::msg::{Act, Control, Message, NodeStats, WireMotion};
+use frta_net::msg::{Act, Control, Message, Motion, NodeStats, WireMotion};
 use frta_token::wire::{Envelope, Key, MissionId, Sender, decode, encode};
 use frta_token::{MissionToken, RobotId, TaskId};
 use proptest::prelude::*;
@@ -15,13 +15,15 @@ fn controls(tick: u32, seq: u64) -> Vec<Control> {
     let m = MissionId([9; 16]);
     let motion = WireMotion {
         worked: true,
-        x: 1.5,
-        y: -2.0,
-        resource: 7,
-        travelled: 3.25,
-        idle_ticks: 2,
-        completed: Some(TaskId(4)),
-        wants_heading: true,
+        motion: Motion {
+            x: 1.5,
+            y: -2.0,
+            resource: 7,
+            travelled: 3.25,
+            idle_ticks: 2,
+            completed: Some(TaskId(4)),
+            wants_heading: true,
+        },
     };
     [
         Message::Tick {

@@ -97,15 +97,10 @@ fn lockstep(scenario: &Scenario, alg: &str, config: &SimConfig, seed: u64) -> Ru
             if !step.worked {
                 continue;
             }
-            let m = b.body().motion();
             let motion = Motion {
-                x: m.x,
-                y: m.y,
-                resource: m.resource,
-                travelled: m.travelled,
-                idle_ticks: m.idle_ticks,
                 completed: step.completed,
                 wants_heading: step.wants_heading,
+                ..b.body().motion()
             };
             station.apply_motion(b.id(), &motion).expect("motion");
             completed_before.extend(step.completed);

@@ -86,7 +86,7 @@ pub struct Claim {
 }
 
 /// What a robot's body did in one tick, as it reports it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Motion {
     /// Where it is.
     pub x: f64,
