@@ -579,6 +579,7 @@ impl<'a> Base<'a> {
                 .filter(|r| self.moved.get(r).is_some_and(|m| m.motion.wants_heading))
                 .collect();
             self.moved.clear();
+            self.fail_the_lost()?;
             let (done, hs) = self.station.end_tick(&wants)?;
             headings = hs;
             self.compare(t)?;
@@ -657,17 +658,19 @@ impl<'a> Base<'a> {
     }
 
     fn visit_phase(&mut self, action: Act, t: u32) -> Result<(), NetError> {
-        let expect = match action {
+        let (expect, from) = match action {
             Act::None => return Ok(()),
-            Act::Visit(r) => Some(r),
-            Act::HandOver(_) => None,
+            Act::Visit(r) => (Some(r), r),
+            Act::HandOver(h) => (None, h),
         };
         // After a hand-over the receiver visits: any robot, the holder itself included
-        // when a new round has just begun.
+        // when a new round has just begun. A visitor (or holder) lost meanwhile ends the
+        // wait: its failure is applied at the next tick's start, the token re-issued then.
         self.wait(&format!("the visit of tick {t}"), |b| {
-            b.visited
-                .as_ref()
-                .is_some_and(|(r, _)| expect.is_none_or(|e| e == *r))
+            b.lost.contains(&from)
+                || b.visited
+                    .as_ref()
+                    .is_some_and(|(r, _)| expect.is_none_or(|e| e == *r))
         })?;
         let Some((robot, visit)) = self.visited.take() else {
             return Ok(());
@@ -702,7 +705,9 @@ impl<'a> Base<'a> {
             .map(|r| r.id)
             .collect();
         self.wait(&format!("the motion of tick {t}"), |b| {
-            alive.iter().all(|r| b.moved.contains_key(r))
+            alive
+                .iter()
+                .all(|r| b.moved.contains_key(r) || b.lost.contains(r))
         })?;
         let mut completed = Vec::new();
         for r in alive {
@@ -719,6 +724,24 @@ impl<'a> Base<'a> {
             }
         }
         Ok(completed)
+    }
+
+    /// Lockstep: robots lost without a planned failure (paused past their lease, cut off)
+    /// fail at the next tick's start, here and in the simulator alongside.
+    fn fail_the_lost(&mut self) -> Result<(), NetError> {
+        let lost: Vec<RobotId> = self
+            .lost
+            .iter()
+            .copied()
+            .filter(|r| !self.failed.contains(r))
+            .collect();
+        for r in lost {
+            self.station.fail_next_tick(r)?;
+            if let Some(sim) = self.sim.as_mut() {
+                sim.fail_next_tick(r)?;
+            }
+        }
+        Ok(())
     }
 
     /// With the simulator alongside: the same tick there, and the first difference.
