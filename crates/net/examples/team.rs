@@ -27,13 +27,14 @@ const DEFAULT_SEED: u64 = 20_230_196;
 
 #[derive(Parser, Debug)]
 #[command(
+    group(clap::ArgGroup::new("what").required(true).args(["instance", "scenario"])),
     name = "team",
     version,
     about = "A team of robot processes passing the FRTA mission token over zenoh"
 )]
 struct Args {
     /// The paper's instance 1-4.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4), conflicts_with = "scenario", required_unless_present = "scenario")]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4))]
     instance: Option<u32>,
     /// A scenario file (JSON; docs/scenario-format.md).
     #[arg(long)]
@@ -80,7 +81,7 @@ struct Args {
     zenoh_config: Option<PathBuf>,
     /// Runs the simulator with the same seed and run index alongside (lockstep) and exits 1
     /// at the first difference.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "tick_ms")]
     compare_sim: bool,
     /// Adds an intruder process that publishes forged, replayed, mutated and malformed
     /// frames on the mission's keys every MS ms (a test of belonging; use with --key).

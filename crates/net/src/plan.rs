@@ -258,10 +258,16 @@ impl Plan {
                 format!("{} is outside 1..=60000", self.ack_timeout_ms),
             );
         }
-        if let Clock::FreeRunning { tick_ms } = self.clock
-            && !(1..=10_000).contains(&tick_ms)
-        {
-            return bad("tick_ms", format!("{tick_ms} is outside 1..=10000"));
+        if let Clock::FreeRunning { tick_ms } = self.clock {
+            if !(1..=10_000).contains(&tick_ms) {
+                return bad("tick_ms", format!("{tick_ms} is outside 1..=10000"));
+            }
+            if self.compare_sim {
+                return bad(
+                    "compare_sim",
+                    "only a lockstep run is the simulator's computation".into(),
+                );
+            }
         }
         for f in &self.faults {
             if let Fault::Kill {
