@@ -214,6 +214,33 @@ fn cases() -> Vec<Case> {
                 vec![kill(Target::Holder, 40)],
             )
         }),
+        (
+            "lockstep_with_an_intruder_is_still_the_simulators_run",
+            || {
+                let key = out("lockstep-key");
+                std::fs::create_dir_all(out("")).map_err(|e| e.to_string())?;
+                std::fs::write(&key, b"another mission secret, 32 bytes")
+                    .map_err(|e| e.to_string())?;
+                let p = Plan {
+                    compare_sim: true,
+                    key_file: Some(key),
+                    intruder_every_ms: Some(5),
+                    ..plan(
+                        "lockstep-intruder",
+                        &instance1(),
+                        SimConfig::dynamic_scenario(),
+                    )
+                };
+                let o = launch(&p, &exe()).map_err(|e| e.to_string())?;
+                all_reaped(&o)?;
+                let refused: u64 = o.report.net.refused.values().sum();
+                println!("    lockstep-intruder: refused {:?}", o.report.net.refused);
+                if refused == 0 {
+                    return Err("the intruder's frames were not refused".into());
+                }
+                once_at_most(&o.report)
+            },
+        ),
         ("free_sigkill_of_a_non_holder", || {
             let r = free(
                 "free-kill-3",
