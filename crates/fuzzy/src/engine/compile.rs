@@ -673,19 +673,20 @@ fn compile_expr(
             term,
             hedges,
         } => {
+            let unknown_term = || FuzzyError::UnknownTerm {
+                block: at.block.into(),
+                block_index: at.block_index,
+                rule: at.rule,
+                variable: variable.clone(),
+                term: term.clone(),
+            };
             let mut offset = 0;
             for v in &def.inputs {
                 if v.name == *variable {
                     let any = hedges.contains(&Hedge::Any) && term.is_empty();
                     let k = v.terms.iter().position(|t| t.name == *term);
                     if k.is_none() && !any {
-                        return Err(FuzzyError::UnknownTerm {
-                            block: at.block.into(),
-                            block_index: at.block_index,
-                            rule: at.rule,
-                            variable: variable.clone(),
-                            term: term.clone(),
-                        });
+                        return Err(unknown_term());
                     }
                     let base = k.map_or(u32::MAX, |k| (offset + k) as u32);
                     ops.push(Op::Lit(literal(base, hedges, n_mu, extras)));
@@ -701,13 +702,7 @@ fn compile_expr(
                         ops.push(Op::Lit(literal(u32::MAX, hedges, n_mu, extras)));
                         return Ok(1);
                     }
-                    return Err(FuzzyError::UnknownTerm {
-                        block: at.block.into(),
-                        block_index: at.block_index,
-                        rule: at.rule,
-                        variable: variable.clone(),
-                        term: term.clone(),
-                    });
+                    return Err(unknown_term());
                 };
                 let extra = Extra::Output {
                     output: oi as u32,
