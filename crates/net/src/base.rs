@@ -273,6 +273,7 @@ impl<'a> Base<'a> {
                 if present {
                     self.present.insert(robot);
                 } else if self.present.remove(&robot) || !self.lost.contains(&robot) {
+                    // A loss (a repeated one, of a robot not seen back, changes nothing).
                     self.lost.insert(robot);
                     if let Some(t) = self.signalled.get(&robot) {
                         self.detections.push(Detection {

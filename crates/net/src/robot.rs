@@ -19,8 +19,8 @@ use crate::msg::{Act, Control, Message, Motion, NodeStats, VisitReport, WireMoti
 use crate::plan::{Clock, Plan};
 use crate::transport::{Event, Link};
 
-/// How long a robot waits without a word from the base station before it gives up, ms
-/// (added to the lease).
+/// How long a robot waits for the base station's first word before it gives up, ms (added
+/// to the lease); once heard, a silence of the lease and two heartbeats fences it.
 pub const BASE_SILENCE_MS: u64 = 30_000;
 
 /// The purpose of the stream that drops transmissions on purpose (`--drop`), mixed with
@@ -82,12 +82,13 @@ pub struct RobotNode<B: Body> {
     tick: u32,
     stats: NodeStats,
     /// This node's count of control messages sent, and the last taken per key.
-    control_seq: std::cell::Cell<u64>,
+    control_seq: u64,
     seen: std::collections::HashMap<String, u64>,
     completed: Vec<TaskId>,
     visit: Option<VisitReport>,
     last_motion: WireMotion,
-    heard_base: Instant,
+    /// When the node started, and how long it waits for the base station's first word.
+    started: Instant,
     silence: Duration,
     /// When the base station was last heard (`None` before its first word).
     base_seen: Option<Instant>,
@@ -110,7 +111,7 @@ impl<B: Body> std::fmt::Debug for RobotNode<B> {
 ///
 /// # Errors
 /// [`NetError`] when the plan is invalid, the session cannot open, or the base station
-/// falls silent for [`BASE_SILENCE_MS`] past the lease.
+/// is not heard within [`BASE_SILENCE_MS`] past the lease.
 pub fn run_sim_robot(plan: &Plan, id: RobotId) -> Result<RobotEnd, NetError> {
     let scenario = plan.validate()?;
     let index = scenario
@@ -194,7 +195,7 @@ impl<B: Body> RobotNode<B> {
             pending: None,
             tick: 0,
             stats: NodeStats::default(),
-            control_seq: std::cell::Cell::new(0),
+            control_seq: 0,
             seen: std::collections::HashMap::new(),
             completed: Vec::new(),
             visit: None,
@@ -210,7 +211,7 @@ impl<B: Body> RobotNode<B> {
                     wants_heading: false,
                 },
             },
-            heard_base: Instant::now(),
+            started: Instant::now(),
             silence: Duration::from_millis(BASE_SILENCE_MS + plan.lease_ms),
             base_seen: None,
             fence: Duration::from_millis(plan.lease_ms + 2 * crate::base::EPOCH_EVERY_MS),
@@ -255,7 +256,7 @@ impl<B: Body> RobotNode<B> {
                     self.free_tick()?;
                 }
             }
-            if self.heard_base.elapsed() > self.silence {
+            if self.base_seen.is_none() && self.started.elapsed() > self.silence {
                 return Err(NetError::Timeout {
                     what: "the base station".into(),
                     ms: self.silence.as_millis() as u64,
@@ -301,8 +302,7 @@ impl<B: Body> RobotNode<B> {
             return Ok(None);
         }
         // Only the base station publishes the clock and the epoch.
-        self.heard_base = Instant::now();
-        self.base_seen = Some(self.heard_base);
+        self.base_seen = Some(Instant::now());
         self.raise_epoch(control.epoch);
         match control.message {
             Message::End => Ok(Some(RobotEnd::MissionEnded)),
@@ -671,13 +671,12 @@ impl<B: Body> RobotNode<B> {
         }
     }
 
-    fn next_control_seq(&self) -> u64 {
-        let s = self.control_seq.get() + 1;
-        self.control_seq.set(s);
-        s
+    fn next_control_seq(&mut self) -> u64 {
+        self.control_seq += 1;
+        self.control_seq
     }
 
-    fn send_control(&self, key: &str, message: Message) -> Result<(), NetError> {
+    fn send_control(&mut self, key: &str, message: Message) -> Result<(), NetError> {
         let c = Control {
             mission: self.mission,
             epoch: self.epoch,

@@ -267,43 +267,46 @@ pub fn run_role(args: &[String]) -> Option<Result<String, NetError>> {
     if args.first().map(String::as_str) != Some("--role") {
         return None;
     }
+    Some(role(args))
+}
+
+/// The role `args` give, run.
+fn role(args: &[String]) -> Result<String, NetError> {
     let value = |name: &str| args.windows(2).find(|w| w[0] == name).map(|w| w[1].clone());
-    Some((|| {
-        let plan_path = value("--plan").ok_or_else(|| NetError::InvalidParameter {
-            name: "plan",
-            reason: "a role needs --plan FILE".into(),
-        })?;
-        let plan = Plan::load(Path::new(&plan_path))?;
-        match value("--role").as_deref() {
-            Some("robot") => {
-                let id = value("--robot")
-                    .and_then(|v| v.parse().ok())
-                    .ok_or_else(|| NetError::InvalidParameter {
-                        name: "robot",
-                        reason: "the robot role needs --robot ID".into(),
-                    })?;
-                let end = crate::robot::run_sim_robot(&plan, RobotId(id))?;
-                Ok(format!("robot {id}: {end:?}"))
-            }
-            Some("base") => {
-                let pids = parse_pids(&value("--pids").unwrap_or_default())?;
-                let r = crate::base::run_base(&plan, &pids)?;
-                Ok(format!(
-                    "base: {} of {} tasks completed in {} ticks",
-                    r.run.completed, r.run.tasks, r.run.ticks
-                ))
-            }
-            Some("intruder") => {
-                let every = Duration::from_millis(plan.intruder_every_ms.unwrap_or(20));
-                let attacks = crate::intruder::run_intruder(&plan, every)?;
-                Ok(format!("intruder: {attacks:?}"))
-            }
-            other => Err(NetError::InvalidParameter {
-                name: "role",
-                reason: format!("{other:?} is not base, robot or intruder"),
-            }),
+    let plan_path = value("--plan").ok_or_else(|| NetError::InvalidParameter {
+        name: "plan",
+        reason: "a role needs --plan FILE".into(),
+    })?;
+    let plan = Plan::load(Path::new(&plan_path))?;
+    match value("--role").as_deref() {
+        Some("robot") => {
+            let id = value("--robot")
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| NetError::InvalidParameter {
+                    name: "robot",
+                    reason: "the robot role needs --robot ID".into(),
+                })?;
+            let end = crate::robot::run_sim_robot(&plan, RobotId(id))?;
+            Ok(format!("robot {id}: {end:?}"))
         }
-    })())
+        Some("base") => {
+            let pids = parse_pids(&value("--pids").unwrap_or_default())?;
+            let r = crate::base::run_base(&plan, &pids)?;
+            Ok(format!(
+                "base: {} of {} tasks completed in {} ticks",
+                r.run.completed, r.run.tasks, r.run.ticks
+            ))
+        }
+        Some("intruder") => {
+            let every = Duration::from_millis(plan.intruder_every_ms.unwrap_or(20));
+            let attacks = crate::intruder::run_intruder(&plan, every)?;
+            Ok(format!("intruder: {attacks:?}"))
+        }
+        other => Err(NetError::InvalidParameter {
+            name: "role",
+            reason: format!("{other:?} is not base, robot or intruder"),
+        }),
+    }
 }
 
 /// [`run_role`] as a program's start: runs the role and exits (0, 1 for a difference from
