@@ -4,13 +4,15 @@
 //! ```text
 //! cargo run --release --example reproduce_paper -- [--runs N] [--seed S] [--out DIR]
 //!     [--instances 1,2,3,4] [--conditions static,dynamic] [--algorithms FRTA,SAL,...]
-//!     [--threads N] [--shard I/N]
+//!     [--threads N] [--shard I/N] [--reward common|own]
 //! ```
 //!
 //! Prints Tables 3 and 4 (mean ± sd), checks every comparison the paper states, and writes
 //! `results.json`, `results.csv`, `claims.txt`, `claims.json` and Figures 4-7 as SVG to
 //! `--out` (default `target/frta-paper`). With `--shard I/N` it runs only shard I (from 0) of
 //! N and writes that shard's run reports and manifest instead; `merge` rebuilds the outputs.
+//! `--reward own` measures each algorithm's reward with its own capability instead of the
+//! common yardstick (spec §7, Q6; `frta::sim::Reward`).
 
 mod common;
 
@@ -19,8 +21,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Parser;
-use frta::sim::Shard;
 use frta::sim::paper;
+use frta::sim::{Reward, Shard};
 
 /// Run the FRTA paper's experiments and check its stated comparisons.
 #[derive(Parser, Debug)]
@@ -50,6 +52,10 @@ struct Args {
     /// Run only shard I (from 0) of N and write its run reports and manifest to --out.
     #[arg(long, value_parser = common::shard, value_name = "I/N")]
     shard: Option<Shard>,
+    /// The reward's capability: common (the FRTA system for every algorithm, spec §7) or own
+    /// (each algorithm's own capability).
+    #[arg(long, default_value = "common", value_parser = common::reward, value_name = "common|own")]
+    reward: Reward,
 }
 
 fn main() -> ExitCode {
@@ -61,7 +67,7 @@ fn run(a: &Args) -> Result<(), String> {
     common::prepare_out(&a.out)?;
     let conditions: Vec<&str> = a.conditions.iter().map(String::as_str).collect();
     let algorithms: Vec<&str> = a.algorithms.iter().map(String::as_str).collect();
-    let exp = paper::experiment(
+    let mut exp = paper::experiment(
         &a.instances,
         &conditions,
         &algorithms,
@@ -70,11 +76,15 @@ fn run(a: &Args) -> Result<(), String> {
         a.threads,
     )
     .map_err(|e| e.to_string())?;
+    for cell in &mut exp.cells {
+        cell.config.reward = a.reward;
+    }
     if let Some(shard) = a.shard {
         let settings = serde_json::json!({
             "instances": a.instances,
             "conditions": a.conditions,
             "algorithms": a.algorithms,
+            "reward": a.reward.name(),
         });
         let started = Instant::now();
         let jobs = common::shards::run_shard(&exp, shard, "reproduce_paper", settings, &a.out)?;
@@ -87,12 +97,13 @@ fn run(a: &Args) -> Result<(), String> {
     }
     let total = exp.cells.len() as u64 * a.runs;
     println!(
-        "FRTA paper reproduction: instances {:?}, conditions {}, algorithms {}, {} runs each, seed {} ({} runs in all)",
+        "FRTA paper reproduction: instances {:?}, conditions {}, algorithms {}, {} runs each, seed {}, reward {} ({} runs in all)",
         a.instances,
         a.conditions.join(","),
         a.algorithms.join(","),
         a.runs,
         a.seed,
+        a.reward,
         total
     );
     let started = Instant::now();

@@ -4,6 +4,7 @@
 //! ```text
 //! cargo run --release --example run_scenario -- FILE.json [--algorithms FRTA,SAL] [--runs N]
 //!     [--seed S] [--dynamic] [--h H] [--arrivals RATE] [--out DIR] [--threads N] [--shard I/N]
+//!     [--reward common|own]
 //! ```
 //!
 //! `--dynamic` adds robot failures with the per-robot model of Eq. (8) (`--h`, default
@@ -18,7 +19,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use clap::Parser;
-use frta::sim::{Arrivals, Cell, Experiment, FailureModel, Scenario, Shard, SimConfig};
+use frta::sim::{Arrivals, Cell, Experiment, FailureModel, Reward, Scenario, Shard, SimConfig};
 
 /// Run a scenario file with the paper's algorithms.
 #[derive(Parser, Debug)]
@@ -65,6 +66,10 @@ struct Args {
     /// Run only shard I (from 0) of N; needs --out.
     #[arg(long, value_parser = common::shard, value_name = "I/N", requires = "out")]
     shard: Option<Shard>,
+    /// The reward's capability: common (the FRTA system for every algorithm, spec §7) or own
+    /// (each algorithm's own capability).
+    #[arg(long, default_value = "common", value_parser = common::reward, value_name = "common|own")]
+    reward: Reward,
 }
 
 fn tokens(s: &str) -> Result<frta::sim::Tokens, String> {
@@ -99,6 +104,7 @@ fn experiment(a: &Args, scenario: Arc<Scenario>) -> (Experiment, &'static str) {
             .arrivals
             .map_or(Arrivals::Scenario, |rate| Arrivals::Poisson { rate }),
         tokens: a.tokens,
+        reward: a.reward,
         comm: frta::sim::Comm {
             hops_per_tick: a.hops_per_tick,
             ..frta::sim::Comm::default()

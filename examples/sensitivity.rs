@@ -306,8 +306,8 @@ fn alternatives() -> Vec<Alternative> {
         alt!(
             "Q6",
             "§7",
-            "reward: one common capability (the FRTA system)",
-            C(false, |c| c.reward = Reward::FrtaCapability)
+            "reward: each algorithm's own capability (the default until 2026-12-16)",
+            C(false, |c| c.reward = Reward::Own)
         ),
         alt!(
             "Q7",

@@ -183,6 +183,10 @@ fn markdown(rows: &[Row], runs: u64, seed: u64, command: &str) -> String {
     );
     let _ = writeln!(
         s,
+        "Every row measures reward on one yardstick (spec §7, Q6): the FRTA system of `frta_fuzzy::presets::frta()` on the normalised inputs at the time of the claim, for every algorithm, also in the rows that give FRTA another capability system (table D, the calibrated outputs, FRTA-lin), so that reward sums compare decisions on one scale. The Q6 row reads each algorithm's own capability instead (the default until 2026-12-16).\n"
+    );
+    let _ = writeln!(
+        s,
         "| # | question | section | alternative | claims | checks | FRTA rank (static / dynamic) | flips against the defaults |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");

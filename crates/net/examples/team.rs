@@ -4,7 +4,7 @@
 //! cargo run --release -p frta-net --example team -- (--instance N | --scenario FILE)
 //!     [--algorithm NAME] [--seed S] [--run R] [--dynamic] [--lockstep | --tick-ms MS]
 //!     [--kill ROBOT@TICK]... [--pause ROBOT@TICK:MS]... [--drop P] [--lease-ms MS]
-//!     [--key FILE] [--compare-sim] [--out DIR]
+//!     [--key FILE] [--compare-sim] [--reward common|own] [--out DIR]
 //! ```
 //!
 //! It spawns the base station and one process per robot (this same program, in their
@@ -19,7 +19,7 @@ use clap::Parser;
 use frta_net::NetError;
 use frta_net::plan::{Clock, Fault, Plan, Target};
 use frta_net::team::launch;
-use frta_sim::{Scenario, SimConfig};
+use frta_sim::{Reward, Scenario, SimConfig};
 use frta_token::RobotId;
 
 /// The seed the examples of the workspace use by default.
@@ -87,9 +87,17 @@ struct Args {
     /// frames on the mission's keys every MS ms (a test of belonging; use with --key).
     #[arg(long, value_name = "MS", value_parser = clap::value_parser!(u64).range(1..=10_000))]
     intruder: Option<u64>,
+    /// The reward's capability: common (the FRTA system for every algorithm, spec §7) or own
+    /// (each algorithm's own capability).
+    #[arg(long, default_value = "common", value_parser = reward, value_name = "common|own")]
+    reward: Reward,
     /// Where the plan, the logs and report.json go.
     #[arg(long, default_value = "target/frta-team")]
     out: PathBuf,
+}
+
+fn reward(s: &str) -> Result<Reward, String> {
+    s.parse().map_err(|e: frta_sim::SimError| e.to_string())
 }
 
 fn fraction(s: &str) -> Result<f64, String> {
@@ -175,10 +183,13 @@ fn lead(args: &Args) -> Result<(), NetError> {
             });
         }
     };
-    let config = if args.dynamic {
-        SimConfig::dynamic_scenario()
-    } else {
-        SimConfig::static_scenario()
+    let config = SimConfig {
+        reward: args.reward,
+        ..if args.dynamic {
+            SimConfig::dynamic_scenario()
+        } else {
+            SimConfig::static_scenario()
+        }
     };
     let zenoh_json5 = match &args.zenoh_config {
         Some(p) => Some(

@@ -6,8 +6,9 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use frta_alloc::{Allocator, CostModel, Selection, TaskView, Workspace};
-use frta_sim::Job;
+use frta_sim::reward::RewardMeter;
 use frta_sim::rng::{Stream, stream};
+use frta_sim::{Job, SimConfig};
 use frta_token::wire::Draws;
 use frta_token::{MissionToken, RobotId, RobotStatus, TaskId};
 use rand_chacha::ChaCha8Rng;
@@ -46,6 +47,8 @@ pub struct Brain<B: Body> {
     body: B,
     allocator: Box<dyn Allocator>,
     cost: CostModel,
+    reward: RewardMeter,
+    rewards: Vec<f64>,
     tasks: Arc<[TaskView]>,
     /// `(task id, index)` sorted by id.
     by_id: Vec<(u32, usize)>,
@@ -66,14 +69,15 @@ impl<B: Body> std::fmt::Debug for Brain<B> {
 }
 
 impl<B: Body> Brain<B> {
-    /// The brain of robot `id` with `body`, deciding with `allocator` under `cost` over the
-    /// mission's `tasks`; the streams that travel with the token are those of `run_seed`.
+    /// The brain of robot `id` with `body`, deciding with `allocator` under `config`'s cost
+    /// model and pricing its claims on its reward reading, over the mission's `tasks`; the
+    /// streams that travel with the token are those of `run_seed`.
     #[must_use]
     pub fn new(
         id: RobotId,
         body: B,
         allocator: Box<dyn Allocator>,
-        cost: CostModel,
+        config: &SimConfig,
         tasks: Arc<[TaskView]>,
         run_seed: u64,
     ) -> Self {
@@ -84,7 +88,9 @@ impl<B: Body> Brain<B> {
             id,
             body,
             allocator,
-            cost,
+            cost: config.cost,
+            reward: RewardMeter::new(config.reward),
+            rewards: Vec::new(),
             tasks,
             by_id,
             token_rng: stream(run_seed, Stream::Token),
@@ -141,17 +147,24 @@ impl<B: Body> Brain<B> {
         held.draws.allocation = self.alloc_rng.get_word_pos();
         let ids: Vec<TaskId> = self.selection.tasks().collect();
         token.claim_all(self.id, &ids)?;
+        self.reward.rewards(
+            &self.cost,
+            &self.body.view(),
+            &self.candidates,
+            &self.selection,
+            &mut self.rewards,
+        )?;
         let mut claims = Vec::with_capacity(ids.len());
-        for pick in &self.selection.picks {
+        for (pick, &reward) in self.selection.picks.iter().zip(&self.rewards) {
             let k = self.index_of(pick.task)?;
             self.body.take(Job {
                 task: k,
-                capability: pick.capability,
+                capability: reward,
                 cost: pick.cost,
             });
             claims.push(Claim {
                 task: pick.task,
-                capability: pick.capability,
+                capability: reward,
                 cost: pick.cost,
             });
         }

@@ -68,18 +68,73 @@ pub enum Release {
     FullReshuffle,
 }
 
-/// The capability a completed task's reward is measured with (spec Q6).
+/// The capability a completed task's reward is measured with (spec §7, Q6).
+///
+/// The default is one yardstick for every algorithm: reward sums are compared across
+/// algorithms, and the fuzzy `C` of FRTA, FIA and IFIS and the linear `k` of SAL, LAL and FCFS
+/// are different functions on different scales, so summing each algorithm's own capability
+/// compares units, not decisions. The paper defines a robot's capability once (its Section 3,
+/// the fuzzy combination of the distance to a task and the affinity used to complete it) and
+/// takes "the reward of the robot ... as the capability factor with which a task is done".
+/// Until 2026-12-16 the default was [`Reward::Own`]; a saved configuration without a `reward`
+/// field now reads as [`Reward::Common`]. Priced by [`crate::reward::RewardMeter`].
+///
+/// In JSON and on the command line: `"common"` (also `"frta_capability"`, its earlier name)
+/// and `"own"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Reward {
-    /// The allocator's own capability (fuzzy for FRTA, FIA, IFIS; linear for the others; the
-    /// default).
+    /// One common capability for every algorithm (the default): the FRTA system
+    /// (`frta_fuzzy::presets::frta`, whatever system the allocator itself uses), on the same
+    /// normalised inputs (Eq. 9) at the time of the claim.
     #[default]
+    #[serde(alias = "frta_capability")]
+    Common,
+    /// The allocator's own capability: the fuzzy `C` for FRTA, FIA and IFIS (each with its own
+    /// system), the linear `k` for SAL, LAL and FCFS (the default until 2026-12-16).
     Own,
-    /// One common capability for every algorithm: the FRTA system
-    /// (`frta_fuzzy::presets::frta`), on the same normalised inputs at the time of the claim.
-    FrtaCapability,
+}
+
+impl Reward {
+    /// The common yardstick's earlier name.
+    #[deprecated(since = "0.1.0", note = "renamed `Reward::Common` (now the default)")]
+    #[allow(non_upper_case_globals)]
+    pub const FrtaCapability: Reward = Reward::Common;
+
+    /// Its name on the command line and in JSON: `common` or `own`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Reward::Common => "common",
+            Reward::Own => "own",
+        }
+    }
+}
+
+impl std::fmt::Display for Reward {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Reward {
+    type Err = SimError;
+
+    /// `common` or `own` (case-insensitive).
+    fn from_str(s: &str) -> Result<Self, SimError> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "common" => Ok(Reward::Common),
+            "own" => Ok(Reward::Own),
+            _ => Err(SimError::InvalidParameter {
+                name: "reward",
+                reason: format!(
+                    "'{}' is not a reward reading (expected common or own)",
+                    crate::error::short(s)
+                ),
+            }),
+        }
+    }
 }
 
 /// How resource utilisation is read (spec Q7).

@@ -23,6 +23,7 @@ mod pass;
 mod radio;
 mod regions;
 mod report;
+pub mod reward;
 pub mod rng;
 mod robot;
 mod scenario;

@@ -4,8 +4,6 @@ use std::time::Instant;
 
 use frta_token::RobotId;
 
-use frta_alloc::Point;
-
 use crate::observer::{Observer, PassEvent};
 use crate::{Job, PartialWork, Phase, Release, SimError, World};
 
@@ -198,20 +196,19 @@ impl World<'_> {
         self.visit.ids.clear();
         self.visit.ids.extend(self.visit.selection.tasks());
         self.token.claim_all(self.robots[ri].id, &self.visit.ids)?;
-        let mut chain = (
-            self.robots[ri].planned_position(&self.tasks),
-            self.robots[ri].busy(),
-        );
+        let v = &mut self.visit;
+        self.reward.rewards(
+            &self.config.cost,
+            &self.robots[ri].view(&self.tasks),
+            &v.candidates,
+            &v.selection,
+            &mut v.rewards,
+        )?;
         for p in 0..self.visit.selection.len() {
-            let pick = self.visit.selection.picks[p];
+            let (pick, reward) = (self.visit.selection.picks[p], self.visit.rewards[p]);
             let Some(k) = self.index_of(pick.task) else {
                 continue;
             };
-            let reward = match &self.reward {
-                Some(engine) => self.common_reward(engine, ri, k, chain)?,
-                None => pick.capability,
-            };
-            chain = (self.tasks[k].position, true);
             self.robots[ri].take(Job {
                 task: k,
                 capability: reward,
@@ -244,43 +241,6 @@ impl World<'_> {
                 .eq(self.token.unallocated())
         );
         Ok(())
-    }
-
-    /// The common reward (spec Q6): the FRTA system's capability of task `k` for robot `ri`,
-    /// on Eq. (9)'s normalised inputs from where the robot will start it (`at`, `busy`), over
-    /// the candidates it could still do.
-    fn common_reward(
-        &self,
-        engine: &frta_fuzzy::Engine,
-        ri: usize,
-        k: usize,
-        (at, busy): (Point, bool),
-    ) -> Result<f64, SimError> {
-        let r = &self.robots[ri];
-        let cost = &self.config.cost;
-        let sel = &self.visit.selection;
-        let me = self.tasks[k].id;
-        let (mut dmax, mut qmax) = (0.0_f64, 0.0_f64);
-        for c in &self.visit.candidates {
-            let q = r.affinity[c.target_type];
-            let earlier = sel.tasks().take_while(|t| *t != me).any(|t| t == c.id);
-            if q > 0.0 && !earlier {
-                dmax = dmax.max(cost.distance(at, c.position, busy));
-                qmax = qmax.max(q);
-            }
-        }
-        let t = &self.tasks[k];
-        let d = cost.distance(at, t.position, busy);
-        let d_hat = if dmax > 0.0 { d / dmax } else { 0.0 };
-        let q_hat = if qmax > 0.0 {
-            r.affinity[t.target_type] / qmax
-        } else {
-            0.0
-        };
-        let c = engine
-            .eval_one(&[d_hat.clamp(0.0, 1.0), q_hat.clamp(0.0, 1.0)])
-            .map_err(frta_alloc::AllocError::from)?;
-        Ok(c.clamp(0.0, 1.0))
     }
 
     /// Algorithm 1 line 15: whether robot `ri`, with its new schedule, can still afford any

@@ -19,7 +19,7 @@ use frta_token::{MissionToken, RobotId, TaskId};
 use rand_chacha::ChaCha8Rng;
 
 use crate::observer::Observer;
-use crate::{Job, PartialWork, Release, Reward, Scenario, SimConfig, SimError, World};
+use crate::{Job, PartialWork, Release, Scenario, SimConfig, SimError, World};
 
 pub use frta_token::Draws;
 
@@ -175,7 +175,8 @@ impl<'a> Station<'a> {
 
     /// Whether a team of robot processes can run `config`: the perfect radio (the network
     /// is the radio), one token, one hop a tick, the visit before motion, known tasks, the
-    /// robots' own rewards, the failed robot's tasks released and its partial work lost.
+    /// failed robot's tasks released and its partial work lost. Either reward reading: the
+    /// robots price their claims with [`crate::reward::RewardMeter`] as the simulator does.
     ///
     /// # Errors
     /// [`SimError::InvalidParameter`] naming the first setting that is not so.
@@ -200,9 +201,6 @@ impl<'a> Station<'a> {
         }
         if config.arrivals != crate::Arrivals::default() {
             return refuse("arrivals", "tasks that arrive");
-        }
-        if config.reward != Reward::Own {
-            return refuse("reward", "the common reward");
         }
         if config.release != Release::FailedRobot {
             return refuse("release", "the full reshuffle");

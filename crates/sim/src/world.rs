@@ -40,6 +40,8 @@ pub(crate) struct VisitScratch {
     /// Whether `candidates` must be rebuilt from the token (after releases).
     pub(crate) stale: bool,
     pub(crate) ids: Vec<TaskId>,
+    /// The rewards of the selection's picks ([`crate::reward::RewardMeter`]).
+    pub(crate) rewards: Vec<f64>,
     /// Wall time inside the allocator, ns.
     pub(crate) runtime_ns: u128,
 }
@@ -93,8 +95,8 @@ pub struct World<'a> {
     pub(crate) arrivals: crate::arrivals::Schedule,
     /// The radio's state and counts.
     pub(crate) radio: crate::radio::Radio,
-    /// The common reward's capability system, when the configuration asks for one.
-    pub(crate) reward: Option<frta_fuzzy::Engine>,
+    /// Prices the claims on the configuration's reward reading.
+    pub(crate) reward: crate::reward::RewardMeter,
     pub(crate) tick: u32,
     pub(crate) done: bool,
 }
@@ -194,8 +196,7 @@ impl<'a> World<'a> {
             injected: Vec::new(),
             team_size: scenario.robots.len(),
             radio: crate::radio::Radio::default(),
-            reward: (config.reward == crate::Reward::FrtaCapability)
-                .then(frta_fuzzy::presets::frta),
+            reward: crate::reward::RewardMeter::new(config.reward),
             tick: 0,
             done: false,
         })

@@ -26,7 +26,11 @@ fn the_defaults_are_the_papers_world() {
     assert_eq!(c.failure_scope, FailureScope::WholeRun);
     assert_eq!(c.partial_work, PartialWork::Lost);
     assert_eq!(c.release, Release::FailedRobot);
-    assert_eq!(c.reward, Reward::Own);
+    assert_eq!(
+        c.reward,
+        Reward::Common,
+        "one yardstick by default (spec §7, Q6)"
+    );
     assert_eq!(c.utilization, Utilization::Ticks);
     // A configuration written before these options reads with them at their defaults.
     let old = r#"{"failures": {"model": "none"}, "arrival": "land",
@@ -131,19 +135,20 @@ fn a_full_reshuffle_releases_more() {
 #[test]
 fn the_common_reward_is_the_frta_capability() {
     let s = Scenario::paper_instance(1).expect("shipped");
-    let common = SimConfig {
-        reward: Reward::FrtaCapability,
+    let common = SimConfig::default();
+    let own_reading = SimConfig {
+        reward: Reward::Own,
         ..SimConfig::default()
     };
     for seed in 0..5 {
-        let own = run(&s, &Frta::new(), &SimConfig::default(), seed);
+        let own = run(&s, &Frta::new(), &own_reading, seed);
         let same = run(&s, &Frta::new(), &common, seed);
         assert!(
             (own.reward_sum - same.reward_sum).abs() < 1e-9,
             "seed {seed}"
         );
         assert_eq!(own.completed, same.completed);
-        let sal = run(&s, &Sal::new(), &SimConfig::default(), seed);
+        let sal = run(&s, &Sal::new(), &own_reading, seed);
         let sal_common = run(&s, &Sal::new(), &common, seed);
         assert_eq!(
             sal.completed, sal_common.completed,
