@@ -11,8 +11,10 @@ use frta_token::TaskId;
 pub struct Pick {
     /// The task.
     pub task: TaskId,
-    /// The capability with which it was taken: its reward (the fuzzy `C` for FRTA, FIA and
-    /// IFIS; the linear `k` for SAL, LAL and FCFS).
+    /// The capability with which it was taken (the fuzzy `C` for FRTA, FIA and IFIS; the
+    /// linear `k` for SAL, LAL and FCFS): its reward under the simulator's own-capability
+    /// reading (`frta_sim::Reward::Own`); by default the simulator rewards every algorithm on
+    /// one yardstick instead (spec §7).
     pub capability: f64,
     /// Its resource cost `r` (Eq. 4) in ticks, from where the robot will be when it starts it.
     pub cost: u32,

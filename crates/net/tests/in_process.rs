@@ -29,7 +29,7 @@ fn lockstep(scenario: &Scenario, alg: &str, config: &SimConfig, seed: u64) -> Ru
                 frta_token::RobotId(spec.id),
                 body,
                 frta_alloc::by_name(alg).expect("named"),
-                &config,
+                config,
                 tasks.clone(),
                 seed,
             )
