@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# The crates as the registry will hold them: `cargo package --workspace` (each package built
+# from its .crate with all its features), then every .crate unpacked into a workspace of its
+# own, the crates resolving one another through [patch.crates-io] (nothing is on the registry
+# yet), and each crate's own tests run from there. Left out of the packages, so not run here:
+# the allocation-counting tests (crates/{fuzzy,alloc,sim}/tests/no_alloc.rs, which need the
+# unpublished frta-testkit) and tests/fresh_crate.rs (which builds the workspace's other
+# packages from this checkout). The unpacked workspace shares the checkout's target folder and
+# profiles, so no dependency is built again.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+
+rm -f target/package/*.crate
+cargo package --workspace --all-features --locked
+out=target/packaged
+rm -rf "$out"
+mkdir -p "$out"
+members=""
+patches=""
+echo "package sizes (.crate, compressed):"
+for f in target/package/*.crate; do
+    dir=$(basename "$f" .crate)
+    name=${dir%-*}
+    printf '  %-16s %8d bytes, %3d files\n' "$name" "$(stat -c %s "$f")" "$(tar tzf "$f" | wc -l)"
+    [ "$name" = frta-testkit ] && continue   # publish = false: not a package of the registry
+    tar xzf "$f" -C "$out"
+    members="$members    \"$dir\",
+"
+    patches="$patches$name = { path = \"$dir\" }
+"
+done
+cat > "$out/Cargo.toml" <<TOML
+# Made by .ci/packaged.sh: the unpacked .crate files as one workspace.
+[workspace]
+resolver = "3"
+members = [
+$members]
+
+[patch.crates-io]
+$patches
+[profile.dev]
+opt-level = 1
+
+[profile.test]
+opt-level = 1
+TOML
+cp Cargo.lock "$out/Cargo.lock"
+CARGO_TARGET_DIR="$root/target" cargo test --manifest-path "$out/Cargo.toml" --workspace --all-features
