@@ -1,18 +1,27 @@
 #!/usr/bin/env bash
-# The crates as the registry will hold them: `cargo package --workspace` (each package built
-# from its .crate with all its features), then every .crate unpacked into a workspace of its
-# own, the crates resolving one another through [patch.crates-io] (nothing is on the registry
+# The crates as the registry will hold them: `cargo package --workspace`, then every .crate
+# unpacked into a workspace of its own, the crates resolving one another through [patch.crates-io] (nothing is on the registry
 # yet), and each crate's own tests run from there. Left out of the packages, so not run here:
 # the allocation-counting tests (crates/{fuzzy,alloc,sim}/tests/no_alloc.rs, which need the
 # unpublished frta-testkit) and tests/fresh_crate.rs (which builds the workspace's other
 # packages from this checkout). The unpacked workspace shares the checkout's target folder and
 # profiles, so no dependency is built again.
+#
+# `--verify` (or FRTA_PACKAGE_VERIFY=1) also lets `cargo package` build each package from its
+# .crate with all its features, as it does by default. CI leaves that to the unpacked build,
+# which compiles every packaged crate from the same files (and its tests, examples and doc
+# tests besides) against the dependencies the test step built: the verification's own build
+# (zenoh among them, with the features of one package alone) costs about 2 min more.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 
+verify=--no-verify
+if [ "${1:-}" = --verify ] || [ "${FRTA_PACKAGE_VERIFY:-0}" = 1 ]; then
+    verify=--all-features
+fi
 rm -f target/package/*.crate
-cargo package --workspace --all-features --locked
+cargo package --workspace --locked "$verify"
 out=target/packaged
 rm -rf "$out"
 mkdir -p "$out"

@@ -195,7 +195,8 @@ fn traces(exp: &Experiment, condition: &str, dir: &std::path::Path) -> Result<us
             let seed = frta::sim::rng::run_seed(exp.seed, run);
             let alg = cell.algorithm.as_ref();
             let mut tracer =
-                frta::sim::trace::Tracer::new(&cell.scenario, &cell.config, alg.name(), seed, run);
+                frta::sim::trace::Tracer::new(&cell.scenario, &cell.config, alg.name(), seed, run)
+                    .with_master_seed(exp.seed);
             let report =
                 frta::sim::simulate(&cell.scenario, alg, &cell.config, seed, run, &mut tracer)
                     .map_err(|e| e.to_string())?;

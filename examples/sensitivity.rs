@@ -424,9 +424,10 @@ fn run(a: &Args) -> Result<(), String> {
             &results,
         ));
         eprintln!(
-            "  {k:>2} {}: {} of 47 ({:.0} s so far)",
+            "  {k:>2} {}: {} of {} ({:.0} s so far)",
             alt.name,
             rows.last().map_or(0, |r| r.claims_reproduced),
+            claims.len(),
             started.elapsed().as_secs_f64()
         );
     }

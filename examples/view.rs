@@ -66,8 +66,8 @@ fn traced(
 ) -> Result<Vec<Record>, String> {
     let alg =
         frta::alloc::by_name(algorithm).ok_or_else(|| format!("unknown algorithm {algorithm}"))?;
-    let seed = run_seed(seed, 0);
-    let mut tracer = Tracer::new(s, cfg, alg.name(), seed, 0);
+    let (master, seed) = (seed, run_seed(seed, 0));
+    let mut tracer = Tracer::new(s, cfg, alg.name(), seed, 0).with_master_seed(master);
     let report = simulate(s, alg.as_ref(), cfg, seed, 0, &mut tracer).map_err(|e| e.to_string())?;
     Ok(tracer.finish(&report))
 }

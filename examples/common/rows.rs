@@ -44,15 +44,13 @@ pub fn name(prefix: &str, s: Shard) -> String {
     format!("{prefix}-rows-{}-of-{}.json", s.index, s.count)
 }
 
-/// FNV-1a over the rows' names, in order.
+/// The fingerprint of the rows' names, in order (`frta::sim::Fingerprint`).
 pub fn fingerprint<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut h = frta::sim::Fingerprint::default();
     for n in names {
-        for b in n.bytes().chain([0xff]) {
-            h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-        }
+        h.add(n.as_bytes());
     }
-    format!("{h:016x}")
+    h.hex()
 }
 
 /// Writes a shard's file in `dir`.

@@ -546,7 +546,7 @@ impl Experiment {
     /// bits, hex). Shards of one experiment share it; [`Merge`] users compare it.
     #[must_use]
     pub fn fingerprint(&self) -> String {
-        let mut h = Fnv::default();
+        let mut h = Fingerprint::default();
         h.add(&self.seed.to_le_bytes());
         h.add(&self.runs.to_le_bytes());
         for c in &self.cells {
@@ -559,7 +559,7 @@ impl Experiment {
             );
             h.add(c.algorithm.name().as_bytes());
         }
-        format!("{:016x}", h.0)
+        h.hex()
     }
 
     fn simulate(&self, job: CellRun) -> Result<RunReport, SimError> {
@@ -606,22 +606,48 @@ pub struct Merge {
     next: Vec<u64>,
 }
 
-/// FNV-1a, 64 bits: a stable hash for fingerprints (not for security).
-struct Fnv(u64);
+/// FNV-1a, 64 bits, over byte strings each closed by a separator: a fingerprint that is the
+/// same on every platform and release (not for security), of an experiment
+/// ([`Experiment::fingerprint`]) or of a study's rows, so that shards of one run can be told
+/// from shards of another.
+///
+/// ```
+/// let mut f = frta_sim::Fingerprint::default();
+/// f.add(b"ab");
+/// f.add(b"c");
+/// let mut g = frta_sim::Fingerprint::default();
+/// g.add(b"a");
+/// g.add(b"bc");
+/// assert_ne!(f.hex(), g.hex()); // the separator tells the parts apart
+/// assert_eq!(f.hex().len(), 16);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Fingerprint(u64);
 
-impl Default for Fnv {
+impl Default for Fingerprint {
     fn default() -> Self {
-        Fnv(0xcbf2_9ce4_8422_2325)
+        Fingerprint(0xcbf2_9ce4_8422_2325)
     }
 }
 
-impl Fnv {
-    fn add(&mut self, bytes: &[u8]) {
-        for &b in bytes {
+impl Fingerprint {
+    /// Adds `bytes`, then a separator, so that ("ab", "c") and ("a", "bc") differ.
+    pub fn add(&mut self, bytes: &[u8]) {
+        for &b in bytes.iter().chain(&[0xff]) {
             self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
         }
-        // A separator, so that ("ab", "c") and ("a", "bc") differ.
-        self.0 = (self.0 ^ 0xff).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+
+    /// The hash.
+    #[must_use]
+    pub fn value(self) -> u64 {
+        self.0
+    }
+
+    /// The hash as 16 lower-case hexadecimal digits.
+    #[must_use]
+    pub fn hex(self) -> String {
+        format!("{:016x}", self.0)
     }
 }
 

@@ -41,8 +41,8 @@ pub use config::{
 };
 pub use error::{MAX_QUOTED_CHARS, SimError};
 pub use experiment::{
-    Accumulator, Cell, CellResult, CellRun, Experiment, ExperimentReport, MAX_SHARDS, MAX_THREADS,
-    Merge, Metrics, MetricsAccumulator, Shard, Stat,
+    Accumulator, Cell, CellResult, CellRun, Experiment, ExperimentReport, Fingerprint, MAX_SHARDS,
+    MAX_THREADS, Merge, Metrics, MetricsAccumulator, Shard, Stat,
 };
 pub use failure::{DEFAULT_H, FailureModel};
 pub use ledger::TaskStatus;

@@ -16,7 +16,7 @@ use crate::observer::{Observer, PassEvent, WorldView};
 use crate::{RunReport, Scenario, SimConfig, SimError, TaskStatus};
 
 /// The trace format's name and version, the header's `format`.
-pub const TRACE_FORMAT: &str = "frta-trace/1";
+pub const TRACE_FORMAT: &str = "frta-trace/2";
 
 /// The longest trace line [`read_jsonl`] accepts, in bytes (a header carries the scenario).
 pub const MAX_TRACE_LINE: usize = 64 << 20;
@@ -38,10 +38,73 @@ pub struct Header {
     pub config: SimConfig,
     /// The allocator's name.
     pub algorithm: String,
-    /// The run seed.
+    /// The run seed, written as a decimal string (a JSON number loses the last digits of a
+    /// 64-bit seed in JavaScript and many JSON readers); a number reads too (format 1).
+    #[serde(with = "decimal")]
     pub seed: u64,
+    /// The master seed of the experiment the run belongs to (the run seed is
+    /// `rng::run_seed(master_seed, run)`), when the tracer was told it; a decimal string.
+    #[serde(
+        default,
+        with = "decimal_option",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub master_seed: Option<u64>,
     /// The run's index.
     pub run: u64,
+}
+
+/// A `u64` written as a decimal string, read from a string or a number.
+mod decimal {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    pub(super) enum Either {
+        Number(u64),
+        Text(String),
+    }
+
+    impl Either {
+        pub(super) fn value<E: serde::de::Error>(self) -> Result<u64, E> {
+            match self {
+                Either::Number(n) => Ok(n),
+                Either::Text(t) => t.parse().map_err(|_| {
+                    E::custom(format!(
+                        "'{}' is not a seed (a decimal u64)",
+                        crate::error::short(&t)
+                    ))
+                }),
+            }
+        }
+    }
+
+    pub(super) fn serialize<S: Serializer>(v: &u64, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(v)
+    }
+
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+        Either::deserialize(d)?.value()
+    }
+}
+
+/// [`decimal`] for an optional seed.
+mod decimal_option {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    #[allow(clippy::ref_option)] // serde's `with` passes `&Option<T>`
+    pub(super) fn serialize<S: Serializer>(v: &Option<u64>, s: S) -> Result<S::Ok, S::Error> {
+        match v {
+            Some(v) => s.collect_str(v),
+            None => s.serialize_none(),
+        }
+    }
+
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<u64>, D::Error> {
+        Option::<super::decimal::Either>::deserialize(d)?
+            .map(super::decimal::Either::value)
+            .transpose()
+    }
 }
 
 fn scenario_from_json<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Scenario, D::Error> {
@@ -269,6 +332,7 @@ impl Tracer {
                 config: config.clone(),
                 algorithm: algorithm.into(),
                 seed,
+                master_seed: None,
                 run,
             }))],
             robot_index,
@@ -284,6 +348,16 @@ impl Tracer {
             pending: None,
             robot_ids: scenario.robots.iter().map(|r| r.id).collect(),
         }
+    }
+
+    /// Records the master seed of the experiment the run belongs to in the header
+    /// ([`Header::master_seed`]), so that a viewer can name the run as it was asked for.
+    #[must_use]
+    pub fn with_master_seed(mut self, master: u64) -> Self {
+        if let Some(Record::Header(h)) = self.records.first_mut() {
+            h.master_seed = Some(master);
+        }
+        self
     }
 
     fn robot(&self, id: u32) -> Option<usize> {

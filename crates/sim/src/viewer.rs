@@ -31,7 +31,12 @@ pub const MAX_VIEW_TASKS: usize = 50_000;
 struct Run<'a> {
     algorithm: &'a str,
     scenario: &'a str,
-    seed: u64,
+    /// The run seed, as a decimal string (a JavaScript number would lose its last digits).
+    seed: String,
+    /// The experiment's master seed, when the trace names it, as a decimal string.
+    master_seed: Option<String>,
+    /// The run's index.
+    run: u64,
     world: [f64; 2],
     mission: u32,
     robots: Vec<RobotOut>,
@@ -170,7 +175,9 @@ fn flatten<'a>(records: &'a [Record]) -> Result<Run<'a>, SimError> {
     Ok(Run {
         algorithm: &h.algorithm,
         scenario: &s.name,
-        seed: h.seed,
+        seed: h.seed.to_string(),
+        master_seed: h.master_seed.map(|m| m.to_string()),
+        run: h.run,
         world: [s.world.width, s.world.height],
         mission: s.mission_ticks,
         robots,

@@ -186,3 +186,48 @@ fn bad_traces_are_refused() {
     assert!(e.to_string().contains("t.jsonl"), "{e}");
     assert!(replay(&[]).is_err());
 }
+
+/// Seeds travel as decimal strings, the master seed with them, and the page names the run
+/// by the master seed and run index as given (a JavaScript number would round a 64-bit seed:
+/// 12354772003812195925 once showed as 12354772003812196000).
+#[test]
+fn seeds_are_written_whole() {
+    let s = Scenario::paper_instance(1).expect("shipped");
+    let cfg = SimConfig::static_scenario();
+    let frta = frta_alloc::Frta::new();
+    let (master, run) = (3_u64, 0_u64);
+    let seed = frta_sim::rng::run_seed(master, run);
+    assert!(seed > 1 << 53, "a seed JavaScript cannot hold exactly");
+    let mut tracer = Tracer::new(&s, &cfg, "FRTA", seed, run).with_master_seed(master);
+    let report = simulate(&s, &frta, &cfg, seed, run, &mut tracer).expect("runs");
+    let records = tracer.finish(&report);
+    let mut bytes = Vec::new();
+    write_jsonl(&records, &mut bytes).expect("writes");
+    let text = String::from_utf8(bytes).expect("utf-8");
+    let first = text.lines().next().expect("a header");
+    assert!(
+        first.contains(&format!(r#""seed":"{seed}""#)),
+        "{}",
+        &first[..200.min(first.len())]
+    );
+    assert!(first.contains(r#""master_seed":"3""#));
+    let back = frta_sim::trace::read_jsonl(&mut text.as_bytes(), "t").expect("reads");
+    let Some(Record::Header(h)) = back.first() else {
+        panic!("no header")
+    };
+    assert_eq!((h.seed, h.master_seed, h.run), (seed, Some(master), run));
+    // A format-1 header (the seed a number, no master seed) still reads.
+    let old = first
+        .replace(&format!(r#""seed":"{seed}""#), r#""seed":42"#)
+        .replace(r#","master_seed":"3""#, "");
+    let rest: String = text.lines().skip(1).map(|l| format!("{l}\n")).collect();
+    let old_trace = format!("{old}\n{rest}");
+    let back = frta_sim::trace::read_jsonl(&mut old_trace.as_bytes(), "old").expect("reads");
+    let Some(Record::Header(h)) = back.first() else {
+        panic!("no header")
+    };
+    assert_eq!((h.seed, h.master_seed), (42, None));
+    let page = frta_sim::viewer::page(&[&records]).expect("a page");
+    assert!(page.contains(&format!(r#""seed":"{seed}""#)));
+    assert!(page.contains(r#""master_seed":"3""#));
+}
