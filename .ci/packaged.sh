@@ -33,7 +33,9 @@ for f in target/package/*.crate; do
     name=${dir%-*}
     printf '  %-16s %8d bytes, %3d files\n' "$name" "$(stat -c %s "$f")" "$(tar tzf "$f" | wc -l)"
     [ "$name" = frta-testkit ] && continue   # publish = false: not a package of the registry
-    tar xzf "$f" -C "$out"
+    # --touch: a .crate stores one fixed time for every file, which would let cargo take an
+    # earlier unpacking's build (in the shared target folder) for this one.
+    tar xzf "$f" --touch -C "$out"
     members="$members    \"$dir\",
 "
     patches="$patches$name = { path = \"$dir\" }
