@@ -328,129 +328,131 @@ impl Scenario {
     /// # Errors
     /// [`SimError::Invalid`] naming the robot or task and why.
     pub fn validate(&self) -> Result<(), SimError> {
-        let bad = |what: String, reason: String| {
-            Err(SimError::Invalid {
-                name: self.name.clone(),
-                what,
-                reason,
-            })
+        let bad = |what: String, reason: String| SimError::Invalid {
+            name: self.name.clone(),
+            what,
+            reason,
         };
+        if let Some((what, reason)) = self.world_problem() {
+            return Err(bad(what.into(), reason));
+        }
+        let mut ids = std::collections::BTreeSet::new();
+        for r in &self.robots {
+            let reason = if ids.insert(r.id) {
+                self.robot_problem(r)
+            } else {
+                Some("duplicate id".into())
+            };
+            if let Some(reason) = reason {
+                return Err(bad(format!("robot {}", r.id), reason));
+            }
+        }
+        let mut ids = std::collections::BTreeSet::new();
+        for t in &self.tasks {
+            let reason = if ids.insert(t.id) {
+                self.task_problem(t)
+            } else {
+                Some("duplicate id".into())
+            };
+            if let Some(reason) = reason {
+                return Err(bad(format!("task {}", t.id), reason));
+            }
+        }
+        if self.robots.is_empty() {
+            return Err(bad(
+                "robots".into(),
+                "a scenario needs at least one robot".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// What is wrong with the world's size or the mission's length, if anything: the field
+    /// and why.
+    fn world_problem(&self) -> Option<(&'static str, String)> {
         let w = self.world;
         for (k, v) in [("width", w.width), ("height", w.height)] {
             if !(v.is_finite() && v > 0.0) {
-                return bad(
-                    "world".into(),
-                    format!("{k} must be finite and > 0, got {v}"),
-                );
+                return Some(("world", format!("{k} must be finite and > 0, got {v}")));
             }
         }
         if self.mission_ticks == 0 || self.mission_ticks > MAX_MISSION_TICKS {
-            return bad(
-                "mission_ticks".into(),
+            return Some((
+                "mission_ticks",
                 format!(
                     "must be from 1 to {MAX_MISSION_TICKS} (frta_sim::MAX_MISSION_TICKS), got {}",
                     self.mission_ticks
                 ),
-            );
+            ));
         }
-        let outside = |x: f64, y: f64| {
+        None
+    }
+
+    /// Why a position is not in the world, if it is not.
+    fn outside(&self, x: f64, y: f64) -> Option<String> {
+        let w = self.world;
+        (!w.contains(Point::new(x, y))).then(|| {
             format!(
                 "position ({x}, {y}) is outside the world {} x {}",
                 w.width, w.height
             )
-        };
-        let mut ids = std::collections::BTreeSet::new();
-        for r in &self.robots {
-            let what = format!("robot {}", r.id);
-            if !ids.insert(r.id) {
-                return bad(what, "duplicate id".into());
-            }
-            if r.as_combinations.is_empty() {
-                return bad(what, "it has no AS combination".into());
-            }
-            if let Some(a) = r
-                .as_combinations
-                .iter()
-                .find(|a| **a >= self.affinity.combinations())
-            {
-                return bad(
-                    what,
-                    format!(
-                        "AS combination {a} is missing from the affinity table ({} rows)",
-                        self.affinity.combinations()
-                    ),
-                );
-            }
-            if !w.contains(Point::new(r.x, r.y)) {
-                return bad(what, outside(r.x, r.y));
-            }
-            if let Some(v) = r.speed
-                && !(v.is_finite() && v > 0.0)
-            {
-                return bad(what, format!("speed must be finite and > 0, got {v}"));
-            }
-            if r.fail_at == Some(0) {
-                return bad(
-                    what,
-                    "fail_at must be at least 1: ticks count from 1, and a robot failed from the start is better left out".into(),
-                );
-            }
+        })
+    }
+
+    /// What is wrong with robot `r` (its id aside), if anything.
+    fn robot_problem(&self, r: &RobotSpec) -> Option<String> {
+        if r.as_combinations.is_empty() {
+            return Some("it has no AS combination".into());
         }
-        let mut tids = std::collections::BTreeSet::new();
-        for t in &self.tasks {
-            let what = format!("task {}", t.id);
-            if !tids.insert(t.id) {
-                return bad(what, "duplicate id".into());
-            }
-            if t.target_type >= self.affinity.target_types() {
-                return bad(
-                    what,
-                    format!(
-                        "target type {} is missing from the affinity table ({} columns)",
-                        t.target_type,
-                        self.affinity.target_types()
-                    ),
-                );
-            }
-            if !w.contains(Point::new(t.x, t.y)) {
-                return bad(what, outside(t.x, t.y));
-            }
-            if let Some(a) = t.arrival_tick
-                && a > self.mission_ticks
-            {
-                return bad(
-                    what,
-                    format!(
-                        "arrival_tick {a} is after the mission's end (mission_ticks {})",
-                        self.mission_ticks
-                    ),
-                );
-            }
-            if let Some(d) = t.deadline_tick
-                && d < t.arrival_tick.unwrap_or(0).max(1)
-            {
-                return bad(
-                    what,
-                    format!(
-                        "deadline_tick {d} is before the task can be done (arrival_tick {}; ticks count from 1)",
-                        t.arrival_tick.unwrap_or(0)
-                    ),
-                );
-            }
-            if !(t.stimulus.is_finite() && t.stimulus >= 0.0) {
-                return bad(
-                    what,
-                    format!("stimulus must be finite and >= 0, got {}", t.stimulus),
-                );
-            }
+        let rows = self.affinity.combinations();
+        if let Some(a) = r.as_combinations.iter().find(|a| **a >= rows) {
+            return Some(format!(
+                "AS combination {a} is missing from the affinity table ({rows} rows)"
+            ));
         }
-        if self.robots.is_empty() {
-            return bad(
-                "robots".into(),
-                "a scenario needs at least one robot".into(),
-            );
+        if let Some(why) = self.outside(r.x, r.y) {
+            return Some(why);
         }
-        Ok(())
+        if let Some(v) = r.speed
+            && !(v.is_finite() && v > 0.0)
+        {
+            return Some(format!("speed must be finite and > 0, got {v}"));
+        }
+        (r.fail_at == Some(0)).then(|| {
+            "fail_at must be at least 1: ticks count from 1, and a robot failed from the start is better left out".into()
+        })
+    }
+
+    /// What is wrong with task `t` (its id aside), if anything.
+    fn task_problem(&self, t: &TaskSpec) -> Option<String> {
+        let columns = self.affinity.target_types();
+        if t.target_type >= columns {
+            return Some(format!(
+                "target type {} is missing from the affinity table ({columns} columns)",
+                t.target_type
+            ));
+        }
+        if let Some(why) = self.outside(t.x, t.y) {
+            return Some(why);
+        }
+        if let Some(a) = t.arrival_tick
+            && a > self.mission_ticks
+        {
+            return Some(format!(
+                "arrival_tick {a} is after the mission's end (mission_ticks {})",
+                self.mission_ticks
+            ));
+        }
+        if let Some(d) = t.deadline_tick
+            && d < t.arrival_tick.unwrap_or(0).max(1)
+        {
+            return Some(format!(
+                "deadline_tick {d} is before the task can be done (arrival_tick {}; ticks count from 1)",
+                t.arrival_tick.unwrap_or(0)
+            ));
+        }
+        (!(t.stimulus.is_finite() && t.stimulus >= 0.0))
+            .then(|| format!("stimulus must be finite and >= 0, got {}", t.stimulus))
     }
 
     /// Reads a scenario file; a file without `name` is named by its stem.
