@@ -17,7 +17,7 @@
 use serde::Serialize;
 
 use crate::trace::Record;
-use crate::{RunReport, SimError};
+use crate::{RunReport, Scenario, SimError};
 
 /// The most robots a page shows: beyond, the trace's motion alone passes tens of megabytes
 /// and a browser tab slows to a crawl, so [`page`] refuses (docs/viewer.md).
@@ -47,9 +47,9 @@ struct Run<'a> {
     /// (robot), `release` (task), `reissue` (robot), `pass` (holder; value 1 if it received
     /// the token), `claim` (task; value the robot), `start` and `finish` (task; value the
     /// reward), `expire` (task).
-    events: Vec<(u32, &'static str, u32, f64)>,
+    events: Vec<Event>,
     /// `[tick, completed, messages, reward, resource]`.
-    ticks: Vec<(u32, u32, u64, f64, u64)>,
+    ticks: Vec<TickFigures>,
     report: &'a RunReport,
 }
 
@@ -95,9 +95,48 @@ fn flatten<'a>(records: &'a [Record]) -> Result<Run<'a>, SimError> {
             ),
         });
     }
+    let robots = robots_out(s);
+    let moves: Vec<Vec<f64>> = crate::trace::motions(records, s)
+        .into_iter()
+        .map(|segs| {
+            segs.into_iter()
+                .flat_map(|(t0, t1, a, b)| [f64::from(t0), f64::from(t1), a[0], a[1], b[0], b[1]])
+                .collect()
+        })
+        .collect();
+    let (events, ticks) = events_and_ticks(records);
+    Ok(Run {
+        algorithm: &h.algorithm,
+        scenario: &s.name,
+        seed: h.seed.to_string(),
+        master_seed: h.master_seed.map(|m| m.to_string()),
+        run: h.run,
+        world: [s.world.width, s.world.height],
+        mission: s.mission_ticks,
+        robots,
+        tasks: s
+            .tasks
+            .iter()
+            .map(|t| TaskOut {
+                id: t.id,
+                x: t.x,
+                y: t.y,
+                target_type: t.target_type,
+                pending: t.arrival_tick.is_some_and(|a| a > 0),
+            })
+            .collect(),
+        moves,
+        events,
+        ticks,
+        report,
+    })
+}
+
+/// The scenario's robots for the page, each with its kind (the index of its AS combinations
+/// among the scenario's distinct ones: its colour) and label.
+fn robots_out(s: &Scenario) -> Vec<RobotOut> {
     let mut kinds: Vec<&Vec<usize>> = Vec::new();
-    let robots: Vec<RobotOut> = s
-        .robots
+    s.robots
         .iter()
         .map(|r| {
             let kind = kinds
@@ -121,15 +160,18 @@ fn flatten<'a>(records: &'a [Record]) -> Result<Run<'a>, SimError> {
                 label,
             }
         })
-        .collect();
-    let moves: Vec<Vec<f64>> = crate::trace::motions(records, s)
-        .into_iter()
-        .map(|segs| {
-            segs.into_iter()
-                .flat_map(|(t0, t1, a, b)| [f64::from(t0), f64::from(t1), a[0], a[1], b[0], b[1]])
-                .collect()
-        })
-        .collect();
+        .collect()
+}
+
+/// A page event: `[tick, kind, id, value]` (see [`Run::events`]).
+type Event = (u32, &'static str, u32, f64);
+
+/// A tick's figures: `[tick, completed, messages, reward, resource]`.
+type TickFigures = (u32, u32, u64, f64, u64);
+
+/// The page's events (in the order they happened) and per-tick figures, from the trace's
+/// records.
+fn events_and_ticks(records: &[Record]) -> (Vec<Event>, Vec<TickFigures>) {
     let (mut events, mut ticks) = (Vec::new(), Vec::new());
     for r in records {
         match r {
@@ -172,31 +214,7 @@ fn flatten<'a>(records: &'a [Record]) -> Result<Run<'a>, SimError> {
             _ => {}
         }
     }
-    Ok(Run {
-        algorithm: &h.algorithm,
-        scenario: &s.name,
-        seed: h.seed.to_string(),
-        master_seed: h.master_seed.map(|m| m.to_string()),
-        run: h.run,
-        world: [s.world.width, s.world.height],
-        mission: s.mission_ticks,
-        robots,
-        tasks: s
-            .tasks
-            .iter()
-            .map(|t| TaskOut {
-                id: t.id,
-                x: t.x,
-                y: t.y,
-                target_type: t.target_type,
-                pending: t.arrival_tick.is_some_and(|a| a > 0),
-            })
-            .collect(),
-        moves,
-        events,
-        ticks,
-        report,
-    })
+    (events, ticks)
 }
 
 /// The page for one trace, or two side by side (`traces` of one or two runs, each a whole
