@@ -177,6 +177,63 @@ struct RawTask {
     deadline_tick: Option<f64>,
 }
 
+/// A file's number as a whole `u32` id, tick or count, or why not (`field` names it).
+fn whole_u32(v: f64, field: &str) -> Result<u32, String> {
+    whole(v, f64::from(u32::MAX))
+        .map(|v| v as u32)
+        .map_err(|e| format!("{field} {e}"))
+}
+
+impl RawRobot {
+    /// The robot as the model holds it (the `k`-th of the file), or what is wrong and why;
+    /// only the file's loose number types are checked here, the model's rules by `validate`.
+    fn spec(&self, k: usize) -> Result<RobotSpec, (String, String)> {
+        let id = whole_u32(self.id, "id").map_err(|e| (format!("robot #{k}"), e))?;
+        let at = |e: String| (format!("robot {id}"), e);
+        let as_combinations = (self.as_combinations.iter())
+            .map(|&a| {
+                whole(a, 1e9)
+                    .map(|a| a as usize)
+                    .map_err(|e| at(format!("AS combination {e}")))
+            })
+            .collect::<Result<_, _>>()?;
+        let fail_at = (self.fail_at)
+            .map(|t| whole_u32(t, "fail_at").map_err(at))
+            .transpose()?;
+        Ok(RobotSpec {
+            id,
+            as_combinations,
+            x: self.x,
+            y: self.y,
+            speed: self.speed,
+            fail_at,
+        })
+    }
+}
+
+impl RawTask {
+    /// The task as the model holds it (the `k`-th of the file), or what is wrong and why.
+    fn spec(&self, k: usize) -> Result<TaskSpec, (String, String)> {
+        let id = whole_u32(self.id, "id").map_err(|e| (format!("task #{k}"), e))?;
+        let at = |e: String| (format!("task {id}"), e);
+        let target_type =
+            whole(self.target_type, 1e9).map_err(|e| at(format!("target_type {e}")))? as usize;
+        let execution_ticks = whole_u32(self.execution_ticks, "execution_ticks").map_err(at)?;
+        let tick =
+            |v: Option<f64>, field: &str| v.map(|t| whole_u32(t, field).map_err(at)).transpose();
+        Ok(TaskSpec {
+            id,
+            target_type,
+            x: self.x,
+            y: self.y,
+            execution_ticks,
+            stimulus: self.stimulus,
+            arrival_tick: tick(self.arrival_tick, "arrival_tick")?,
+            deadline_tick: tick(self.deadline_tick, "deadline_tick")?,
+        })
+    }
+}
+
 fn default_stimulus() -> f64 {
     0.6
 }
@@ -243,71 +300,12 @@ impl Scenario {
             .map_err(|r| bad("mission_ticks".into(), r))? as u32;
         let affinity = AffinityTable::new(raw.affinity_table.values)
             .map_err(|e| bad("affinity_table".into(), e.to_string()))?;
-        let mut robots = Vec::with_capacity(raw.robots.len());
-        for (k, r) in raw.robots.iter().enumerate() {
-            let id = whole(r.id, f64::from(u32::MAX))
-                .map_err(|e| bad(format!("robot #{k}"), format!("id {e}")))?
-                as u32;
-            let what = format!("robot {id}");
-            let as_combinations = r
-                .as_combinations
-                .iter()
-                .map(|&a| {
-                    whole(a, 1e9)
-                        .map(|a| a as usize)
-                        .map_err(|e| bad(what.clone(), format!("AS combination {e}")))
-                })
-                .collect::<Result<_, _>>()?;
-            let fail_at = match r.fail_at {
-                Some(t) => Some(
-                    whole(t, f64::from(u32::MAX))
-                        .map_err(|e| bad(what.clone(), format!("fail_at {e}")))?
-                        as u32,
-                ),
-                None => None,
-            };
-            robots.push(RobotSpec {
-                id,
-                as_combinations,
-                x: r.x,
-                y: r.y,
-                speed: r.speed,
-                fail_at,
-            });
-        }
-        let mut tasks = Vec::with_capacity(raw.tasks.len());
-        for (k, t) in raw.tasks.iter().enumerate() {
-            let id = whole(t.id, f64::from(u32::MAX))
-                .map_err(|e| bad(format!("task #{k}"), format!("id {e}")))?
-                as u32;
-            let what = format!("task {id}");
-            let target_type = whole(t.target_type, 1e9)
-                .map_err(|e| bad(what.clone(), format!("target_type {e}")))?
-                as usize;
-            let execution_ticks = whole(t.execution_ticks, f64::from(u32::MAX))
-                .map_err(|e| bad(what.clone(), format!("execution_ticks {e}")))?
-                as u32;
-            let tick = |v: Option<f64>, field: &str| -> Result<Option<u32>, SimError> {
-                v.map(|t| {
-                    whole(t, f64::from(u32::MAX))
-                        .map(|t| t as u32)
-                        .map_err(|e| bad(what.clone(), format!("{field} {e}")))
-                })
-                .transpose()
-            };
-            let arrival_tick = tick(t.arrival_tick, "arrival_tick")?;
-            let deadline_tick = tick(t.deadline_tick, "deadline_tick")?;
-            tasks.push(TaskSpec {
-                id,
-                target_type,
-                x: t.x,
-                y: t.y,
-                execution_ticks,
-                stimulus: t.stimulus,
-                arrival_tick,
-                deadline_tick,
-            });
-        }
+        let robots = (raw.robots.iter().enumerate())
+            .map(|(k, r)| r.spec(k).map_err(|(what, reason)| bad(what, reason)))
+            .collect::<Result<Vec<_>, _>>()?;
+        let tasks = (raw.tasks.iter().enumerate())
+            .map(|(k, t)| t.spec(k).map_err(|(what, reason)| bad(what, reason)))
+            .collect::<Result<Vec<_>, _>>()?;
         let scenario = Scenario {
             name,
             description: raw.description,
