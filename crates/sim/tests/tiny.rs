@@ -217,6 +217,45 @@ fn bad_scenarios_are_refused_with_the_reason() {
             "task 4",
             "stimulus",
         ),
+        (
+            base(
+                r#"{"id": -1, "as_combinations": [0], "x": 0, "y": 0}"#,
+                &task(""),
+            ),
+            "robot #0",
+            "id -1 is negative",
+        ),
+        (
+            base(robot, &task("").replace("\"id\": 4", "\"id\": 1.5")),
+            "task #0",
+            "id 1.5 is not a whole number",
+        ),
+        (
+            base(
+                r#"{"id": 3, "as_combinations": [0.5], "x": 0, "y": 0}"#,
+                &task(""),
+            ),
+            "robot 3",
+            "AS combination 0.5",
+        ),
+        (
+            base(
+                r#"{"id": 3, "as_combinations": [0], "x": 0, "y": 0, "fail_at": 2.5}"#,
+                &task(""),
+            ),
+            "robot 3",
+            "fail_at 2.5",
+        ),
+        (
+            base(robot, &task(", \"deadline_tick\": -2")),
+            "task 4",
+            "deadline_tick -2 is negative",
+        ),
+        (
+            base(robot, &task(", \"arrival_tick\": 7.5")),
+            "task 4",
+            "arrival_tick 7.5",
+        ),
     ];
     for (json, what, why) in cases {
         match Scenario::from_json(&json, "bad") {
