@@ -135,11 +135,4 @@ mod tests {
             }
         }
     }
-
-    #[test]
-    fn rejects_bad_lambda() {
-        let e = crate::presets::fia();
-        assert!(IntuitionisticEngine::new(e.clone(), -0.5).is_err());
-        assert!(IntuitionisticEngine::new(e, f64::NAN).is_err());
-    }
 }

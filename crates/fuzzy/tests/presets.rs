@@ -139,3 +139,14 @@ fn calibrated_rule_table_matches_the_spec() {
         assert_eq!(r.consequents[0].term, want[k / 3][k % 3], "rule {k}");
     }
 }
+
+/// The intuitionistic engine refuses a Sugeno λ that is negative or not a number (a test of
+/// the public API here, so that `intuitionistic` does not import `presets`, which imports it).
+#[test]
+fn the_intuitionistic_engine_rejects_a_bad_lambda() {
+    use frta_fuzzy::intuitionistic::IntuitionisticEngine;
+    let e = presets::fia();
+    assert!(IntuitionisticEngine::new(e.clone(), -0.5).is_err());
+    assert!(IntuitionisticEngine::new(e.clone(), f64::NAN).is_err());
+    assert!(IntuitionisticEngine::new(e, 1.0).is_ok());
+}
