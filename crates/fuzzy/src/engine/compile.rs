@@ -532,6 +532,31 @@ impl Program {
             }));
         }
         let rule = self.rules.len() as u32;
+        self.consequents(def, bi, b, ri, r, rule, outputs)?;
+        self.rules.push(CRule {
+            reads_outputs,
+            ops: (start as u32, self.ops.len() as u32),
+            lits: (lstart as u32, self.lits.len() as u32),
+            form,
+            weight: r.weight,
+            block: bi as u32,
+        });
+        Ok(())
+    }
+
+    /// Rule `ri`'s consequents linked to their outputs' terms, each with its implication, its
+    /// hedge chain and the slot it aggregates into; `rule` is the rule's compiled index.
+    #[allow(clippy::too_many_arguments)]
+    fn consequents(
+        &mut self,
+        def: &EngineBuilder,
+        bi: usize,
+        b: &RuleBlock,
+        ri: usize,
+        r: &Rule,
+        rule: u32,
+        outputs: &mut [COutput],
+    ) -> Result<(), FuzzyError> {
         // fuzzylite (C++ and Python alike) applies a consequent's hedges to the rule's
         // activation and goes on with the hedged value: hedges carry over to the consequents
         // after them in the rule. Kept, for the same outputs: each consequent's chain is its
@@ -576,14 +601,6 @@ impl Program {
                 hedges,
             });
         }
-        self.rules.push(CRule {
-            reads_outputs,
-            ops: (start as u32, self.ops.len() as u32),
-            lits: (lstart as u32, self.lits.len() as u32),
-            form,
-            weight: r.weight,
-            block: bi as u32,
-        });
         Ok(())
     }
 }
