@@ -234,6 +234,26 @@ impl RawTask {
     }
 }
 
+/// The first of `items` (with their ids, in order) that repeats an earlier id or has a
+/// `problem`: its id and why.
+fn first_problem<'a, T: 'a>(
+    items: impl Iterator<Item = (u32, &'a T)>,
+    problem: impl Fn(&T) -> Option<String>,
+) -> Option<(u32, String)> {
+    let mut ids = std::collections::BTreeSet::new();
+    for (id, item) in items {
+        let reason = if ids.insert(id) {
+            problem(item)
+        } else {
+            Some("duplicate id".into())
+        };
+        if let Some(reason) = reason {
+            return Some((id, reason));
+        }
+    }
+    None
+}
+
 fn default_stimulus() -> f64 {
     0.6
 }
@@ -334,27 +354,13 @@ impl Scenario {
         if let Some((what, reason)) = self.world_problem() {
             return Err(bad(what.into(), reason));
         }
-        let mut ids = std::collections::BTreeSet::new();
-        for r in &self.robots {
-            let reason = if ids.insert(r.id) {
-                self.robot_problem(r)
-            } else {
-                Some("duplicate id".into())
-            };
-            if let Some(reason) = reason {
-                return Err(bad(format!("robot {}", r.id), reason));
-            }
+        let robots = self.robots.iter().map(|r| (r.id, r));
+        if let Some((id, reason)) = first_problem(robots, |r| self.robot_problem(r)) {
+            return Err(bad(format!("robot {id}"), reason));
         }
-        let mut ids = std::collections::BTreeSet::new();
-        for t in &self.tasks {
-            let reason = if ids.insert(t.id) {
-                self.task_problem(t)
-            } else {
-                Some("duplicate id".into())
-            };
-            if let Some(reason) = reason {
-                return Err(bad(format!("task {}", t.id), reason));
-            }
+        let tasks = self.tasks.iter().map(|t| (t.id, t));
+        if let Some((id, reason)) = first_problem(tasks, |t| self.task_problem(t)) {
+            return Err(bad(format!("task {id}"), reason));
         }
         if self.robots.is_empty() {
             return Err(bad(
