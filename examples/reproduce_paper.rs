@@ -54,7 +54,7 @@ struct Args {
     shard: Option<Shard>,
     /// The reward's capability: common (the FRTA system for every algorithm, spec §7) or own
     /// (each algorithm's own capability).
-    #[arg(long, default_value = "common", value_parser = common::reward, value_name = "common|own")]
+    #[arg(long, default_value = "common", value_parser = str::parse::<Reward>, value_name = "common|own")]
     reward: Reward,
 }
 
@@ -84,7 +84,6 @@ fn run(a: &Args) -> Result<(), String> {
             "instances": a.instances,
             "conditions": a.conditions,
             "algorithms": a.algorithms,
-            "reward": a.reward.name(),
         });
         let started = Instant::now();
         let jobs = common::shards::run_shard(&exp, shard, "reproduce_paper", settings, &a.out)?;

@@ -68,7 +68,7 @@ struct Args {
     shard: Option<Shard>,
     /// The reward's capability: common (the FRTA system for every algorithm, spec §7) or own
     /// (each algorithm's own capability).
-    #[arg(long, default_value = "common", value_parser = common::reward, value_name = "common|own")]
+    #[arg(long, default_value = "common", value_parser = str::parse::<Reward>, value_name = "common|own")]
     reward: Reward,
 }
 

@@ -70,11 +70,6 @@ pub fn algorithm(s: &str) -> Result<String, String> {
         .map(|mut v| v.remove(0))
 }
 
-/// `--reward`: `common` (one yardstick, the default) or `own` (each algorithm's capability).
-pub fn reward(s: &str) -> Result<frta::sim::Reward, String> {
-    s.parse().map_err(|e: frta::sim::SimError| e.to_string())
-}
-
 /// An output folder: not empty.
 pub fn out_dir(s: &str) -> Result<PathBuf, String> {
     if s.trim().is_empty() {

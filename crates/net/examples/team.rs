@@ -89,15 +89,11 @@ struct Args {
     intruder: Option<u64>,
     /// The reward's capability: common (the FRTA system for every algorithm, spec §7) or own
     /// (each algorithm's own capability).
-    #[arg(long, default_value = "common", value_parser = reward, value_name = "common|own")]
+    #[arg(long, default_value = "common", value_parser = str::parse::<Reward>, value_name = "common|own")]
     reward: Reward,
     /// Where the plan, the logs and report.json go.
     #[arg(long, default_value = "target/frta-team")]
     out: PathBuf,
-}
-
-fn reward(s: &str) -> Result<Reward, String> {
-    s.parse().map_err(|e: frta_sim::SimError| e.to_string())
 }
 
 fn fraction(s: &str) -> Result<f64, String> {

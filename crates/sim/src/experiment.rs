@@ -638,12 +638,6 @@ impl Fingerprint {
         }
     }
 
-    /// The hash.
-    #[must_use]
-    pub fn value(self) -> u64 {
-        self.0
-    }
-
     /// The hash as 16 lower-case hexadecimal digits.
     #[must_use]
     pub fn hex(self) -> String {

@@ -65,16 +65,6 @@ impl RewardMeter {
         }
     }
 
-    /// The reading it prices with.
-    #[must_use]
-    pub fn reading(&self) -> Reward {
-        if self.yardstick.is_some() {
-            Reward::Common
-        } else {
-            Reward::Own
-        }
-    }
-
     /// The rewards of `selection`'s picks, in its order, into `out` (cleared first): each
     /// pick's own capability, or the yardstick's `C` of the pick for `robot` (as it stood
     /// before the visit's claims) from where it will start the pick (the previous pick's task,

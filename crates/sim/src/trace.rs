@@ -95,7 +95,7 @@ mod decimal_option {
     #[allow(clippy::ref_option)] // serde's `with` passes `&Option<T>`
     pub(super) fn serialize<S: Serializer>(v: &Option<u64>, s: S) -> Result<S::Ok, S::Error> {
         match v {
-            Some(v) => s.collect_str(v),
+            Some(v) => super::decimal::serialize(v, s),
             None => s.serialize_none(),
         }
     }
