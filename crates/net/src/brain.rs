@@ -3,12 +3,11 @@
 //! station's news applied to the token it holds.
 
 use std::sync::Arc;
-use std::time::Instant;
 
-use frta_alloc::{Allocator, CostModel, Selection, TaskView, Workspace};
-use frta_sim::reward::RewardMeter;
+use frta_alloc::{Allocator, Pick, RobotView, TaskView};
 use frta_sim::rng::{Stream, stream};
-use frta_sim::{Job, SimConfig};
+use frta_sim::visit::{Candidates, Claimant, TaskIds, Visitor};
+use frta_sim::{Job, SimConfig, SimError, WorldSize};
 use frta_token::wire::Draws;
 use frta_token::{MissionToken, RobotId, RobotStatus, TaskId};
 use rand_chacha::ChaCha8Rng;
@@ -46,17 +45,13 @@ pub struct Brain<B: Body> {
     id: RobotId,
     body: B,
     allocator: Box<dyn Allocator>,
-    cost: CostModel,
-    reward: RewardMeter,
-    rewards: Vec<f64>,
     tasks: Arc<[TaskView]>,
-    /// `(task id, index)` sorted by id.
-    by_id: Vec<(u32, usize)>,
+    ids: TaskIds,
     token_rng: ChaCha8Rng,
     alloc_rng: ChaCha8Rng,
-    ws: Workspace,
-    selection: Selection,
-    candidates: Vec<TaskView>,
+    /// The simulator's visit, and the candidates it keeps (rebuilt for every token received).
+    visitor: Visitor,
+    candidates: Candidates,
 }
 
 impl<B: Body> std::fmt::Debug for Brain<B> {
@@ -68,37 +63,58 @@ impl<B: Body> std::fmt::Debug for Brain<B> {
     }
 }
 
+/// The body as the shared visit sees it: what it takes, it takes by scenario index.
+struct Taker<'b, B: Body> {
+    body: &'b mut B,
+    ids: &'b TaskIds,
+}
+
+impl<B: Body> Claimant for Taker<'_, B> {
+    fn view(&self) -> RobotView<'_> {
+        self.body.view()
+    }
+
+    fn take(&mut self, pick: &Pick, reward: f64) -> Result<(), SimError> {
+        let task = self.ids.index(pick.task)?;
+        self.body.take(Job {
+            task,
+            capability: reward,
+            cost: pick.cost,
+        });
+        Ok(())
+    }
+}
+
 impl<B: Body> Brain<B> {
-    /// The brain of robot `id` with `body`, deciding with `allocator` under `config`'s cost
-    /// model and pricing its claims on its reward reading, over the mission's `tasks`; the
-    /// streams that travel with the token are those of `run_seed`.
-    #[must_use]
+    /// The brain of robot `id` with `body`, deciding with `allocator` under `config` (its
+    /// cost model, reward reading and task index) over the mission's `tasks` (by scenario
+    /// index; the token holds them in this order) in a world of `world`'s size; the streams
+    /// that travel with the token are those of `run_seed`.
+    ///
+    /// # Errors
+    /// [`NetError::Sim`] for a world the task index refuses.
     pub fn new(
         id: RobotId,
         body: B,
         allocator: Box<dyn Allocator>,
         config: &SimConfig,
+        world: WorldSize,
         tasks: Arc<[TaskView]>,
         run_seed: u64,
-    ) -> Self {
-        let mut by_id: Vec<(u32, usize)> =
-            tasks.iter().enumerate().map(|(k, t)| (t.id.0, k)).collect();
-        by_id.sort_unstable();
-        Brain {
+    ) -> Result<Self, NetError> {
+        let mut visitor = Visitor::new(config);
+        visitor.reserve(tasks.len());
+        Ok(Brain {
             id,
             body,
             allocator,
-            cost: config.cost,
-            reward: RewardMeter::new(config.reward),
-            rewards: Vec::new(),
+            ids: TaskIds::new(&tasks),
+            candidates: Candidates::new(config, world, (0..tasks.len()).collect())?,
             tasks,
-            by_id,
             token_rng: stream(run_seed, Stream::Token),
             alloc_rng: stream(run_seed, Stream::Allocation),
-            ws: Workspace::default(),
-            selection: Selection::new(),
-            candidates: Vec::new(),
-        }
+            visitor,
+        })
     }
 
     /// The robot's id.
@@ -113,13 +129,15 @@ impl<B: Body> Brain<B> {
     }
 
     /// The visit of the robot that holds `held` with its visit open (Algorithm 1 lines
-    /// 5-19): its allocator over the unallocated tasks, in token order, from its own view;
-    /// the picks claimed in the token and taken by the body; the visit finished, the robot
-    /// marked unavailable when it can afford nothing more.
+    /// 5-19), the simulator's own ([`frta_sim::visit`]): its allocator over the unallocated
+    /// tasks, in token order, from its own view; the picks claimed in the token and taken by
+    /// the body; the visit finished, the robot marked unavailable when it can afford nothing
+    /// more.
     ///
     /// # Errors
-    /// [`NetError::Token`] unless this robot holds the token with its visit open;
-    /// [`NetError::Alloc`] if the allocator fails.
+    /// [`NetError::Protocol`] unless this robot holds the token with its visit open, or for
+    /// a token whose tasks are not the mission's; [`NetError::Token`] for picks the token
+    /// refuses; [`NetError::Alloc`] if the allocator fails.
     pub fn visit(&mut self, held: &mut Held) -> Result<Visit, NetError> {
         let token = &mut held.token;
         if token.holder() != Some(self.id) || token.visit_done() {
@@ -128,56 +146,47 @@ impl<B: Body> Brain<B> {
                 self.id
             )));
         }
-        self.candidates.clear();
-        for t in token.unallocated() {
-            let k = self.index_of(t)?;
-            self.candidates.push(self.tasks[k]);
-        }
+        // The token came from elsewhere: its unallocated tasks are read afresh.
+        self.candidates.invalidate();
         self.alloc_rng.set_word_pos(held.draws.allocation);
-        let before = self.ws.evaluations();
-        let started = Instant::now();
-        self.allocator.select_into(
-            &self.body.view(),
-            &self.candidates,
-            &mut self.alloc_rng,
-            &mut self.ws,
-            &mut self.selection,
-        )?;
-        let runtime_ns = u64::try_from(started.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        let (before, spent) = (self.visitor.evaluations(), self.visitor.runtime_ns());
+        let mut taker = Taker {
+            body: &mut self.body,
+            ids: &self.ids,
+        };
+        self.visitor
+            .visit(
+                self.allocator.as_ref(),
+                token,
+                &mut self.candidates,
+                &self.tasks,
+                &mut taker,
+                &mut self.alloc_rng,
+            )
+            .map_err(|e| match e {
+                SimError::Token(e) => NetError::Token(e),
+                SimError::Alloc(e) => NetError::Alloc(e),
+                SimError::InvalidParameter { reason, .. } => NetError::Protocol(reason),
+                e => NetError::Sim(e),
+            })?;
         held.draws.allocation = self.alloc_rng.get_word_pos();
-        let ids: Vec<TaskId> = self.selection.tasks().collect();
-        token.claim_all(self.id, &ids)?;
-        self.reward.rewards(
-            &self.cost,
-            &self.body.view(),
-            &self.candidates,
-            &self.selection,
-            &mut self.rewards,
-        )?;
-        let mut claims = Vec::with_capacity(ids.len());
-        for (pick, &reward) in self.selection.picks.iter().zip(&self.rewards) {
-            let k = self.index_of(pick.task)?;
-            self.body.take(Job {
-                task: k,
-                capability: reward,
-                cost: pick.cost,
-            });
-            claims.push(Claim {
+        let claims = self
+            .visitor
+            .selection()
+            .picks
+            .iter()
+            .zip(self.visitor.rewards())
+            .map(|(pick, &reward)| Claim {
                 task: pick.task,
                 capability: reward,
                 cost: pick.cost,
-            });
-        }
-        let sel = &self.selection;
-        self.candidates.retain(|c| !sel.contains(c.id));
-        let available = self
-            .cost
-            .any_affordable(&self.body.view(), &self.candidates);
-        token.finish_visit(self.id, available)?;
+            })
+            .collect();
+        let runtime = self.visitor.runtime_ns() - spent;
         Ok(Visit {
             claims,
-            evaluations: self.ws.evaluations() - before,
-            runtime_ns,
+            evaluations: self.visitor.evaluations() - before,
+            runtime_ns: u64::try_from(runtime).unwrap_or(u64::MAX),
         })
     }
 
@@ -219,12 +228,5 @@ impl<B: Body> Brain<B> {
             }
         }
         Ok(())
-    }
-
-    fn index_of(&self, t: TaskId) -> Result<usize, NetError> {
-        self.by_id
-            .binary_search_by_key(&t.0, |e| e.0)
-            .map(|i| self.by_id[i].1)
-            .map_err(|_| NetError::Protocol(format!("{t} is not a task of the mission")))
     }
 }

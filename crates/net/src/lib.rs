@@ -56,7 +56,7 @@
 //!     config.arrival,
 //! );
 //! let allocator = Box::new(frta_alloc::Frta::new());
-//! let mut brain = Brain::new(first, body, allocator, &config, tasks, 7);
+//! let mut brain = Brain::new(first, body, allocator, &config, scenario.world, tasks, 7)?;
 //! let draws = station.draws(); // the streams' positions travel with the token
 //! let mut held = Held { token: station.world().token().clone(), epoch: 0, seq: 1, draws };
 //! let visit = brain.visit(&mut held)?;

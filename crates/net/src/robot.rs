@@ -161,7 +161,15 @@ impl<B: Body> RobotNode<B> {
             scenario.robots.iter().map(|r| RobotId(r.id)).collect(),
             tasks.iter().map(|t| t.id).collect(),
         );
-        let brain = Brain::new(id, body, allocator, &plan.config, tasks, run_seed);
+        let brain = Brain::new(
+            id,
+            body,
+            allocator,
+            &plan.config,
+            scenario.world,
+            tasks,
+            run_seed,
+        )?;
         let keys = Keys::new(plan.mission);
         let key = plan.key()?;
         let mut link = Link::open(&plan.robot_endpoints(index)?, keys.clone())?;

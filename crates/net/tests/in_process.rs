@@ -30,9 +30,11 @@ fn lockstep(scenario: &Scenario, alg: &str, config: &SimConfig, seed: u64) -> Ru
                 body,
                 frta_alloc::by_name(alg).expect("named"),
                 config,
+                scenario.world,
                 tasks.clone(),
                 seed,
             )
+            .expect("brain")
         })
         .collect();
     let index = |id: frta_token::RobotId| brains_index(scenario, id);

@@ -150,6 +150,11 @@ impl Comm {
         Ok(())
     }
 
+    /// Whether hand-overs go as in the paper (any unvisited robot, delivered at once).
+    pub(crate) fn is_perfect(&self) -> bool {
+        self.unlimited() && self.loss == 0.0 && self.latency == 0
+    }
+
     /// Whether receivers are chosen as in the paper (any unvisited robot).
     pub(crate) fn unlimited(&self) -> bool {
         self.range.is_none() && self.base_range.is_none()

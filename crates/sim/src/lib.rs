@@ -16,11 +16,8 @@ mod ledger;
 #[cfg(feature = "mcap")]
 #[cfg_attr(docsrs, doc(cfg(feature = "mcap")))]
 pub mod mcap_export;
-mod metrics;
 mod observer;
 pub mod paper;
-mod pass;
-mod radio;
 mod regions;
 mod report;
 pub mod reward;
@@ -29,9 +26,10 @@ mod robot;
 mod scenario;
 mod sim;
 pub mod station;
+mod tick;
 pub mod trace;
 pub mod viewer;
-mod world;
+pub mod visit;
 
 pub use arrivals::Arrivals;
 pub use comm::{Comm, MAX_COMM_TICKS, MAX_HOPS_PER_TICK};
@@ -54,4 +52,4 @@ pub use report::{RunReport, TypeCompletion};
 pub use robot::{Job, Phase, RobotState, random_heading};
 pub use scenario::{MAX_MISSION_TICKS, RobotSpec, Scenario, TaskSpec, WorldSize};
 pub use sim::simulate;
-pub use world::{StepOutcome, World};
+pub use tick::{StepOutcome, World};

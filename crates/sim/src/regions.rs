@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::observer::Observer;
 use crate::rng::{Stream, splitmix64};
-use crate::{RunReport, Scenario, SimConfig, SimError, TypeCompletion, Utilization, World};
+use crate::{RunReport, Scenario, SimConfig, SimError, World};
 
 /// The most tokens (regions) a run may have.
 pub const MAX_TOKENS: u32 = 1 << 16;
@@ -338,15 +338,9 @@ impl<'a> Regions<'a> {
             .iter()
             .enumerate()
             .map(|(k, r)| {
-                let mut w = World::new(
-                    &r.scenario,
-                    allocator,
-                    config,
-                    region_seed(run_seed, k),
-                    run,
-                )?;
-                w.team_size = scenario.robots.len();
-                Ok(w)
+                let seed = region_seed(run_seed, k);
+                let w = World::new(&r.scenario, allocator, config, seed, run)?;
+                Ok(w.in_team_of(scenario.robots.len()))
             })
             .collect::<Result<Vec<_>, SimError>>()?;
         Ok(Regions {
@@ -446,95 +440,14 @@ impl<'a> Regions<'a> {
     /// weighted, percentiles over all tasks, ticks the longest region's.
     #[must_use]
     pub fn report(&self) -> RunReport {
-        merge(
-            self.scenario,
-            self.config,
-            &self.worlds,
-            self.seed,
-            self.run,
-        )
-    }
-}
-
-/// The report of a run made of `worlds`, one per region of `scenario`.
-fn merge(
-    scenario: &Scenario,
-    config: &SimConfig,
-    worlds: &[World<'_>],
-    seed: u64,
-    run: u64,
-) -> RunReport {
-    let parts: Vec<RunReport> = worlds.iter().map(World::report).collect();
-    let mut per_type: Vec<TypeCompletion> = (0..scenario.affinity.target_types())
-        .map(|y| TypeCompletion {
-            target_type: y,
-            completed: 0,
-            total: 0,
-        })
-        .collect();
-    for p in parts.iter().flat_map(|p| &p.per_type) {
-        if let Some(t) = per_type.get_mut(p.target_type) {
-            t.completed += p.completed;
-            t.total += p.total;
-        }
-    }
-    let (mut claim, mut complete) = (Vec::new(), Vec::new());
-    for w in worlds {
-        let (c, d) = w.ledger.latencies();
-        claim.extend(c);
-        complete.extend(d);
-    }
-    let (claim_mean, claim_p95) = crate::report::mean_p95(claim);
-    let (done_mean, done_p95) = crate::report::mean_p95(complete);
-    let sum_u64 = |f: fn(&RunReport) -> u64| parts.iter().map(f).sum::<u64>();
-    let sum_u32 = |f: fn(&RunReport) -> u32| parts.iter().map(f).sum::<u32>();
-    let done = sum_u32(|p| p.completed);
-    let m = scenario.tasks.len();
-    let ticks = worlds.iter().map(World::tick).max().unwrap_or(0);
-    let affinity_sum: f64 = worlds.iter().map(World::affinity_sum).sum();
-    let mission = f64::from(scenario.mission_ticks);
-    RunReport {
-        scenario: scenario.name.clone(),
-        algorithm: parts
-            .first()
-            .map(|p| p.algorithm.clone())
-            .unwrap_or_default(),
-        run,
-        seed,
-        completed: done,
-        tasks: m as u32,
-        completed_pct: crate::report::completion(done, m, affinity_sum).0,
-        normalized_affinity: crate::report::completion(done, m, affinity_sum).1,
-        reward_sum: parts.iter().map(|p| p.reward_sum).sum(),
-        resource_utilization: match config.utilization {
-            Utilization::Ticks => f64::from(ticks) / mission,
-            Utilization::ResourceSpent => {
-                let spent: f64 = worlds
-                    .iter()
-                    .flat_map(World::robots)
-                    .map(|r| f64::from(scenario.mission_ticks - r.resource))
-                    .sum();
-                spent / (scenario.robots.len() as f64 * mission)
-            }
-        },
-        messages: sum_u64(|p| p.messages),
-        runtime_ms: parts.iter().map(|p| p.runtime_ms).sum(),
-        per_type,
-        distance_travelled: parts.iter().map(|p| p.distance_travelled).sum(),
-        idle_ticks: sum_u64(|p| p.idle_ticks),
-        failures: sum_u32(|p| p.failures),
-        released_tasks: sum_u32(|p| p.released_tasks),
-        reallocated_tasks: sum_u32(|p| p.reallocated_tasks),
-        last_completion_tick: parts.iter().filter_map(|p| p.last_completion_tick).max(),
-        ticks,
-        evaluations: sum_u64(|p| p.evaluations),
-        retransmissions: sum_u64(|p| p.retransmissions),
-        ticks_in_flight: sum_u64(|p| p.ticks_in_flight),
-        ticks_stalled: sum_u64(|p| p.ticks_stalled),
-        tasks_missed: sum_u32(|p| p.tasks_missed),
-        claim_latency_mean: claim_mean,
-        claim_latency_p95: claim_p95,
-        completion_latency_mean: done_mean,
-        completion_latency_p95: done_p95,
+        let parts: Vec<crate::report::Part<'_>> = self.worlds.iter().map(World::part).collect();
+        let of = crate::report::Of {
+            scenario: self.scenario,
+            algorithm: self.worlds.first().map_or("", World::algorithm),
+            utilization: self.config.utilization,
+            seed: self.seed,
+            run: self.run,
+        };
+        crate::report::build(&of, &parts)
     }
 }

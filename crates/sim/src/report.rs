@@ -2,6 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::ledger::{Ledger, TaskStatus};
+use crate::{RobotState, Scenario, Utilization};
+
 /// Completion of one target type.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct TypeCompletion {
@@ -127,6 +130,146 @@ impl RunReport {
         RunReport {
             runtime_ms: 0.0,
             ..self.clone()
+        }
+    }
+}
+
+/// What a run's report is of: the whole scenario, its allocator, its reading of resource use,
+/// its seed and index.
+pub(crate) struct Of<'r> {
+    pub(crate) scenario: &'r Scenario,
+    pub(crate) algorithm: &'r str,
+    pub(crate) utilization: Utilization,
+    pub(crate) seed: u64,
+    pub(crate) run: u64,
+}
+
+/// One world's share of a run (the whole run's, or one region's): its scenario, robots and
+/// ledger, and its counts.
+pub(crate) struct Part<'w> {
+    pub(crate) scenario: &'w Scenario,
+    pub(crate) robots: &'w [RobotState],
+    pub(crate) ledger: &'w Ledger,
+    pub(crate) tick: u32,
+    pub(crate) messages: u64,
+    pub(crate) retransmissions: u64,
+    pub(crate) ticks_in_flight: u64,
+    pub(crate) ticks_stalled: u64,
+    pub(crate) evaluations: u64,
+    pub(crate) runtime_ns: u128,
+}
+
+/// A part's sums over its completed tasks.
+struct Sums {
+    reward: f64,
+    affinity: f64,
+}
+
+/// Completion per target type of `parts` into `per_type`, and each part's sums.
+fn completions(parts: &[Part<'_>], per_type: &mut [TypeCompletion]) -> Vec<Sums> {
+    let mut sums = Vec::with_capacity(parts.len());
+    for p in parts {
+        let (mut reward, mut affinity) = (0.0, 0.0);
+        for (task, status) in p.scenario.tasks.iter().zip(p.ledger.status()) {
+            let Some(t) = per_type.get_mut(task.target_type) else {
+                continue;
+            };
+            t.total += 1;
+            if let TaskStatus::Completed {
+                robot, capability, ..
+            } = *status
+            {
+                t.completed += 1;
+                reward += capability;
+                affinity += p.robots[robot].affinity[task.target_type];
+            }
+        }
+        sums.push(Sums { reward, affinity });
+    }
+    sums
+}
+
+/// The report of a run made of `parts`: counts and sums added (each part's sum first, so
+/// that a run of one part and each region's share add up as they are), latencies over all
+/// tasks, ticks the longest part's.
+pub(crate) fn build(of: &Of<'_>, parts: &[Part<'_>]) -> RunReport {
+    let scenario = of.scenario;
+    let mut per_type: Vec<TypeCompletion> = (0..scenario.affinity.target_types())
+        .map(|y| TypeCompletion {
+            target_type: y,
+            completed: 0,
+            total: 0,
+        })
+        .collect();
+    let sums = completions(parts, &mut per_type);
+    let (mut claim, mut complete) = (Vec::new(), Vec::new());
+    for p in parts {
+        let (c, d) = p.ledger.latencies();
+        claim.extend(c);
+        complete.extend(d);
+    }
+    let (claim_mean, claim_p95) = mean_p95(claim);
+    let (done_mean, done_p95) = mean_p95(complete);
+    let sum_u64 = |f: fn(&Part<'_>) -> u64| parts.iter().map(f).sum::<u64>();
+    let done = parts
+        .iter()
+        .map(|p| p.ledger.completed() as u32)
+        .sum::<u32>();
+    let m = scenario.tasks.len();
+    let ticks = parts.iter().map(|p| p.tick).max().unwrap_or(0);
+    let affinity_sum: f64 = sums.iter().map(|s| s.affinity).sum();
+    let robots = || parts.iter().flat_map(|p| p.robots);
+    let (completed_pct, normalized_affinity) = completion(done, m, affinity_sum);
+    RunReport {
+        scenario: scenario.name.clone(),
+        algorithm: of.algorithm.to_owned(),
+        run: of.run,
+        seed: of.seed,
+        completed: done,
+        tasks: m as u32,
+        completed_pct,
+        normalized_affinity,
+        reward_sum: sums.iter().map(|s| s.reward).sum(),
+        resource_utilization: utilization(of, ticks, robots()),
+        messages: sum_u64(|p| p.messages),
+        runtime_ms: parts.iter().map(|p| p.runtime_ns as f64 / 1e6).sum(),
+        per_type,
+        distance_travelled: parts
+            .iter()
+            .map(|p| p.robots.iter().map(|r| r.travelled).sum::<f64>())
+            .sum(),
+        idle_ticks: robots().map(|r| r.idle_ticks).sum(),
+        failures: robots().filter(|r| !r.alive).count() as u32,
+        released_tasks: parts.iter().map(|p| p.ledger.released()).sum(),
+        reallocated_tasks: parts.iter().map(|p| p.ledger.reallocated()).sum(),
+        last_completion_tick: parts
+            .iter()
+            .filter_map(|p| p.ledger.last_completion())
+            .max(),
+        ticks,
+        evaluations: sum_u64(|p| p.evaluations),
+        retransmissions: sum_u64(|p| p.retransmissions),
+        ticks_in_flight: sum_u64(|p| p.ticks_in_flight),
+        ticks_stalled: sum_u64(|p| p.ticks_stalled),
+        tasks_missed: parts.iter().map(|p| p.ledger.missed() as u32).sum(),
+        claim_latency_mean: claim_mean,
+        claim_latency_p95: claim_p95,
+        completion_latency_mean: done_mean,
+        completion_latency_p95: done_p95,
+    }
+}
+
+/// Resource use on the run's reading: ticks at termination over mission ticks, or resource
+/// spent over resource given.
+fn utilization<'a>(of: &Of<'_>, ticks: u32, robots: impl Iterator<Item = &'a RobotState>) -> f64 {
+    let mission = f64::from(of.scenario.mission_ticks);
+    match of.utilization {
+        Utilization::Ticks => f64::from(ticks) / mission,
+        Utilization::ResourceSpent => {
+            let spent: f64 = robots
+                .map(|r| f64::from(of.scenario.mission_ticks - r.resource))
+                .sum();
+            spent / (of.scenario.robots.len() as f64 * mission)
         }
     }
 }

@@ -14,29 +14,15 @@
 //! the allocation stream travel with the token as ChaCha word positions
 //! ([`Station::draws`]), so whoever holds the token seeks to them.
 
-use frta_alloc::Allocator;
+use frta_alloc::{Allocator, Pick};
 use frta_token::{MissionToken, RobotId, TaskId};
-use rand_chacha::ChaCha8Rng;
 
 use crate::observer::Observer;
-use crate::{Job, PartialWork, Release, Scenario, SimConfig, SimError, World};
+use crate::tick::handover::Next;
+use crate::{PartialWork, Release, Scenario, SimConfig, SimError, World};
 
+pub use crate::tick::motion::Motion;
 pub use frta_token::Draws;
-
-/// Seeks `token` and `allocation` to the positions of `draws`.
-pub fn seek(draws: &Draws, token: &mut ChaCha8Rng, allocation: &mut ChaCha8Rng) {
-    token.set_word_pos(draws.token);
-    allocation.set_word_pos(draws.allocation);
-}
-
-/// The positions `token` and `allocation` are at.
-#[must_use]
-pub fn draws_of(token: &ChaCha8Rng, allocation: &ChaCha8Rng) -> Draws {
-    Draws {
-        token: token.get_word_pos(),
-        allocation: allocation.get_word_pos(),
-    }
-}
 
 /// A robot that failed at the start of a tick, and what Algorithm 2 did.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -83,25 +69,6 @@ pub struct Claim {
     pub capability: f64,
     /// The resource committed to it.
     pub cost: u32,
-}
-
-/// What a robot's body did in one tick, as it reports it.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Motion {
-    /// Where it is.
-    pub x: f64,
-    /// Where it is.
-    pub y: f64,
-    /// Resource left.
-    pub resource: u32,
-    /// Pixels travelled since the start.
-    pub travelled: f64,
-    /// Ticks spent idle since the start.
-    pub idle_ticks: u64,
-    /// The task it completed this tick.
-    pub completed: Option<TaskId>,
-    /// Whether it turned at the world's edge and needs a heading from the wander stream.
-    pub wants_heading: bool,
 }
 
 /// The failures of a tick, as the failure phase tells them.
@@ -221,14 +188,13 @@ impl<'a> Station<'a> {
     /// Each robot's first heading, drawn from the wander stream at the start (robot order).
     #[must_use]
     pub fn initial_headings(&self) -> Vec<f64> {
-        self.world.robots.iter().map(|r| r.heading).collect()
+        self.world.robots().iter().map(|r| r.heading).collect()
     }
 
     /// The streams' positions that travel with the token.
     #[must_use]
     pub fn draws(&self) -> Draws {
-        let s = &self.world.streams;
-        draws_of(&s.token, &s.allocation)
+        self.world.draws()
     }
 
     /// Fails robot `id` at the start of the next tick ([`World::fail_next_tick`]).
@@ -246,31 +212,16 @@ impl<'a> Station<'a> {
     /// # Errors
     /// [`SimError::Finished`] once the run has ended; [`SimError::Token`] from the token.
     pub fn begin_tick(&mut self) -> Result<TickStart, SimError> {
-        let w = &mut self.world;
-        if w.done {
-            return Err(SimError::Finished { tick: w.tick });
-        }
-        w.tick += 1;
-        w.arrival_phase()?;
         let mut failures = Failures::default();
-        w.failure_phase(&mut failures)?;
-        let token = &mut w.token;
-        let mut issued = false;
-        let action = if token.num_unallocated() == 0 {
-            Action::None
-        } else {
-            match token.holder() {
-                Some(h) if !token.visit_done() => Action::Visit(h),
-                _ if token.unvisited().len() == 0 => Action::None,
-                None => {
-                    issued = true;
-                    Action::Visit(token.issue_random(&mut w.streams.token)?)
-                }
-                Some(h) => Action::HandOver(h),
-            }
+        self.world.begin_tick(&mut failures)?;
+        let (action, issued) = match self.world.next_move() {
+            Next::Nothing => (Action::None, false),
+            Next::Visit(h) => (Action::Visit(h), false),
+            Next::Issue => (Action::Visit(self.world.issue_random()?), true),
+            Next::HandOver(h) => (Action::HandOver(h), false),
         };
         Ok(TickStart {
-            tick: w.tick,
+            tick: self.world.tick(),
             failures: failures.0,
             action,
             issued,
@@ -293,27 +244,25 @@ impl<'a> Station<'a> {
         evaluations: u64,
         runtime_ns: u128,
     ) -> Result<(), SimError> {
-        let ri = self.robot_index(robot)?;
-        let token = self.merged(token)?;
-        let w = &mut self.world;
+        let index = self.world.robot_index(robot)?;
+        let token = self.world.brought_up_to_date(token)?;
         for c in claims {
-            let k = w.index_of(c.task).ok_or_else(|| unknown("task", c.task))?;
             if token.claimant(c.task)? != Some(robot) {
                 return Err(SimError::InvalidParameter {
                     name: "claim",
                     reason: format!("{robot} reports {} but the token does not hold it", c.task),
                 });
             }
-            w.robots[ri].take(Job {
-                task: k,
+        }
+        for c in claims {
+            let pick = Pick {
+                task: c.task,
                 capability: c.capability,
                 cost: c.cost,
-            });
-            w.ledger.claim(k, ri, c.capability, w.tick);
+            };
+            self.world.take_reported(index, &pick, c.capability)?;
         }
-        w.token = token;
-        w.visit.stale = true;
-        seek(&draws, &mut w.streams.token, &mut w.streams.allocation);
+        self.world.replace_token(token, &draws);
         self.evaluations += evaluations;
         self.runtime_ns += runtime_ns;
         Ok(())
@@ -326,43 +275,9 @@ impl<'a> Station<'a> {
     /// # Errors
     /// [`SimError::Token`] for a token that breaks its invariants.
     pub fn observe_token(&mut self, token: MissionToken, draws: Draws) -> Result<(), SimError> {
-        let token = self.merged(token)?;
-        let w = &mut self.world;
-        w.token = token;
-        w.visit.stale = true;
-        seek(&draws, &mut w.streams.token, &mut w.streams.allocation);
+        let token = self.world.brought_up_to_date(token)?;
+        self.world.replace_token(token, &draws);
         Ok(())
-    }
-
-    /// `token` with what the base station knows and a travelling token may not: the
-    /// completions since it left, the robots failed since (Algorithm 2 without a re-issue:
-    /// their holder is not among them).
-    fn merged(&mut self, mut token: MissionToken) -> Result<MissionToken, SimError> {
-        token.check_invariants()?;
-        let w = &mut self.world;
-        if token.robots() != w.token.robots() || token.tasks() != w.token.tasks() {
-            return Err(SimError::InvalidParameter {
-                name: "token",
-                reason: "a token of another mission (its robots or tasks differ)".into(),
-            });
-        }
-        for k in 0..w.tasks.len() {
-            let id = w.tasks[k].id;
-            if matches!(w.ledger.status()[k], crate::TaskStatus::Completed { .. })
-                && token.claimant(id)?.is_some()
-                && !token.is_completed(id)?
-            {
-                token.mark_completed(id)?;
-            }
-        }
-        for r in w.robots.iter().filter(|r| !r.alive) {
-            if token.status(r.id)? != frta_token::RobotStatus::Failed
-                && token.holder() != Some(r.id)
-            {
-                token.handle_failure(r.id, &mut w.streams.token)?;
-            }
-        }
-        Ok(token)
     }
 
     /// Robot `robot`'s motion this tick (an active robot: alive with resource left).
@@ -371,27 +286,8 @@ impl<'a> Station<'a> {
     /// [`SimError::InvalidParameter`] for a robot or task not in the scenario;
     /// [`SimError::Token`] for a completion the token does not allow.
     pub fn apply_motion(&mut self, robot: RobotId, motion: &Motion) -> Result<(), SimError> {
-        let ri = self.robot_index(robot)?;
-        let w = &mut self.world;
-        let k = match motion.completed {
-            Some(t) => Some(w.index_of(t).ok_or_else(|| unknown("task", t))?),
-            None => None,
-        };
-        let r = &mut w.robots[ri];
-        r.position = nalgebra::Point2::new(motion.x, motion.y);
-        r.resource = motion.resource;
-        r.travelled = motion.travelled;
-        r.idle_ticks = motion.idle_ticks;
-        if let (Some(t), Some(k)) = (motion.completed, k) {
-            // The base station's copy of the robot plans nothing: its schedule is the
-            // robot's own (only the claims' costs are kept, for Algorithm 2's release).
-            if let Some(at) = r.schedule.iter().position(|j| j.task == k) {
-                r.schedule.remove(at);
-            }
-            w.token.mark_completed(t)?;
-            w.ledger.complete(k, w.tick);
-        }
-        Ok(())
+        let index = self.world.robot_index(robot)?;
+        self.world.apply_motion(index, motion)
     }
 
     /// Ends the tick: deadlines, the termination test, and the new headings of the robots
@@ -404,31 +300,25 @@ impl<'a> Station<'a> {
         &mut self,
         wants_heading: &[RobotId],
     ) -> Result<(bool, Vec<(RobotId, f64)>), SimError> {
-        let w = &mut self.world;
-        w.deadline_phase()?;
-        let mut headings = Vec::with_capacity(wants_heading.len());
-        for i in 0..w.robots.len() {
-            let id = w.robots[i].id;
-            if wants_heading.contains(&id) {
-                let h = crate::robot::random_heading(&mut w.streams.wander);
-                w.robots[i].heading = h;
-                headings.push((id, h));
-            }
+        let mut wanting = Vec::with_capacity(wants_heading.len());
+        for &id in wants_heading {
+            wanting.push(self.world.robot_index(id)?);
         }
-        if let Some(&id) = wants_heading
-            .iter()
-            .find(|id| !w.robots.iter().any(|r| r.id == **id))
-        {
-            return Err(unknown("robot", id));
-        }
-        w.done = w.termination();
-        Ok((w.done, headings))
+        // Robot order, as the simulator's motion phase draws them.
+        wanting.sort_unstable();
+        wanting.dedup();
+        self.world.end_tick(&mut crate::NoObserver)?;
+        let headings = wanting
+            .into_iter()
+            .map(|i| (self.world.robots()[i].id, self.world.draw_heading(i)))
+            .collect();
+        Ok((self.world.is_done(), headings))
     }
 
     /// Whether the run has ended.
     #[must_use]
     pub fn is_done(&self) -> bool {
-        self.world.done
+        self.world.is_done()
     }
 
     /// The run's report, with the robots' allocator evaluations and wall time.
@@ -438,20 +328,5 @@ impl<'a> Station<'a> {
         r.evaluations += self.evaluations;
         r.runtime_ms = self.runtime_ns as f64 / 1e6;
         r
-    }
-
-    fn robot_index(&self, id: RobotId) -> Result<usize, SimError> {
-        self.world
-            .robots
-            .iter()
-            .position(|r| r.id == id)
-            .ok_or_else(|| unknown("robot", id))
-    }
-}
-
-fn unknown(name: &'static str, what: impl std::fmt::Display) -> SimError {
-    SimError::InvalidParameter {
-        name,
-        reason: format!("{what} is not in the scenario"),
     }
 }

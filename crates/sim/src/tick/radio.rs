@@ -9,7 +9,7 @@ use crate::{SimError, World};
 
 /// The radio's state during a run, and its counts (each kept here only).
 #[derive(Debug, Clone, Default)]
-pub(crate) struct Radio {
+pub(super) struct Radio {
     /// The tick at which the token in flight reaches its receiver.
     in_flight_until: Option<u32>,
     /// The holder waits (no receiver in range, or a receiver given up) until this tick.
@@ -18,12 +18,12 @@ pub(crate) struct Radio {
     skipped: Vec<RobotId>,
     skip_round: u64,
     /// Transmissions that did not bring the token to a new holder (lost sends, copies).
-    pub(crate) extra: u64,
+    pub(super) extra: u64,
     /// Sends after the first to one receiver.
-    pub(crate) retransmissions: u64,
+    pub(super) retransmissions: u64,
     /// Ticks with the token in flight / the holder stalled.
-    pub(crate) ticks_in_flight: u64,
-    pub(crate) ticks_stalled: u64,
+    pub(super) ticks_in_flight: u64,
+    pub(super) ticks_stalled: u64,
     last_in_flight: u32,
     last_stalled: u32,
     grid: Grid,
@@ -47,44 +47,38 @@ impl Radio {
     }
 
     /// The token's holder failed: a re-issue reaches its new holder at once.
-    pub(crate) fn holder_failed(&mut self) {
+    pub(super) fn holder_failed(&mut self) {
         self.in_flight_until = None;
         self.stalled_until = 0;
     }
 }
 
 impl World<'_> {
-    /// Whether hand-overs go as in the paper (any unvisited robot, delivered at once).
-    pub(crate) fn perfect_radio(&self) -> bool {
-        let c = &self.config.comm;
-        c.unlimited() && c.loss == 0.0 && c.latency == 0
-    }
-
     /// [`next_holder`](Self::next_holder) over the run's radio.
-    pub(crate) fn next_holder_by_radio(&mut self) -> Result<Option<(RobotId, bool)>, SimError> {
+    pub(super) fn next_holder_by_radio(&mut self) -> Result<Option<(RobotId, bool)>, SimError> {
         if let Some(t) = self.radio.in_flight_until {
             if t > self.tick {
                 self.radio.in_flight_tick(self.tick);
                 return Ok(None);
             }
             self.radio.in_flight_until = None;
-            if let Some(h) = self.token.holder()
-                && !self.token.visit_done()
+            if let Some(h) = self.board.token().holder()
+                && !self.board.token().visit_done()
             {
                 return Ok(Some((h, true)));
             }
         }
-        match self.token.holder() {
-            Some(h) if !self.token.visit_done() => return Ok(Some((h, false))),
-            _ if self.token.unvisited().len() == 0 => return Ok(None),
+        match self.board.token().holder() {
+            Some(h) if !self.board.token().visit_done() => return Ok(Some((h, false))),
+            _ if self.board.token().unvisited().len() == 0 => return Ok(None),
             _ => {}
         }
         if self.radio.stalled_until > self.tick {
             self.radio.stalled_tick(self.tick);
             return Ok(None);
         }
-        if self.token.rounds() != self.radio.skip_round {
-            self.radio.skip_round = self.token.rounds();
+        if self.board.token().rounds() != self.radio.skip_round {
+            self.radio.skip_round = self.board.token().rounds();
             self.radio.skipped.clear();
         }
         let eligible = self.receivers_in_range();
@@ -106,10 +100,10 @@ impl World<'_> {
             self.radio.stalled_tick(self.tick);
             return Ok(None);
         };
-        if self.token.holder().is_some() {
-            self.token.hand_over(pick)?;
+        if self.board.token().holder().is_some() {
+            self.board.token_keeping_tasks().hand_over(pick)?;
         } else {
-            self.token.issue(pick)?;
+            self.board.token_keeping_tasks().issue(pick)?;
         }
         if delay > 0 {
             self.radio.in_flight_until = Some(self.tick + delay);
@@ -123,7 +117,7 @@ impl World<'_> {
     /// centre when nobody holds the token), less those skipped this round, in robot order.
     fn receivers_in_range(&mut self) -> Vec<RobotId> {
         let comm = self.config.comm;
-        let holder = self.token.holder();
+        let holder = self.board.token().holder();
         let (from, range) = match holder.and_then(|h| self.robots.iter().find(|r| r.id == h)) {
             Some(r) => (Point::from(r.position), comm.range),
             None => {
@@ -131,7 +125,8 @@ impl World<'_> {
                 (Point::new(w.width / 2.0, w.height / 2.0), comm.base_range)
             }
         };
-        let unvisited: std::collections::BTreeSet<RobotId> = self.token.unvisited().collect();
+        let unvisited: std::collections::BTreeSet<RobotId> =
+            self.board.token().unvisited().collect();
         let ok =
             |id: RobotId, skipped: &[RobotId]| unvisited.contains(&id) && !skipped.contains(&id);
         let Some(range) = range else {

@@ -1,0 +1,169 @@
+//! The visit phase: at most one token visit a tick (more with
+//! [`crate::Comm::hops_per_tick`]), while tasks are unallocated. The visit itself is
+//! [`crate::visit`]'s, the one every robot makes; here the world's side of it: the holder's
+//! seat (its state and the ledger), the observer told.
+
+use frta_alloc::{Pick, RobotView, TaskView};
+use frta_token::{Draws, MissionToken, RobotStatus};
+
+use super::board::Board;
+use crate::ledger::Ledger;
+use crate::observer::{Observer, PassEvent};
+use crate::visit::{Claimant, TaskIds, Visitor};
+use crate::{Job, RobotState, SimError, TaskStatus, World};
+
+/// The visiting robot as the world keeps it: what it takes goes into its schedule and the
+/// ledger.
+struct Seat<'w> {
+    robot: &'w mut RobotState,
+    /// Its index in the scenario.
+    index: usize,
+    tasks: &'w [TaskView],
+    ids: &'w TaskIds,
+    ledger: &'w mut Ledger,
+    tick: u32,
+}
+
+impl Claimant for Seat<'_> {
+    fn view(&self) -> RobotView<'_> {
+        self.robot.view(self.tasks)
+    }
+
+    fn take(&mut self, pick: &Pick, reward: f64) -> Result<(), SimError> {
+        let k = self.ids.index(pick.task)?;
+        self.robot.take(Job {
+            task: k,
+            capability: reward,
+            cost: pick.cost,
+        });
+        self.ledger.claim(k, self.index, reward, self.tick);
+        Ok(())
+    }
+}
+
+impl World<'_> {
+    /// The visits of the tick. Returns the number of tasks claimed, or `None` when no visit
+    /// took place.
+    pub(super) fn visit_phase(
+        &mut self,
+        observer: &mut dyn Observer,
+    ) -> Result<Option<usize>, SimError> {
+        let mut claimed: Option<usize> = None;
+        for _ in 0..self.config.comm.hops_per_tick {
+            let Some(n) = self.one_visit(observer)? else {
+                break;
+            };
+            *claimed.get_or_insert(0) += n;
+        }
+        Ok(claimed)
+    }
+
+    /// One hand-over (or issue) and the visit it brings, if the token can move.
+    fn one_visit(&mut self, observer: &mut dyn Observer) -> Result<Option<usize>, SimError> {
+        if self.board.token().num_unallocated() == 0 {
+            return Ok(None);
+        }
+        let Some((holder, received)) = self.next_holder()? else {
+            return Ok(None);
+        };
+        let index = self.robot_index(holder)?;
+        let allocator = self.allocator;
+        let (mut seat, board, visitor, rng) = self.seat(index);
+        let available = board.visit(visitor, allocator, seat.tasks, &mut seat, rng)?;
+        let selection = self.visitor.selection();
+        observer.on_pass(
+            self.tick,
+            &PassEvent {
+                holder,
+                selection,
+                unavailable: !available,
+                received,
+            },
+        );
+        Ok(Some(selection.len()))
+    }
+
+    /// The seat of robot `index`, and beside it what a visit also needs: the board, the
+    /// visitor, the allocation stream.
+    fn seat(
+        &mut self,
+        index: usize,
+    ) -> (
+        Seat<'_>,
+        &mut Board,
+        &mut Visitor,
+        &mut rand_chacha::ChaCha8Rng,
+    ) {
+        let seat = Seat {
+            robot: &mut self.robots[index],
+            index,
+            tasks: &self.tasks,
+            ids: &self.ids,
+            ledger: &mut self.ledger,
+            tick: self.tick,
+        };
+        (
+            seat,
+            &mut self.board,
+            &mut self.visitor,
+            &mut self.streams.allocation,
+        )
+    }
+
+    /// A visit made elsewhere (a robot process's): each of its claims, priced `reward`,
+    /// taken by robot `index` as the world's own visit takes it.
+    pub(crate) fn take_reported(
+        &mut self,
+        index: usize,
+        pick: &Pick,
+        reward: f64,
+    ) -> Result<(), SimError> {
+        self.seat(index).0.take(pick, reward)
+    }
+
+    /// `token`, seen on the wire, with what this world knows and a travelling token may
+    /// not: the completions since it left, the robots failed since (Algorithm 2 without a
+    /// re-issue: their holder is not among them).
+    pub(crate) fn brought_up_to_date(
+        &mut self,
+        mut token: MissionToken,
+    ) -> Result<MissionToken, SimError> {
+        token.check_invariants()?;
+        let own = self.board.token();
+        if token.robots() != own.robots() || token.tasks() != own.tasks() {
+            return Err(SimError::InvalidParameter {
+                name: "token",
+                reason: "a token of another mission (its robots or tasks differ)".into(),
+            });
+        }
+        for (k, task) in self.tasks.iter().enumerate() {
+            if matches!(self.ledger.status()[k], TaskStatus::Completed { .. })
+                && token.claimant(task.id)?.is_some()
+                && !token.is_completed(task.id)?
+            {
+                token.mark_completed(task.id)?;
+            }
+        }
+        for r in self.robots.iter().filter(|r| !r.alive) {
+            if token.status(r.id)? != RobotStatus::Failed && token.holder() != Some(r.id) {
+                token.handle_failure(r.id, &mut self.streams.token)?;
+            }
+        }
+        Ok(token)
+    }
+
+    /// The token replaced by one from elsewhere, the streams that travel with it at `draws`.
+    pub(crate) fn replace_token(&mut self, token: MissionToken, draws: &Draws) {
+        self.board.replace(token);
+        self.streams.token.set_word_pos(draws.token);
+        self.streams.allocation.set_word_pos(draws.allocation);
+    }
+
+    /// The positions of the streams that travel with the token.
+    pub(crate) fn draws(&self) -> Draws {
+        Draws {
+            token: self.streams.token.get_word_pos(),
+            allocation: self.streams.allocation.get_word_pos(),
+        }
+    }
+}
