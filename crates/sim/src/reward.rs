@@ -117,25 +117,33 @@ fn common_capability(
     task: &TaskView,
     (at, busy): (Point, bool),
 ) -> Result<f64, AllocError> {
-    let affinity = |t: &TaskView| {
-        robot
-            .affinity
-            .get(t.target_type)
-            .copied()
-            .ok_or(AllocError::UnknownTargetType {
-                task: t.id,
-                target_type: t.target_type,
-                known: robot.affinity.len(),
-            })
+    // A match, not `ok_or`: the error (it owns no heap, but has drop glue) would be built and
+    // dropped for every candidate.
+    let affinity = |t: &TaskView| match robot.affinity.get(t.target_type) {
+        Some(&q) => Ok(q),
+        None => Err(AllocError::UnknownTargetType {
+            task: t.id,
+            target_type: t.target_type,
+            known: robot.affinity.len(),
+        }),
     };
-    let (mut dmax, mut qmax) = (0.0_f64, 0.0_f64);
+    // The travel distance grows with the Euclidean one (a square root, then rounding), so
+    // the farthest candidate's is the largest: one distance computed, not one per candidate.
+    let (mut far, mut qmax, mut any) = (0.0_f64, 0.0_f64, false);
     for c in candidates {
         let q = affinity(c)?;
         if q > 0.0 && !earlier.iter().any(|p| p.task == c.id) {
-            dmax = dmax.max(cost.distance(at, c.position, busy));
+            let (dx, dy) = (at.x - c.position.x, at.y - c.position.y);
+            far = far.max(dx * dx + dy * dy);
             qmax = qmax.max(q);
+            any = true;
         }
     }
+    let dmax = if any {
+        cost.distance_of(far.sqrt(), busy)
+    } else {
+        0.0
+    };
     let d = cost.distance(at, task.position, busy);
     let d_hat = if dmax > 0.0 { d / dmax } else { 0.0 };
     let q_hat = if qmax > 0.0 {

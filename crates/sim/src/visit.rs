@@ -236,25 +236,20 @@ impl Candidates {
         Ok(())
     }
 
-    /// Drops the selection's picks (just claimed).
+    /// Drops the selection's picks (just claimed), keeping the others' order. A visit picks
+    /// few tasks (at most two in the paper), so each is found and removed on its own: a
+    /// search and a move of the tail, cheaper than filtering the whole list.
     fn drop_claimed(&mut self, selection: &Selection) {
-        if selection.is_empty() {
-            return;
-        }
-        let mut kept = 0;
-        for i in 0..self.views.len() {
-            if selection.contains(self.views[i].id) {
-                if let Some(index) = &mut self.index {
-                    index.remove(self.positions[i]);
-                }
-            } else {
-                self.views[kept] = self.views[i];
-                self.positions[kept] = self.positions[i];
-                kept += 1;
+        for pick in &selection.picks {
+            let Some(at) = self.views.iter().position(|v| v.id == pick.task) else {
+                continue;
+            };
+            self.views.remove(at);
+            let p = self.positions.remove(at);
+            if let Some(index) = &mut self.index {
+                index.remove(p);
             }
         }
-        self.views.truncate(kept);
-        self.positions.truncate(kept);
     }
 
     /// Whether `robot` can afford any candidate (Algorithm 1 line 15).

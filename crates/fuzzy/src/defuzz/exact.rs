@@ -204,6 +204,7 @@ impl Trap {
 }
 
 /// Subtracts the moments of `min(p, q)` over `[lo, hi]` (their overlap).
+#[inline]
 fn sub_min_moments(p: &Trap, q: &Trap, lo: f64, hi: f64, acc: &mut Moments) {
     let (lo, hi) = (lo.max(p.a).max(q.a), hi.min(p.d).min(q.d));
     if hi <= lo {
