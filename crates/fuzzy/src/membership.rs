@@ -473,18 +473,11 @@ impl Membership {
         }
     }
 
-    /// How many parameters a shape of fuzzylite's name `kind` takes (`None`: not a shape).
+    /// How many parameters a shape of fuzzylite's name `kind` takes (`None`: not a shape of
+    /// fixed arity; `Discrete` and `Linear` take a variable count).
     #[must_use]
     pub fn arity(kind: &str) -> Option<usize> {
-        Some(match kind {
-            "Constant" => 1,
-            "Rectangle" | "Ramp" | "Gaussian" | "Sigmoid" | "SShape" | "ZShape" | "Cosine"
-            | "Spike" | "SemiEllipse" | "Concave" | "Arc" | "Binary" => 2,
-            "Triangle" | "Bell" => 3,
-            "Trapezoid" | "PiShape" | "SigmoidDifference" | "SigmoidProduct"
-            | "GaussianProduct" => 4,
-            _ => return None,
-        })
+        SHAPES.iter().find(|s| s.0 == kind).map(|s| s.1)
     }
 
     /// The shape of fuzzylite's name `kind` with `p`, its parameters in FLL order (the order
@@ -499,116 +492,25 @@ impl Membership {
     /// ```
     #[must_use]
     pub fn from_parameters(kind: &str, p: &[f64]) -> Option<Membership> {
-        if kind == "Discrete" {
-            return (p.len() >= 2
+        match kind {
+            "Discrete" => (p.len() >= 2
                 && p.len().is_multiple_of(2)
                 && p.len() / 2 <= crate::limits::MAX_DISCRETE_POINTS)
                 .then(|| Membership::Discrete {
                     points: p.chunks_exact(2).map(|c| (c[0], c[1])).collect(),
-                });
+                }),
+            "Linear" => {
+                (!p.is_empty() && p.len() <= crate::limits::MAX_LINEAR_COEFFICIENTS).then(|| {
+                    Membership::Linear {
+                        coefficients: p.to_vec(),
+                    }
+                })
+            }
+            _ => {
+                let &(_, n, build) = SHAPES.iter().find(|s| s.0 == kind)?;
+                (p.len() == n).then(|| build(p))
+            }
         }
-        if kind == "Linear" {
-            return (!p.is_empty() && p.len() <= crate::limits::MAX_LINEAR_COEFFICIENTS).then(
-                || Membership::Linear {
-                    coefficients: p.to_vec(),
-                },
-            );
-        }
-        if Self::arity(kind) != Some(p.len()) {
-            return None;
-        }
-        Some(match kind {
-            "Constant" => Membership::Constant { value: p[0] },
-            "Triangle" => Membership::Triangle {
-                a: p[0],
-                b: p[1],
-                c: p[2],
-            },
-            "Trapezoid" => Membership::Trapezoid {
-                a: p[0],
-                b: p[1],
-                c: p[2],
-                d: p[3],
-            },
-            "Rectangle" => Membership::Rectangle {
-                start: p[0],
-                end: p[1],
-            },
-            "Ramp" => Membership::Ramp {
-                start: p[0],
-                end: p[1],
-            },
-            "Gaussian" => Membership::Gaussian {
-                mean: p[0],
-                sigma: p[1],
-            },
-            "Bell" => Membership::Bell {
-                center: p[0],
-                width: p[1],
-                slope: p[2],
-            },
-            "Sigmoid" => Membership::Sigmoid {
-                inflection: p[0],
-                slope: p[1],
-            },
-            "SShape" => Membership::SShape {
-                start: p[0],
-                end: p[1],
-            },
-            "ZShape" => Membership::ZShape {
-                start: p[0],
-                end: p[1],
-            },
-            "PiShape" => Membership::PiShape {
-                bottom_left: p[0],
-                top_left: p[1],
-                top_right: p[2],
-                bottom_right: p[3],
-            },
-            "Cosine" => Membership::Cosine {
-                center: p[0],
-                width: p[1],
-            },
-            "Spike" => Membership::Spike {
-                center: p[0],
-                width: p[1],
-            },
-            "SemiEllipse" => Membership::SemiEllipse {
-                start: p[0],
-                end: p[1],
-            },
-            "Concave" => Membership::Concave {
-                inflection: p[0],
-                end: p[1],
-            },
-            "SigmoidDifference" => Membership::SigmoidDifference {
-                left: p[0],
-                rising: p[1],
-                falling: p[2],
-                right: p[3],
-            },
-            "SigmoidProduct" => Membership::SigmoidProduct {
-                left: p[0],
-                rising: p[1],
-                falling: p[2],
-                right: p[3],
-            },
-            "GaussianProduct" => Membership::GaussianProduct {
-                mean_a: p[0],
-                sigma_a: p[1],
-                mean_b: p[2],
-                sigma_b: p[3],
-            },
-            "Arc" => Membership::Arc {
-                start: p[0],
-                end: p[1],
-            },
-            "Binary" => Membership::Binary {
-                start: p[0],
-                direction: p[1],
-            },
-            _ => return None,
-        })
     }
 
     /// The shape's parameters in declaration order.
@@ -875,6 +777,41 @@ fn discrete(points: &[(f64, f64)], x: f64) -> f64 {
         a.1 + (x - a.0) * (b.1 - a.1) / (b.0 - a.0)
     }
 }
+
+/// The shapes of fixed arity: fuzzylite's name, the parameter count, and the shape built from
+/// parameters in FLL order (the slice has exactly that many).
+type Build = fn(&[f64]) -> Membership;
+#[rustfmt::skip]
+const SHAPES: [(&str, usize, Build); 20] = [
+    ("Constant", 1, |p| Membership::Constant { value: p[0] }),
+    ("Triangle", 3, |p| Membership::Triangle { a: p[0], b: p[1], c: p[2] }),
+    ("Trapezoid", 4, |p| Membership::Trapezoid { a: p[0], b: p[1], c: p[2], d: p[3] }),
+    ("Rectangle", 2, |p| Membership::Rectangle { start: p[0], end: p[1] }),
+    ("Ramp", 2, |p| Membership::Ramp { start: p[0], end: p[1] }),
+    ("Gaussian", 2, |p| Membership::Gaussian { mean: p[0], sigma: p[1] }),
+    ("Bell", 3, |p| Membership::Bell { center: p[0], width: p[1], slope: p[2] }),
+    ("Sigmoid", 2, |p| Membership::Sigmoid { inflection: p[0], slope: p[1] }),
+    ("SShape", 2, |p| Membership::SShape { start: p[0], end: p[1] }),
+    ("ZShape", 2, |p| Membership::ZShape { start: p[0], end: p[1] }),
+    ("PiShape", 4, |p| Membership::PiShape {
+        bottom_left: p[0], top_left: p[1], top_right: p[2], bottom_right: p[3],
+    }),
+    ("Cosine", 2, |p| Membership::Cosine { center: p[0], width: p[1] }),
+    ("Spike", 2, |p| Membership::Spike { center: p[0], width: p[1] }),
+    ("SemiEllipse", 2, |p| Membership::SemiEllipse { start: p[0], end: p[1] }),
+    ("Concave", 2, |p| Membership::Concave { inflection: p[0], end: p[1] }),
+    ("SigmoidDifference", 4, |p| Membership::SigmoidDifference {
+        left: p[0], rising: p[1], falling: p[2], right: p[3],
+    }),
+    ("SigmoidProduct", 4, |p| Membership::SigmoidProduct {
+        left: p[0], rising: p[1], falling: p[2], right: p[3],
+    }),
+    ("GaussianProduct", 4, |p| Membership::GaussianProduct {
+        mean_a: p[0], sigma_a: p[1], mean_b: p[2], sigma_b: p[3],
+    }),
+    ("Arc", 2, |p| Membership::Arc { start: p[0], end: p[1] }),
+    ("Binary", 2, |p| Membership::Binary { start: p[0], direction: p[1] }),
+];
 
 #[cfg(test)]
 mod tests {

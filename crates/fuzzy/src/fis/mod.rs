@@ -73,116 +73,51 @@ fn unquote(v: &str) -> &str {
     v.trim().trim_matches('\'')
 }
 
+/// MATLAB's membership functions of fixed arity: name, parameter count, and the shape built
+/// from parameters in MATLAB's order (the slice has exactly that many).
+type Build = fn(&[f64]) -> Membership;
+#[rustfmt::skip]
+const MATLAB_SHAPES: [(&str, usize, Build); 12] = [
+    ("trimf", 3, |p| Membership::Triangle { a: p[0], b: p[1], c: p[2] }),
+    ("trapmf", 4, |p| Membership::Trapezoid { a: p[0], b: p[1], c: p[2], d: p[3] }),
+    ("gaussmf", 2, |p| Membership::Gaussian { sigma: p[0], mean: p[1] }),
+    ("gbellmf", 3, |p| Membership::Bell { width: p[0], slope: p[1], center: p[2] }),
+    ("sigmf", 2, |p| Membership::Sigmoid { slope: p[0], inflection: p[1] }),
+    ("smf", 2, |p| Membership::SShape { start: p[0], end: p[1] }),
+    ("zmf", 2, |p| Membership::ZShape { start: p[0], end: p[1] }),
+    ("pimf", 4, |p| Membership::PiShape {
+        bottom_left: p[0], top_left: p[1], top_right: p[2], bottom_right: p[3],
+    }),
+    // MATLAB's [a1 c1 a2 c2]: slope and centre of each sigmoid.
+    ("dsigmf", 4, |p| Membership::SigmoidDifference {
+        rising: p[0], left: p[1], falling: p[2], right: p[3],
+    }),
+    ("psigmf", 4, |p| Membership::SigmoidProduct {
+        rising: p[0], left: p[1], falling: p[2], right: p[3],
+    }),
+    ("gauss2mf", 4, |p| Membership::GaussianProduct {
+        sigma_a: p[0], mean_a: p[1], sigma_b: p[2], mean_b: p[3],
+    }),
+    ("constant", 1, |p| Membership::Constant { value: p[0] }),
+];
+
 fn mf(line: usize, kind: &str, p: &[f64]) -> Result<Membership, FuzzyError> {
-    let need = |n: usize| {
-        if p.len() == n {
-            Ok(())
-        } else {
-            Err(perr(
-                line,
-                format!("'{kind}' takes {n} parameters, got {}", p.len()),
-            ))
-        }
-    };
-    Ok(match kind {
-        "trimf" => {
-            need(3)?;
-            Membership::Triangle {
-                a: p[0],
-                b: p[1],
-                c: p[2],
-            }
-        }
-        "trapmf" => {
-            need(4)?;
-            Membership::Trapezoid {
-                a: p[0],
-                b: p[1],
-                c: p[2],
-                d: p[3],
-            }
-        }
-        "gaussmf" => {
-            need(2)?;
-            Membership::Gaussian {
-                sigma: p[0],
-                mean: p[1],
-            }
-        }
-        "gbellmf" => {
-            need(3)?;
-            Membership::Bell {
-                width: p[0],
-                slope: p[1],
-                center: p[2],
-            }
-        }
-        "sigmf" => {
-            need(2)?;
-            Membership::Sigmoid {
-                slope: p[0],
-                inflection: p[1],
-            }
-        }
-        "smf" | "zmf" => {
-            need(2)?;
-            let (start, end) = (p[0], p[1]);
-            if kind == "smf" {
-                Membership::SShape { start, end }
-            } else {
-                Membership::ZShape { start, end }
-            }
-        }
-        "pimf" => {
-            need(4)?;
-            Membership::PiShape {
-                bottom_left: p[0],
-                top_left: p[1],
-                top_right: p[2],
-                bottom_right: p[3],
-            }
-        }
-        "dsigmf" | "psigmf" => {
-            need(4)?;
-            // MATLAB's [a1 c1 a2 c2]: slope and centre of each sigmoid.
-            let (rising, left, falling, right) = (p[0], p[1], p[2], p[3]);
-            if kind == "dsigmf" {
-                Membership::SigmoidDifference {
-                    left,
-                    rising,
-                    falling,
-                    right,
-                }
-            } else {
-                Membership::SigmoidProduct {
-                    left,
-                    rising,
-                    falling,
-                    right,
-                }
-            }
-        }
-        "gauss2mf" => {
-            need(4)?;
-            Membership::GaussianProduct {
-                sigma_a: p[0],
-                mean_a: p[1],
-                sigma_b: p[2],
-                mean_b: p[3],
-            }
-        }
-        "constant" => {
-            need(1)?;
-            Membership::Constant { value: p[0] }
-        }
-        "linear" if !p.is_empty() => Membership::Linear {
+    if kind == "linear" && !p.is_empty() {
+        return Ok(Membership::Linear {
             coefficients: p.to_vec(),
-        },
-        other => {
-            return Err(unsup(
-                line,
-                format!("membership function '{}'", short(other)),
-            ));
-        }
-    })
+        });
+    }
+    let Some(&(_, n, build)) = MATLAB_SHAPES.iter().find(|s| s.0 == kind) else {
+        return Err(unsup(
+            line,
+            format!("membership function '{}'", short(kind)),
+        ));
+    };
+    if p.len() != n {
+        return Err(perr(
+            line,
+            format!("'{kind}' takes {n} parameters, got {}", p.len()),
+        ));
+    }
+    Ok(build(p))
 }
