@@ -131,7 +131,7 @@ impl Plan {
         run: u64,
         out: PathBuf,
     ) -> Result<Self, NetError> {
-        let ports = crate::team::free_ports(scenario.robots.len() + 1)?;
+        let ports = crate::transport::free_ports(scenario.robots.len() + 1)?;
         let endpoint = |p: &u16| format!("tcp/127.0.0.1:{p}");
         Ok(Plan {
             scenario_json: scenario.to_json(),
@@ -482,15 +482,5 @@ mod tests {
         std::fs::write(&path, b"{ not a plan").expect("written");
         assert!(Plan::load(&path).is_err());
         let _ = std::fs::remove_dir_all(&dir);
-    }
-
-    #[test]
-    fn pids_parse_or_are_refused() {
-        let pids = crate::team::parse_pids("0:10,3:42").expect("parses");
-        assert_eq!(pids.get(&RobotId(3)), Some(&42));
-        assert!(crate::team::parse_pids("").expect("empty").is_empty());
-        for bad in ["3", "a:1", "1:b", "1:2:3"] {
-            assert!(crate::team::parse_pids(bad).is_err(), "{bad}");
-        }
     }
 }

@@ -102,26 +102,7 @@ pub struct Outcome {
     pub killed_at_end: usize,
 }
 
-/// `count` distinct free TCP ports on 127.0.0.1 (held open together while chosen).
-///
-/// # Errors
-/// [`NetError::Io`] if no port can be bound.
-pub fn free_ports(count: usize) -> Result<Vec<u16>, NetError> {
-    let listeners: Vec<std::net::TcpListener> = (0..count)
-        .map(|_| {
-            std::net::TcpListener::bind("127.0.0.1:0")
-                .map_err(|e| NetError::io("binding a port", e))
-        })
-        .collect::<Result<_, _>>()?;
-    listeners
-        .iter()
-        .map(|l| {
-            l.local_addr()
-                .map(|a| a.port())
-                .map_err(|e| NetError::io("reading a port", e))
-        })
-        .collect()
-}
+pub use crate::transport::free_ports;
 
 /// Runs a team: the plan saved in `plan.out`, one process of `exe` per robot
 /// (`--role robot --plan FILE --robot ID`) and one for the base station (`--role base
@@ -351,4 +332,19 @@ pub fn parse_pids(text: &str) -> Result<BTreeMap<RobotId, u32>, NetError> {
             ))
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use frta_token::RobotId;
+
+    #[test]
+    fn pids_parse_or_are_refused() {
+        let pids = super::parse_pids("0:10,3:42").expect("parses");
+        assert_eq!(pids.get(&RobotId(3)), Some(&42));
+        assert!(super::parse_pids("").expect("empty").is_empty());
+        for bad in ["3", "a:1", "1:b", "1:2:3"] {
+            assert!(super::parse_pids(bad).is_err(), "{bad}");
+        }
+    }
 }

@@ -261,3 +261,24 @@ impl Link {
         let _ = self.session.close().wait();
     }
 }
+
+/// `count` distinct free TCP ports on 127.0.0.1 (held open together while chosen).
+///
+/// # Errors
+/// [`NetError::Io`] if no port can be bound.
+pub fn free_ports(count: usize) -> Result<Vec<u16>, NetError> {
+    let listeners: Vec<std::net::TcpListener> = (0..count)
+        .map(|_| {
+            std::net::TcpListener::bind("127.0.0.1:0")
+                .map_err(|e| NetError::io("binding a port", e))
+        })
+        .collect::<Result<_, _>>()?;
+    listeners
+        .iter()
+        .map(|l| {
+            l.local_addr()
+                .map(|a| a.port())
+                .map_err(|e| NetError::io("reading a port", e))
+        })
+        .collect()
+}

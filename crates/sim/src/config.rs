@@ -3,21 +3,9 @@
 use frta_alloc::CostModel;
 use serde::{Deserialize, Serialize};
 
-use crate::{Arrivals, Comm, FailureModel, SimError, Tokens};
+use std::str::FromStr;
 
-/// How a moving robot arrives at its task.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-#[non_exhaustive]
-pub enum Arrival {
-    /// Land on the task when the remaining distance is at most one step (the default).
-    #[default]
-    Land,
-    /// NetLogo compatibility: step a full step and arrive when `round(x) == task.x` and
-    /// `round(y) == task.y` (round half up). Reproduces a defect of Schwarzrock et al.'s model:
-    /// a robot that starts within about one step of its task can step past it for ever.
-    NetLogo,
-}
+use crate::{Arrival, Arrivals, Comm, FailureModel, FailureScope, SimError};
 
 /// When the token visit happens in a tick (spec Q11).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -29,19 +17,6 @@ pub enum PassTiming {
     BeforeMotion,
     /// After motion, arrival and execution.
     AfterMotion,
-}
-
-/// Which robots may still fail (spec Q5).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-#[non_exhaustive]
-pub enum FailureScope {
-    /// Every alive robot, for the whole run (the default).
-    #[default]
-    WholeRun,
-    /// Only robots whose mission is not over: a robot that has spent its resource no longer
-    /// fails (so the tasks it holds are not released).
-    UntilResourceSpent,
 }
 
 /// What becomes of a task a robot was executing when it failed (spec Q5).
@@ -272,5 +247,82 @@ impl SimConfig {
         self.comm.validate()?;
         self.tokens.validate()?;
         self.arrivals.validate()
+    }
+}
+
+/// The most tokens (regions) a run may have.
+pub const MAX_TOKENS: u32 = 1 << 16;
+
+/// The robots per token that [`Tokens::Auto`] aims at. Measured (docs/benchmarks.md,
+/// "Scale-out"): at instance 4's density a token with about 50 robots allocates all its tasks
+/// well within 1 000 ticks, while larger regions pay for longer candidate lists and smaller
+/// ones for more imbalance between regions.
+pub const AUTO_ROBOTS_PER_TOKEN: u32 = 50;
+
+/// How many mission tokens a run has.
+///
+/// The default is the paper's: one token for the whole team. With more, the world is cut into
+/// regions, each with its own token ([`Partition`]).
+///
+/// In JSON: `"one"`, `"auto"` or `{"count": 16}`; on command lines ([`FromStr`]): `1`,
+/// `auto` or a count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum Tokens {
+    /// One token (the paper's model; the default).
+    #[default]
+    One,
+    /// About this many regions, each with its own token (a grid of cells; cells without
+    /// robots or without tasks are merged into their nearest neighbour, so there may be
+    /// fewer).
+    Count(u32),
+    /// One region per [`AUTO_ROBOTS_PER_TOKEN`] robots.
+    Auto,
+}
+
+impl Tokens {
+    /// The number of grid cells asked for a team of `robots`.
+    #[must_use]
+    pub fn cells(self, robots: usize) -> u32 {
+        match self {
+            Tokens::One => 1,
+            Tokens::Count(k) => k.clamp(1, MAX_TOKENS),
+            Tokens::Auto => {
+                let k = robots.div_ceil(AUTO_ROBOTS_PER_TOKEN as usize);
+                u32::try_from(k).unwrap_or(MAX_TOKENS).clamp(1, MAX_TOKENS)
+            }
+        }
+    }
+
+    /// Checks the count.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for a count of 0 or above [`MAX_TOKENS`].
+    pub fn validate(self) -> Result<(), SimError> {
+        match self {
+            Tokens::Count(k) if k == 0 || k > MAX_TOKENS => Err(SimError::InvalidParameter {
+                name: "tokens",
+                reason: format!("must be from 1 to {MAX_TOKENS} (frta_sim::MAX_TOKENS), got {k}"),
+            }),
+            _ => Ok(()),
+        }
+    }
+}
+
+impl FromStr for Tokens {
+    type Err = SimError;
+
+    fn from_str(s: &str) -> Result<Self, SimError> {
+        let t = match s.trim() {
+            "auto" => Tokens::Auto,
+            "1" | "one" => Tokens::One,
+            n => Tokens::Count(n.parse().map_err(|_| SimError::InvalidParameter {
+                name: "tokens",
+                reason: format!("'{}' is neither 'auto' nor a count", crate::error::short(n)),
+            })?),
+        };
+        t.validate()?;
+        Ok(t)
     }
 }

@@ -4,7 +4,20 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::{FailureScope, RobotState, SimError};
+use crate::{RobotState, SimError};
+
+/// Which robots may still fail (spec Q5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum FailureScope {
+    /// Every alive robot, for the whole run (the default).
+    #[default]
+    WholeRun,
+    /// Only robots whose mission is not over: a robot that has spent its resource no longer
+    /// fails (so the tasks it holds are not released).
+    UntilResourceSpent,
+}
 
 /// The default rate parameter of Eq. (8) (spec §2: calibrated on one of the paper's claims).
 pub const DEFAULT_H: f64 = 150_000.0;

@@ -34,22 +34,20 @@ pub mod visit;
 pub use arrivals::Arrivals;
 pub use comm::{Comm, MAX_COMM_TICKS, MAX_HOPS_PER_TICK};
 pub use config::{
-    Arrival, FailureScope, INDEX_MIN_TASKS, PartialWork, PassTiming, Release, Reward, SimConfig,
-    TaskIndexing, Utilization,
+    AUTO_ROBOTS_PER_TOKEN, INDEX_MIN_TASKS, MAX_TOKENS, PartialWork, PassTiming, Release, Reward,
+    SimConfig, TaskIndexing, Tokens, Utilization,
 };
 pub use error::{MAX_QUOTED_CHARS, SimError};
 pub use experiment::{
     Accumulator, Cell, CellResult, CellRun, Experiment, ExperimentReport, Fingerprint, MAX_SHARDS,
     MAX_THREADS, Merge, Metrics, MetricsAccumulator, Shard, Stat,
 };
-pub use failure::{DEFAULT_H, FailureModel};
+pub use failure::{DEFAULT_H, FailureModel, FailureScope};
 pub use ledger::TaskStatus;
 pub use observer::{NoObserver, Observer, PassEvent, WorldView};
-pub use regions::{
-    AUTO_ROBOTS_PER_TOKEN, MAX_TOKENS, Partition, Region, Regions, Tokens, region_seed,
-};
+pub use regions::{Partition, Region, Regions, region_seed};
 pub use report::{RunReport, TypeCompletion};
-pub use robot::{Job, Phase, RobotState, random_heading};
+pub use robot::{Arrival, Job, Phase, RobotState, random_heading};
 pub use scenario::{MAX_MISSION_TICKS, RobotSpec, Scenario, TaskSpec, WorldSize};
 pub use sim::simulate;
 pub use tick::{StepOutcome, World};

@@ -8,7 +8,23 @@ use nalgebra::{Point2, Vector2};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::Rng;
 
-use crate::{Arrival, RobotSpec, WorldSize};
+use serde::{Deserialize, Serialize};
+
+use crate::{RobotSpec, WorldSize};
+
+/// How a moving robot arrives at its task.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum Arrival {
+    /// Land on the task when the remaining distance is at most one step (the default).
+    #[default]
+    Land,
+    /// NetLogo compatibility: step a full step and arrive when `round(x) == task.x` and
+    /// `round(y) == task.y` (round half up). Reproduces a defect of Schwarzrock et al.'s model:
+    /// a robot that starts within about one step of its task can step past it for ever.
+    NetLogo,
+}
 
 /// What a robot is doing with its current task.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -4,8 +4,6 @@
 
 mod error;
 mod ids;
-#[cfg(feature = "serde")]
-mod serde_impl;
 mod set;
 mod token;
 #[cfg(feature = "wire")]

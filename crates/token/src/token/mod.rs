@@ -9,6 +9,8 @@ use crate::{RobotId, RobotStatus, TaskId, TokenError};
 mod failure;
 mod invariants;
 mod policy;
+#[cfg(feature = "serde")]
+mod serde_impl;
 mod visit;
 
 pub use failure::FailureReport;
@@ -294,61 +296,6 @@ impl MissionToken {
     #[must_use]
     pub fn rounds(&self) -> u64 {
         self.rounds
-    }
-    /// Rebuilds a token from its parts (used by deserialisation), validating everything.
-    #[cfg(feature = "serde")]
-    pub(crate) fn from_parts(parts: crate::serde_impl::Parts) -> Result<Self, TokenError> {
-        let mut k = Self::new(
-            parts.robots.iter().map(|r| r.id),
-            parts.tasks.iter().map(|t| t.id),
-        )?;
-        // Lists in their recorded order.
-        k.unvisited.clear();
-        k.unvisited_ids.clear();
-        k.pos_u.fill(NONE);
-        for (i, r) in parts.robots.iter().enumerate() {
-            k.status[i] = r.status;
-        }
-        for id in &parts.unvisited {
-            let i = k.ri(*id)?;
-            k.pos_u[i as usize] = k.unvisited.len() as u32;
-            k.unvisited.push(i);
-            k.unvisited_ids.push(*id);
-        }
-        for (list, ids) in [
-            (&mut k.visited, &parts.visited),
-            (&mut k.unavailable, &parts.unavailable),
-            (&mut k.failed, &parts.failed),
-        ] {
-            for id in ids {
-                let i = k
-                    .robot_index
-                    .binary_search_by_key(id, |e| e.0)
-                    .map(|p| k.robot_index[p].1)
-                    .map_err(|_| TokenError::UnknownRobot(*id))?;
-                list.push(i);
-            }
-        }
-        for (j, t) in parts.tasks.iter().enumerate() {
-            if let Some(c) = t.claimed_by {
-                k.claims[j] = k.ri(c)?;
-                k.unallocated.remove(&(j as u32));
-            }
-            k.completed[j] = t.completed;
-            if t.expired {
-                k.expired[j] = true;
-                k.unallocated.remove(&(j as u32));
-            }
-        }
-        k.holder = match parts.holder {
-            Some(h) => Some(k.ri(h)?),
-            None => None,
-        };
-        k.holder_done = parts.visit_done;
-        k.messages = parts.messages;
-        k.rounds = parts.rounds;
-        k.check_invariants()?;
-        Ok(k)
     }
 }
 

@@ -2,7 +2,8 @@
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use crate::{MissionToken, RobotId, RobotStatus, TaskId};
+use super::NONE;
+use crate::{MissionToken, RobotId, RobotStatus, TaskId, TokenError};
 
 #[derive(Serialize, Deserialize)]
 pub(crate) struct RobotPart {
@@ -130,5 +131,62 @@ impl<'de> Deserialize<'de> for MissionToken {
             Parts::<TaskPartBinary>::deserialize(d)?.map_tasks(TaskPart::from)
         };
         MissionToken::from_parts(parts).map_err(serde::de::Error::custom)
+    }
+}
+
+impl MissionToken {
+    /// Rebuilds a token from its parts (used by deserialisation), validating everything.
+    pub(crate) fn from_parts(parts: Parts) -> Result<Self, TokenError> {
+        let mut k = Self::new(
+            parts.robots.iter().map(|r| r.id),
+            parts.tasks.iter().map(|t| t.id),
+        )?;
+        // Lists in their recorded order.
+        k.unvisited.clear();
+        k.unvisited_ids.clear();
+        k.pos_u.fill(NONE);
+        for (i, r) in parts.robots.iter().enumerate() {
+            k.status[i] = r.status;
+        }
+        for id in &parts.unvisited {
+            let i = k.ri(*id)?;
+            k.pos_u[i as usize] = k.unvisited.len() as u32;
+            k.unvisited.push(i);
+            k.unvisited_ids.push(*id);
+        }
+        for (list, ids) in [
+            (&mut k.visited, &parts.visited),
+            (&mut k.unavailable, &parts.unavailable),
+            (&mut k.failed, &parts.failed),
+        ] {
+            for id in ids {
+                let i = k
+                    .robot_index
+                    .binary_search_by_key(id, |e| e.0)
+                    .map(|p| k.robot_index[p].1)
+                    .map_err(|_| TokenError::UnknownRobot(*id))?;
+                list.push(i);
+            }
+        }
+        for (j, t) in parts.tasks.iter().enumerate() {
+            if let Some(c) = t.claimed_by {
+                k.claims[j] = k.ri(c)?;
+                k.unallocated.remove(&(j as u32));
+            }
+            k.completed[j] = t.completed;
+            if t.expired {
+                k.expired[j] = true;
+                k.unallocated.remove(&(j as u32));
+            }
+        }
+        k.holder = match parts.holder {
+            Some(h) => Some(k.ri(h)?),
+            None => None,
+        };
+        k.holder_done = parts.visit_done;
+        k.messages = parts.messages;
+        k.rounds = parts.rounds;
+        k.check_invariants()?;
+        Ok(k)
     }
 }
