@@ -19,7 +19,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
-/// Merge experiment shards into the unsharded outputs.
+/// Aggregates experiment shards into the unsharded outputs.
 #[derive(Parser, Debug)]
 #[command(name = "merge", version)]
 struct Args {

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::io::{BufRead, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use frta::sim::{CellResult, CellRun, Experiment, ExperimentReport, Merge, RunReport, Shard};
+use frta::sim::{Aggregates, CellResult, CellRun, Experiment, ExperimentReport, RunReport, Shard};
 use serde::{Deserialize, Serialize};
 
 /// The manifest format this code writes and reads.
@@ -247,7 +247,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(ExperimentReport, Manifest), String> {
         }
     }
     all.sort_by_key(|(j, _)| (j.cell, j.run));
-    let mut merge = Merge::with_cells(m0.seed, m0.runs, m0.cells.clone());
+    let mut merge = Aggregates::with_cells(m0.seed, m0.runs, m0.cells.clone());
     for w in all.windows(2) {
         if w[0].0 == w[1].0 {
             return Err(format!(

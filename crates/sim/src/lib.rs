@@ -39,8 +39,8 @@ pub use config::{
 };
 pub use error::{MAX_QUOTED_CHARS, SimError};
 pub use experiment::{
-    Accumulator, Cell, CellResult, CellRun, Experiment, ExperimentReport, Fingerprint, MAX_SHARDS,
-    MAX_THREADS, Merge, Metrics, MetricsAccumulator, Shard, Stat,
+    Accumulator, Aggregates, Cell, CellResult, CellRun, Experiment, ExperimentReport, Fingerprint,
+    MAX_SHARDS, MAX_THREADS, Metrics, MetricsAccumulator, Shard, Stat,
 };
 pub use failure::{DEFAULT_H, FailureModel, FailureScope};
 pub use ledger::TaskStatus;
@@ -51,3 +51,7 @@ pub use robot::{Arrival, Job, Phase, RobotState, random_heading};
 pub use scenario::{MAX_MISSION_TICKS, RobotSpec, Scenario, TaskSpec, WorldSize};
 pub use sim::simulate;
 pub use tick::{StepOutcome, World};
+
+/// The former name of [`Aggregates`] ("merge" named four different things).
+#[deprecated(since = "0.1.0", note = "renamed `Aggregates`")]
+pub type Merge = Aggregates;

@@ -88,8 +88,8 @@ impl Partition {
             let (col, row) = (c as u32 % columns, c as u32 / columns);
             (f64::from(col) + 0.5, f64::from(row) + 0.5)
         };
-        merge_empty(&mut tasks, &robots, &centre);
-        merge_empty(&mut robots, &tasks, &centre);
+        give_to_nearest(&mut tasks, &robots, &centre);
+        give_to_nearest(&mut robots, &tasks, &centre);
         let occupied: Vec<usize> = (0..n).filter(|&c| !robots[c].is_empty()).collect();
         let regions = occupied
             .into_iter()
@@ -151,7 +151,7 @@ impl Partition {
 
 /// Gives the items of every cell with no `owners` to the nearest cell that has owners (by
 /// centre distance, ties to the lowest index); nothing moves if no cell has owners.
-fn merge_empty(
+fn give_to_nearest(
     items: &mut [Vec<usize>],
     owners: &[Vec<usize>],
     centre: &dyn Fn(usize) -> (f64, f64),

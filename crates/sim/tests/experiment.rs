@@ -5,8 +5,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use frta_alloc::{Allocator, Frta, Lal};
 use frta_sim::{
-    Accumulator, Cell, CellRun, Experiment, ExperimentReport, Merge, RunReport, Scenario, Shard,
-    SimConfig, Stat,
+    Accumulator, Aggregates, Cell, CellRun, Experiment, ExperimentReport, RunReport, Scenario,
+    Shard, SimConfig, Stat,
 };
 
 fn experiment(threads: Option<usize>) -> Experiment {
@@ -166,7 +166,7 @@ fn shards_merge_into_the_unsharded_report() {
         all.sort_by_key(|(j, _)| (j.cell, j.run));
         all.dedup_by_key(|(j, _)| (j.cell, j.run));
         assert_eq!(all.len(), 24, "{n} shards overlap");
-        let mut m = Merge::new(&exp);
+        let mut m = Aggregates::new(&exp);
         for (job, rep) in &all {
             m.add(*job, rep).expect("in order");
         }
@@ -174,7 +174,7 @@ fn shards_merge_into_the_unsharded_report() {
         assert_eq!(strip(m.finish()).to_json(), whole.to_json(), "{n} shards");
     }
     // Out of order, twice, or past the runs is refused; a gap shows as missing.
-    let mut m = Merge::new(&exp);
+    let mut m = Aggregates::new(&exp);
     let all = collect(&exp, None);
     m.add(CellRun { cell: 0, run: 1 }, &all[0].1)
         .expect("a gap");
