@@ -262,7 +262,7 @@ pub const AUTO_ROBOTS_PER_TOKEN: u32 = 50;
 /// How many mission tokens a run has.
 ///
 /// The default is the paper's: one token for the whole team. With more, the world is cut into
-/// regions, each with its own token ([`Partition`]).
+/// regions, each with its own token ([`crate::Partition`]).
 ///
 /// In JSON: `"one"`, `"auto"` or `{"count": 16}`; on command lines ([`FromStr`]): `1`,
 /// `auto` or a count.

@@ -11,6 +11,7 @@ mod failure;
 mod fields;
 pub mod firebird;
 pub mod grid;
+mod ids;
 mod instances;
 mod ledger;
 #[cfg(feature = "mcap")]

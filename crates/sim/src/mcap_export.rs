@@ -176,7 +176,7 @@ fn tasks_and_events<W: Write + Seek>(
         let t = &s.tasks[k];
         json!({"tick": tick, "task": t.id, "x": t.x, "y": t.y, "target_type": t.target_type, "state": state, "robot": robot})
     };
-    let index = crate::trace::IdIndex::new(s.tasks.iter().map(|t| t.id));
+    let index = crate::ids::IdIndex::new(s.tasks.iter().map(|t| t.id));
     let at = |id: u32| index.get(id);
     for (k, t) in s.tasks.iter().enumerate() {
         let state = if t.arrival_tick.is_some_and(|a| a > 0) {
@@ -270,7 +270,7 @@ fn poses<W: Write + Seek>(o: &mut Out<W>, records: &[Record]) -> Result<(), SimE
         Some(Record::End(r)) => r.ticks,
         _ => 0,
     };
-    let index = crate::trace::IdIndex::new(s.robots.iter().map(|r| r.id));
+    let index = crate::ids::IdIndex::new(s.robots.iter().map(|r| r.id));
     let segs = crate::trace::motions(records, s);
     let mut failed = vec![u32::MAX; s.robots.len()];
     for r in records {

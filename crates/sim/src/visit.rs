@@ -64,6 +64,7 @@ use frta_alloc::{
 use frta_token::{MissionToken, RobotId, TaskId};
 use rand_chacha::ChaCha8Rng;
 
+use crate::ids::IdIndex;
 use crate::reward::RewardMeter;
 use crate::{SimConfig, SimError, WorldSize};
 
@@ -84,27 +85,22 @@ pub trait Claimant {
 /// The index of each task id among a mission's tasks (ids need not be `0..m`).
 #[derive(Debug, Clone, Default)]
 pub struct TaskIds {
-    /// `(task id, index)`, sorted by id.
-    sorted: Vec<(u32, usize)>,
+    ids: IdIndex,
 }
 
 impl TaskIds {
     /// The index of `tasks`, by their position in the slice.
     #[must_use]
     pub fn new(tasks: &[TaskView]) -> Self {
-        let mut sorted: Vec<(u32, usize)> =
-            tasks.iter().enumerate().map(|(k, t)| (t.id.0, k)).collect();
-        sorted.sort_unstable();
-        TaskIds { sorted }
+        TaskIds {
+            ids: IdIndex::new(tasks.iter().map(|t| t.id.0)),
+        }
     }
 
     /// The index of task `id`, if it is one of the mission's.
     #[must_use]
     pub fn get(&self, id: TaskId) -> Option<usize> {
-        self.sorted
-            .binary_search_by_key(&id.0, |e| e.0)
-            .ok()
-            .map(|at| self.sorted[at].1)
+        self.ids.get(id.0)
     }
 
     /// The index of task `id`.

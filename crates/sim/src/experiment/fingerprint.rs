@@ -2,7 +2,7 @@
 
 /// FNV-1a, 64 bits, over byte strings each closed by a separator: a fingerprint that is the
 /// same on every platform and release (not for security), of an experiment
-/// ([`Experiment::fingerprint`]) or of a study's rows, so that shards of one run can be told
+/// ([`crate::Experiment::fingerprint`]) or of a study's rows, so that shards of one run can be told
 /// from shards of another.
 ///
 /// ```
