@@ -16,23 +16,14 @@ mod common;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
 use std::time::Instant;
 
 use clap::Parser;
 use common::rows::Study;
 use common::sensitivity::{FORMAT, PREFIX, Row};
-use frta::alloc::{
-    Acceptance, AllocError, Allocator, Capability, Evaluation, Fcfs, Fia, Frta, Ifis, Order,
-    ThresholdMap,
-};
-use frta::fuzzy::intuitionistic::IntuitionisticEngine;
-use frta::fuzzy::presets::{self, Calibration};
-use frta::sim::paper::{self, CompletionReading};
-use frta::sim::{
-    Cell, Experiment, ExperimentReport, FailureModel, FailureScope, PartialWork, PassTiming,
-    Release, Reward, RobotSpec, Scenario, Shard, SimConfig, Utilization,
-};
+use frta::sim::Shard;
+use frta::sim::paper;
+use frta::sim::study::sensitivity::{self, ALTERNATIVES};
 
 /// Measure how the paper's verdict depends on each reconstruction choice.
 #[derive(Parser, Debug)]
@@ -58,326 +49,6 @@ struct Args {
     shard: Option<Shard>,
 }
 
-/// What an alternative changes.
-enum Change {
-    /// Nothing: the defaults.
-    Default,
-    /// One algorithm's allocator (its cells rerun).
-    Allocator(&'static str, fn() -> Result<Box<dyn Allocator>, AllocError>),
-    /// The simulator's configuration, in the dynamic condition only or in both.
-    Config(bool, fn(&mut SimConfig)),
-    /// Instance 3's robots: a seeded random 50 of the 100-robot list.
-    Instance3Robots,
-    /// The judging of completion differences.
-    Judging(CompletionReading),
-}
-
-struct Alternative {
-    question: &'static str,
-    section: &'static str,
-    name: &'static str,
-    change: Change,
-}
-
-fn frta_with(c: Capability) -> Result<Box<dyn Allocator>, AllocError> {
-    Ok(Box::new(Frta::builder().capability(c).build()?))
-}
-
-fn calibrated(c: Calibration) -> Result<Box<dyn Allocator>, AllocError> {
-    let e = presets::calibrated_builder(c)
-        .build()
-        .map_err(AllocError::from)?;
-    frta_with(Capability::Fuzzy(e))
-}
-
-fn ifis_with(engine: frta::fuzzy::Engine, lambda: f64) -> Result<Box<dyn Allocator>, AllocError> {
-    let e = IntuitionisticEngine::new(engine, lambda).map_err(AllocError::from)?;
-    Ok(Box::new(
-        Ifis::builder()
-            .capability(Capability::Intuitionistic(e))
-            .build()?,
-    ))
-}
-
-const fn cal(terms: usize, distance_weight: f64, extended: bool) -> Calibration {
-    Calibration {
-        terms,
-        distance_weight,
-        extended,
-    }
-}
-
-macro_rules! alt {
-    ($q:expr, $s:expr, $n:expr, $c:expr) => {
-        Alternative {
-            question: $q,
-            section: $s,
-            name: $n,
-            change: $c,
-        }
-    };
-}
-
-/// Every alternative, at least one per open question of the spec (§10).
-#[allow(clippy::too_many_lines)]
-fn alternatives() -> Vec<Alternative> {
-    use Change::{Allocator as A, Config as C};
-    vec![
-        alt!("default", "-", "the defaults", Change::Default),
-        alt!(
-            "Q1",
-            "§3",
-            "table D",
-            A("FRTA", || frta_with(Capability::Fuzzy(
-                presets::frta_table_d()
-            )))
-        ),
-        alt!(
-            "Q1",
-            "§3",
-            "5-term output, same blend",
-            A("FRTA", || calibrated(cal(5, 0.85, false)))
-        ),
-        alt!(
-            "Q1",
-            "§3",
-            "9-term output, same blend",
-            A("FRTA", || calibrated(cal(9, 0.85, false)))
-        ),
-        alt!(
-            "Q1",
-            "§3",
-            "blend distance weight 0.7",
-            A("FRTA", || calibrated(cal(7, 0.7, false)))
-        ),
-        alt!(
-            "Q1",
-            "§3",
-            "blend distance weight 0.8",
-            A("FRTA", || calibrated(cal(7, 0.8, false)))
-        ),
-        alt!(
-            "Q1",
-            "§3",
-            "blend distance weight 0.9",
-            A("FRTA", || calibrated(cal(7, 0.9, false)))
-        ),
-        alt!(
-            "Q1",
-            "§3",
-            "blend distance weight 1.0",
-            A("FRTA", || calibrated(cal(7, 1.0, false)))
-        ),
-        alt!(
-            "Q1",
-            "§3",
-            "full end triangles past [0, 1] (MATLAB)",
-            A("FRTA", || calibrated(cal(7, 0.85, true)))
-        ),
-        alt!(
-            "Q1",
-            "§3",
-            "linear surrogate FRTA-lin (0.8, 0.2)",
-            A("FRTA", || frta_with(Capability::Linear { alpha: 0.8 }))
-        ),
-        alt!(
-            "response",
-            "§2, §4",
-            "FRTA exponent n = 1",
-            A("FRTA", || Ok(Box::new(
-                Frta::builder().exponent(1.0).build()?
-            )))
-        ),
-        alt!(
-            "response",
-            "§2, §4",
-            "FRTA exponent n = 3",
-            A("FRTA", || Ok(Box::new(
-                Frta::builder().exponent(3.0).build()?
-            )))
-        ),
-        alt!(
-            "response",
-            "§2, §4",
-            "FRTA exponent n = 4",
-            A("FRTA", || Ok(Box::new(
-                Frta::builder().exponent(4.0).build()?
-            )))
-        ),
-        alt!(
-            "response",
-            "§2, §4",
-            "FRTA stimulus fixed at 0.8",
-            A("FRTA", || Ok(Box::new(
-                Frta::builder().fixed_stimulus(0.8).build()?
-            )))
-        ),
-        alt!(
-            "response",
-            "§2, §4",
-            "FRTA stimulus fixed at 1.0",
-            A("FRTA", || Ok(Box::new(
-                Frta::builder().fixed_stimulus(1.0).build()?
-            )))
-        ),
-        alt!(
-            "response",
-            "§2, §4",
-            "FRTA threshold θ = (1 - C)^2",
-            A("FRTA", || Ok(Box::new(
-                Frta::builder()
-                    .threshold_map(ThresholdMap::Power {
-                        scale: 1.0,
-                        power: 2.0
-                    })
-                    .build()?
-            )))
-        ),
-        alt!(
-            "Q2",
-            "§4",
-            "FRTA evaluates once per visit",
-            A("FRTA", || Ok(Box::new(
-                Frta::builder().evaluate_once(true).build()?
-            )))
-        ),
-        alt!(
-            "Q2",
-            "§6.5",
-            "FIA re-evaluates after its first pick",
-            A("FIA", || Ok(Box::new(
-                Fia::builder().evaluation(Evaluation::PerPick).build()?
-            )))
-        ),
-        alt!(
-            "Q3",
-            "§8",
-            "instance 3: a seeded random 50 of the 100 robots",
-            Change::Instance3Robots
-        ),
-        alt!(
-            "Q4",
-            "§8.1",
-            "completion differences in percentage points",
-            Change::Judging(CompletionReading::PercentagePoints)
-        ),
-        alt!(
-            "Q5",
-            "§2 Eq. 8",
-            "h halved (75 000)",
-            C(true, |c| c.failures =
-                FailureModel::PerRobot { h: 75_000.0 })
-        ),
-        alt!(
-            "Q5",
-            "§2 Eq. 8",
-            "h doubled (300 000)",
-            C(true, |c| c.failures =
-                FailureModel::PerRobot { h: 300_000.0 })
-        ),
-        alt!(
-            "Q5",
-            "§2 Eq. 8",
-            "the p-divided form t / (h p)",
-            C(true, |c| c.failures = FailureModel::PDivided {
-                h: frta::sim::DEFAULT_H
-            })
-        ),
-        alt!(
-            "Q5",
-            "§2 Eq. 8",
-            "the event form (one robot at a time)",
-            C(true, |c| c.failures = FailureModel::Event {
-                h: frta::sim::DEFAULT_H
-            })
-        ),
-        alt!(
-            "Q5",
-            "§2 Eq. 8",
-            "failures stop when a robot's resource is spent",
-            C(true, |c| c.failure_scope = FailureScope::UntilResourceSpent)
-        ),
-        alt!(
-            "Q5",
-            "§5",
-            "a failed robot's partial task resumed",
-            C(true, |c| c.partial_work = PartialWork::Resumed)
-        ),
-        alt!(
-            "Q6",
-            "§7",
-            "reward: each algorithm's own capability (the default until 2026-12-16)",
-            C(false, |c| c.reward = Reward::Own)
-        ),
-        alt!(
-            "Q7",
-            "§7",
-            "utilisation: resource spent / (p x T_m)",
-            C(true, |c| c.utilization = Utilization::ResourceSpent)
-        ),
-        alt!(
-            "Q8",
-            "§6.4",
-            "FCFS greedy (resource test only)",
-            A("FCFS", || Ok(Box::new(
-                Fcfs::builder().acceptance(Acceptance::Greedy).build()?
-            )))
-        ),
-        alt!(
-            "Q9",
-            "§5",
-            "Algorithm 2: full reshuffle",
-            C(true, |c| c.release = Release::FullReshuffle)
-        ),
-        alt!(
-            "Q10",
-            "§6.6",
-            "IFIS λ = 0.5",
-            A("IFIS", || ifis_with(presets::ifis().engine().clone(), 0.5))
-        ),
-        alt!(
-            "Q10",
-            "§6.6",
-            "IFIS λ = 2",
-            A("IFIS", || ifis_with(presets::ifis().engine().clone(), 2.0))
-        ),
-        alt!(
-            "Q10",
-            "§6.6",
-            "IFIS with FIA's rule table",
-            A("IFIS", || ifis_with(presets::fia(), 1.0))
-        ),
-        alt!(
-            "Q10",
-            "§6.5",
-            "FIA greedy (the earlier reading)",
-            A("FIA", || Ok(Box::new(
-                Fia::builder()
-                    .order(Order::Capability)
-                    .acceptance(Acceptance::Greedy)
-                    .build()?
-            )))
-        ),
-        alt!(
-            "Q10",
-            "§6.6",
-            "IFIS greedy (the earlier reading)",
-            A("IFIS", || Ok(Box::new(
-                Ifis::builder()
-                    .order(Order::Capability)
-                    .acceptance(Acceptance::Greedy)
-                    .build()?
-            )))
-        ),
-        alt!(
-            "Q11",
-            "§1",
-            "the token pass after movement",
-            C(false, |c| c.pass_timing = PassTiming::AfterMotion)
-        ),
-    ]
-}
-
 fn main() -> ExitCode {
     let args: Args = common::parse_args("sensitivity");
     common::exit("sensitivity", run(&args))
@@ -400,7 +71,7 @@ fn run(a: &Args) -> Result<(), String> {
     )
     .map_err(|e| e.to_string())?;
     let claims = paper::claims().map_err(|e| e.to_string())?;
-    let alts = alternatives();
+    let alts = &ALTERNATIVES;
     let mine: Vec<usize> = (0..alts.len())
         .filter(|k| a.shard.is_none_or(|s| s.contains(*k as u64)))
         .collect();
@@ -415,12 +86,16 @@ fn run(a: &Args) -> Result<(), String> {
     let mut rows = Vec::new();
     for &k in &mine {
         let alt = &alts[k];
-        let (report, reading, rerun) = alternative(&base, &default, alt)?;
-        let results = paper::check_claims_with(&report, &claims, reading);
+        let cells = base.cells.len() * a.runs as usize;
+        let out = common::with_progress(cells, "runs", |p| {
+            sensitivity::rerun(&base, &default, alt, p)
+        })
+        .map_err(|e| e.to_string())?;
+        let results = paper::check_claims_with(&out.report, &claims, out.reading);
         rows.push(Row::new(
             k,
-            (alt.question, alt.section, alt.name, &rerun),
-            &report,
+            (alt.question, alt.section, alt.name, &out.rerun),
+            &out.report,
             &results,
         ));
         eprintln!(
@@ -452,106 +127,4 @@ fn run(a: &Args) -> Result<(), String> {
         doc.display()
     );
     Ok(())
-}
-
-/// The report under one alternative: the defaults' cells, with the affected ones rerun.
-fn alternative(
-    base: &Experiment,
-    default: &ExperimentReport,
-    alt: &Alternative,
-) -> Result<(ExperimentReport, CompletionReading, String), String> {
-    let mut cells: Vec<(usize, Cell)> = Vec::new();
-    let mut reading = CompletionReading::Relative;
-    let rerun = match &alt.change {
-        Change::Default => "nothing".to_owned(),
-        Change::Judging(r) => {
-            reading = *r;
-            "nothing (judged again)".to_owned()
-        }
-        Change::Allocator(name, make) => {
-            let alloc: Arc<dyn Allocator> = make().map_err(|e| e.to_string())?.into();
-            for (k, c) in base.cells.iter().enumerate() {
-                if c.algorithm.name() == *name {
-                    cells.push((
-                        k,
-                        Cell {
-                            algorithm: alloc.clone(),
-                            ..c.clone()
-                        },
-                    ));
-                }
-            }
-            format!("{name}'s cells")
-        }
-        Change::Config(dynamic_only, edit) => {
-            for (k, c) in base.cells.iter().enumerate() {
-                if !dynamic_only || c.condition == "dynamic" {
-                    let mut config = c.config.clone();
-                    edit(&mut config);
-                    cells.push((
-                        k,
-                        Cell {
-                            config,
-                            ..c.clone()
-                        },
-                    ));
-                }
-            }
-            if *dynamic_only {
-                "the dynamic cells".into()
-            } else {
-                "every cell".into()
-            }
-        }
-        Change::Instance3Robots => {
-            let s = Arc::new(instance3_random_robots().map_err(|e| e.to_string())?);
-            for (k, c) in base.cells.iter().enumerate() {
-                if c.scenario.name == "instance3" {
-                    cells.push((
-                        k,
-                        Cell {
-                            scenario: s.clone(),
-                            ..c.clone()
-                        },
-                    ));
-                }
-            }
-            "instance 3's cells".into()
-        }
-    };
-    let mut report = default.clone();
-    if !cells.is_empty() {
-        let exp = Experiment {
-            cells: cells.iter().map(|(_, c)| c.clone()).collect(),
-            runs: base.runs,
-            seed: base.seed,
-            threads: base.threads,
-        };
-        let total = exp.cells.len() * exp.runs as usize;
-        let part =
-            common::with_progress(total, "runs", |p| exp.run(p)).map_err(|e| e.to_string())?;
-        for ((k, _), res) in cells.iter().zip(part.results) {
-            report.results[*k] = res;
-        }
-    }
-    Ok((report, reading, rerun))
-}
-
-/// Instance 3 with a seeded random 50 of instance 4's 100 robots (the source's 100-robot
-/// list; the default takes its first 50), seed 3, in list order.
-fn instance3_random_robots() -> Result<Scenario, frta::sim::SimError> {
-    let mut s = Scenario::paper_instance(3)?;
-    let all: Vec<RobotSpec> = Scenario::paper_instance(4)?.robots;
-    let mut idx: Vec<usize> = (0..all.len()).collect();
-    let mut state = 3u64;
-    for k in 0..50.min(idx.len()) {
-        state = frta_rng::splitmix64(state);
-        let j = k + frta_rng::index_from_bits(state, (idx.len() - k) as u64) as usize;
-        idx.swap(k, j);
-    }
-    let mut chosen: Vec<usize> = idx[..50.min(idx.len())].to_vec();
-    chosen.sort_unstable();
-    s.robots = chosen.into_iter().map(|k| all[k].clone()).collect();
-    s.validate()?;
-    Ok(s)
 }

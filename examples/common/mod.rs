@@ -104,7 +104,8 @@ pub fn write(dir: &Path, name: &str, contents: impl AsRef<[u8]>) -> Result<(), S
 }
 
 /// Runs `work` with a progress callback: a bar on a terminal once the work has taken a
-/// second, else a line every tenth (after the first second) on standard error.
+/// second, else a line every tenth (after the first second) on standard error. `total` is the
+/// first guess of the bar's length; the callback's own total replaces it.
 pub fn with_progress<R>(
     total: usize,
     what: &str,
@@ -120,7 +121,8 @@ pub fn with_progress<R>(
             bar.set_style(style.progress_chars("=> "));
         }
         let shown = std::sync::atomic::AtomicBool::new(false);
-        let r = work(&|done, _| {
+        let r = work(&|done, total| {
+            bar.set_length(total as u64);
             if !shown.load(std::sync::atomic::Ordering::Relaxed)
                 && started.elapsed().as_secs_f64() > 1.0
             {
@@ -132,8 +134,8 @@ pub fn with_progress<R>(
         bar.finish_and_clear();
         r
     } else {
-        let step = (total / 10).max(1);
         work(&|done, total| {
+            let step = (total / 10).max(1);
             if (done % step == 0 || done == total) && started.elapsed().as_secs_f64() > 1.0 {
                 eprintln!("progress: {done}/{total} {what}");
             }

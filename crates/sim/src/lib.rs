@@ -3,6 +3,7 @@
 #![warn(missing_docs)]
 
 mod arrivals;
+pub mod chart;
 mod comm;
 mod config;
 mod error;
@@ -27,6 +28,7 @@ mod robot;
 mod scenario;
 mod sim;
 pub mod station;
+pub mod study;
 mod tick;
 pub mod trace;
 pub mod viewer;

@@ -4,6 +4,7 @@ use std::fmt::Write as _;
 
 use super::metric;
 use crate::ExperimentReport;
+use crate::chart::COLOURS;
 
 /// The layout of a figure, in pixels.
 struct Layout {
@@ -15,10 +16,6 @@ struct Layout {
     /// The y axis' top value.
     ymax: f64,
 }
-
-const COLOURS: [&str; 8] = [
-    "#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f", "#edc948", "#b07aa1", "#9c755f",
-];
 
 /// A figure in the layout of the paper's Figures 4-7: one panel per condition, grouped bars per
 /// scenario (one bar per algorithm), error bars of one standard deviation. SVG text.
