@@ -1,4 +1,4 @@
-//! The shard and merge code of the examples (`examples/common/shards.rs`), on a shortened
+//! The shard files and their merge (`frta::sim::study::shards`), on a shortened
 //! `reproduce_paper`: 1, 2, 3 and 7 shards merge into the unsharded report; missing,
 //! duplicated and foreign shards are refused with errors that name them.
 
@@ -7,8 +7,8 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use frta::sim::paper;
 use frta::sim::{Experiment, ExperimentReport, Shard};
+use frta::sim::{paper, study};
 
 fn experiment(seed: u64) -> Experiment {
     paper::experiment(
@@ -47,8 +47,15 @@ fn shards(exp: &Experiment, n: u32, root: &Path) -> Vec<PathBuf> {
             let dir = root.join(format!("s{i}"));
             common::prepare_out(&dir).expect("writable");
             let shard = Shard::new(i, n).expect("valid");
-            common::shards::run_shard(exp, shard, "reproduce_paper", serde_json::json!({}), &dir)
-                .expect("runs");
+            study::shards::run_shard(
+                exp,
+                shard,
+                "reproduce_paper",
+                serde_json::json!({}),
+                &dir,
+                &|_, _| {},
+            )
+            .expect("runs");
             dir
         })
         .collect()
@@ -61,7 +68,7 @@ fn merged_shards_equal_the_unsharded_run() {
     for n in [1u32, 2, 3, 7] {
         let root = scratch(&format!("merge-{n}"));
         let dirs = shards(&exp, n, &root);
-        let (merged, manifest) = common::shards::merge(&dirs).expect("merges");
+        let (merged, manifest) = study::shards::merge(&dirs).expect("merges");
         assert_eq!(manifest.shard.count, n);
         assert_eq!(without_runtime(&merged), whole, "{n} shards");
     }
@@ -72,7 +79,7 @@ fn missing_duplicate_and_foreign_shards_are_refused() {
     let root = scratch("merge-refusals");
     let exp = experiment(7);
     let dirs = shards(&exp, 3, &root);
-    let err = |d: &[PathBuf]| common::shards::merge(d).expect_err("refused");
+    let err = |d: &[PathBuf]| study::shards::merge(d).expect_err("refused").to_string();
     let e = err(&dirs[..2]);
     assert!(e.contains("missing shard(s) 2/3"), "{e}");
     let e = err(&[
@@ -85,7 +92,7 @@ fn missing_duplicate_and_foreign_shards_are_refused() {
     // A shard of another seed.
     let other = shards(&experiment(8), 3, &root.join("other"));
     let e = err(&[dirs[0].clone(), dirs[1].clone(), other[2].clone()]);
-    assert!(e.contains("seed 8") && e.contains("seed 7"), "{e}");
+    assert!(e.contains("seed 8 against 7"), "{e}");
     // A shard of another crate version.
     let m = other[2].join("manifest-2-of-3.json");
     let text = std::fs::read_to_string(dirs[2].join("manifest-2-of-3.json")).expect("reads");
