@@ -18,6 +18,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
+use frta::sim::study::sensitivity;
 
 /// Aggregates experiment shards into the unsharded outputs.
 #[derive(Parser, Debug)]
@@ -39,7 +40,7 @@ fn main() -> ExitCode {
 fn run(a: &Args) -> Result<(), String> {
     common::prepare_out(&a.out)?;
     if let Some((rows, head)) =
-        common::rows::merge::<common::sensitivity::Row>(&a.dirs, common::sensitivity::PREFIX)?
+        common::rows::merge::<sensitivity::Row>(&a.dirs, sensitivity::PREFIX)?
     {
         let doc = a.out.join("sensitivity.md");
         common::sensitivity::write(&rows, head.runs, head.seed, &head.command, &a.out, &doc)?;
