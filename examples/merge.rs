@@ -18,7 +18,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use frta::sim::study::sensitivity;
+use frta::sim::study::{robustness, sensitivity};
 
 /// Aggregates experiment shards into the unsharded outputs.
 #[derive(Parser, Debug)]
@@ -52,8 +52,7 @@ fn run(a: &Args) -> Result<(), String> {
         );
         return Ok(());
     }
-    if let Some((rows, head)) =
-        common::rows::merge::<common::robustness::Row>(&a.dirs, common::robustness::PREFIX)?
+    if let Some((rows, head)) = common::rows::merge::<robustness::Row>(&a.dirs, robustness::PREFIX)?
     {
         let doc = a.out.join("robustness.md");
         common::robustness::write(&rows, head.runs, head.seed, &head.command, &a.out, &doc)?;

@@ -18,10 +18,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use common::robustness::{FORMAT, Measure, PREFIX, Row};
 use common::rows::Study;
-use frta::sim::paper;
-use frta::sim::{Arrivals, Comm, Shard, SimConfig};
+use frta::sim::Shard;
+use frta::sim::study::robustness::{self, FORMAT, PREFIX};
 
 /// Measure how the algorithms degrade with loss, range and arriving tasks.
 #[derive(clap::Parser, Debug)]
@@ -47,53 +46,6 @@ struct Args {
     shard: Option<Shard>,
 }
 
-/// Every sweep point: (sweep, label, configuration).
-fn points() -> Vec<(&'static str, String, SimConfig)> {
-    let mut v = Vec::new();
-    for loss in [0.0, 0.05, 0.1, 0.2, 0.4] {
-        let comm = Comm {
-            loss,
-            ..Comm::default()
-        };
-        v.push((
-            "loss",
-            format!("{loss}"),
-            SimConfig {
-                comm,
-                ..SimConfig::default()
-            },
-        ));
-    }
-    for range in [None, Some(200.0), Some(100.0), Some(50.0)] {
-        let label = range.map_or("unlimited".to_owned(), |r| format!("{r} px"));
-        let comm = Comm {
-            range,
-            ..Comm::default()
-        };
-        v.push((
-            "range",
-            label,
-            SimConfig {
-                comm,
-                ..SimConfig::default()
-            },
-        ));
-    }
-    v.push(("arrivals", "all at start".to_owned(), SimConfig::default()));
-    for rate in [4.0, 2.0, 1.0] {
-        let arrivals = Arrivals::Poisson { rate };
-        v.push((
-            "arrivals",
-            format!("{rate} per tick"),
-            SimConfig {
-                arrivals,
-                ..SimConfig::default()
-            },
-        ));
-    }
-    v
-}
-
 fn main() -> ExitCode {
     let args: Args = common::parse_args("robustness");
     common::exit("robustness", run(&args))
@@ -103,69 +55,25 @@ fn command(a: &Args) -> String {
     common::rows::command("robustness", a.runs, a.seed, &a.doc)
 }
 
-/// The measures of one sweep point.
-fn row(
-    a: &Args,
-    index: usize,
-    sweep: &str,
-    label: &str,
-    config: &SimConfig,
-) -> Result<Row, String> {
-    let mut exp = paper::experiment(
-        &[3, 4],
-        &["static"],
-        &paper::ALGORITHMS,
-        a.runs,
-        a.seed,
-        a.threads,
-    )
-    .map_err(|e| e.to_string())?;
-    for c in &mut exp.cells {
-        c.config = config.clone();
-        c.condition = label.to_owned();
-    }
-    let total = exp.cells.len() * a.runs as usize;
-    let report = common::with_progress(total, "runs", |p| exp.run(p)).map_err(|e| e.to_string())?;
-    let measures = report
-        .results
-        .iter()
-        .map(|c| {
-            let completed = c.metrics.completed_pct.mean / 100.0 * f64::from(c.tasks);
-            Measure {
-                instance: c.scenario.clone(),
-                algorithm: c.algorithm.clone(),
-                completed_pct: c.metrics.completed_pct.mean,
-                messages: c.metrics.messages.mean,
-                retransmissions: c.metrics.retransmissions.mean,
-                completion_latency: c.metrics.completion_latency_mean.mean,
-                messages_per_completed: if completed > 0.0 {
-                    c.metrics.messages.mean / completed
-                } else {
-                    0.0
-                },
-            }
-        })
-        .collect();
-    Ok(Row {
-        index,
-        sweep: sweep.into(),
-        label: label.into(),
-        measures,
-    })
-}
-
 fn run(a: &Args) -> Result<(), String> {
     common::prepare_out(&a.out)?;
     let started = Instant::now();
-    let pts = points();
+    let pts = robustness::points();
     let mut rows = Vec::new();
-    for (k, (sweep, label, config)) in pts.iter().enumerate() {
+    for (k, point) in pts.iter().enumerate() {
         if a.shard.is_some_and(|s| !s.contains(k as u64)) {
             continue;
         }
-        rows.push(row(a, k, sweep, label, config)?);
+        let total = 12 * a.runs as usize;
+        let row = common::with_progress(total, "runs", |p| {
+            robustness::row((a.runs, a.seed, a.threads), k, point, p)
+        })
+        .map_err(|e| e.to_string())?;
+        rows.push(row);
         eprintln!(
-            "  {sweep} {label} ({:.0} s so far)",
+            "  {} {} ({:.0} s so far)",
+            point.sweep,
+            point.label,
             started.elapsed().as_secs_f64()
         );
     }
@@ -177,7 +85,7 @@ fn run(a: &Args) -> Result<(), String> {
             runs: a.runs,
             command: command(a),
         };
-        study.write_shard(&a.out, shard, pts.iter().map(|p| p.1.as_str()), rows)?;
+        study.write_shard(&a.out, shard, pts.iter().map(|p| p.label.as_str()), rows)?;
         return Ok(());
     }
     common::robustness::write(&rows, a.runs, a.seed, &command(a), &a.out, &a.doc)?;
