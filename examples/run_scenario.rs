@@ -40,15 +40,15 @@ struct Args {
     #[arg(long)]
     dynamic: bool,
     /// The failure rate parameter h of Eq. (8), with --dynamic.
-    #[arg(long, default_value_t = frta::sim::DEFAULT_H, value_parser = positive)]
+    #[arg(long, default_value_t = frta::sim::DEFAULT_H, value_parser = common::positive)]
     h: f64,
     /// Tasks arrive as a Poisson process of RATE tasks per tick (file order), instead of at
     /// the ticks the file gives.
-    #[arg(long, value_name = "RATE", value_parser = positive)]
+    #[arg(long, value_name = "RATE", value_parser = common::positive)]
     arrivals: Option<f64>,
     /// Mission tokens: 1 (the paper's model), a count of regions or 'auto' (one region per
     /// 50 robots): the scale-out mode, one token per region of the world.
-    #[arg(long, default_value = "1", value_parser = tokens)]
+    #[arg(long, default_value = "1", value_parser = str::parse::<frta::sim::Tokens>)]
     tokens: frta::sim::Tokens,
     /// Hand-overs (with their visits) allowed in one tick, per token (the paper's: 1).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=i64::from(frta::sim::MAX_HOPS_PER_TICK)))]
@@ -70,17 +70,6 @@ struct Args {
     /// (each algorithm's own capability).
     #[arg(long, default_value = "common", value_parser = str::parse::<Reward>, value_name = "common|own")]
     reward: Reward,
-}
-
-fn tokens(s: &str) -> Result<frta::sim::Tokens, String> {
-    s.parse().map_err(|e: frta::sim::SimError| e.to_string())
-}
-
-fn positive(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("'{}' is not a finite number > 0", common::cut(s))),
-    }
 }
 
 fn main() -> ExitCode {
@@ -172,19 +161,6 @@ fn run(a: &Args) -> Result<(), String> {
     Ok(())
 }
 
-/// `s` with every character but letters, digits, `-` and `_` replaced by `_` (a file name).
-fn file_part(s: &str) -> String {
-    s.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
-}
-
 /// Every run of every cell again, traced (the runs are deterministic, so each trace is of the
 /// run the results hold), written to `dir`.
 fn traces(exp: &Experiment, condition: &str, dir: &std::path::Path) -> Result<usize, String> {
@@ -192,27 +168,20 @@ fn traces(exp: &Experiment, condition: &str, dir: &std::path::Path) -> Result<us
     let mut n = 0;
     for cell in &exp.cells {
         for run in 0..exp.runs {
-            let seed = frta::sim::rng::run_seed(exp.seed, run);
             let alg = cell.algorithm.as_ref();
-            let mut tracer =
-                frta::sim::trace::Tracer::new(&cell.scenario, &cell.config, alg.name(), seed, run)
-                    .with_master_seed(exp.seed);
-            let report =
-                frta::sim::simulate(&cell.scenario, alg, &cell.config, seed, run, &mut tracer)
+            let records =
+                frta::sim::trace::traced_run(&cell.scenario, alg, &cell.config, exp.seed, run)
                     .map_err(|e| e.to_string())?;
             let name = format!(
                 "{}-{condition}-{}-run{run}.jsonl",
-                file_part(&cell.scenario.name),
+                common::file_part(&cell.scenario.name),
                 alg.name()
             );
             let path = dir.join(name);
             let file = std::fs::File::create(&path)
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-            frta::sim::trace::write_jsonl(
-                &tracer.finish(&report),
-                &mut std::io::BufWriter::new(file),
-            )
-            .map_err(|e| e.to_string())?;
+            frta::sim::trace::write_jsonl(&records, &mut std::io::BufWriter::new(file))
+                .map_err(|e| e.to_string())?;
             n += 1;
         }
     }

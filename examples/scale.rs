@@ -58,24 +58,24 @@ struct Args {
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Tasks per square pixel (instance 4: 500 / 750²).
-    #[arg(long, default_value_t = 500.0 / (750.0 * 750.0), value_parser = density)]
+    #[arg(long, default_value_t = 500.0 / (750.0 * 750.0), value_parser = common::density)]
     density: f64,
     /// Hand-over range in pixels (default: unlimited, the paper's).
-    #[arg(long, value_parser = density_free)]
+    #[arg(long, value_parser = common::distance)]
     range: Option<f64>,
     /// Probability that a transmission of the token is lost, in [0, 1).
-    #[arg(long, default_value_t = 0.0, value_parser = loss)]
+    #[arg(long, default_value_t = 0.0, value_parser = common::probability)]
     loss: f64,
     /// Mission tokens: 1 (the paper's model), a count of regions, or 'auto' (one region per
     /// 50 robots): the scale-out mode, one token per region of the world.
-    #[arg(long, default_value = "1", value_parser = tokens)]
+    #[arg(long, default_value = "1", value_parser = str::parse::<Tokens>)]
     tokens: Tokens,
     /// Hand-overs (with their visits) allowed in one tick, per token (the paper's: 1).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=i64::from(frta::sim::MAX_HOPS_PER_TICK)))]
     hops_per_tick: u32,
     /// Keep the unallocated tasks in a grid for the visits: auto (from 4 096 tasks), on or
     /// off (exact either way; a matter of speed).
-    #[arg(long, default_value = "auto", value_parser = task_index)]
+    #[arg(long, default_value = "auto", value_parser = str::parse::<frta::sim::TaskIndexing>)]
     task_index: frta::sim::TaskIndexing,
     /// Evaluate every candidate (no pruning of unaffordable tasks; FRTA only).
     #[arg(long)]
@@ -86,46 +86,6 @@ struct Args {
     /// Output folder of --sweep (created; checked before any run).
     #[arg(long, default_value = "target/frta-scale", value_parser = common::out_dir)]
     out: PathBuf,
-}
-
-fn task_index(s: &str) -> Result<frta::sim::TaskIndexing, String> {
-    match s {
-        "auto" => Ok(frta::sim::TaskIndexing::Auto),
-        "on" => Ok(frta::sim::TaskIndexing::On),
-        "off" => Ok(frta::sim::TaskIndexing::Off),
-        _ => Err(format!("'{}' is not one of auto, on, off", common::cut(s))),
-    }
-}
-
-fn tokens(s: &str) -> Result<Tokens, String> {
-    s.parse::<Tokens>().map_err(|e| e.to_string())
-}
-
-fn density_free(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
-        _ => Err(format!("'{}' is not a distance >= 0", common::cut(s))),
-    }
-}
-
-fn loss(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if (0.0..1.0).contains(&v) => Ok(v),
-        _ => Err(format!(
-            "'{}' is not a probability in [0, 1)",
-            common::cut(s)
-        )),
-    }
-}
-
-fn density(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 && v <= 1.0 => Ok(v),
-        _ => Err(format!(
-            "'{}' is not a density in (0, 1] tasks per square pixel",
-            common::cut(s)
-        )),
-    }
 }
 
 fn peak_memory_mib() -> Option<f64> {
@@ -190,35 +150,9 @@ fn main() -> ExitCode {
     let (robots, tasks) = (a.robots.unwrap_or(1), a.tasks.unwrap_or(1));
     match one(&a, robots, tasks, a.tokens) {
         Ok(m) => {
-            let (r, wall) = (&m.report, m.wall_s);
             println!(
-                "{robots} robots, {tasks} tasks, {} mission ticks, {}, seed {}",
-                a.ticks, a.algorithm, a.seed
-            );
-            let (c, rows) = m.grid;
-            println!(
-                "tokens              {} ({c} x {rows} grid), {} hand-over(s) per tick each",
-                m.regions, a.hops_per_tick
-            );
-            println!(
-                "wall time           {wall:.3} s (allocation {:.3} s)",
-                r.runtime_ms / 1e3
-            );
-            println!("ticks               {}", r.ticks);
-            println!(
-                "token passes        {} ({:.0} per second, {:.3} per completed task)",
-                r.messages,
-                r.messages as f64 / wall,
-                r.messages as f64 / f64::from(r.completed.max(1))
-            );
-            println!("capability evals    {}", r.evaluations);
-            println!(
-                "retransmissions     {} (ticks in flight {}, stalled {})",
-                r.retransmissions, r.ticks_in_flight, r.ticks_stalled
-            );
-            println!(
-                "completed           {} of {} ({:.2} %)",
-                r.completed, r.tasks, r.completed_pct
+                "{}",
+                scaling::summary(&world(&a, robots, tasks), &m, &a.algorithm, a.hops_per_tick)
             );
             match peak_memory_mib() {
                 Some(m) => println!("peak memory         {m:.1} MiB"),
@@ -226,72 +160,27 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
-        Err(e) => {
-            eprintln!("scale: {e}");
-            ExitCode::from(1)
-        }
+        Err(e) => common::exit("scale", Err(e)),
     }
 }
 
 fn sweep(a: &Args) -> ExitCode {
-    println!(
-        "{:<7} {:<6} {:>6} {:>7} {:>6} {:>8} {:>7} {:>10} {:>11} {:>7} {:>9}",
-        "series",
-        "mode",
-        "robots",
-        "tasks",
-        "tokens",
-        "wall s",
-        "passes",
-        "passes/s",
-        "evaluations",
-        "done %",
-        "pass/done"
-    );
+    println!("{}", scaling::table_header());
     let mut results = Vec::new();
     for series in scaling::series() {
         let mut runs = Vec::new();
         for &(n, m) in &series.points {
-            let r = match one(a, n, m, series.tokens) {
-                Ok(r) => r,
+            match one(a, n, m, series.tokens) {
+                Ok(r) => {
+                    println!("{}", scaling::table_row(&series, &r));
+                    runs.push(r);
+                }
                 Err(e) => return common::exit("scale", Err(e)),
-            };
-            let rep = &r.report;
-            println!(
-                "{:<7} {:<6} {n:>6} {m:>7} {:>6} {:>8.3} {:>7} {:>10.0} {:>11} {:>7.2} {:>9.3}",
-                series.name,
-                series.mode,
-                r.regions,
-                r.wall_s,
-                rep.messages,
-                rep.messages as f64 / r.wall_s,
-                rep.evaluations,
-                rep.completed_pct,
-                rep.messages as f64 / f64::from(rep.completed.max(1))
-            );
-            runs.push(r);
+            }
         }
         results.push((series, runs));
     }
-    let k = scaling::exponents(&results);
-    let shown = |k: Option<f64>| k.map_or_else(|| "n/a".to_owned(), |k| format!("{k:.2}"));
-    println!("\nmeasured growth exponents (time ~ x^k):");
-    println!(
-        "  robots and tasks together, 1 000 to 100 000 tasks: k = {}",
-        shown(k.joint)
-    );
-    println!(
-        "  robots alone (10 000 tasks), 10 to 10 000 robots:  k = {}",
-        shown(k.robots)
-    );
-    println!(
-        "  tasks alone (1 000 robots), 1 000 to 100 000 tasks: k = {}",
-        shown(k.tasks)
-    );
-    println!(
-        "  scale-out (--tokens auto), together, 1 000 to 100 000 tasks: k = {}",
-        shown(k.scale_out)
-    );
+    println!("\n{}", scaling::exponents(&results));
     let (tasks_svg, robots_svg) = scaling::figures(&results);
     let written = common::write(&a.out, "scaling.csv", scaling::csv(&results))
         .and_then(|()| common::write(&a.out, "scaling_tasks.svg", tasks_svg))

@@ -13,8 +13,8 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use frta::sim::trace::{Record, Tracer, write_jsonl};
-use frta::sim::{Scenario, SimConfig, rng::run_seed, simulate};
+use frta::sim::trace::{Record, write_jsonl};
+use frta::sim::{Scenario, SimConfig};
 
 mod common;
 
@@ -57,7 +57,7 @@ fn main() -> ExitCode {
     common::exit("view", run(&args))
 }
 
-/// One traced run of `algorithm`.
+/// One traced run of `algorithm` (run 0 of master seed `seed`).
 fn traced(
     s: &Scenario,
     cfg: &SimConfig,
@@ -66,10 +66,7 @@ fn traced(
 ) -> Result<Vec<Record>, String> {
     let alg =
         frta::alloc::by_name(algorithm).ok_or_else(|| format!("unknown algorithm {algorithm}"))?;
-    let (master, seed) = (seed, run_seed(seed, 0));
-    let mut tracer = Tracer::new(s, cfg, alg.name(), seed, 0).with_master_seed(master);
-    let report = simulate(s, alg.as_ref(), cfg, seed, 0, &mut tracer).map_err(|e| e.to_string())?;
-    Ok(tracer.finish(&report))
+    frta::sim::trace::traced_run(s, alg.as_ref(), cfg, seed, 0).map_err(|e| e.to_string())
 }
 
 fn create(path: &Path) -> Result<std::fs::File, String> {

@@ -3,10 +3,8 @@
 #![allow(dead_code, unreachable_pub)]
 
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
-
-use frta::sim::{MAX_THREADS, Shard};
 
 /// The most runs per configuration an example accepts (aggregates are streamed, so memory does
 /// not grow with runs; this bounds the time).
@@ -28,56 +26,12 @@ pub fn exit(name: &str, result: Result<(), String>) -> std::process::ExitCode {
     }
 }
 
-/// `--runs`: a whole number from 1 to [`MAX_RUNS`].
-pub fn runs(s: &str) -> Result<u64, String> {
-    let n: u64 = s
-        .parse()
-        .map_err(|_| format!("'{}' is not a whole number", cut(s)))?;
-    if (1..=MAX_RUNS).contains(&n) {
-        Ok(n)
-    } else {
-        Err(format!("{n} is outside 1 to {MAX_RUNS}"))
-    }
-}
-
-/// `--threads`: from 1 to [`MAX_THREADS`].
-pub fn threads(s: &str) -> Result<usize, String> {
-    let n: usize = s
-        .parse()
-        .map_err(|_| format!("'{}' is not a whole number", cut(s)))?;
-    if (1..=MAX_THREADS).contains(&n) {
-        Ok(n)
-    } else {
-        Err(format!("{n} is outside 1 to {MAX_THREADS}"))
-    }
-}
-
-/// `--shard I/N`: shard I (from 0) of N.
-pub fn shard(s: &str) -> Result<Shard, String> {
-    Shard::parse(s).map_err(|e| e.to_string())
-}
-
-/// `--algorithms`: one of the paper's algorithm names (case-insensitive), canonical spelling.
-pub fn algorithm(s: &str) -> Result<String, String> {
-    frta::sim::paper::parse_algorithms(s)
-        .map_err(|_| {
-            format!(
-                "unknown algorithm '{}' (expected one of {})",
-                cut(s),
-                frta::sim::paper::ALGORITHMS.join(", ")
-            )
-        })
-        .map(|mut v| v.remove(0))
-}
-
-/// An output folder: not empty.
-pub fn out_dir(s: &str) -> Result<PathBuf, String> {
-    if s.trim().is_empty() {
-        Err("an empty path; name a folder".into())
-    } else {
-        Ok(PathBuf::from(s))
-    }
-}
+mod args;
+// Each example uses some of them.
+#[allow(unused_imports)]
+pub use args::{
+    algorithm, density, distance, out_dir, positive, probability, runs, shard, threads,
+};
 
 /// Text cut to 60 characters with an ellipsis, for messages.
 pub fn cut(s: &str) -> String {
@@ -85,6 +39,19 @@ pub fn cut(s: &str) -> String {
         Some((at, _)) => format!("{}…", &s[..at]),
         None => s.to_owned(),
     }
+}
+
+/// `s` with every character but letters, digits, `-` and `_` replaced by `_` (a file name).
+pub fn file_part(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
 }
 
 /// Creates `dir` and proves it writable, before any work, naming it in the error.

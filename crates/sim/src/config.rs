@@ -156,6 +156,26 @@ impl TaskIndexing {
     }
 }
 
+impl FromStr for TaskIndexing {
+    type Err = SimError;
+
+    /// `auto`, `on` or `off`, as on command lines.
+    fn from_str(s: &str) -> Result<Self, SimError> {
+        match s.trim() {
+            "auto" => Ok(TaskIndexing::Auto),
+            "on" => Ok(TaskIndexing::On),
+            "off" => Ok(TaskIndexing::Off),
+            other => Err(SimError::InvalidParameter {
+                name: "task_index",
+                reason: format!(
+                    "'{}' is not one of auto, on, off",
+                    crate::error::short(other)
+                ),
+            }),
+        }
+    }
+}
+
 /// Settings of a run beyond the scenario and the allocator.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimConfig {

@@ -162,6 +162,89 @@ pub fn csv(results: &[(Series, Vec<Measured>)]) -> String {
     csv
 }
 
+/// The header of the study's table ([`table_row`] gives its lines).
+#[must_use]
+pub fn table_header() -> String {
+    format!(
+        "{:<7} {:<6} {:>6} {:>7} {:>6} {:>8} {:>7} {:>10} {:>11} {:>7} {:>9}",
+        "series",
+        "mode",
+        "robots",
+        "tasks",
+        "tokens",
+        "wall s",
+        "passes",
+        "passes/s",
+        "evaluations",
+        "done %",
+        "pass/done"
+    )
+}
+
+/// One line of the study's table: the run `m` of `series`.
+#[must_use]
+pub fn table_row(series: &Series, m: &Measured) -> String {
+    let r = &m.report;
+    format!(
+        "{:<7} {:<6} {:>6} {:>7} {:>6} {:>8.3} {:>7} {:>10.0} {:>11} {:>7.2} {:>9.3}",
+        series.name,
+        series.mode,
+        m.robots,
+        m.tasks,
+        m.regions,
+        m.wall_s,
+        r.messages,
+        r.messages as f64 / m.wall_s,
+        r.evaluations,
+        r.completed_pct,
+        r.messages as f64 / f64::from(r.completed.max(1))
+    )
+}
+
+/// A run's summary, line by line: the world and its tokens, wall time, ticks, token passes,
+/// evaluations, the radio's counts, completion (`algorithm` and `hops_per_tick` as run).
+#[must_use]
+pub fn summary(world: &World, m: &Measured, algorithm: &str, hops_per_tick: u32) -> String {
+    let (r, wall) = (&m.report, m.wall_s);
+    let (c, rows) = m.grid;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{} robots, {} tasks, {} mission ticks, {algorithm}, seed {}",
+        m.robots, m.tasks, world.ticks, world.seed
+    );
+    let _ = writeln!(
+        s,
+        "tokens              {} ({c} x {rows} grid), {hops_per_tick} hand-over(s) per tick each",
+        m.regions
+    );
+    let _ = writeln!(
+        s,
+        "wall time           {wall:.3} s (allocation {:.3} s)",
+        r.runtime_ms / 1e3
+    );
+    let _ = writeln!(s, "ticks               {}", r.ticks);
+    let _ = writeln!(
+        s,
+        "token passes        {} ({:.0} per second, {:.3} per completed task)",
+        r.messages,
+        r.messages as f64 / wall,
+        r.messages as f64 / f64::from(r.completed.max(1))
+    );
+    let _ = writeln!(s, "capability evals    {}", r.evaluations);
+    let _ = writeln!(
+        s,
+        "retransmissions     {} (ticks in flight {}, stalled {})",
+        r.retransmissions, r.ticks_in_flight, r.ticks_stalled
+    );
+    let _ = write!(
+        s,
+        "completed           {} of {} ({:.2} %)",
+        r.completed, r.tasks, r.completed_pct
+    );
+    s
+}
+
 /// The fitted growth exponents (wall time ~ x^k).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Exponents {
@@ -173,6 +256,34 @@ pub struct Exponents {
     pub tasks: Option<f64>,
     /// Robots and tasks together in the scale-out mode, by tasks from 1 000.
     pub scale_out: Option<f64>,
+}
+
+impl std::fmt::Display for Exponents {
+    /// The exponents as the study reports them, one per line.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let k = |k: Option<f64>| k.map_or_else(|| "n/a".to_owned(), |k| format!("{k:.2}"));
+        writeln!(f, "measured growth exponents (time ~ x^k):")?;
+        writeln!(
+            f,
+            "  robots and tasks together, 1 000 to 100 000 tasks: k = {}",
+            k(self.joint)
+        )?;
+        writeln!(
+            f,
+            "  robots alone (10 000 tasks), 10 to 10 000 robots:  k = {}",
+            k(self.robots)
+        )?;
+        writeln!(
+            f,
+            "  tasks alone (1 000 robots), 1 000 to 100 000 tasks: k = {}",
+            k(self.tasks)
+        )?;
+        write!(
+            f,
+            "  scale-out (--tokens auto), together, 1 000 to 100 000 tasks: k = {}",
+            k(self.scale_out)
+        )
+    }
 }
 
 /// The points of `runs` as `(x, wall time)`, `x` the tasks or the robots.

@@ -17,3 +17,33 @@ pub use record::{Claimed, Header, MAX_TRACE_LINE, MAX_TRACE_RECORDS, Record, TRA
 pub(crate) use replay::motions;
 pub use replay::{Ended, Replay, replay};
 pub use tracer::Tracer;
+
+/// Run `run` of an experiment seeded with `master_seed` (its run seed
+/// [`crate::rng::run_seed`]`(master_seed, run)`), traced: the same run an experiment's
+/// results hold, its every event recorded.
+///
+/// ```
+/// use frta_sim::{Scenario, SimConfig};
+/// let scenario = Scenario::paper_instance(1)?;
+/// let frta = frta_alloc::Frta::new();
+/// let records = frta_sim::trace::traced_run(&scenario, &frta, &SimConfig::default(), 7, 0)?;
+/// assert!(matches!(records.first(), Some(frta_sim::trace::Record::Header(_))));
+/// assert!(matches!(records.last(), Some(frta_sim::trace::Record::End(_))));
+/// # Ok::<(), frta_sim::SimError>(())
+/// ```
+///
+/// # Errors
+/// As [`crate::simulate`].
+pub fn traced_run(
+    scenario: &crate::Scenario,
+    allocator: &dyn frta_alloc::Allocator,
+    config: &crate::SimConfig,
+    master_seed: u64,
+    run: u64,
+) -> Result<Vec<Record>, crate::SimError> {
+    let seed = crate::rng::run_seed(master_seed, run);
+    let mut tracer =
+        Tracer::new(scenario, config, allocator.name(), seed, run).with_master_seed(master_seed);
+    let report = crate::simulate(scenario, allocator, config, seed, run, &mut tracer)?;
+    Ok(tracer.finish(&report))
+}

@@ -1,0 +1,94 @@
+//! The parsers of the examples' arguments: each value checked against its range, the
+//! error naming the value and the range.
+
+use std::path::PathBuf;
+
+use frta::sim::{MAX_THREADS, Shard};
+
+use super::{MAX_RUNS, cut};
+
+/// `--runs`: a whole number from 1 to [`MAX_RUNS`].
+pub fn runs(s: &str) -> Result<u64, String> {
+    let n: u64 = s
+        .parse()
+        .map_err(|_| format!("'{}' is not a whole number", cut(s)))?;
+    if (1..=MAX_RUNS).contains(&n) {
+        Ok(n)
+    } else {
+        Err(format!("{n} is outside 1 to {MAX_RUNS}"))
+    }
+}
+
+/// `--threads`: from 1 to [`MAX_THREADS`].
+pub fn threads(s: &str) -> Result<usize, String> {
+    let n: usize = s
+        .parse()
+        .map_err(|_| format!("'{}' is not a whole number", cut(s)))?;
+    if (1..=MAX_THREADS).contains(&n) {
+        Ok(n)
+    } else {
+        Err(format!("{n} is outside 1 to {MAX_THREADS}"))
+    }
+}
+
+/// `--shard I/N`: shard I (from 0) of N.
+pub fn shard(s: &str) -> Result<Shard, String> {
+    Shard::parse(s).map_err(|e| e.to_string())
+}
+
+/// `--algorithms`: one of the paper's algorithm names (case-insensitive), canonical spelling.
+pub fn algorithm(s: &str) -> Result<String, String> {
+    frta::sim::paper::parse_algorithms(s)
+        .map_err(|_| {
+            format!(
+                "unknown algorithm '{}' (expected one of {})",
+                cut(s),
+                frta::sim::paper::ALGORITHMS.join(", ")
+            )
+        })
+        .map(|mut v| v.remove(0))
+}
+
+/// An output folder: not empty.
+pub fn out_dir(s: &str) -> Result<PathBuf, String> {
+    if s.trim().is_empty() {
+        Err("an empty path; name a folder".into())
+    } else {
+        Ok(PathBuf::from(s))
+    }
+}
+
+/// A finite number > 0.
+pub fn positive(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("'{}' is not a finite number > 0", cut(s))),
+    }
+}
+
+/// A distance in pixels: finite and >= 0.
+pub fn distance(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("'{}' is not a distance >= 0", cut(s))),
+    }
+}
+
+/// A probability in [0, 1).
+pub fn probability(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if (0.0..1.0).contains(&v) => Ok(v),
+        _ => Err(format!("'{}' is not a probability in [0, 1)", cut(s))),
+    }
+}
+
+/// A task density: tasks per square pixel, in (0, 1].
+pub fn density(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 1.0 => Ok(v),
+        _ => Err(format!(
+            "'{}' is not a density in (0, 1] tasks per square pixel",
+            cut(s)
+        )),
+    }
+}
