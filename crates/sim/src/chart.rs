@@ -1,4 +1,10 @@
-//! The SVG charts of the paper's figures and of the studies: one home for their colours and axes.
+//! The SVG charts of the paper's figures and of the studies, one home for their colours, axes
+//! and legends: grouped bars (the paper's Figures 4-7), panels of lines (the robustness
+//! study) and log-log lines (the scaling study).
+
+use std::fmt::Write as _;
+
+use crate::Stat;
 
 /// The colours of a chart's series, in order.
 /// Tableau 10, the order of the paper's figures (FCFS, SAL, LAL, FIA, IFIS, FRTA, ...).
@@ -6,6 +12,17 @@ pub const COLOURS: [&str; 10] = [
     "#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f", "#edc948", "#b07aa1", "#9c755f",
     "#ff9da7", "#bab0ac",
 ];
+
+/// The layout of a figure, in pixels.
+struct Layout {
+    /// Panel width and height.
+    pw: f64,
+    ph: f64,
+    left: f64,
+    top: f64,
+    /// The y axis' top value.
+    ymax: f64,
+}
 
 /// One series of a chart: its legend label and its points `(x, y)`.
 pub type Series = (String, Vec<(f64, f64)>);
@@ -98,4 +115,277 @@ pub fn log_log(title: &str, xlabel: &str, series: &[Series]) -> String {
         h - 8.0
     ));
     s
+}
+
+/// One panel of [`line_panels`]: its title, and per series its value at each point (`None`: no
+/// value there).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinePanel<'a> {
+    /// The panel's title.
+    pub title: &'a str,
+    /// `lines[series][point]`.
+    pub lines: Vec<Vec<Option<f64>>>,
+}
+
+/// Panels side by side, each a line per entry of `series` over the points labelled `labels`
+/// (evenly spaced), the y axis from 0 to 1.1 times the panel's largest value, one legend for
+/// all (the robustness study's figures).
+///
+/// ```
+/// use frta_sim::chart::{LinePanel, line_panels};
+/// let panel = LinePanel { title: "completed %", lines: vec![vec![Some(90.0), Some(70.0)]] };
+/// let svg = line_panels("against loss", &["0".into(), "0.2".into()], &["FRTA".into()], &[panel]);
+/// assert_eq!(svg.matches("<polyline").count(), 1);
+/// ```
+#[must_use]
+pub fn line_panels(
+    title: &str,
+    labels: &[String],
+    series: &[String],
+    panels: &[LinePanel<'_>],
+) -> String {
+    let (pw, ph, left, top) = (300.0, 200.0, 60.0, 50.0);
+    let width = left + 3.0 * (pw + 40.0);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="330" font-family="sans-serif" font-size="11"><rect width="100%" height="100%" fill="white"/><text x="{:.0}" y="20" font-size="14" text-anchor="middle">{title}</text>"#,
+        width / 2.0
+    );
+    for (pi, panel) in panels.iter().enumerate() {
+        let x0 = left + pi as f64 * (pw + 40.0);
+        let ymax = panel
+            .lines
+            .iter()
+            .flatten()
+            .flatten()
+            .copied()
+            .fold(1e-9_f64, f64::max)
+            * 1.1;
+        let _ = writeln!(
+            s,
+            r#"<rect x="{x0}" y="{top}" width="{pw}" height="{ph}" fill="none" stroke="black"/><text x="{:.0}" y="{:.0}" text-anchor="middle">{}</text><text x="{:.0}" y="{:.0}" text-anchor="end">{ymax:.0}</text><text x="{:.0}" y="{:.0}" text-anchor="end">0</text>"#,
+            x0 + pw / 2.0,
+            top - 6.0,
+            panel.title,
+            x0 - 4.0,
+            top + 10.0,
+            x0 - 4.0,
+            top + ph
+        );
+        let n = labels.len().max(2) - 1;
+        for (k, label) in labels.iter().enumerate() {
+            let x = x0 + pw * k as f64 / n as f64;
+            let _ = writeln!(
+                s,
+                r#"<text x="{x:.1}" y="{:.0}" text-anchor="middle">{label}</text>"#,
+                top + ph + 14.0
+            );
+        }
+        for (ai, values) in panel.lines.iter().enumerate() {
+            let line: Vec<String> = values
+                .iter()
+                .enumerate()
+                .filter_map(|(k, v)| {
+                    let x = x0 + pw * k as f64 / n as f64;
+                    v.map(|v| format!("{x:.1},{:.1}", top + ph - ph * v / ymax))
+                })
+                .collect();
+            let _ = writeln!(
+                s,
+                r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="2"/>"#,
+                line.join(" "),
+                COLOURS[ai % COLOURS.len()]
+            );
+        }
+    }
+    for (ai, a) in series.iter().enumerate() {
+        let x = left + ai as f64 * 80.0;
+        let _ = writeln!(
+            s,
+            r#"<rect x="{x}" y="300" width="10" height="10" fill="{}"/><text x="{:.0}" y="309">{a}</text>"#,
+            COLOURS[ai % COLOURS.len()],
+            x + 14.0
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+/// A chart of grouped bars, the layout of the paper's Figures 4-7: one panel per entry of
+/// `panels` (titled "NAME scenario"), a group of bars per entry of `groups` in each, one bar per
+/// entry of `series` in each group (coloured by [`COLOURS`], with a legend), each bar the mean
+/// of `value(panel, group, series)` with an error bar of one standard deviation (`None`: no
+/// bar). The y axis runs from 0 to a round value above the highest mean + sd.
+///
+/// ```
+/// use frta_sim::Stat;
+/// let st = |mean| Stat { mean, sd: 0.1, ci95: 0.0 };
+/// let svg = frta_sim::chart::grouped_bars(
+///     "completion",
+///     &["static".into()],
+///     &["instance1".into(), "instance2".into()],
+///     &["SAL".into(), "FRTA".into()],
+///     &|_, g, s| Some(st(1.0 + g as f64 + s as f64)),
+/// );
+/// assert_eq!(svg.matches("<rect x=").count(), 1 + 4 + 2); // frame, bars, legend
+/// ```
+#[must_use]
+pub fn grouped_bars(
+    title: &str,
+    panels: &[String],
+    groups: &[String],
+    series: &[String],
+    value: &dyn Fn(usize, usize, usize) -> Option<Stat>,
+) -> String {
+    let ymax = (0..panels.len())
+        .flat_map(|p| {
+            (0..groups.len()).flat_map(move |g| (0..series.len()).map(move |s| (p, g, s)))
+        })
+        .filter_map(|(p, g, s)| value(p, g, s).map(|st| st.mean + st.sd))
+        .fold(0.0_f64, f64::max)
+        .max(1e-9);
+    let l = Layout {
+        pw: 520.0,
+        ph: 320.0,
+        left: 60.0,
+        top: 50.0,
+        ymax: nice(ymax),
+    };
+    let bottom = 60.0;
+    let width = l.left + panels.len().max(1) as f64 * (l.pw + 30.0) + 20.0;
+    let height = l.top + l.ph + bottom + 30.0;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="sans-serif" font-size="12">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.0}" y="22" font-size="16" text-anchor="middle">{}</text>"#,
+        width / 2.0,
+        xml(title)
+    );
+    for (pi, sc) in panels.iter().enumerate() {
+        let x0 = l.left + pi as f64 * (l.pw + 30.0);
+        panel_frame(&mut s, &l, x0, sc);
+        let gw = l.pw / groups.len().max(1) as f64;
+        for (ii, inst) in groups.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+                x0 + ii as f64 * gw + gw / 2.0,
+                l.top + l.ph + 16.0,
+                xml(inst)
+            );
+            let gx = x0 + ii as f64 * gw + gw * 0.1;
+            let bw = gw * 0.8 / series.len().max(1) as f64;
+            for (ai, a) in series.iter().enumerate() {
+                if let Some(st) = value(pi, ii, ai) {
+                    let label = format!("{} {} {}", xml(inst), xml(sc), xml(a));
+                    let colour = COLOURS[ai % COLOURS.len()];
+                    bar(&mut s, &l, (gx + ai as f64 * bw, bw), colour, &label, st);
+                }
+            }
+        }
+    }
+    legend(&mut s, &l, series);
+    s.push_str("</svg>\n");
+    s
+}
+
+/// A panel's title, frame and horizontal grid with its labels.
+fn panel_frame(s: &mut String, l: &Layout, x0: f64, condition: &str) {
+    let (y0, pw, ph) = (l.top, l.pw, l.ph);
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.1}" y="{:.1}" text-anchor="middle" font-size="14">{} scenario</text>"#,
+        x0 + pw / 2.0,
+        y0 - 8.0,
+        xml(condition)
+    );
+    let _ = writeln!(
+        s,
+        r#"<rect x="{x0:.1}" y="{y0:.1}" width="{pw:.1}" height="{ph:.1}" fill="none" stroke="black"/>"#
+    );
+    for k in 0..=5 {
+        let v = l.ymax * f64::from(k) / 5.0;
+        let y = y0 + ph - ph * v / l.ymax;
+        let _ = writeln!(
+            s,
+            r##"<line x1="{x0:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#ddd"/><text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"##,
+            x0 + pw,
+            x0 - 4.0,
+            y + 4.0,
+            fmt_tick(v)
+        );
+    }
+}
+
+/// One bar at `bx` of width `bw`, with its error bar of one standard deviation.
+fn bar(s: &mut String, l: &Layout, (bx, bw): (f64, f64), colour: &str, label: &str, st: Stat) {
+    let (y0, ph, ymax) = (l.top, l.ph, l.ymax);
+    let bh = ph * (st.mean / ymax).max(0.0);
+    let _ = writeln!(
+        s,
+        r#"<rect x="{bx:.1}" y="{:.1}" width="{:.1}" height="{bh:.1}" fill="{colour}"><title>{label}: {:.4} ± {:.4}</title></rect>"#,
+        y0 + ph - bh,
+        bw * 0.9,
+        st.mean,
+        st.sd
+    );
+    let (lo, hi) = ((st.mean - st.sd).max(0.0), st.mean + st.sd);
+    let cx = bx + bw * 0.45;
+    let (ylo, yhi) = (y0 + ph - ph * lo / ymax, y0 + ph - ph * hi / ymax);
+    let _ = writeln!(
+        s,
+        r#"<line x1="{cx:.1}" y1="{ylo:.1}" x2="{cx:.1}" y2="{yhi:.1}" stroke="black"/><line x1="{:.1}" y1="{yhi:.1}" x2="{:.1}" y2="{yhi:.1}" stroke="black"/><line x1="{:.1}" y1="{ylo:.1}" x2="{:.1}" y2="{ylo:.1}" stroke="black"/>"#,
+        cx - 3.0,
+        cx + 3.0,
+        cx - 3.0,
+        cx + 3.0
+    );
+}
+
+/// The colour legend under the panels.
+fn legend(s: &mut String, l: &Layout, algos: &[String]) {
+    for (ai, a) in algos.iter().enumerate() {
+        let lx = l.left + ai as f64 * 90.0;
+        let ly = l.top + l.ph + 36.0;
+        let _ = writeln!(
+            s,
+            r#"<rect x="{lx:.1}" y="{:.1}" width="12" height="12" fill="{}"/><text x="{:.1}" y="{:.1}">{}</text>"#,
+            ly - 10.0,
+            COLOURS[ai % COLOURS.len()],
+            lx + 16.0,
+            ly,
+            xml(a)
+        );
+    }
+}
+
+fn nice(v: f64) -> f64 {
+    let p = 10f64.powf(v.log10().floor());
+    for m in [1.0, 2.0, 2.5, 5.0, 10.0] {
+        if m * p >= v {
+            return m * p;
+        }
+    }
+    10.0 * p
+}
+
+fn fmt_tick(v: f64) -> String {
+    if v >= 10.0 {
+        format!("{v:.0}")
+    } else {
+        format!("{v:.2}")
+    }
+}
+
+/// `s` with XML's special characters escaped.
+pub(crate) fn xml(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }

@@ -17,7 +17,7 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use crate::chart::COLOURS;
+use crate::chart::{LinePanel, line_panels};
 use crate::{Arrivals, Comm, SimConfig, SimError, paper};
 
 /// The format of a robustness shard file.
@@ -219,7 +219,7 @@ pub fn figures(rows: &[Row]) -> Vec<(String, String)> {
 }
 
 /// Instance 4, one panel per measure (completion, messages, latency), one line per
-/// algorithm over the sweep's points.
+/// algorithm over the sweep's points ([`crate::chart::line_panels`]).
 #[must_use]
 pub fn figure(sweep: &str, pts: &[&Row]) -> String {
     let Some(first) = pts.first() else {
@@ -231,85 +231,33 @@ pub fn figure(sweep: &str, pts: &[&Row]) -> String {
         .filter(|m| m.instance == "instance4")
         .map(|m| m.algorithm.clone())
         .collect();
-    type Panel = (&'static str, fn(&Measure) -> f64);
-    let panels: [Panel; 3] = [
+    type Of = fn(&Measure) -> f64;
+    let measures: [(&str, Of); 3] = [
         ("completed %", |m| m.completed_pct),
         ("messages", |m| m.messages),
         ("completion latency (ticks)", |m| m.completion_latency),
     ];
-    let (pw, ph, left, top) = (300.0, 200.0, 60.0, 50.0);
-    let width = left + 3.0 * (pw + 40.0);
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="330" font-family="sans-serif" font-size="11"><rect width="100%" height="100%" fill="white"/><text x="{:.0}" y="20" font-size="14" text-anchor="middle">Instance 4 against {sweep}</text>"#,
-        width / 2.0
-    );
-    for (pi, (title, f)) in panels.iter().enumerate() {
-        let x0 = left + pi as f64 * (pw + 40.0);
-        let ymax = pts
-            .iter()
-            .flat_map(|r| {
-                r.measures
-                    .iter()
-                    .filter(|m| m.instance == "instance4")
-                    .map(f)
-            })
-            .fold(1e-9_f64, f64::max)
-            * 1.1;
-        let _ = writeln!(
-            s,
-            r#"<rect x="{x0}" y="{top}" width="{pw}" height="{ph}" fill="none" stroke="black"/><text x="{:.0}" y="{:.0}" text-anchor="middle">{title}</text><text x="{:.0}" y="{:.0}" text-anchor="end">{ymax:.0}</text><text x="{:.0}" y="{:.0}" text-anchor="end">0</text>"#,
-            x0 + pw / 2.0,
-            top - 6.0,
-            x0 - 4.0,
-            top + 10.0,
-            x0 - 4.0,
-            top + ph
-        );
-        let n = pts.len().max(2) - 1;
-        for (k, r) in pts.iter().enumerate() {
-            let x = x0 + pw * k as f64 / n as f64;
-            let _ = writeln!(
-                s,
-                r#"<text x="{x:.1}" y="{:.0}" text-anchor="middle">{}</text>"#,
-                top + ph + 14.0,
-                r.label
-            );
-        }
-        for (ai, a) in algos.iter().enumerate() {
-            let line: Vec<String> = pts
+    let panels: Vec<LinePanel<'_>> = measures
+        .iter()
+        .map(|&(title, f)| LinePanel {
+            title,
+            lines: algos
                 .iter()
-                .enumerate()
-                .filter_map(|(k, r)| {
-                    let m = r
-                        .measures
-                        .iter()
-                        .find(|m| m.instance == "instance4" && &m.algorithm == a)?;
-                    let x = x0 + pw * k as f64 / n as f64;
-                    let y = top + ph - ph * f(m) / ymax;
-                    Some(format!("{x:.1},{y:.1}"))
+                .map(|a| {
+                    pts.iter()
+                        .map(|r| measure(r, "instance4", a).map(f))
+                        .collect()
                 })
-                .collect();
-            let _ = writeln!(
-                s,
-                r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="2"/>"#,
-                line.join(" "),
-                COLOURS[ai % COLOURS.len()]
-            );
-        }
-    }
-    for (ai, a) in algos.iter().enumerate() {
-        let x = left + ai as f64 * 80.0;
-        let _ = writeln!(
-            s,
-            r#"<rect x="{x}" y="300" width="10" height="10" fill="{}"/><text x="{:.0}" y="309">{a}</text>"#,
-            COLOURS[ai % COLOURS.len()],
-            x + 14.0
-        );
-    }
-    s.push_str("</svg>\n");
-    s
+                .collect(),
+        })
+        .collect();
+    let labels: Vec<String> = pts.iter().map(|r| r.label.clone()).collect();
+    line_panels(
+        &format!("Instance 4 against {sweep}"),
+        &labels,
+        &algos,
+        &panels,
+    )
 }
 
 fn find<'a>(rows: &'a [Row], sweep: &str, label: &str) -> Option<&'a Row> {
