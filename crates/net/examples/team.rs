@@ -17,10 +17,9 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use frta_net::NetError;
-use frta_net::plan::{Clock, Fault, Plan, Target};
+use frta_net::plan::{Clock, Fault, Plan};
 use frta_net::team::launch;
 use frta_sim::{Reward, Scenario, SimConfig};
-use frta_token::RobotId;
 
 /// The seed the examples of the workspace use by default.
 const DEFAULT_SEED: u64 = 20_230_196;
@@ -58,10 +57,10 @@ struct Args {
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=10_000))]
     tick_ms: Option<u64>,
     /// SIGKILL robot ROBOT (an id or `holder`) at tick TICK.
-    #[arg(long, value_name = "ROBOT@TICK", value_parser = parse_kill)]
+    #[arg(long, value_name = "ROBOT@TICK", value_parser = Fault::parse_kill)]
     kill: Vec<Fault>,
     /// SIGSTOP robot ROBOT at tick TICK, SIGCONT MS ms later.
-    #[arg(long, value_name = "ROBOT@TICK:MS", value_parser = parse_pause)]
+    #[arg(long, value_name = "ROBOT@TICK:MS", value_parser = Fault::parse_pause)]
     pause: Vec<Fault>,
     /// The fraction of token transmissions dropped at the sender (seeded).
     #[arg(long, default_value_t = 0.0, value_parser = fraction)]
@@ -98,56 +97,10 @@ struct Args {
 
 fn fraction(s: &str) -> Result<f64, String> {
     let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
-    if (0.0..1.0).contains(&v) {
-        Ok(v)
-    } else {
-        Err(format!("{v} is outside [0, 1)"))
-    }
-}
-
-fn target(s: &str) -> Result<Target, String> {
-    if s == "holder" {
-        return Ok(Target::Holder);
-    }
-    s.parse()
-        .map(|id| Target::Robot(RobotId(id)))
-        .map_err(|_| format!("{s:?} is neither a robot id nor `holder`"))
-}
-
-fn tick(s: &str) -> Result<u32, String> {
-    match s.parse::<u32>() {
-        Ok(t) if t >= 1 => Ok(t),
-        _ => Err(format!("{s:?} is not a tick (1 or more)")),
-    }
-}
-
-fn parse_kill(s: &str) -> Result<Fault, String> {
-    let (r, t) = s
-        .split_once('@')
-        .ok_or_else(|| format!("{s:?} is not ROBOT@TICK"))?;
-    Ok(Fault::Kill {
-        target: target(r)?,
-        tick: tick(t)?,
-    })
-}
-
-fn parse_pause(s: &str) -> Result<Fault, String> {
-    let (r, rest) = s
-        .split_once('@')
-        .ok_or_else(|| format!("{s:?} is not ROBOT@TICK:MS"))?;
-    let (t, ms) = rest
-        .split_once(':')
-        .ok_or_else(|| format!("{s:?} is not ROBOT@TICK:MS"))?;
-    let ms = ms
-        .parse::<u64>()
-        .ok()
-        .filter(|m| (1..=600_000).contains(m))
-        .ok_or_else(|| format!("{ms:?} is not 1..=600000 ms"))?;
-    Ok(Fault::Pause {
-        target: target(r)?,
-        tick: tick(t)?,
-        ms,
-    })
+    (0.0..1.0)
+        .contains(&v)
+        .then_some(v)
+        .ok_or_else(|| format!("{v} is outside [0, 1)"))
 }
 
 fn main() -> ExitCode {

@@ -63,6 +63,38 @@ pub enum Fault {
     },
 }
 
+/// The longest pause a plan may ask for, ms.
+pub const MAX_PAUSE_MS: u64 = 600_000;
+
+impl std::str::FromStr for Target {
+    type Err = NetError;
+
+    /// A robot id, or `holder`.
+    fn from_str(s: &str) -> Result<Self, NetError> {
+        if s == "holder" {
+            return Ok(Target::Holder);
+        }
+        s.parse()
+            .map(|id| Target::Robot(RobotId(id)))
+            .map_err(|_| fault_syntax(format!("{s:?} is neither a robot id nor `holder`")))
+    }
+}
+
+fn fault_syntax(reason: String) -> NetError {
+    NetError::InvalidParameter {
+        name: "fault",
+        reason,
+    }
+}
+
+/// A tick of a fault: 1 or more.
+fn fault_tick(s: &str) -> Result<u32, NetError> {
+    match s.parse::<u32>() {
+        Ok(t) if t >= 1 => Ok(t),
+        _ => Err(fault_syntax(format!("{s:?} is not a tick (1 or more)"))),
+    }
+}
+
 impl Fault {
     /// The tick it strikes at.
     #[must_use]
@@ -70,6 +102,47 @@ impl Fault {
         match *self {
             Fault::Kill { tick, .. } | Fault::Pause { tick, .. } => tick,
         }
+    }
+
+    /// A kill written `ROBOT@TICK` (`ROBOT` an id or `holder`), as `team --kill` takes it.
+    ///
+    /// ```
+    /// use frta_net::plan::{Fault, Target};
+    /// assert_eq!(Fault::parse_kill("holder@40")?, Fault::Kill { target: Target::Holder, tick: 40 });
+    /// assert!(Fault::parse_kill("3@0").is_err());
+    /// # Ok::<(), frta_net::NetError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`NetError::InvalidParameter`] naming what is not of that form.
+    pub fn parse_kill(s: &str) -> Result<Fault, NetError> {
+        let (r, t) = s
+            .split_once('@')
+            .ok_or_else(|| fault_syntax(format!("{s:?} is not ROBOT@TICK")))?;
+        Ok(Fault::Kill {
+            target: r.parse()?,
+            tick: fault_tick(t)?,
+        })
+    }
+
+    /// A pause written `ROBOT@TICK:MS` (1 to [`MAX_PAUSE_MS`] ms), as `team --pause` takes it.
+    ///
+    /// # Errors
+    /// [`NetError::InvalidParameter`] naming what is not of that form.
+    pub fn parse_pause(s: &str) -> Result<Fault, NetError> {
+        let form = || fault_syntax(format!("{s:?} is not ROBOT@TICK:MS"));
+        let (r, rest) = s.split_once('@').ok_or_else(form)?;
+        let (t, ms) = rest.split_once(':').ok_or_else(form)?;
+        let ms = ms
+            .parse::<u64>()
+            .ok()
+            .filter(|m| (1..=MAX_PAUSE_MS).contains(m))
+            .ok_or_else(|| fault_syntax(format!("{ms:?} is not 1..={MAX_PAUSE_MS} ms")))?;
+        Ok(Fault::Pause {
+            target: r.parse()?,
+            tick: fault_tick(t)?,
+            ms,
+        })
     }
 }
 
