@@ -8,13 +8,14 @@ use std::time::{Duration, Instant};
 
 use frta_sim::station::{Action, Motion, Station};
 use frta_sim::{Scenario, World};
-use frta_token::wire::{Envelope, Key, MissionId, Refusal, Sender, decode, encode};
+use frta_token::wire::{Envelope, Key, MissionId, Sender, decode, encode};
 use frta_token::{RobotId, TaskId};
 
 use crate::NetError;
 use crate::keys::Keys;
-use crate::msg::{Act, Control, Message, NodeStats, VisitReport, WireMotion};
+use crate::msg::{Act, Message, NodeStats, VisitReport, WireMotion};
 use crate::plan::{Clock, Fault, Plan, Target};
+use crate::proto::channel::ControlChannel;
 use crate::report::{Detection, Latency, NetSection, Reissue, TeamReport};
 use crate::transport::{Event, Link};
 
@@ -61,8 +62,8 @@ struct Base<'a> {
     reports: Vec<(RobotId, Message)>,
     reissue: Option<(RobotId, u64, Vec<u8>, Instant)>,
     token_frame_bytes: usize,
-    control_seq: u64,
-    seen: BTreeMap<String, u64>,
+    /// Sealed and opened control messages.
+    channel: ControlChannel,
     /// Whom the token was re-issued to when the current epoch began.
     reissued_to: Option<RobotId>,
     phase_timeout: Duration,
@@ -190,8 +191,7 @@ impl<'a> Base<'a> {
             reports: Vec::new(),
             reissue: None,
             token_frame_bytes: 0,
-            control_seq: 0,
-            seen: BTreeMap::new(),
+            channel: ControlChannel::new(plan.mission, plan.key()?),
             reissued_to: None,
             phase_timeout: Duration::from_millis(PHASE_TIMEOUT_MS + 2 * plan.lease_ms),
             started: Instant::now(),
@@ -294,22 +294,13 @@ impl<'a> Base<'a> {
                 else {
                     return Ok(());
                 };
-                let control = match Control::from_frame(&payload, self.key.as_ref()) {
-                    Ok(c) if c.mission == self.mission => c,
-                    Ok(_) => {
-                        self.refused("mission");
-                        return Ok(());
-                    }
-                    Err(e) => {
-                        self.refused(Refusal::Frame(e).reason());
+                let control = match self.channel.open(&key, &payload) {
+                    Ok(c) => c,
+                    Err(refused) => {
+                        self.refused(refused.reason());
                         return Ok(());
                     }
                 };
-                if self.seen.get(&key).is_some_and(|&s| control.seq <= s) {
-                    self.refused("replay");
-                    return Ok(());
-                }
-                self.seen.insert(key, control.seq);
                 if self.failed.contains(&r) {
                     // A robot declared failed speaks again (it was paused): not applied.
                     self.refused("failed");
@@ -419,14 +410,7 @@ impl<'a> Base<'a> {
     }
 
     fn send_control(&mut self, key: &str, message: Message) -> Result<(), NetError> {
-        self.control_seq += 1;
-        let c = Control {
-            mission: self.mission,
-            epoch: self.epoch,
-            seq: self.control_seq,
-            message,
-        };
-        let frame = c.to_frame(self.key.as_ref())?;
+        let frame = self.channel.seal(self.epoch, message)?;
         self.link.put(key, frame)
     }
 

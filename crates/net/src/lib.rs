@@ -92,6 +92,7 @@ pub mod intruder;
 pub mod keys;
 pub mod msg;
 pub mod plan;
+pub mod proto;
 pub mod report;
 pub mod robot;
 pub mod team;

@@ -15,8 +15,9 @@ use crate::NetError;
 use crate::body::{Body, SimBody};
 use crate::brain::{Brain, Held};
 use crate::keys::Keys;
-use crate::msg::{Act, Control, Message, Motion, NodeStats, VisitReport, WireMotion};
+use crate::msg::{Act, Message, Motion, NodeStats, VisitReport, WireMotion};
 use crate::plan::{Clock, Plan};
+use crate::proto::channel::ControlChannel;
 use crate::transport::{Event, Link};
 
 /// How long a robot waits for the base station's first word before it gives up, ms (added
@@ -82,8 +83,8 @@ pub struct RobotNode<B: Body> {
     tick: u32,
     stats: NodeStats,
     /// This node's count of control messages sent, and the last taken per key.
-    control_seq: u64,
-    seen: std::collections::HashMap<String, u64>,
+    /// Sealed and opened control messages.
+    channel: ControlChannel,
     completed: Vec<TaskId>,
     visit: Option<VisitReport>,
     last_motion: WireMotion,
@@ -203,8 +204,7 @@ impl<B: Body> RobotNode<B> {
             pending: None,
             tick: 0,
             stats: NodeStats::default(),
-            control_seq: 0,
-            seen: std::collections::HashMap::new(),
+            channel: ControlChannel::new(plan.mission, plan.key()?),
             completed: Vec::new(),
             visit: None,
             last_motion: WireMotion {
@@ -284,22 +284,13 @@ impl<B: Body> RobotNode<B> {
             self.on_token(&payload)?;
             return Ok(None);
         }
-        let control = match Control::from_frame(&payload, self.key.as_ref()) {
-            Ok(c) if c.mission == self.mission => c,
-            Ok(_) => {
-                self.refused("mission");
-                return Ok(None);
-            }
-            Err(e) => {
-                self.refused(frta_token::wire::Refusal::Frame(e).reason());
+        let control = match self.channel.open(&key, &payload) {
+            Ok(c) => c,
+            Err(refused) => {
+                self.refused(refused.reason());
                 return Ok(None);
             }
         };
-        if self.seen.get(&key).is_some_and(|&s| control.seq <= s) {
-            self.refused("replay");
-            return Ok(None);
-        }
-        self.seen.insert(key.clone(), control.seq);
         if let Message::Ack { robot, seq } = control.message {
             if self.keys.robot_of("ack", &key) == Some(robot) {
                 self.on_ack(robot, seq, at);
@@ -546,17 +537,12 @@ impl<B: Body> RobotNode<B> {
     }
 
     fn ack(&mut self, epoch: u32, seq: u64) -> Result<(), NetError> {
-        let c = Control {
-            mission: self.mission,
-            epoch,
-            seq: self.next_control_seq(),
-            message: Message::Ack {
-                robot: self.id,
-                seq,
-            },
+        let ack = Message::Ack {
+            robot: self.id,
+            seq,
         };
-        self.link
-            .put(&self.keys.ack(self.id), c.to_frame(self.key.as_ref())?)
+        let frame = self.channel.seal(epoch, ack)?;
+        self.link.put(&self.keys.ack(self.id), frame)
     }
 
     fn on_ack(&mut self, robot: RobotId, seq: u64, at: Instant) {
@@ -679,19 +665,9 @@ impl<B: Body> RobotNode<B> {
         }
     }
 
-    fn next_control_seq(&mut self) -> u64 {
-        self.control_seq += 1;
-        self.control_seq
-    }
-
     fn send_control(&mut self, key: &str, message: Message) -> Result<(), NetError> {
-        let c = Control {
-            mission: self.mission,
-            epoch: self.epoch,
-            seq: self.next_control_seq(),
-            message,
-        };
-        self.link.put(key, c.to_frame(self.key.as_ref())?)
+        let frame = self.channel.seal(self.epoch, message)?;
+        self.link.put(key, frame)
     }
 
     fn refused(&mut self, reason: &str) {

@@ -1,0 +1,8 @@
+//! The protocol's parts without I/O: no zenoh, no clock reads, no threads. The nodes
+//! (`base`, `robot`) move bytes and call these; a test can call them with no network at all.
+//!
+//! So far: the control channel ([`channel`]), sealing every control message a node sends and
+//! opening (mission, authenticity, replay) every one it receives, the same for the base
+//! station and the robots.
+
+pub mod channel;
