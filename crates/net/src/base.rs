@@ -16,6 +16,7 @@ use crate::keys::Keys;
 use crate::msg::{Act, Message, NodeStats, VisitReport, WireMotion};
 use crate::plan::{Clock, Fault, Plan, Target};
 use crate::proto::channel::ControlChannel;
+use crate::proto::reliable::Outstanding;
 use crate::report::{Detection, Latency, NetSection, Reissue, TeamReport};
 use crate::transport::{Event, Link};
 
@@ -60,7 +61,8 @@ struct Base<'a> {
     visited: Option<(RobotId, VisitReport)>,
     moved: BTreeMap<RobotId, WireMotion>,
     reports: Vec<(RobotId, Message)>,
-    reissue: Option<(RobotId, u64, Vec<u8>, Instant)>,
+    /// The re-issued token, until its receiver acknowledges it.
+    reissue: Option<Outstanding<Instant>>,
     token_frame_bytes: usize,
     /// Sealed and opened control messages.
     channel: ControlChannel,
@@ -253,16 +255,14 @@ impl<'a> Base<'a> {
             let _ = self.signal(r, "CONT");
         }
         let ack_timeout = Duration::from_millis(self.plan.ack_timeout_ms);
-        if let Some((to, _, frame, last)) = &self.reissue
-            && last.elapsed() >= ack_timeout
+        let now = Instant::now();
+        if let Some(r) = self.reissue.as_mut()
+            && let Some((to, frame)) = r.due(now, ack_timeout)
         {
-            let (to, frame) = (*to, frame.clone());
             self.own.transmissions += 1;
             self.own.retransmissions += 1;
-            self.link.put(&self.keys.token(to), frame)?;
-            if let Some(r) = self.reissue.as_mut() {
-                r.3 = Instant::now();
-            }
+            self.link.put(&self.keys.token(to), frame.to_vec())?;
+            r.resent(now);
         }
         Ok(())
     }
@@ -323,7 +323,7 @@ impl<'a> Base<'a> {
                 if self
                     .reissue
                     .as_ref()
-                    .is_some_and(|p| p.0 == robot && p.1 == seq)
+                    .is_some_and(|p| p.acknowledged_by(robot, seq))
                 {
                     self.reissue = None;
                 }
@@ -461,7 +461,7 @@ impl<'a> Base<'a> {
         self.copy_at = (self.epoch, self.seq);
         self.own.transmissions += 1;
         self.link.put(&self.keys.token(to), frame.clone())?;
-        self.reissue = Some((to, self.seq, frame, Instant::now()));
+        self.reissue = Some(Outstanding::new(to, self.seq, frame, Instant::now()));
         Ok(())
     }
 

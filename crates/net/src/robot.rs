@@ -18,6 +18,7 @@ use crate::keys::Keys;
 use crate::msg::{Act, Message, Motion, NodeStats, VisitReport, WireMotion};
 use crate::plan::{Clock, Plan};
 use crate::proto::channel::ControlChannel;
+use crate::proto::reliable::Outstanding;
 use crate::transport::{Event, Link};
 
 /// How long a robot waits for the base station's first word before it gives up, ms (added
@@ -49,11 +50,8 @@ struct Pending {
     /// The token as it was before the hand-over, taken back if the receiver is lost with
     /// the token never seen by the base station.
     before: Held,
-    to: RobotId,
-    seq: u64,
-    frame: Vec<u8>,
-    first: Instant,
-    last: Instant,
+    /// The envelope, until its receiver acknowledges it.
+    out: Outstanding<Instant>,
 }
 
 /// A robot node.
@@ -386,7 +384,7 @@ impl<B: Body> RobotNode<B> {
         if self
             .pending
             .as_ref()
-            .is_some_and(|p| self.failed.contains(&p.to))
+            .is_some_and(|p| self.failed.contains(&p.out.to()))
         {
             self.pending = None;
         }
@@ -408,7 +406,7 @@ impl<B: Body> RobotNode<B> {
         let Some(p) = self.pending.as_ref() else {
             return Ok(());
         };
-        if !failed.contains(&p.to) || self.held.is_some() {
+        if !failed.contains(&p.out.to()) || self.held.is_some() {
             return Ok(());
         }
         let Some(p) = self.pending.take() else {
@@ -417,7 +415,7 @@ impl<B: Body> RobotNode<B> {
         if reissued_to.is_none() {
             let mut held = p.before;
             held.epoch = held.epoch.max(self.epoch);
-            held.seq = held.seq.max(p.seq);
+            held.seq = held.seq.max(p.out.seq());
             self.brain
                 .record(&mut held, &self.failed_completed, failed)?;
             self.held = Some(held);
@@ -547,10 +545,9 @@ impl<B: Body> RobotNode<B> {
 
     fn on_ack(&mut self, robot: RobotId, seq: u64, at: Instant) {
         if let Some(p) = &self.pending
-            && p.to == robot
-            && p.seq == seq
+            && p.out.acknowledged_by(robot, seq)
         {
-            let ms = at.saturating_duration_since(p.first).as_secs_f64() * 1e3;
+            let ms = p.out.waited(at).as_secs_f64() * 1e3;
             self.stats.hops_ms.push(ms);
             self.pending = None;
         }
@@ -580,11 +577,7 @@ impl<B: Body> RobotNode<B> {
         self.transmit(next, &frame)?;
         self.pending = Some(Pending {
             before,
-            to: next,
-            seq,
-            frame,
-            first: now,
-            last: now,
+            out: Outstanding::new(next, seq, frame, now),
         });
         Ok(())
     }
@@ -599,17 +592,19 @@ impl<B: Body> RobotNode<B> {
     }
 
     fn resend_if_due(&mut self) -> Result<(), NetError> {
-        let Some(p) = &self.pending else {
+        let now = Instant::now();
+        let Some((to, frame)) = self
+            .pending
+            .as_ref()
+            .and_then(|p| p.out.due(now, self.ack_timeout))
+            .map(|(to, frame)| (to, frame.to_vec()))
+        else {
             return Ok(());
         };
-        if p.last.elapsed() < self.ack_timeout {
-            return Ok(());
-        }
-        let (to, frame) = (p.to, p.frame.clone());
         self.stats.retransmissions += 1;
         self.transmit(to, &frame)?;
         if let Some(p) = self.pending.as_mut() {
-            p.last = Instant::now();
+            p.out.resent(now);
         }
         Ok(())
     }

@@ -2,7 +2,9 @@
 //! (`base`, `robot`) move bytes and call these; a test can call them with no network at all.
 //!
 //! So far: the control channel ([`channel`]), sealing every control message a node sends and
-//! opening (mission, authenticity, replay) every one it receives, the same for the base
-//! station and the robots.
+//! opening (mission, authenticity, replay) every one it receives, and the reliable sender
+//! ([`reliable`]), a token frame resent until its receiver acknowledges it; the same for the
+//! base station and the robots.
 
 pub mod channel;
+pub mod reliable;
