@@ -57,6 +57,11 @@ struct Base<'a> {
     detections: Vec<Detection>,
     recoveries: Vec<f64>,
     fault_at: Option<Instant>,
+    /// Free-running: a `holder` kill whose tick has come, to strike the next robot that
+    /// acknowledges a token (it holds it then: the base station's own view of the holder lags
+    /// the hand-overs), or, when none does by this deadline (the token at rest), the holder
+    /// the base station then sees.
+    holder_kill_armed: Option<Instant>,
     counts: BTreeMap<TaskId, u32>,
     visited: Option<(RobotId, VisitReport)>,
     moved: BTreeMap<RobotId, WireMotion>,
@@ -187,6 +192,7 @@ impl<'a> Base<'a> {
             detections: Vec::new(),
             recoveries: Vec::new(),
             fault_at: None,
+            holder_kill_armed: None,
             counts: BTreeMap::new(),
             visited: None,
             moved: BTreeMap::new(),
@@ -256,6 +262,18 @@ impl<'a> Base<'a> {
         }
         let ack_timeout = Duration::from_millis(self.plan.ack_timeout_ms);
         let now = Instant::now();
+        if self
+            .holder_kill_armed
+            .is_some_and(|deadline| now >= deadline)
+        {
+            self.holder_kill_armed = None;
+            if let Some(r) = self
+                .resolve(Target::Holder)
+                .filter(|r| !self.failed.contains(r))
+            {
+                self.kill(r)?;
+            }
+        }
         if let Some(r) = self.reissue.as_mut()
             && let Some((to, frame)) = r.due(now, ack_timeout)
         {
@@ -330,6 +348,11 @@ impl<'a> Base<'a> {
                 if let Some(t) = self.fault_at.take() {
                     self.recoveries
                         .push(at.saturating_duration_since(t).as_secs_f64() * 1e3);
+                }
+                if self.holder_kill_armed.is_some() && !self.failed.contains(&robot) {
+                    // This robot has just taken the token: it is the holder now.
+                    self.holder_kill_armed = None;
+                    self.kill(robot)?;
                 }
             }
             ("tick-done", Message::Visited { robot, visit, .. }) if robot == r => {
@@ -475,6 +498,8 @@ impl<'a> Base<'a> {
 
     /// The plan's faults of tick `t`: kills become failures at this tick's start (the
     /// simulator's scheduled failures, when it runs alongside); pauses are signalled now.
+    /// Free-running, a kill of the `holder` strikes the first robot that acknowledges a token
+    /// at or after the tick.
     fn inject(&mut self, t: u32) -> Result<(), NetError> {
         let faults: Vec<Fault> = self
             .plan
@@ -485,6 +510,17 @@ impl<'a> Base<'a> {
             .collect();
         for f in faults {
             match f {
+                Fault::Kill {
+                    target: Target::Holder,
+                    ..
+                } if matches!(self.plan.clock, Clock::FreeRunning { .. }) => {
+                    let tick = match self.plan.clock {
+                        Clock::FreeRunning { tick_ms } => tick_ms,
+                        Clock::Lockstep => 0,
+                    };
+                    let wait = Duration::from_millis(self.plan.ack_timeout_ms + 2 * tick);
+                    self.holder_kill_armed = Some(Instant::now() + wait);
+                }
                 Fault::Kill { target, .. } => {
                     let Some(r) = self.resolve(target) else {
                         continue;
