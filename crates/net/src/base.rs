@@ -26,9 +26,7 @@ pub const START_TIMEOUT_MS: u64 = 60_000;
 /// How long a lockstep phase may take, ms (added to twice the lease).
 pub const PHASE_TIMEOUT_MS: u64 = 15_000;
 
-/// How often the base station repeats the epoch (its heartbeat: a robot that hears nothing
-/// for the lease and two of these fences itself), ms.
-pub const EPOCH_EVERY_MS: u64 = 200;
+pub use crate::proto::EPOCH_EVERY_MS;
 
 /// The base station.
 struct Base<'a> {
@@ -88,13 +86,8 @@ struct Base<'a> {
 /// first); [`NetError::Timeout`] when robots do not show up or a lockstep phase stalls;
 /// any other [`NetError`] from the session, the plan or the model.
 pub fn run_base(plan: &Plan, pids: &BTreeMap<RobotId, u32>) -> Result<TeamReport, NetError> {
-    let scenario = plan.validate()?;
-    let allocator =
-        frta_alloc::by_name(&plan.algorithm).ok_or_else(|| NetError::InvalidParameter {
-            name: "algorithm",
-            reason: plan.algorithm.clone(),
-        })?;
-    let mut base = Base::new(plan, &scenario, allocator.as_ref(), pids)?;
+    let checked = plan.check()?;
+    let mut base = Base::new(plan, checked.scenario(), checked.allocator(), pids)?;
     base.wait_for_team()?;
     let outcome = match plan.clock {
         Clock::Lockstep => base.lockstep(),
@@ -167,12 +160,14 @@ impl<'a> Base<'a> {
             }
             _ => None,
         };
+        let key = plan.key()?;
         Ok(Base {
             plan,
             scenario,
             link,
             keys,
-            key: plan.key()?,
+            channel: ControlChannel::new(plan.mission, key.clone()),
+            key,
             mission: plan.mission,
             station,
             sim,
@@ -199,7 +194,6 @@ impl<'a> Base<'a> {
             reports: Vec::new(),
             reissue: None,
             token_frame_bytes: 0,
-            channel: ControlChannel::new(plan.mission, plan.key()?),
             reissued_to: None,
             phase_timeout: Duration::from_millis(PHASE_TIMEOUT_MS + 2 * plan.lease_ms),
             started: Instant::now(),

@@ -146,6 +146,48 @@ impl Fault {
     }
 }
 
+/// A plan checked once ([`Plan::check`]): the plan, its parsed scenario and its allocator.
+pub struct CheckedPlan<'p> {
+    plan: &'p Plan,
+    scenario: Scenario,
+    allocator: Box<dyn frta_alloc::Allocator>,
+}
+
+impl std::fmt::Debug for CheckedPlan<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CheckedPlan")
+            .field("scenario", &self.scenario.name)
+            .field("algorithm", &self.allocator.name())
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'p> CheckedPlan<'p> {
+    /// The plan.
+    #[must_use]
+    pub fn plan(&self) -> &'p Plan {
+        self.plan
+    }
+
+    /// The scenario.
+    #[must_use]
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The allocator.
+    #[must_use]
+    pub fn allocator(&self) -> &dyn frta_alloc::Allocator {
+        self.allocator.as_ref()
+    }
+
+    /// The plan, the scenario and the allocator, owned.
+    #[must_use]
+    pub fn into_parts(self) -> (&'p Plan, Scenario, Box<dyn frta_alloc::Allocator>) {
+        (self.plan, self.scenario, self.allocator)
+    }
+}
+
 /// A team's plan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Plan {
@@ -290,6 +332,26 @@ impl Plan {
             lease_ms: self.lease_ms,
             zenoh_json5: self.zenoh_json5.clone(),
         }
+    }
+
+    /// The plan checked against its scenario ([`validate`](Self::validate)), with the
+    /// scenario parsed and the allocator made once: what a base station or a robot starts
+    /// from.
+    ///
+    /// # Errors
+    /// As [`validate`](Self::validate).
+    pub fn check(&self) -> Result<CheckedPlan<'_>, NetError> {
+        let scenario = self.validate()?;
+        let allocator =
+            frta_alloc::by_name(&self.algorithm).ok_or_else(|| NetError::InvalidParameter {
+                name: "algorithm",
+                reason: format!("{:?} is not an allocator's name", self.algorithm),
+            })?;
+        Ok(CheckedPlan {
+            plan: self,
+            scenario,
+            allocator,
+        })
     }
 
     /// Checks the plan against its scenario.

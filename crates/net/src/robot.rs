@@ -16,7 +16,8 @@ use crate::body::{Body, SimBody};
 use crate::brain::{Brain, Held};
 use crate::keys::Keys;
 use crate::msg::{Act, Message, Motion, NodeStats, VisitReport, WireMotion};
-use crate::plan::{Clock, Plan};
+use crate::plan::{CheckedPlan, Clock, Plan};
+use crate::proto::EPOCH_EVERY_MS;
 use crate::proto::channel::ControlChannel;
 use crate::proto::reliable::Outstanding;
 use crate::transport::{Event, Link};
@@ -112,7 +113,8 @@ impl<B: Body> std::fmt::Debug for RobotNode<B> {
 /// [`NetError`] when the plan is invalid, the session cannot open, or the base station
 /// is not heard within [`BASE_SILENCE_MS`] past the lease.
 pub fn run_sim_robot(plan: &Plan, id: RobotId) -> Result<RobotEnd, NetError> {
-    let scenario = plan.validate()?;
+    let checked = plan.check()?;
+    let scenario = checked.scenario();
     let index = scenario
         .robots
         .iter()
@@ -128,7 +130,7 @@ pub fn run_sim_robot(plan: &Plan, id: RobotId) -> Result<RobotEnd, NetError> {
     // robot's own stream (free-running).
     let state = frta_sim::RobotState::starting(spec, affinity, scenario.mission_ticks, 0.0);
     let body = SimBody::new(state, tasks.clone(), scenario.world, plan.config.arrival);
-    let mut node = RobotNode::new(plan, id, index, body, tasks)?;
+    let mut node = RobotNode::new(checked, id, index, body, tasks)?;
     if let Clock::FreeRunning { .. } = plan.clock {
         let h = frta_sim::random_heading(&mut node.wander_rng);
         node.brain.body().set_heading(h);
@@ -143,19 +145,14 @@ impl<B: Body> RobotNode<B> {
     /// # Errors
     /// As [`run_sim_robot`].
     pub fn new(
-        plan: &Plan,
+        checked: CheckedPlan<'_>,
         id: RobotId,
         index: usize,
         body: B,
         tasks: Arc<[TaskView]>,
     ) -> Result<Self, NetError> {
-        let allocator =
-            frta_alloc::by_name(&plan.algorithm).ok_or_else(|| NetError::InvalidParameter {
-                name: "algorithm",
-                reason: format!("{:?} is not an allocator's name", plan.algorithm),
-            })?;
+        let (plan, scenario, allocator) = checked.into_parts();
         let run_seed = plan.run_seed();
-        let scenario = plan.scenario()?;
         let roster = (
             scenario.robots.iter().map(|r| RobotId(r.id)).collect(),
             tasks.iter().map(|t| t.id).collect(),
@@ -186,6 +183,7 @@ impl<B: Body> RobotNode<B> {
             link,
             keys,
             acceptor: Acceptor::new(plan.mission, key.clone()),
+            channel: ControlChannel::new(plan.mission, key.clone()),
             key,
             mission: plan.mission,
             clock: plan.clock,
@@ -202,7 +200,6 @@ impl<B: Body> RobotNode<B> {
             pending: None,
             tick: 0,
             stats: NodeStats::default(),
-            channel: ControlChannel::new(plan.mission, plan.key()?),
             completed: Vec::new(),
             visit: None,
             last_motion: WireMotion {
@@ -220,7 +217,7 @@ impl<B: Body> RobotNode<B> {
             started: Instant::now(),
             silence: Duration::from_millis(BASE_SILENCE_MS + plan.lease_ms),
             base_seen: None,
-            fence: Duration::from_millis(plan.lease_ms + 2 * crate::base::EPOCH_EVERY_MS),
+            fence: Duration::from_millis(plan.lease_ms + 2 * EPOCH_EVERY_MS),
         })
     }
 

@@ -8,3 +8,7 @@
 
 pub mod channel;
 pub mod reliable;
+
+/// How often the base station announces its epoch (its heartbeat), ms; a robot that hears
+/// nothing for its lease and two of these fences itself.
+pub const EPOCH_EVERY_MS: u64 = 200;
