@@ -46,11 +46,12 @@ struct Base<'a> {
     epoch: u32,
     seq: u64,
     /// `(epoch, seq)` of the base station's copy of the token.
-    copy_at: (u32, u64),
+    copy_version: (u32, u64),
     failed: BTreeSet<RobotId>,
     stats: BTreeMap<RobotId, NodeStats>,
     hops: Vec<f64>,
-    own: NodeStats,
+    /// The base station's own transmissions and refusals.
+    own_stats: NodeStats,
     reissues: Vec<Reissue>,
     detections: Vec<Detection>,
     recoveries: Vec<f64>,
@@ -178,11 +179,11 @@ impl<'a> Base<'a> {
             resume: Vec::new(),
             epoch: 0,
             seq: 0,
-            copy_at: (0, 0),
+            copy_version: (0, 0),
             failed: BTreeSet::new(),
             stats: BTreeMap::new(),
             hops: Vec::new(),
-            own: NodeStats::default(),
+            own_stats: NodeStats::default(),
             reissues: Vec::new(),
             detections: Vec::new(),
             recoveries: Vec::new(),
@@ -271,8 +272,8 @@ impl<'a> Base<'a> {
         if let Some(r) = self.reissue.as_mut()
             && let Some((to, frame)) = r.due(now, ack_timeout)
         {
-            self.own.transmissions += 1;
-            self.own.retransmissions += 1;
+            self.own_stats.transmissions += 1;
+            self.own_stats.retransmissions += 1;
             self.link.put(&self.keys.token(to), frame.to_vec())?;
             r.resent(now);
         }
@@ -386,13 +387,13 @@ impl<'a> Base<'a> {
             self.token_frame_bytes = frame.len();
         }
         self.seq = self.seq.max(env.seq);
-        let newer = (env.epoch, env.seq) > self.copy_at;
+        let newer = (env.epoch, env.seq) > self.copy_version;
         if newer
             && !self.failed.contains(&to)
             && matches!(self.plan.clock, Clock::FreeRunning { .. })
             && self.station.observe_token(env.token, env.draws).is_ok()
         {
-            self.copy_at = (env.epoch, env.seq);
+            self.copy_version = (env.epoch, env.seq);
         }
         Ok(())
     }
@@ -403,7 +404,7 @@ impl<'a> Base<'a> {
     }
 
     fn refused(&mut self, reason: &str) {
-        *self.own.refused.entry(reason.to_owned()).or_default() += 1;
+        *self.own_stats.refused.entry(reason.to_owned()).or_default() += 1;
     }
 
     /// Sends `SIG<sig>` to robot `r`'s process, by its id (never by name: only the team's
@@ -475,8 +476,8 @@ impl<'a> Base<'a> {
             draws: d,
         };
         let frame = encode(&env, self.key.as_ref())?;
-        self.copy_at = (self.epoch, self.seq);
-        self.own.transmissions += 1;
+        self.copy_version = (self.epoch, self.seq);
+        self.own_stats.transmissions += 1;
         self.link.put(&self.keys.token(to), frame.clone())?;
         self.reissue = Some(Outstanding::new(to, self.seq, frame, Instant::now()));
         Ok(())
@@ -692,7 +693,7 @@ impl<'a> Base<'a> {
         };
         self.reissue = None;
         let env = decode(&visit.frame, self.key.as_ref())?;
-        self.copy_at = (env.epoch, env.seq);
+        self.copy_version = (env.epoch, env.seq);
         let claims = &visit.claims;
         let draws = env.draws;
         self.station.apply_visit(
@@ -884,7 +885,7 @@ impl<'a> Base<'a> {
         let claims = &v.claims;
         let draws = env.draws;
         let at = (env.epoch, env.seq);
-        let keep = (at < self.copy_at)
+        let keep = (at < self.copy_version)
             .then(|| (self.station.world().token().clone(), self.station.draws()));
         self.station.apply_visit(
             robot,
@@ -897,7 +898,7 @@ impl<'a> Base<'a> {
         match keep {
             // An older visit: its claims recorded, the newer copy kept.
             Some((token, d)) => self.station.observe_token(token, d)?,
-            None => self.copy_at = at,
+            None => self.copy_version = at,
         }
         Ok(())
     }
@@ -916,10 +917,10 @@ impl<'a> Base<'a> {
 
     fn report(&self) -> TeamReport {
         let mut net = NetSection {
-            transmissions: self.own.transmissions,
-            retransmissions: self.own.retransmissions,
+            transmissions: self.own_stats.transmissions,
+            retransmissions: self.own_stats.retransmissions,
             dropped: 0,
-            refused: self.own.refused.clone(),
+            refused: self.own_stats.refused.clone(),
             reissues: self.reissues.clone(),
             detections: self.detections.clone(),
             hop_latency_ms: Latency::of(&self.hops),

@@ -70,8 +70,10 @@ pub struct RobotNode<B: Body> {
     drop_rng: ChaCha8Rng,
     wander_rng: ChaCha8Rng,
     epoch: u32,
-    /// The mission's robots and tasks, in the token's order.
-    roster: (Vec<RobotId>, Vec<TaskId>),
+    /// The mission's robots, in the token's order: a token of other robots is refused.
+    team: Vec<RobotId>,
+    /// The mission's tasks, in the token's order.
+    mission_tasks: Vec<TaskId>,
     failed: BTreeSet<RobotId>,
     /// The tasks the failed robots completed (from the base station's epoch).
     failed_completed: Vec<TaskId>,
@@ -153,10 +155,8 @@ impl<B: Body> RobotNode<B> {
     ) -> Result<Self, NetError> {
         let (plan, scenario, allocator) = checked.into_parts();
         let run_seed = plan.run_seed();
-        let roster = (
-            scenario.robots.iter().map(|r| RobotId(r.id)).collect(),
-            tasks.iter().map(|t| t.id).collect(),
-        );
+        let team = scenario.robots.iter().map(|r| RobotId(r.id)).collect();
+        let mission_tasks = tasks.iter().map(|t| t.id).collect();
         let brain = Brain::new(
             id,
             body,
@@ -192,7 +192,8 @@ impl<B: Body> RobotNode<B> {
             drop_rng: stream(mix(DROP_STREAM), Stream::Comm),
             wander_rng: stream(mix(OWN_WANDER_STREAM), Stream::Wander),
             epoch: 0,
-            roster,
+            team,
+            mission_tasks,
             failed: BTreeSet::new(),
             failed_completed: Vec::new(),
             held: None,
@@ -447,8 +448,8 @@ impl<B: Body> RobotNode<B> {
                 self.refused("holder");
                 return Ok(());
             }
-            if env.token.robots() != self.roster.0.as_slice()
-                || env.token.tasks() != self.roster.1.as_slice()
+            if env.token.robots() != self.team.as_slice()
+                || env.token.tasks() != self.mission_tasks.as_slice()
                 || env.token.check_invariants().is_err()
             {
                 self.refused("token");
