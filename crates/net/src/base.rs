@@ -387,6 +387,14 @@ impl<'a> Base<'a> {
             self.token_frame_bytes = frame.len();
         }
         self.seq = self.seq.max(env.seq);
+        if self
+            .reissue
+            .as_ref()
+            .is_some_and(|r| r.superseded_by(env.seq))
+        {
+            // The re-issued token went on from its receiver: no more resends.
+            self.reissue = None;
+        }
         let newer = (env.epoch, env.seq) > self.copy_version;
         if newer
             && !self.failed.contains(&to)

@@ -542,12 +542,16 @@ impl<B: Body> RobotNode<B> {
     }
 
     fn on_ack(&mut self, robot: RobotId, seq: u64, at: Instant) {
-        if let Some(p) = &self.pending
-            && p.out.acknowledged_by(robot, seq)
-        {
-            let ms = p.out.waited(at).as_secs_f64() * 1e3;
-            self.stats.hops_ms.push(ms);
-            self.pending = None;
+        if let Some(p) = &self.pending {
+            if p.out.acknowledged_by(robot, seq) {
+                let ms = p.out.waited(at).as_secs_f64() * 1e3;
+                self.stats.hops_ms.push(ms);
+                self.pending = None;
+            } else if p.out.superseded_by(seq) {
+                // A newer envelope was accepted: the token went on (its receiver had this
+                // one); a resend would only be refused as a replay.
+                self.pending = None;
+            }
         }
     }
 

@@ -17,6 +17,8 @@
 //! assert!(out.due(ms(300), ms(200)).is_none()); // the timeout counts from the resend
 //! assert!(!out.acknowledged_by(RobotId(3), 6) && out.acknowledged_by(RobotId(3), 7));
 //! assert_eq!(out.waited(ms(250)), ms(250));
+//! // A newer envelope on the wire: the resends stop.
+//! assert!(!out.superseded_by(7) && out.superseded_by(8));
 //! ```
 
 use std::ops::{Add, Sub};
@@ -66,6 +68,14 @@ where
     #[must_use]
     pub fn acknowledged_by(&self, robot: RobotId, seq: u64) -> bool {
         self.to == robot && self.seq == seq
+    }
+
+    /// Whether an envelope of sequence number `seq`, seen on the wire, is newer than this
+    /// frame: the token has moved on past it (its receiver holds something newer, or another
+    /// robot does), so resending it could only be refused as a replay.
+    #[must_use]
+    pub fn superseded_by(&self, seq: u64) -> bool {
+        seq > self.seq
     }
 
     /// How long since the first send, at `now` (the hop's latency when `now` is the
