@@ -106,8 +106,7 @@ fn run(a: &Args) -> Result<(), String> {
         total
     );
     let started = Instant::now();
-    let report =
-        common::with_progress(total as usize, "runs", |p| exp.run(p)).map_err(|e| e.to_string())?;
+    let report = common::with_progress("runs", |p| exp.run(p)).map_err(|e| e.to_string())?;
     let elapsed = started.elapsed().as_secs_f64();
     common::outputs::paper(&report, &a.out)?;
     println!(

@@ -64,8 +64,7 @@ fn run(a: &Args) -> Result<(), String> {
         if a.shard.is_some_and(|s| !s.contains(k as u64)) {
             continue;
         }
-        let total = 12 * a.runs as usize;
-        let row = common::with_progress(total, "runs", |p| {
+        let row = common::with_progress("runs", |p| {
             robustness::row((a.runs, a.seed, a.threads), k, point, p)
         })
         .map_err(|e| e.to_string())?;

@@ -142,8 +142,7 @@ fn run(a: &Args) -> Result<(), String> {
         );
         return Ok(());
     }
-    let total = exp.cells.len() * a.runs as usize;
-    let report = common::with_progress(total, "runs", |p| exp.run(p)).map_err(|e| e.to_string())?;
+    let report = common::with_progress("runs", |p| exp.run(p)).map_err(|e| e.to_string())?;
     println!(
         "{} ({} robots, {} tasks, {} mission ticks), {condition} scenario, {} runs, seed {}\n",
         scenario.name,

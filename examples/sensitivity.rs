@@ -81,16 +81,12 @@ fn run(a: &Args) -> Result<(), String> {
         total,
         mine.len()
     );
-    let default =
-        common::with_progress(total, "runs", |p| base.run(p)).map_err(|e| e.to_string())?;
+    let default = common::with_progress("runs", |p| base.run(p)).map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
     for &k in &mine {
         let alt = &alts[k];
-        let cells = base.cells.len() * a.runs as usize;
-        let out = common::with_progress(cells, "runs", |p| {
-            sensitivity::rerun(&base, &default, alt, p)
-        })
-        .map_err(|e| e.to_string())?;
+        let out = common::with_progress("runs", |p| sensitivity::rerun(&base, &default, alt, p))
+            .map_err(|e| e.to_string())?;
         let results = paper::check_claims_with(&out.report, &claims, out.reading);
         rows.push(Row::new(
             k,

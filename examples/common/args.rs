@@ -7,28 +7,29 @@ use frta::sim::{MAX_THREADS, Shard};
 
 use super::{MAX_RUNS, cut};
 
-/// `--runs`: a whole number from 1 to [`MAX_RUNS`].
-pub fn runs(s: &str) -> Result<u64, String> {
-    let n: u64 = s
+/// A whole number from 1 to `max`.
+fn whole<T>(s: &str, max: T) -> Result<T, String>
+where
+    T: std::str::FromStr + PartialOrd + From<u8> + std::fmt::Display,
+{
+    let n: T = s
         .parse()
         .map_err(|_| format!("'{}' is not a whole number", cut(s)))?;
-    if (1..=MAX_RUNS).contains(&n) {
+    if n >= T::from(1) && n <= max {
         Ok(n)
     } else {
-        Err(format!("{n} is outside 1 to {MAX_RUNS}"))
+        Err(format!("{n} is outside 1 to {max}"))
     }
+}
+
+/// `--runs`: a whole number from 1 to [`MAX_RUNS`].
+pub fn runs(s: &str) -> Result<u64, String> {
+    whole(s, MAX_RUNS)
 }
 
 /// `--threads`: from 1 to [`MAX_THREADS`].
 pub fn threads(s: &str) -> Result<usize, String> {
-    let n: usize = s
-        .parse()
-        .map_err(|_| format!("'{}' is not a whole number", cut(s)))?;
-    if (1..=MAX_THREADS).contains(&n) {
-        Ok(n)
-    } else {
-        Err(format!("{n} is outside 1 to {MAX_THREADS}"))
-    }
+    whole(s, MAX_THREADS)
 }
 
 /// `--shard I/N`: shard I (from 0) of N.
@@ -58,37 +59,34 @@ pub fn out_dir(s: &str) -> Result<PathBuf, String> {
     }
 }
 
+/// A number that `ok` accepts, else an error saying it is not `what`.
+fn number(s: &str, ok: fn(f64) -> bool, what: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if ok(v) => Ok(v),
+        _ => Err(format!("'{}' is not {what}", cut(s))),
+    }
+}
+
 /// A finite number > 0.
 pub fn positive(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("'{}' is not a finite number > 0", cut(s))),
-    }
+    number(s, |v| v.is_finite() && v > 0.0, "a finite number > 0")
 }
 
 /// A distance in pixels: finite and >= 0.
 pub fn distance(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
-        _ => Err(format!("'{}' is not a distance >= 0", cut(s))),
-    }
+    number(s, |v| v.is_finite() && v >= 0.0, "a distance >= 0")
 }
 
 /// A probability in [0, 1).
 pub fn probability(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if (0.0..1.0).contains(&v) => Ok(v),
-        _ => Err(format!("'{}' is not a probability in [0, 1)", cut(s))),
-    }
+    number(s, |v| (0.0..1.0).contains(&v), "a probability in [0, 1)")
 }
 
 /// A task density: tasks per square pixel, in (0, 1].
 pub fn density(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 && v <= 1.0 => Ok(v),
-        _ => Err(format!(
-            "'{}' is not a density in (0, 1] tasks per square pixel",
-            cut(s)
-        )),
-    }
+    number(
+        s,
+        |v| v.is_finite() && v > 0.0 && v <= 1.0,
+        "a density in (0, 1] tasks per square pixel",
+    )
 }

@@ -71,17 +71,12 @@ pub fn write(dir: &Path, name: &str, contents: impl AsRef<[u8]>) -> Result<(), S
 }
 
 /// Runs `work` with a progress callback: a bar on a terminal once the work has taken a
-/// second, else a line every tenth (after the first second) on standard error. `total` is the
-/// first guess of the bar's length; the callback's own total replaces it.
-pub fn with_progress<R>(
-    total: usize,
-    what: &str,
-    work: impl FnOnce(&(dyn Fn(usize, usize) + Sync)) -> R,
-) -> R {
+/// second, else a line every tenth (after the first second) on standard error; the bar's
+/// length is the total the callback is given.
+pub fn with_progress<R>(what: &str, work: impl FnOnce(&(dyn Fn(usize, usize) + Sync)) -> R) -> R {
     let started = Instant::now();
     if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::hidden();
-        bar.set_length(total as u64);
         if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
             "{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {what} ({{eta}} left)"
         )) {

@@ -14,8 +14,7 @@ pub fn run_shard(
     settings: serde_json::Value,
     dir: &Path,
 ) -> Result<u64, String> {
-    let total = exp.jobs(Some(shard)).len();
-    super::with_progress(total, "runs", |p| {
+    super::with_progress("runs", |p| {
         shards::run_shard(exp, shard, example, settings, dir, p)
     })
     .map_err(|e| e.to_string())

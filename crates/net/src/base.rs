@@ -511,20 +511,23 @@ impl<'a> Base<'a> {
             .copied()
             .filter(|f| f.tick() == t)
             .collect();
+        let free_tick_ms = match self.plan.clock {
+            Clock::FreeRunning { tick_ms } => Some(tick_ms),
+            Clock::Lockstep => None,
+        };
         for f in faults {
-            match f {
-                Fault::Kill {
-                    target: Target::Holder,
-                    ..
-                } if matches!(self.plan.clock, Clock::FreeRunning { .. }) => {
-                    let tick = match self.plan.clock {
-                        Clock::FreeRunning { tick_ms } => tick_ms,
-                        Clock::Lockstep => 0,
-                    };
-                    let wait = Duration::from_millis(self.plan.ack_timeout_ms + 2 * tick);
+            match (f, free_tick_ms) {
+                (
+                    Fault::Kill {
+                        target: Target::Holder,
+                        ..
+                    },
+                    Some(tick_ms),
+                ) => {
+                    let wait = Duration::from_millis(self.plan.ack_timeout_ms + 2 * tick_ms);
                     self.holder_kill_armed = Some(Instant::now() + wait);
                 }
-                Fault::Kill { target, .. } => {
+                (Fault::Kill { target, .. }, _) => {
                     let Some(r) = self.resolve(target) else {
                         continue;
                     };
@@ -541,7 +544,7 @@ impl<'a> Base<'a> {
                         Clock::FreeRunning { .. } => self.kill(r)?,
                     }
                 }
-                Fault::Pause { target, ms, .. } => {
+                (Fault::Pause { target, ms, .. }, _) => {
                     let Some(r) = self.resolve(target) else {
                         continue;
                     };

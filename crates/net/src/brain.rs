@@ -140,12 +140,6 @@ impl<B: Body> Brain<B> {
     /// refuses; [`NetError::Alloc`] if the allocator fails.
     pub fn visit(&mut self, held: &mut Held) -> Result<Visit, NetError> {
         let token = &mut held.token;
-        if token.holder() != Some(self.id) || token.visit_done() {
-            return Err(NetError::Protocol(format!(
-                "{} asked to visit a token it does not hold with its visit open",
-                self.id
-            )));
-        }
         // The token came from elsewhere: its unallocated tasks are read afresh.
         self.candidates.invalidate();
         self.alloc_rng.set_word_pos(held.draws.allocation);

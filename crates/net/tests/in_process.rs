@@ -176,3 +176,46 @@ fn the_split_tick_is_the_simulators_firebird() {
         &SimConfig::static_scenario(),
     );
 }
+
+#[test]
+fn a_brain_refuses_to_visit_a_token_it_does_not_hold() {
+    let scenario = Scenario::paper_instance(1).expect("instance");
+    let config = SimConfig::static_scenario();
+    let tasks: Arc<[TaskView]> = scenario.tasks.iter().map(|t| t.view()).collect();
+    let spec = &scenario.robots[0];
+    let affinity = scenario
+        .affinity
+        .robot_affinity(&spec.as_combinations)
+        .expect("affinity");
+    let state = frta_sim::RobotState::starting(spec, affinity, scenario.mission_ticks, 0.0);
+    let body = SimBody::new(state, tasks.clone(), scenario.world, config.arrival);
+    let alloc = frta_alloc::by_name("FRTA").expect("named");
+    let mut brain = Brain::new(
+        frta_token::RobotId(spec.id),
+        body,
+        alloc,
+        &config,
+        scenario.world,
+        tasks,
+        7,
+    )
+    .expect("brain");
+    let frta = frta_alloc::Frta::new();
+    let station = Station::new(&scenario, &frta, &config, 7, 0).expect("station");
+    let mut token = station.world().token().clone();
+    token
+        .issue(frta_token::RobotId(scenario.robots[1].id))
+        .expect("issued to another robot");
+    let mut held = Held {
+        token: token.clone(),
+        epoch: 0,
+        seq: 0,
+        draws: station.draws(),
+    };
+    let refused = brain.visit(&mut held);
+    assert!(
+        matches!(refused, Err(frta_net::NetError::Protocol(_))),
+        "{refused:?}"
+    );
+    assert_eq!(held.token, token, "a refused visit changes nothing");
+}

@@ -41,6 +41,7 @@ pub type Series = (String, Vec<(f64, f64)>);
 #[must_use]
 pub fn log_log(title: &str, xlabel: &str, series: &[Series]) -> String {
     let (w, h, l, t, pw, ph) = (680.0, 440.0, 70.0, 40.0, 560.0, 320.0);
+    let (title, xlabel) = (xml(title), xml(xlabel));
     let all: Vec<(f64, f64)> = series.iter().flat_map(|s| s.1.iter().copied()).collect();
     let lx: Vec<f64> = all.iter().map(|p| p.0.log10()).collect();
     let ly: Vec<f64> = all.iter().map(|p| p.1.max(1e-4).log10()).collect();
@@ -93,6 +94,7 @@ pub fn log_log(title: &str, xlabel: &str, series: &[Series]) -> String {
                 py(p.1.max(1e-4).log10())
             ));
         }
+        let label = xml(label);
         s.push_str(&format!(r#"<rect x="{}" y="{}" width="12" height="12" fill="{c}"/><text x="{}" y="{}">{label}</text>"#, l + 10.0, t + 10.0 + 18.0 * k as f64, l + 26.0, t + 20.0 + 18.0 * k as f64));
     }
     if let Some((_, pts)) = series.first()
@@ -145,7 +147,8 @@ pub fn line_panels(
     panels: &[LinePanel<'_>],
 ) -> String {
     let (pw, ph, left, top) = (300.0, 200.0, 60.0, 50.0);
-    let width = left + 3.0 * (pw + 40.0);
+    let width = left + panels.len().max(1) as f64 * (pw + 40.0);
+    let title = xml(title);
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -167,7 +170,7 @@ pub fn line_panels(
             r#"<rect x="{x0}" y="{top}" width="{pw}" height="{ph}" fill="none" stroke="black"/><text x="{:.0}" y="{:.0}" text-anchor="middle">{}</text><text x="{:.0}" y="{:.0}" text-anchor="end">{ymax:.0}</text><text x="{:.0}" y="{:.0}" text-anchor="end">0</text>"#,
             x0 + pw / 2.0,
             top - 6.0,
-            panel.title,
+            xml(panel.title),
             x0 - 4.0,
             top + 10.0,
             x0 - 4.0,
@@ -178,8 +181,9 @@ pub fn line_panels(
             let x = x0 + pw * k as f64 / n as f64;
             let _ = writeln!(
                 s,
-                r#"<text x="{x:.1}" y="{:.0}" text-anchor="middle">{label}</text>"#,
-                top + ph + 14.0
+                r#"<text x="{x:.1}" y="{:.0}" text-anchor="middle">{}</text>"#,
+                top + ph + 14.0,
+                xml(label)
             );
         }
         for (ai, values) in panel.lines.iter().enumerate() {
@@ -203,9 +207,10 @@ pub fn line_panels(
         let x = left + ai as f64 * 80.0;
         let _ = writeln!(
             s,
-            r#"<rect x="{x}" y="300" width="10" height="10" fill="{}"/><text x="{:.0}" y="309">{a}</text>"#,
+            r#"<rect x="{x}" y="300" width="10" height="10" fill="{}"/><text x="{:.0}" y="309">{}</text>"#,
             COLOURS[ai % COLOURS.len()],
-            x + 14.0
+            x + 14.0,
+            xml(a)
         );
     }
     s.push_str("</svg>\n");

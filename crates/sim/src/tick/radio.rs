@@ -4,6 +4,7 @@
 use frta_alloc::Point;
 use frta_token::RobotId;
 
+use super::handover::Next;
 use crate::grid::Grid;
 use crate::{SimError, World};
 
@@ -68,10 +69,10 @@ impl World<'_> {
                 return Ok(Some((h, true)));
             }
         }
-        match self.board.token().holder() {
-            Some(h) if !self.board.token().visit_done() => return Ok(Some((h, false))),
-            _ if self.board.token().unvisited().len() == 0 => return Ok(None),
-            _ => {}
+        match super::handover::next(self.board.token()) {
+            Next::Nothing => return Ok(None),
+            Next::Visit(h) => return Ok(Some((h, false))),
+            Next::Issue | Next::HandOver(_) => {}
         }
         if self.radio.stalled_until > self.tick {
             self.radio.stalled_tick(self.tick);
