@@ -151,6 +151,7 @@ pub struct CheckedPlan<'p> {
     plan: &'p Plan,
     scenario: Scenario,
     allocator: Box<dyn frta_alloc::Allocator>,
+    key: Option<Key>,
 }
 
 impl std::fmt::Debug for CheckedPlan<'_> {
@@ -179,6 +180,12 @@ impl<'p> CheckedPlan<'p> {
     #[must_use]
     pub fn allocator(&self) -> &dyn frta_alloc::Allocator {
         self.allocator.as_ref()
+    }
+
+    /// The mission's key, read once from the plan's key file.
+    #[must_use]
+    pub fn key(&self) -> Option<&Key> {
+        self.key.as_ref()
     }
 
     /// The plan, the scenario and the allocator, owned.
@@ -351,6 +358,7 @@ impl Plan {
             plan: self,
             scenario,
             allocator,
+            key: self.key()?,
         })
     }
 

@@ -100,4 +100,10 @@ where
     pub fn seq(&self) -> u64 {
         self.seq
     }
+
+    /// The frame.
+    #[must_use]
+    pub fn frame(&self) -> &[u8] {
+        &self.frame
+    }
 }

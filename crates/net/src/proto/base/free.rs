@@ -1,0 +1,140 @@
+//! Free-running: every node keeps its own clock; the base station's tick only paces its
+//! own bookkeeping (failures, re-issues, the robots' reports applied).
+
+use std::time::Duration;
+
+use frta_token::wire::{Sender, decode};
+use frta_token::{RobotId, TaskId};
+
+use super::{BaseMachine, Phase, Timer};
+use crate::NetError;
+use crate::msg::{Message, Motion, VisitReport, WireMotion};
+use crate::plan::Clock;
+
+impl BaseMachine<'_> {
+    /// The base station's tick `world.tick() + 1` begins at `at`: its faults, the robots
+    /// lost meanwhile failed, the failures carried out.
+    pub(super) fn start_free_tick(&mut self, at: Duration) -> Result<(), NetError> {
+        let Clock::FreeRunning { tick_ms } = self.plan.clock else {
+            return Ok(());
+        };
+        let tick = self.station.world().tick() + 1;
+        self.inject(tick)?;
+        for r in self.members.lost_not_failed() {
+            self.station.fail_next_tick(r)?;
+        }
+        let start = self.station.begin_tick()?;
+        self.after_failures(tick, &start)?;
+        let until = at + Duration::from_millis(tick_ms);
+        self.phase = Phase::Running { tick, until };
+        self.timers.set(Timer::Phase, until);
+        Ok(())
+    }
+
+    /// The tick's time is up: the reports applied, the tick ended; the next begins from
+    /// this one's deadline (a late tick is caught up).
+    pub(super) fn end_free_tick(&mut self, at: Duration) -> Result<(), NetError> {
+        let Clock::FreeRunning { tick_ms } = self.plan.clock else {
+            return Ok(());
+        };
+        self.apply_reports();
+        let (done, _) = self.station.end_tick(&[])?;
+        if done {
+            return self.begin_ending();
+        }
+        let tick = Duration::from_millis(tick_ms);
+        let limit = tick * (self.scenario.mission_ticks + 2) + Duration::from_secs(30);
+        let started = self.started.unwrap_or_default();
+        if self.now.saturating_sub(started) > limit {
+            return Err(NetError::Timeout {
+                what: "the free-running mission to end".into(),
+                ms: limit.as_millis() as u64,
+            });
+        }
+        self.start_free_tick(at)
+    }
+
+    /// The free-running robots' reports: visits (claims, the token adopted if newer),
+    /// completions (counted when the reporter holds the claim), bodies.
+    fn apply_reports(&mut self) {
+        for (robot, m) in std::mem::take(&mut self.reports) {
+            let Message::Report {
+                completed,
+                motion,
+                visit,
+                stats,
+                ..
+            } = m
+            else {
+                continue;
+            };
+            self.take_stats(robot, stats);
+            if let Some(v) = visit
+                && self.apply_free_visit(robot, &v).is_err()
+            {
+                self.refused("visit");
+            }
+            if self.apply_free_motion(robot, completed, &motion).is_err() {
+                self.refused("report");
+            }
+        }
+    }
+
+    /// A free-running robot's completions (counted when it holds the claim) and body.
+    fn apply_free_motion(
+        &mut self,
+        robot: RobotId,
+        completed: Vec<TaskId>,
+        motion: &WireMotion,
+    ) -> Result<(), NetError> {
+        for task in completed {
+            if self.broken.count_failed_completion && self.is_failed(robot) {
+                *self.counts.entry(task).or_default() += 1;
+                continue;
+            }
+            let token = self.station.world().token();
+            let holds = token.claimant(task).ok().flatten() == Some(robot)
+                && !token.is_completed(task).unwrap_or(true);
+            if !holds {
+                self.refused("completion");
+                continue;
+            }
+            self.station
+                .apply_motion(robot, &motion_of(motion, Some(task)))?;
+            *self.counts.entry(task).or_default() += 1;
+        }
+        self.station.apply_motion(robot, &motion_of(motion, None))?;
+        Ok(())
+    }
+
+    fn apply_free_visit(&mut self, robot: RobotId, v: &VisitReport) -> Result<(), NetError> {
+        let env = decode(&v.frame, self.key.as_ref())?;
+        if env.mission != self.mission || env.sender != Sender::Robot(robot) {
+            return Err(NetError::Protocol("a visit in another's name".into()));
+        }
+        let at = (env.epoch, env.seq);
+        let keep = (at < self.copy_version)
+            .then(|| (self.station.world().token().clone(), self.station.draws()));
+        self.station.apply_visit(
+            robot,
+            env.token,
+            env.draws,
+            &v.claims,
+            v.evaluations,
+            u128::from(v.runtime_ns),
+        )?;
+        match keep {
+            // An older visit: its claims recorded, the newer copy kept.
+            Some((token, d)) => self.station.observe_token(token, d)?,
+            None => self.copy_version = at,
+        }
+        Ok(())
+    }
+}
+
+fn motion_of(m: &WireMotion, completed: Option<TaskId>) -> Motion {
+    Motion {
+        completed,
+        ..m.motion
+    }
+}

@@ -1,0 +1,839 @@
+//! The base station's protocol as a state machine: it gathers the team, issues the token,
+//! watches the robots' liveliness, turns a lost robot into Algorithm 2 and a lost token into
+//! a re-issue with the epoch raised, counts the completions, drives the ticks in lockstep
+//! mode, injects the plan's faults (as requests to signal a process) and ends the mission
+//! with its report.
+//!
+//! Input: [`BaseMachine::handle_frame`], [`BaseMachine::handle_alive`],
+//! [`BaseMachine::handle_timeout`]; output: [`BaseMachine::poll_transmit`],
+//! [`BaseMachine::poll_signal`], [`BaseMachine::poll_timeout`], and once
+//! [`BaseMachine::is_done`], [`BaseMachine::take_result`] and [`BaseMachine::report`].
+
+mod free;
+mod lockstep;
+mod members;
+mod report;
+
+use std::collections::{BTreeMap, VecDeque};
+use std::time::Duration;
+
+use frta_sim::station::{Station, TickStart};
+use frta_sim::{Scenario, World};
+use frta_token::wire::{Envelope, Key, MissionId, Sender, decode, encode};
+use frta_token::{RobotId, TaskId};
+
+use self::members::Members;
+pub use self::members::Membership;
+use super::channel::ControlChannel;
+use super::reliable::Outstanding;
+use super::timers::Timers;
+use super::{Broken, EPOCH_EVERY_MS, Transmit};
+use crate::NetError;
+use crate::keys::Keys;
+use crate::msg::{Act, Message, NodeStats, VisitReport, WireMotion};
+use crate::plan::{Clock, Fault, Plan, Target};
+use crate::report::{Reissue, TeamReport};
+
+/// How long the base station waits for every robot to announce itself, ms.
+pub const START_TIMEOUT_MS: u64 = 60_000;
+
+/// How long a lockstep phase may take, ms (added to twice the lease).
+pub const PHASE_TIMEOUT_MS: u64 = 15_000;
+
+/// How long the base station lets the team's subscriptions settle once every robot has
+/// announced itself, ms (each declares them before its liveliness token; a moment more lets
+/// them reach every peer of the mesh).
+pub const SETTLE_MS: u64 = 300;
+
+/// How many times the end of the mission is announced, and how far apart, ms.
+const END_REPEATS: u8 = 3;
+const END_EVERY_MS: u64 = 30;
+
+/// A process signal the base station asks for: a fault injected, or a paused robot let go.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Signal {
+    /// Kill the robot's process (a planned failure).
+    Kill(RobotId),
+    /// Stop it (a pause).
+    Stop(RobotId),
+    /// Let a stopped one go on; best effort (it may have exited).
+    Continue(RobotId),
+}
+
+/// Where the mission stands.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Phase {
+    /// Waiting for every robot to announce itself, until the deadline.
+    Gathering,
+    /// Every robot is there; their subscriptions settle.
+    Settling,
+    /// Lockstep: tick `tick` has begun; the processes of the robots it failed are killed,
+    /// and their loss awaited.
+    Losses {
+        /// The tick.
+        tick: u32,
+        /// The tick's start (failures, the token's action).
+        start: TickStart,
+        /// The completions of the tick before.
+        completed: Vec<TaskId>,
+        /// The wander headings drawn at the end of the tick before.
+        headings: Vec<(RobotId, f64)>,
+    },
+    /// Lockstep: the token's visit of tick `tick` awaited.
+    Visit {
+        /// The tick.
+        tick: u32,
+        /// What the token does.
+        action: Act,
+    },
+    /// Lockstep: every alive robot's motion of tick `tick` awaited.
+    Motion {
+        /// The tick.
+        tick: u32,
+        /// The robots that step.
+        alive: Vec<RobotId>,
+    },
+    /// Free-running: tick `tick` runs until `until`.
+    Running {
+        /// The tick.
+        tick: u32,
+        /// When it ends.
+        until: Duration,
+    },
+    /// The end announced, `left` more times to go.
+    Ending {
+        /// Announcements left.
+        left: u8,
+    },
+    /// Over.
+    Done,
+}
+
+/// The base station's timers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Timer {
+    /// The phase's deadline: a bound on a wait, the end of a free-running tick, the next
+    /// announcement of the end.
+    Phase,
+    /// The epoch's next announcement.
+    Heartbeat,
+    /// The re-issued token's resend.
+    Resend,
+    /// A free-running `holder` kill with no acknowledgement to strike.
+    HolderKill,
+    /// A paused robot's SIGCONT.
+    Resume(RobotId),
+}
+
+/// The base station's protocol state.
+pub struct BaseMachine<'a> {
+    plan: &'a Plan,
+    scenario: &'a Scenario,
+    keys: Keys,
+    key: Option<Key>,
+    mission: MissionId,
+    station: Station<'a>,
+    sim: Option<World<'a>>,
+    members: Members,
+    epoch: u32,
+    seq: u64,
+    /// `(epoch, seq)` of the base station's copy of the token.
+    copy_version: (u32, u64),
+    stats: BTreeMap<RobotId, NodeStats>,
+    hops: Vec<f64>,
+    /// The base station's own transmissions and refusals.
+    own_stats: NodeStats,
+    reissues: Vec<Reissue>,
+    recoveries: Vec<f64>,
+    fault_at: Option<Duration>,
+    /// Free-running: a `holder` kill whose tick has come, to strike the next robot that
+    /// acknowledges a token (it holds it then: the base station's own view of the holder lags
+    /// the hand-overs), or, when none does by its timer (the token at rest), the holder the
+    /// base station then sees.
+    holder_kill_armed: bool,
+    counts: BTreeMap<TaskId, u32>,
+    visited: Option<(RobotId, VisitReport)>,
+    moved: BTreeMap<RobotId, WireMotion>,
+    reports: Vec<(RobotId, Message)>,
+    /// The re-issued token, until its receiver acknowledges it or holds something newer.
+    reissue: Option<Outstanding<Duration>>,
+    token_frame_bytes: usize,
+    channel: ControlChannel,
+    /// Whom the token was re-issued to when the current epoch began.
+    reissued_to: Option<RobotId>,
+    phase: Phase,
+    phase_timeout: Duration,
+    /// When the mission started (`None` while the team gathers).
+    started: Option<Duration>,
+    timers: Timers<Timer>,
+    now: Duration,
+    outbox: VecDeque<Transmit>,
+    signals: VecDeque<Signal>,
+    /// A failure that ends the mission early (reported when it is over).
+    failure: Option<NetError>,
+    result: Option<Result<(), NetError>>,
+    broken: Broken,
+}
+
+impl std::fmt::Debug for BaseMachine<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("BaseMachine")
+            .field("epoch", &self.epoch)
+            .field("phase", &self.phase)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> BaseMachine<'a> {
+    /// The base station of `plan` over its checked `scenario` and `allocator`, with the
+    /// mission's `key`, started at `now`: it waits for the team.
+    ///
+    /// # Errors
+    /// [`NetError::InvalidParameter`] for `compare_sim` with a free-running clock;
+    /// [`NetError::Sim`] from the model.
+    pub fn new(
+        plan: &'a Plan,
+        scenario: &'a Scenario,
+        allocator: &'a dyn frta_alloc::Allocator,
+        key: Option<Key>,
+        now: Duration,
+    ) -> Result<Self, NetError> {
+        let seed = plan.run_seed();
+        let station = Station::new(scenario, allocator, &plan.config, seed, plan.run)?;
+        let sim = match (plan.compare_sim, plan.clock) {
+            (true, Clock::Lockstep) => Some(World::new(
+                scenario,
+                allocator,
+                &plan.config,
+                seed,
+                plan.run,
+            )?),
+            (true, Clock::FreeRunning { .. }) => {
+                return Err(NetError::InvalidParameter {
+                    name: "compare_sim",
+                    reason: "only a lockstep run is the simulator's computation".into(),
+                });
+            }
+            _ => None,
+        };
+        let mut timers = Timers::default();
+        timers.set(Timer::Phase, now + Duration::from_millis(START_TIMEOUT_MS));
+        let team = scenario.robots.iter().map(|r| RobotId(r.id));
+        Ok(BaseMachine {
+            plan,
+            scenario,
+            keys: Keys::new(plan.mission),
+            channel: ControlChannel::new(plan.mission, key.clone()),
+            key,
+            mission: plan.mission,
+            station,
+            sim,
+            members: Members::new(team),
+            epoch: 0,
+            seq: 0,
+            copy_version: (0, 0),
+            stats: BTreeMap::new(),
+            hops: Vec::new(),
+            own_stats: NodeStats::default(),
+            reissues: Vec::new(),
+            recoveries: Vec::new(),
+            fault_at: None,
+            holder_kill_armed: false,
+            counts: BTreeMap::new(),
+            visited: None,
+            moved: BTreeMap::new(),
+            reports: Vec::new(),
+            reissue: None,
+            token_frame_bytes: 0,
+            reissued_to: None,
+            phase: Phase::Gathering,
+            phase_timeout: Duration::from_millis(PHASE_TIMEOUT_MS + 2 * plan.lease_ms),
+            started: None,
+            timers,
+            now,
+            outbox: VecDeque::new(),
+            signals: VecDeque::new(),
+            failure: None,
+            result: None,
+            broken: Broken::default(),
+        })
+    }
+
+    /// The keys the base station subscribes to (it also watches the robots' liveliness,
+    /// [`Keys::alive`]).
+    #[must_use]
+    pub fn subscriptions(&self) -> [String; 4] {
+        ["tick-done", "report", "ack", "token"].map(|w| self.keys.all(w))
+    }
+
+    /// Switches on deliberately broken behaviour (for the simulation test's teeth).
+    #[doc(hidden)]
+    pub fn break_on_purpose(&mut self, broken: Broken) {
+        self.broken = broken;
+    }
+
+    /// The next frame to publish.
+    pub fn poll_transmit(&mut self) -> Option<Transmit> {
+        self.outbox.pop_front()
+    }
+
+    /// The next process signal to send.
+    pub fn poll_signal(&mut self) -> Option<Signal> {
+        self.signals.pop_front()
+    }
+
+    /// When [`handle_timeout`](Self::handle_timeout) is next due (`None` once done).
+    #[must_use]
+    pub fn poll_timeout(&self) -> Option<Duration> {
+        self.timers.next()
+    }
+
+    /// Whether the mission is over ([`take_result`](Self::take_result) then says how).
+    #[must_use]
+    pub fn is_done(&self) -> bool {
+        self.phase == Phase::Done
+    }
+
+    /// How the mission ended, once it is over: `Ok`, or the failure that ended it
+    /// ([`NetError::Timeout`], [`NetError::Differs`], ...). Taken once.
+    pub fn take_result(&mut self) -> Option<Result<(), NetError>> {
+        self.result.take()
+    }
+
+    /// Whether the mission started (the team gathered): only then is there a report.
+    #[must_use]
+    pub fn mission_started(&self) -> bool {
+        self.started.is_some()
+    }
+
+    /// Where the mission stands.
+    #[must_use]
+    pub fn phase(&self) -> &Phase {
+        &self.phase
+    }
+
+    /// The current epoch.
+    #[must_use]
+    pub fn epoch(&self) -> u32 {
+        self.epoch
+    }
+
+    /// Each robot's membership.
+    #[must_use]
+    pub fn membership(&self, robot: RobotId) -> Option<Membership> {
+        self.members.get(robot)
+    }
+
+    /// The completions counted, by task.
+    #[must_use]
+    pub fn counts(&self) -> &BTreeMap<TaskId, u32> {
+        &self.counts
+    }
+
+    /// The base station's model of the mission (its copy of the token, the robots, the
+    /// tasks).
+    #[must_use]
+    pub fn station(&self) -> &Station<'a> {
+        &self.station
+    }
+
+    /// The time is `now`: the phase's deadline, the heartbeat, resumes, the holder kill, a
+    /// resend.
+    ///
+    /// # Errors
+    /// [`NetError`] only for what the machine cannot go on from (a frame that cannot be
+    /// written, the model refusing its own state); a timeout of the mission ends it with
+    /// its report instead ([`take_result`](Self::take_result)).
+    pub fn handle_timeout(&mut self, now: Duration) -> Result<(), NetError> {
+        self.now = self.now.max(now);
+        for timer in self.timers.due(self.now) {
+            self.timers.clear(timer);
+            match timer {
+                Timer::Phase => self.phase_timer()?,
+                Timer::Heartbeat => self.announce_epoch()?,
+                Timer::Resend => self.resend_reissue(),
+                Timer::HolderKill => self.holder_kill_fallback(),
+                Timer::Resume(r) => {
+                    if self.members.resumed(r) {
+                        self.signals.push_back(Signal::Continue(r));
+                    }
+                }
+            }
+        }
+        self.progress()
+    }
+
+    /// Robot `robot`'s liveliness appeared (`present`) or was lost, at `now`.
+    ///
+    /// # Errors
+    /// As [`handle_timeout`](Self::handle_timeout).
+    pub fn handle_alive(
+        &mut self,
+        now: Duration,
+        robot: RobotId,
+        present: bool,
+    ) -> Result<(), NetError> {
+        self.now = self.now.max(now);
+        if present {
+            self.members.appeared(robot);
+        } else {
+            self.members.lost(robot, self.now);
+        }
+        self.progress()
+    }
+
+    /// A frame arrived on `key` at `now`.
+    ///
+    /// # Errors
+    /// As [`handle_timeout`](Self::handle_timeout); a refused frame is counted, never an
+    /// error.
+    pub fn handle_frame(&mut self, now: Duration, key: &str, frame: &[u8]) -> Result<(), NetError> {
+        self.now = self.now.max(now);
+        if let Some(r) = self.keys.robot_of("token", key) {
+            self.observe_token(r, frame)?;
+            return self.progress();
+        }
+        let Some((what, r)) = ["tick-done", "report", "ack"]
+            .iter()
+            .find_map(|w| self.keys.robot_of(w, key).map(|r| (*w, r)))
+        else {
+            return Ok(());
+        };
+        let control = match self.channel.open(key, frame) {
+            Ok(c) => c,
+            Err(refused) => {
+                self.refused(refused.reason());
+                return Ok(());
+            }
+        };
+        let reports_completion = matches!(control.message, Message::Report { .. });
+        if self.members.get(r) == Some(Membership::Failed)
+            && !(self.broken.count_failed_completion && reports_completion)
+        {
+            // A robot declared failed speaks again (it was paused): not applied.
+            self.refused("failed");
+            return Ok(());
+        }
+        self.on_control(what, r, control.message)?;
+        self.progress()
+    }
+
+    /// The phase moves on as far as what has arrived allows.
+    fn progress(&mut self) -> Result<(), NetError> {
+        let outcome = match self.phase {
+            Phase::Gathering if self.members.all_present() => {
+                self.phase = Phase::Settling;
+                self.timers
+                    .set(Timer::Phase, self.now + Duration::from_millis(SETTLE_MS));
+                Ok(())
+            }
+            Phase::Losses { .. } | Phase::Visit { .. } | Phase::Motion { .. } => {
+                self.lockstep_progress()
+            }
+            _ => Ok(()),
+        };
+        self.end_on_failure(outcome)
+    }
+
+    /// A failure ends the mission, with its report: a phase that timed out, a difference
+    /// from the simulator, the model refusing what a robot reported.
+    fn end_on_failure(&mut self, outcome: Result<(), NetError>) -> Result<(), NetError> {
+        match outcome {
+            Err(e) if !matches!(self.phase, Phase::Ending { .. } | Phase::Done) => {
+                self.failure = Some(e);
+                self.begin_ending()
+            }
+            other => other,
+        }
+    }
+
+    fn phase_timer(&mut self) -> Result<(), NetError> {
+        let outcome = match self.phase.clone() {
+            Phase::Gathering => {
+                let missing: Vec<String> = self.members.absent().map(|r| r.to_string()).collect();
+                self.result = Some(Err(NetError::Timeout {
+                    what: format!("robots {} to announce themselves", missing.join(", ")),
+                    ms: START_TIMEOUT_MS,
+                }));
+                self.phase = Phase::Done;
+                self.timers.clear_all();
+                return Ok(());
+            }
+            Phase::Settling => self.start_mission(),
+            Phase::Losses { tick, .. } | Phase::Visit { tick, .. } | Phase::Motion { tick, .. } => {
+                Err(NetError::Timeout {
+                    what: format!("{} of tick {tick}", self.phase_name()),
+                    ms: self.phase_timeout.as_millis() as u64,
+                })
+            }
+            Phase::Running { until, .. } => self.end_free_tick(until),
+            Phase::Ending { left } => self.announce_end(left),
+            Phase::Done => Ok(()),
+        };
+        self.end_on_failure(outcome)
+    }
+
+    fn phase_name(&self) -> &'static str {
+        match self.phase {
+            Phase::Losses { .. } => "the losses",
+            Phase::Visit { .. } => "the visit",
+            _ => "the motion",
+        }
+    }
+
+    /// The team has gathered and settled: the heartbeat starts, the first tick begins.
+    fn start_mission(&mut self) -> Result<(), NetError> {
+        self.started = Some(self.now);
+        self.announce_epoch()?;
+        match self.plan.clock {
+            Clock::Lockstep => self.start_lockstep_tick(Vec::new(), self.initial_headings()),
+            Clock::FreeRunning { .. } => self.start_free_tick(self.now),
+        }
+    }
+
+    fn initial_headings(&self) -> Vec<(RobotId, f64)> {
+        self.members
+            .team()
+            .iter()
+            .copied()
+            .zip(self.station.initial_headings())
+            .collect()
+    }
+
+    fn on_control(&mut self, what: &str, r: RobotId, m: Message) -> Result<(), NetError> {
+        match (what, m) {
+            ("ack", Message::Ack { robot, seq }) if robot == r => self.on_ack(robot, seq),
+            ("tick-done", Message::Visited { robot, visit, .. }) if robot == r => {
+                self.visited = Some((robot, visit));
+            }
+            (
+                "tick-done",
+                Message::Moved {
+                    robot,
+                    motion,
+                    stats,
+                    ..
+                },
+            ) if robot == r => {
+                self.take_stats(robot, stats);
+                self.moved.insert(robot, motion);
+            }
+            ("report", m @ Message::Report { robot, .. }) if robot == r => {
+                self.reports.push((robot, m));
+            }
+            _ => self.refused("message"),
+        }
+        Ok(())
+    }
+
+    fn on_ack(&mut self, robot: RobotId, seq: u64) {
+        if self
+            .reissue
+            .as_ref()
+            .is_some_and(|p| p.acknowledged_by(robot, seq))
+        {
+            self.stop_resending();
+        }
+        if let Some(t) = self.fault_at.take() {
+            self.recoveries
+                .push(self.now.saturating_sub(t).as_secs_f64() * 1e3);
+        }
+        if self.holder_kill_armed && self.members.get(robot) != Some(Membership::Failed) {
+            // This robot has just taken the token: it is the holder now.
+            self.holder_kill_armed = false;
+            self.timers.clear(Timer::HolderKill);
+            self.kill(robot);
+        }
+    }
+
+    /// A token envelope seen on its way: its sequence number noted; in free-running mode a
+    /// newer one becomes the base station's copy (so a token lost with its receiver can be
+    /// re-issued).
+    fn observe_token(&mut self, to: RobotId, frame: &[u8]) -> Result<(), NetError> {
+        let Ok(env) = decode(frame, self.key.as_ref()) else {
+            return Ok(());
+        };
+        if env.mission != self.mission || env.epoch < self.epoch || env.token.holder() != Some(to) {
+            return Ok(());
+        }
+        if self.token_frame_bytes == 0 {
+            self.token_frame_bytes = frame.len();
+        }
+        self.seq = self.seq.max(env.seq);
+        if self
+            .reissue
+            .as_ref()
+            .is_some_and(|r| r.superseded_by(env.seq))
+        {
+            // The re-issued token went on from its receiver: no more resends.
+            self.stop_resending();
+        }
+        let newer = (env.epoch, env.seq) > self.copy_version;
+        if newer
+            && self.members.get(to) != Some(Membership::Failed)
+            && matches!(self.plan.clock, Clock::FreeRunning { .. })
+            && self.station.observe_token(env.token, env.draws).is_ok()
+        {
+            self.copy_version = (env.epoch, env.seq);
+        }
+        Ok(())
+    }
+
+    fn stop_resending(&mut self) {
+        self.reissue = None;
+        self.timers.clear(Timer::Resend);
+    }
+
+    fn resend_reissue(&mut self) {
+        let Some(r) = self.reissue.as_mut() else {
+            return;
+        };
+        self.own_stats.transmissions += 1;
+        self.own_stats.retransmissions += 1;
+        self.outbox.push_back(Transmit {
+            key: self.keys.token(r.to()),
+            frame: r.frame().to_vec(),
+        });
+        r.resent(self.now);
+        self.timers
+            .set(Timer::Resend, self.now + self.ack_timeout());
+    }
+
+    fn ack_timeout(&self) -> Duration {
+        Duration::from_millis(self.plan.ack_timeout_ms)
+    }
+
+    fn take_stats(&mut self, robot: RobotId, mut stats: NodeStats) {
+        self.hops.append(&mut stats.hops_ms);
+        self.stats.insert(robot, stats);
+    }
+
+    fn refused(&mut self, reason: &str) {
+        *self.own_stats.refused.entry(reason.to_owned()).or_default() += 1;
+    }
+
+    fn send_control(&mut self, key: String, message: Message) -> Result<(), NetError> {
+        let frame = self.channel.seal(self.epoch, message)?;
+        self.outbox.push_back(Transmit { key, frame });
+        Ok(())
+    }
+
+    fn announce_epoch(&mut self) -> Result<(), NetError> {
+        let failed = self.members.failed().collect();
+        let world = self.station.world();
+        let completed = world
+            .task_status()
+            .iter()
+            .zip(world.tasks())
+            .filter_map(|(s, t)| match *s {
+                frta_sim::TaskStatus::Completed { robot, .. } if !world.robots()[robot].alive => {
+                    Some(TaskId(t.id))
+                }
+                _ => None,
+            })
+            .collect();
+        self.timers.set(
+            Timer::Heartbeat,
+            self.now + Duration::from_millis(EPOCH_EVERY_MS),
+        );
+        let reissued_to = self.reissued_to;
+        self.send_control(
+            self.keys.epoch(),
+            Message::Epoch {
+                failed,
+                completed,
+                reissued_to,
+            },
+        )
+    }
+
+    /// Sends the base station's token to its holder (an issue or a re-issue).
+    fn send_token(&mut self) -> Result<(), NetError> {
+        let token = self.station.world().token().clone();
+        let Some(to) = token.holder() else {
+            return Ok(());
+        };
+        self.seq += 1;
+        let env = Envelope {
+            mission: self.mission,
+            epoch: self.epoch,
+            seq: self.seq,
+            sender: Sender::BaseStation,
+            token,
+            draws: self.station.draws(),
+        };
+        let frame = encode(&env, self.key.as_ref())?;
+        self.copy_version = (self.epoch, self.seq);
+        self.own_stats.transmissions += 1;
+        self.outbox.push_back(Transmit {
+            key: self.keys.token(to),
+            frame: frame.clone(),
+        });
+        self.reissue = Some(Outstanding::new(to, self.seq, frame, self.now));
+        self.timers
+            .set(Timer::Resend, self.now + self.ack_timeout());
+        Ok(())
+    }
+
+    /// What a tick's start did, carried out on the network: the epoch raised and
+    /// announced for the robots Algorithm 2 failed; the token sent when it was issued or
+    /// re-issued. Returns the failed robots.
+    fn after_failures(&mut self, t: u32, start: &TickStart) -> Result<Vec<RobotId>, NetError> {
+        let failed: Vec<RobotId> = start.failures.iter().map(|f| f.robot).collect();
+        let reissued = start.failures.iter().any(|f| f.reissued_to.is_some());
+        for &r in &failed {
+            // The failure model's draws and the plan's kills become real signals.
+            self.kill(r);
+        }
+        if !failed.is_empty() {
+            self.reissued_to = self.station.world().token().holder().filter(|_| reissued);
+            for &r in &failed {
+                self.members.declare_failed(r);
+            }
+            self.epoch += 1;
+            self.announce_epoch()?;
+        }
+        if reissued {
+            self.reissues.push(Reissue {
+                tick: t,
+                epoch: self.epoch,
+            });
+        }
+        if start.issued || reissued {
+            self.send_token()?;
+        }
+        Ok(failed)
+    }
+
+    /// The robot a fault's target names now.
+    fn resolve(&self, target: Target) -> Option<RobotId> {
+        match target {
+            Target::Robot(r) => Some(r),
+            Target::Holder => self.station.world().token().holder(),
+        }
+    }
+
+    /// The plan's faults of tick `t`: kills become failures at this tick's start (the
+    /// simulator's scheduled failures, when it runs alongside); pauses are signalled now.
+    /// Free-running, a kill of the `holder` strikes the first robot that acknowledges a token
+    /// at or after the tick.
+    fn inject(&mut self, t: u32) -> Result<(), NetError> {
+        let faults: Vec<Fault> = self
+            .plan
+            .faults
+            .iter()
+            .copied()
+            .filter(|f| f.tick() == t)
+            .collect();
+        for f in faults {
+            match (f, self.plan.clock) {
+                (
+                    Fault::Kill {
+                        target: Target::Holder,
+                        ..
+                    },
+                    Clock::FreeRunning { tick_ms },
+                ) => {
+                    let wait = Duration::from_millis(self.plan.ack_timeout_ms + 2 * tick_ms);
+                    self.holder_kill_armed = true;
+                    self.timers.set(Timer::HolderKill, self.now + wait);
+                }
+                (Fault::Kill { target, .. }, clock) => {
+                    let Some(r) = self.resolve(target).filter(|&r| !self.is_failed(r)) else {
+                        continue;
+                    };
+                    match clock {
+                        Clock::Lockstep => {
+                            self.station.fail_next_tick(r)?;
+                            if let Some(sim) = self.sim.as_mut() {
+                                sim.fail_next_tick(r)?;
+                            }
+                        }
+                        Clock::FreeRunning { .. } => self.kill(r),
+                    }
+                }
+                (Fault::Pause { target, ms, .. }, _) => {
+                    let Some(r) = self.resolve(target).filter(|&r| !self.is_failed(r)) else {
+                        continue;
+                    };
+                    self.signals.push_back(Signal::Stop(r));
+                    self.members.signalled(r, self.now);
+                    self.members.paused(r);
+                    self.fault_at.get_or_insert(self.now);
+                    self.timers
+                        .set(Timer::Resume(r), self.now + Duration::from_millis(ms));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn is_failed(&self, r: RobotId) -> bool {
+        self.members.get(r) == Some(Membership::Failed)
+    }
+
+    fn holder_kill_fallback(&mut self) {
+        if !std::mem::take(&mut self.holder_kill_armed) {
+            return;
+        }
+        if let Some(r) = self.resolve(Target::Holder).filter(|&r| !self.is_failed(r)) {
+            self.kill(r);
+        }
+    }
+
+    fn kill(&mut self, r: RobotId) {
+        if self.members.get(r) != Some(Membership::Lost) && !self.members.was_signalled(r) {
+            self.signals.push_back(Signal::Kill(r));
+            self.members.signalled(r, self.now);
+            self.fault_at.get_or_insert(self.now);
+        }
+    }
+
+    /// The mission is over: the end announced (a few times), paused robots let go.
+    fn begin_ending(&mut self) -> Result<(), NetError> {
+        self.timers.clear_all();
+        self.announce_end(END_REPEATS)
+    }
+
+    fn announce_end(&mut self, left: u8) -> Result<(), NetError> {
+        if left == 0 {
+            return self.finish();
+        }
+        // Best effort: a frame that cannot be written is not worth more than the end.
+        let _ = self.send_control(self.keys.tick(), Message::End);
+        self.phase = Phase::Ending { left: left - 1 };
+        self.timers
+            .set(Timer::Phase, self.now + Duration::from_millis(END_EVERY_MS));
+        Ok(())
+    }
+
+    fn finish(&mut self) -> Result<(), NetError> {
+        // A robot still stopped is let go, so that it can read the end and exit.
+        for r in self.members.still_paused() {
+            self.members.resumed(r);
+            self.signals.push_back(Signal::Continue(r));
+        }
+        self.timers.clear_all();
+        self.phase = Phase::Done;
+        let result = match self.failure.take() {
+            Some(e) => Err(e),
+            None => match &self.sim {
+                Some(sim) => {
+                    match report::first_difference(&self.station.report(), &sim.report()) {
+                        Some(d) => Err(NetError::Differs(d)),
+                        None => Ok(()),
+                    }
+                }
+                None => Ok(()),
+            },
+        };
+        self.result = Some(result);
+        Ok(())
+    }
+
+    /// The team's report: the run as the base station counted it and the network's figures.
+    #[must_use]
+    pub fn report(&self) -> TeamReport {
+        report::build(self)
+    }
+}

@@ -1,0 +1,835 @@
+//! The robot's protocol as a state machine: the token received, acknowledged, visited and
+//! handed over; the base station's clock (lockstep) or the robot's own (free-running); the
+//! base station's epochs; fencing when the base station falls silent.
+//!
+//! Input: [`RobotMachine::handle_frame`] (a frame on a subscribed key) and
+//! [`RobotMachine::handle_timeout`] (the time now); output: [`RobotMachine::poll_transmit`]
+//! (frames to publish), [`RobotMachine::poll_timeout`] (when to call again) and
+//! [`RobotMachine::end`]. The driver ([`crate::robot`]) only moves bytes between these and
+//! its zenoh link.
+
+use std::collections::{BTreeSet, VecDeque};
+use std::sync::Arc;
+use std::time::Duration;
+
+use frta_alloc::TaskView;
+use frta_sim::rng::{Stream, stream};
+use frta_token::wire::{Acceptor, Envelope, Key, MissionId, Refusal, Sender, decode, encode};
+use frta_token::{RobotId, TaskId};
+use rand_chacha::ChaCha8Rng;
+
+use super::channel::ControlChannel;
+use super::reliable::Outstanding;
+use super::timers::Timers;
+use super::{Broken, EPOCH_EVERY_MS, Transmit};
+use crate::NetError;
+use crate::body::Body;
+use crate::brain::{Brain, Held};
+use crate::keys::Keys;
+use crate::msg::{Act, Message, Motion, NodeStats, VisitReport, WireMotion};
+use crate::plan::{CheckedPlan, Clock};
+
+/// How long a robot waits for the base station's first word before it gives up, ms (added
+/// to the lease); once heard, a silence of the lease and two heartbeats fences it.
+pub const BASE_SILENCE_MS: u64 = 30_000;
+
+/// The purpose of the stream that drops transmissions on purpose (`--drop`), mixed with
+/// the robot's id: a stream of its own, so dropping shifts no other draw.
+const DROP_STREAM: u64 = 0xD00D;
+
+/// The purpose of a free-running robot's own wander stream, mixed with its id.
+const OWN_WANDER_STREAM: u64 = 0x000A_11DE;
+
+/// How a robot ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RobotEnd {
+    /// The base station ended the mission.
+    MissionEnded,
+    /// The base station declared it failed (it had been paused past its lease, say).
+    DeclaredFailed,
+    /// It heard nothing from the base station for longer than the lease and the epoch's
+    /// repetition: it must have been declared failed, so it stops (it fences itself).
+    CutOff,
+}
+
+/// What the robot holds of the token.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Possession {
+    /// Nothing.
+    Empty,
+    /// The token, its visit done or about to be.
+    Holding(Held),
+    /// A hand-over sent and not yet acknowledged.
+    Passing {
+        /// The token as it was before the hand-over, taken back if the receiver is lost
+        /// with the token never seen by the base station.
+        before: Held,
+        /// The envelope, until its receiver acknowledges it.
+        out: Outstanding<Duration>,
+    },
+}
+
+/// The robot's contact with the base station.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Contact {
+    /// Not heard yet, since the machine started.
+    Awaiting,
+    /// Last heard at this time.
+    Heard(Duration),
+    /// The machine has ended.
+    Ended(RobotEnd),
+}
+
+/// The robot's timers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Timer {
+    /// The hand-over's resend.
+    Resend,
+    /// Free-running: the robot's next tick.
+    Tick,
+    /// The base station's silence: its first word (before it) or the fence (after it).
+    Silence,
+}
+
+/// A robot's protocol state.
+pub struct RobotMachine<B: Body> {
+    id: RobotId,
+    brain: Brain<B>,
+    keys: Keys,
+    key: Option<Key>,
+    mission: MissionId,
+    acceptor: Acceptor,
+    clock: Clock,
+    ack_timeout: Duration,
+    drop: f64,
+    drop_rng: ChaCha8Rng,
+    wander_rng: ChaCha8Rng,
+    epoch: u32,
+    /// The mission's robots, in the token's order: a token of other robots is refused.
+    team: Vec<RobotId>,
+    /// The mission's tasks, in the token's order.
+    mission_tasks: Vec<TaskId>,
+    failed: BTreeSet<RobotId>,
+    /// The tasks the failed robots completed (from the base station's epoch).
+    failed_completed: Vec<TaskId>,
+    possession: Possession,
+    /// `(epoch, seq)` of the last envelope accepted, to acknowledge its resends.
+    last_accepted: Option<(u32, u64)>,
+    tick: u32,
+    stats: NodeStats,
+    channel: ControlChannel,
+    /// Free-running: completions since the last report, and a visit not yet reported.
+    completed: Vec<TaskId>,
+    visit: Option<VisitReport>,
+    last_motion: WireMotion,
+    contact: Contact,
+    /// How long the robot waits for the base station's first word; the silence after
+    /// which it fences itself.
+    first_word: Duration,
+    fence: Duration,
+    timers: Timers<Timer>,
+    now: Duration,
+    outbox: VecDeque<Transmit>,
+    broken: Broken,
+}
+
+impl<B: Body> std::fmt::Debug for RobotMachine<B> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RobotMachine")
+            .field("id", &self.id)
+            .field("epoch", &self.epoch)
+            .field("tick", &self.tick)
+            .field("contact", &self.contact)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<B: Body> RobotMachine<B> {
+    /// Robot `id` of the checked plan, driving `body` over the mission's `tasks` (by
+    /// scenario index), started at `now`. Free-running, the first wander heading comes from
+    /// the robot's own stream (lockstep: from the base station with tick 1).
+    ///
+    /// # Errors
+    /// [`NetError::InvalidParameter`] for a robot not in the scenario; [`NetError::Sim`]
+    /// for a world the task index refuses.
+    pub fn new(
+        checked: CheckedPlan<'_>,
+        id: RobotId,
+        body: B,
+        tasks: Arc<[TaskView]>,
+        now: Duration,
+    ) -> Result<Self, NetError> {
+        let key = checked.key().cloned();
+        let (plan, scenario, allocator) = checked.into_parts();
+        if !scenario.robots.iter().any(|r| r.id == id.0) {
+            return Err(NetError::InvalidParameter {
+                name: "robot",
+                reason: format!("{id} is not in the scenario"),
+            });
+        }
+        let run_seed = plan.run_seed();
+        let brain = Brain::new(
+            id,
+            body,
+            allocator,
+            &plan.config,
+            scenario.world,
+            tasks.clone(),
+            run_seed,
+        )?;
+        let mix = |purpose: u64| {
+            frta_rng::splitmix64(run_seed ^ frta_rng::splitmix64(purpose ^ u64::from(id.0) << 20))
+        };
+        let mut timers = Timers::default();
+        let first_word = Duration::from_millis(BASE_SILENCE_MS + plan.lease_ms);
+        timers.set(Timer::Silence, now + first_word);
+        let mut machine = RobotMachine {
+            id,
+            brain,
+            keys: Keys::new(plan.mission),
+            acceptor: Acceptor::new(plan.mission, key.clone()),
+            channel: ControlChannel::new(plan.mission, key.clone()),
+            key,
+            mission: plan.mission,
+            clock: plan.clock,
+            ack_timeout: Duration::from_millis(plan.ack_timeout_ms),
+            drop: plan.drop,
+            drop_rng: stream(mix(DROP_STREAM), Stream::Comm),
+            wander_rng: stream(mix(OWN_WANDER_STREAM), Stream::Wander),
+            epoch: 0,
+            team: scenario.robots.iter().map(|r| RobotId(r.id)).collect(),
+            mission_tasks: tasks.iter().map(|t| t.id).collect(),
+            failed: BTreeSet::new(),
+            failed_completed: Vec::new(),
+            possession: Possession::Empty,
+            last_accepted: None,
+            tick: 0,
+            stats: NodeStats::default(),
+            completed: Vec::new(),
+            visit: None,
+            last_motion: WireMotion {
+                worked: false,
+                motion: Motion {
+                    x: 0.0,
+                    y: 0.0,
+                    resource: 0,
+                    travelled: 0.0,
+                    idle_ticks: 0,
+                    completed: None,
+                    wants_heading: false,
+                },
+            },
+            contact: Contact::Awaiting,
+            first_word,
+            fence: Duration::from_millis(plan.lease_ms + 2 * EPOCH_EVERY_MS),
+            timers,
+            now,
+            outbox: VecDeque::new(),
+            broken: Broken::default(),
+        };
+        if let Clock::FreeRunning { .. } = machine.clock {
+            let h = frta_sim::random_heading(&mut machine.wander_rng);
+            machine.brain.body().set_heading(h);
+        }
+        Ok(machine)
+    }
+
+    /// The keys the robot subscribes to: its token, every acknowledgement, the clock, the
+    /// epoch.
+    #[must_use]
+    pub fn subscriptions(&self) -> [String; 4] {
+        [
+            self.keys.token(self.id),
+            self.keys.all("ack"),
+            self.keys.tick(),
+            self.keys.epoch(),
+        ]
+    }
+
+    /// The robot's id.
+    #[must_use]
+    pub fn id(&self) -> RobotId {
+        self.id
+    }
+
+    /// The body.
+    pub fn body(&mut self) -> &mut B {
+        self.brain.body()
+    }
+
+    /// The epoch the robot is in.
+    #[must_use]
+    pub fn epoch(&self) -> u32 {
+        self.epoch
+    }
+
+    /// What it holds of the token.
+    #[must_use]
+    pub fn possession(&self) -> &Possession {
+        &self.possession
+    }
+
+    /// The robots it knows to have failed.
+    #[must_use]
+    pub fn failed(&self) -> &BTreeSet<RobotId> {
+        &self.failed
+    }
+
+    /// Its contact with the base station.
+    #[must_use]
+    pub fn contact(&self) -> Contact {
+        self.contact
+    }
+
+    /// How it ended, once it has.
+    #[must_use]
+    pub fn end(&self) -> Option<RobotEnd> {
+        match self.contact {
+            Contact::Ended(end) => Some(end),
+            _ => None,
+        }
+    }
+
+    /// Its counts.
+    #[must_use]
+    pub fn stats(&self) -> &NodeStats {
+        &self.stats
+    }
+
+    /// Switches on deliberately broken behaviour (for the simulation test's teeth).
+    #[doc(hidden)]
+    pub fn break_on_purpose(&mut self, broken: Broken) {
+        self.broken = broken;
+    }
+
+    /// The next frame to publish.
+    pub fn poll_transmit(&mut self) -> Option<Transmit> {
+        self.outbox.pop_front()
+    }
+
+    /// When [`handle_timeout`](Self::handle_timeout) is next due (`None` once ended).
+    #[must_use]
+    pub fn poll_timeout(&self) -> Option<Duration> {
+        if self.end().is_some() {
+            return None;
+        }
+        self.timers.next()
+    }
+
+    /// The time is `now`: the fence, the base station's first word, a resend, the robot's
+    /// own tick.
+    ///
+    /// # Errors
+    /// [`NetError::Timeout`] when the base station's first word has not come within
+    /// [`BASE_SILENCE_MS`] past the lease; [`NetError`] from the brain or a frame.
+    pub fn handle_timeout(&mut self, now: Duration) -> Result<(), NetError> {
+        if !self.advance(now)? {
+            return Ok(());
+        }
+        if self.timers.take_due(Timer::Resend, now).is_some() {
+            self.resend()?;
+        }
+        if let Some(due) = self.timers.take_due(Timer::Tick, now) {
+            if let Clock::FreeRunning { tick_ms } = self.clock {
+                // From the deadline, not from now: a late tick is caught up.
+                self.timers
+                    .set(Timer::Tick, due + Duration::from_millis(tick_ms));
+            }
+            self.free_tick()?;
+        }
+        Ok(())
+    }
+
+    /// The time moves to `now`: the robot fences itself (checked before anything is
+    /// handled: a robot back from a pause must not act on what it heard before it) or
+    /// gives up on a base station never heard. Whether the robot goes on.
+    fn advance(&mut self, now: Duration) -> Result<bool, NetError> {
+        self.now = self.now.max(now);
+        match self.contact {
+            Contact::Ended(_) => Ok(false),
+            Contact::Heard(last) if self.now >= last + self.fence => {
+                self.finish(RobotEnd::CutOff);
+                Ok(false)
+            }
+            Contact::Awaiting if self.timers.is_due(Timer::Silence, self.now) => {
+                self.timers.clear_all();
+                Err(NetError::Timeout {
+                    what: "the base station".into(),
+                    ms: self.first_word.as_millis() as u64,
+                })
+            }
+            _ => Ok(true),
+        }
+    }
+
+    fn finish(&mut self, end: RobotEnd) {
+        self.contact = Contact::Ended(end);
+        self.timers.clear_all();
+        self.brain.body().stop();
+    }
+
+    /// A frame arrived on `key` at `now`.
+    ///
+    /// # Errors
+    /// [`NetError`] from the brain or when a frame cannot be written; a refused frame is
+    /// counted, never an error.
+    pub fn handle_frame(&mut self, now: Duration, key: &str, frame: &[u8]) -> Result<(), NetError> {
+        if !self.advance(now)? {
+            return Ok(());
+        }
+        if key == self.keys.token(self.id) {
+            return self.on_token(frame);
+        }
+        let control = match self.channel.open(key, frame) {
+            Ok(c) => c,
+            Err(refused) => {
+                self.refused(refused.reason());
+                return Ok(());
+            }
+        };
+        if let Message::Ack { robot, seq } = control.message {
+            if self.keys.robot_of("ack", key) == Some(robot) {
+                self.on_ack(robot, seq);
+            }
+            return Ok(());
+        }
+        if key != self.keys.tick() && key != self.keys.epoch() {
+            return Ok(());
+        }
+        self.heard_base();
+        self.raise_epoch(control.epoch);
+        if let Some(end) = self.on_base(control.message)? {
+            self.finish(end);
+        }
+        Ok(())
+    }
+
+    /// Only the base station publishes the clock and the epoch: it is heard now.
+    fn heard_base(&mut self) {
+        if self.contact == Contact::Awaiting
+            && let Clock::FreeRunning { tick_ms } = self.clock
+        {
+            // The robot's clock starts with the mission: the base station's first word.
+            self.timers
+                .set(Timer::Tick, self.now + Duration::from_millis(tick_ms));
+        }
+        self.contact = Contact::Heard(self.now);
+        self.timers.set(Timer::Silence, self.now + self.fence);
+    }
+
+    fn on_base(&mut self, message: Message) -> Result<Option<RobotEnd>, NetError> {
+        match message {
+            Message::End => Ok(Some(RobotEnd::MissionEnded)),
+            Message::Epoch {
+                failed,
+                completed,
+                reissued_to,
+            } => {
+                self.failed_completed = completed;
+                self.take_back(&failed, reissued_to)?;
+                self.on_failed(&failed)
+            }
+            Message::Tick {
+                tick,
+                completed,
+                failed,
+                headings,
+                action,
+            } => self.on_tick(tick, &completed, &failed, &headings, action),
+            Message::Move { tick } => self.on_move(tick).map(|()| None),
+            _ => Ok(None),
+        }
+    }
+
+    /// Lockstep: tick `tick` begins: the heading drawn for this robot, the failures and the
+    /// last tick's completions applied to the token it holds, the hand-over if it is told to.
+    fn on_tick(
+        &mut self,
+        tick: u32,
+        completed: &[TaskId],
+        failed: &[RobotId],
+        headings: &[(RobotId, f64)],
+        action: Act,
+    ) -> Result<Option<RobotEnd>, NetError> {
+        self.tick = tick;
+        if let Some(&(_, h)) = headings.iter().find(|(r, _)| *r == self.id) {
+            self.brain.body().set_heading(h);
+        }
+        if let Some(end) = self.on_failed(failed)? {
+            return Ok(Some(end));
+        }
+        if let Possession::Holding(held) = &mut self.possession {
+            self.brain.record(held, completed, failed)?;
+        }
+        if action == Act::HandOver(self.id) {
+            self.hand_over()?;
+        }
+        Ok(None)
+    }
+
+    /// Lockstep: the body steps (a wander heading left to the base station) and reports.
+    fn on_move(&mut self, tick: u32) -> Result<(), NetError> {
+        self.tick = tick;
+        let step = self.brain.body().step(&mut || None);
+        let motion = WireMotion {
+            worked: step.worked,
+            motion: Motion {
+                completed: step.completed,
+                wants_heading: step.wants_heading,
+                ..self.brain.body().motion()
+            },
+        };
+        let stats = self.take_stats();
+        let key = self.keys.tick_done(self.id);
+        self.send_control(
+            key,
+            Message::Moved {
+                robot: self.id,
+                tick,
+                motion,
+                stats,
+            },
+        )
+    }
+
+    /// The failed set grows: stop if this robot is in it; forget a hand-over to a failed
+    /// robot (the base station re-issues that token); apply Algorithm 2 to the token held.
+    fn on_failed(&mut self, failed: &[RobotId]) -> Result<Option<RobotEnd>, NetError> {
+        if failed.contains(&self.id) {
+            return Ok(Some(RobotEnd::DeclaredFailed));
+        }
+        self.failed.extend(failed.iter().copied());
+        let all: Vec<RobotId> = self.failed.iter().copied().collect();
+        match &mut self.possession {
+            Possession::Passing { out, .. } if all.contains(&out.to()) => {
+                self.set_possession(Possession::Empty);
+            }
+            Possession::Holding(held) => {
+                self.brain.record(held, &self.failed_completed, &all)?;
+            }
+            _ => {}
+        }
+        Ok(None)
+    }
+
+    /// A hand-over whose receiver failed: if the base station re-issued the token, it is
+    /// its copy that circulates; if not (it never saw this hand-over: the transmission was
+    /// lost), this robot takes its token back and chooses again.
+    fn take_back(
+        &mut self,
+        failed: &[RobotId],
+        reissued_to: Option<RobotId>,
+    ) -> Result<(), NetError> {
+        let Possession::Passing { out, .. } = &self.possession else {
+            return Ok(());
+        };
+        if !failed.contains(&out.to()) {
+            return Ok(());
+        }
+        let Possession::Passing { before, out } =
+            std::mem::replace(&mut self.possession, Possession::Empty)
+        else {
+            return Ok(());
+        };
+        self.timers.clear(Timer::Resend);
+        if reissued_to.is_none() {
+            let mut held = before;
+            held.epoch = held.epoch.max(self.epoch);
+            held.seq = held.seq.max(out.seq());
+            self.brain
+                .record(&mut held, &self.failed_completed, failed)?;
+            self.possession = Possession::Holding(held);
+        }
+        Ok(())
+    }
+
+    fn raise_epoch(&mut self, epoch: u32) {
+        if epoch > self.epoch {
+            self.epoch = epoch;
+            self.acceptor.raise_epoch(epoch);
+        }
+    }
+
+    fn set_possession(&mut self, possession: Possession) {
+        if !matches!(possession, Possession::Passing { .. }) {
+            self.timers.clear(Timer::Resend);
+        }
+        self.possession = possession;
+    }
+
+    fn on_token(&mut self, frame: &[u8]) -> Result<(), NetError> {
+        let env = match decode(frame, self.key.as_ref()) {
+            Ok(env) => env,
+            Err(e) => {
+                self.refused(Refusal::Frame(e).reason());
+                return Ok(());
+            }
+        };
+        if env.mission == self.mission
+            && self.last_accepted == Some((env.epoch, env.seq))
+            && !self.broken.apply_duplicate_hand_over
+        {
+            // A resend after a lost acknowledgement: acknowledged again, not applied.
+            self.refused("duplicate");
+            return self.ack(env.epoch, env.seq);
+        }
+        // What the frame says is checked before the acceptor moves its epoch: a token for
+        // another robot, of another team or breaking its invariants changes nothing.
+        if env.mission == self.mission && !self.fits_the_team(&env) {
+            return Ok(());
+        }
+        let env = match self.acceptor.accept(frame) {
+            Ok(env) => env,
+            Err(Refusal::StaleEpoch { .. }) if self.broken.accept_older_epoch => env,
+            Err(Refusal::Replay) if self.broken.apply_duplicate_hand_over => env,
+            Err(r) => {
+                self.refused(r.reason());
+                return Ok(());
+            }
+        };
+        self.accept(env)
+    }
+
+    /// Whether a token of this mission is for this robot and of its team; counted if not.
+    fn fits_the_team(&mut self, env: &Envelope) -> bool {
+        if env.token.holder() != Some(self.id) {
+            self.refused("holder");
+            return false;
+        }
+        if env.token.robots() != self.team.as_slice()
+            || env.token.tasks() != self.mission_tasks.as_slice()
+            || env.token.check_invariants().is_err()
+        {
+            self.refused("token");
+            return false;
+        }
+        true
+    }
+
+    /// An accepted envelope: acknowledged, the base station's news applied, visited.
+    fn accept(&mut self, env: Envelope) -> Result<(), NetError> {
+        self.last_accepted = Some((env.epoch, env.seq));
+        self.raise_epoch(env.epoch);
+        self.ack(env.epoch, env.seq)?;
+        let Envelope {
+            epoch,
+            seq,
+            token,
+            draws,
+            ..
+        } = env;
+        let mut held = Held {
+            token,
+            epoch,
+            seq,
+            draws,
+        };
+        let failed: Vec<RobotId> = self.failed.iter().copied().collect();
+        let applied = self
+            .brain
+            .record(&mut held, &self.failed_completed, &failed)
+            .and_then(|()| {
+                if held.token.visit_done() {
+                    Ok(())
+                } else {
+                    self.visit(&mut held)
+                }
+            });
+        match applied {
+            // The newest token is here now: a hand-over still outstanding is superseded.
+            Ok(()) => self.set_possession(Possession::Holding(held)),
+            // A token of the mission's shape that its robot cannot act on: refused, the
+            // node goes on.
+            Err(NetError::Token(_) | NetError::Protocol(_)) => self.refused("token"),
+            Err(e) => return Err(e),
+        }
+        Ok(())
+    }
+
+    fn visit(&mut self, held: &mut Held) -> Result<(), NetError> {
+        let v = self.brain.visit(held)?;
+        let env = Envelope {
+            mission: self.mission,
+            epoch: held.epoch,
+            seq: held.seq,
+            sender: Sender::Robot(self.id),
+            token: held.token.clone(),
+            draws: held.draws,
+        };
+        let report = VisitReport {
+            frame: encode(&env, self.key.as_ref())?,
+            claims: v.claims,
+            evaluations: v.evaluations,
+            runtime_ns: v.runtime_ns,
+        };
+        match self.clock {
+            Clock::Lockstep => {
+                let key = self.keys.tick_done(self.id);
+                self.send_control(
+                    key,
+                    Message::Visited {
+                        robot: self.id,
+                        tick: self.tick,
+                        visit: report,
+                    },
+                )
+            }
+            Clock::FreeRunning { .. } => {
+                self.visit = Some(report);
+                self.report()
+            }
+        }
+    }
+
+    fn ack(&mut self, epoch: u32, seq: u64) -> Result<(), NetError> {
+        let ack = Message::Ack {
+            robot: self.id,
+            seq,
+        };
+        let frame = self.channel.seal(epoch, ack)?;
+        self.outbox.push_back(Transmit {
+            key: self.keys.ack(self.id),
+            frame,
+        });
+        Ok(())
+    }
+
+    fn on_ack(&mut self, robot: RobotId, seq: u64) {
+        let Possession::Passing { out, .. } = &self.possession else {
+            return;
+        };
+        if out.acknowledged_by(robot, seq) {
+            let ms = out.waited(self.now).as_secs_f64() * 1e3;
+            self.stats.hops_ms.push(ms);
+            self.set_possession(Possession::Empty);
+        } else if out.superseded_by(seq) {
+            // A newer envelope was accepted: the token went on (its receiver had this
+            // one); a resend would only be refused as a replay.
+            self.set_possession(Possession::Empty);
+        }
+    }
+
+    /// Algorithm 1's hand-over of the token this robot holds with its visit done.
+    fn hand_over(&mut self) -> Result<(), NetError> {
+        let Possession::Holding(mut held) =
+            std::mem::replace(&mut self.possession, Possession::Empty)
+        else {
+            return Err(NetError::Protocol(format!(
+                "{} was told to hand over a token it does not hold",
+                self.id
+            )));
+        };
+        let before = held.clone();
+        let next = self.brain.hand_over(&mut held)?;
+        let seq = held.seq + 1;
+        let env = Envelope {
+            mission: self.mission,
+            epoch: self.epoch.max(held.epoch),
+            seq,
+            sender: Sender::Robot(self.id),
+            token: held.token,
+            draws: held.draws,
+        };
+        let frame = encode(&env, self.key.as_ref())?;
+        self.transmit(next, &frame);
+        self.timers.set(Timer::Resend, self.now + self.ack_timeout);
+        self.possession = Possession::Passing {
+            before,
+            out: Outstanding::new(next, seq, frame, self.now),
+        };
+        Ok(())
+    }
+
+    fn transmit(&mut self, to: RobotId, frame: &[u8]) {
+        self.stats.transmissions += 1;
+        if self.drop > 0.0 && frta_rng::uniform01(&mut self.drop_rng) < self.drop {
+            self.stats.dropped += 1;
+            return;
+        }
+        self.outbox.push_back(Transmit {
+            key: self.keys.token(to),
+            frame: frame.to_vec(),
+        });
+    }
+
+    fn resend(&mut self) -> Result<(), NetError> {
+        let Possession::Passing { out, .. } = &self.possession else {
+            return Ok(());
+        };
+        let (to, frame) = (out.to(), out.frame().to_vec());
+        self.stats.retransmissions += 1;
+        self.transmit(to, &frame);
+        if let Possession::Passing { out, .. } = &mut self.possession {
+            out.resent(self.now);
+        }
+        self.timers.set(Timer::Resend, self.now + self.ack_timeout);
+        Ok(())
+    }
+
+    /// One tick of the robot's own clock: hand the token on when its visit is done, step
+    /// the body (its own wander draws), report.
+    fn free_tick(&mut self) -> Result<(), NetError> {
+        self.tick += 1;
+        let can_pass = match &self.possession {
+            Possession::Holding(h) => {
+                h.token.visit_done()
+                    && h.token.num_unallocated() > 0
+                    && h.token.unvisited().len() > 0
+            }
+            _ => false,
+        };
+        if can_pass {
+            self.hand_over()?;
+        }
+        let rng = &mut self.wander_rng;
+        let step = self
+            .brain
+            .body()
+            .step(&mut || Some(frta_sim::random_heading(rng)));
+        let motion = WireMotion {
+            worked: step.worked,
+            motion: Motion {
+                completed: step.completed,
+                ..self.brain.body().motion()
+            },
+        };
+        self.completed.extend(step.completed);
+        let changed = motion != self.last_motion;
+        self.last_motion = motion;
+        if changed || self.tick.is_multiple_of(10) {
+            self.report()?;
+        }
+        Ok(())
+    }
+
+    fn report(&mut self) -> Result<(), NetError> {
+        let message = Message::Report {
+            robot: self.id,
+            tick: self.tick,
+            completed: std::mem::take(&mut self.completed),
+            motion: self.last_motion,
+            visit: self.visit.take(),
+            stats: self.take_stats(),
+        };
+        let key = self.keys.report(self.id);
+        self.send_control(key, message)
+    }
+
+    fn take_stats(&mut self) -> NodeStats {
+        let hops = std::mem::take(&mut self.stats.hops_ms);
+        NodeStats {
+            hops_ms: hops,
+            ..self.stats.clone()
+        }
+    }
+
+    fn send_control(&mut self, key: String, message: Message) -> Result<(), NetError> {
+        let frame = self.channel.seal(self.epoch, message)?;
+        self.outbox.push_back(Transmit { key, frame });
+        Ok(())
+    }
+
+    fn refused(&mut self, reason: &str) {
+        *self.stats.refused.entry(reason.to_owned()).or_default() += 1;
+    }
+}
