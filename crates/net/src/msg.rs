@@ -125,6 +125,10 @@ pub enum Message {
         /// Whom the token was re-issued to when this epoch began (`None`: the token was not
         /// lost; a sender whose receiver failed keeps it and chooses again).
         reissued_to: Option<RobotId>,
+        /// The latest epoch that began with a re-issue (0: none): a token of an older epoch
+        /// is superseded, whoever holds it (the base station may have re-issued from a copy
+        /// older than a hand-over it missed), and is dropped, never carried into this epoch.
+        last_reissue: u32,
     },
     /// A receiver: it holds the token's envelope `seq`.
     Ack {
@@ -159,12 +163,16 @@ pub enum Message {
         robot: RobotId,
         /// Its own tick count.
         tick: u32,
-        /// Tasks completed since the last report.
+        /// Every task it has completed, in order (a report lost or reordered loses none;
+        /// the base station counts each once).
         completed: Vec<TaskId>,
         /// Its body now.
         motion: WireMotion,
         /// A visit since the last report.
         visit: Option<VisitReport>,
+        /// Every claim it has made, in order (the base station records those its visit
+        /// reports, lost on the way, did not bring).
+        claims: Vec<Claim>,
         /// Its counts.
         stats: NodeStats,
     },

@@ -39,6 +39,7 @@ fn controls(tick: u32, seq: u64) -> Vec<Control> {
             failed: vec![RobotId(3)],
             completed: vec![TaskId(5)],
             reissued_to: Some(RobotId(1)),
+            last_reissue: 2,
         },
         Message::Ack {
             robot: RobotId(1),

@@ -255,6 +255,11 @@ impl<'a> Station<'a> {
             }
         }
         for c in claims {
+            if self.is_completed(c.task)? {
+                // A visit reported late (a report the network delayed past the completion
+                // of what it claimed): the completion stands.
+                continue;
+            }
             let pick = Pick {
                 task: c.task,
                 capability: c.capability,
@@ -278,6 +283,36 @@ impl<'a> Station<'a> {
         let token = self.world.brought_up_to_date(token)?;
         self.world.replace_token(token, &draws);
         Ok(())
+    }
+
+    /// A claim `robot` reports having made (its visit's report lost on the way), recorded
+    /// when the base station's copy of the token shows it and the model has it open.
+    /// Returns whether it was recorded.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for a robot or task not in the scenario.
+    pub fn record_claim(&mut self, robot: RobotId, claim: &Claim) -> Result<bool, SimError> {
+        let index = self.world.robot_index(robot)?;
+        let k = self.world.task_index(claim.task)?;
+        let open = matches!(self.world.task_status()[k], crate::TaskStatus::Open);
+        if !open || self.world.token().claimant(claim.task)? != Some(robot) {
+            return Ok(false);
+        }
+        let pick = Pick {
+            task: claim.task,
+            capability: claim.capability,
+            cost: claim.cost,
+        };
+        self.world.take_reported(index, &pick, claim.capability)?;
+        Ok(true)
+    }
+
+    fn is_completed(&self, task: TaskId) -> Result<bool, SimError> {
+        let k = self.world.task_index(task)?;
+        Ok(matches!(
+            self.world.task_status()[k],
+            crate::TaskStatus::Completed { .. }
+        ))
     }
 
     /// Robot `robot`'s motion this tick (an active robot: alive with resource left).

@@ -1,6 +1,9 @@
 //! One node's control channel: what it seals (its own count of control messages, the
-//! mission's key) and what it accepts (a well-formed, authentic frame of its mission, above
-//! the last sequence number taken on the same key: anything else is refused, with its reason).
+//! mission's key) and what it accepts (a well-formed, authentic frame of its mission, taken
+//! once: its sequence number above the highest taken on the same key, or within the
+//! [`REPLAY_WINDOW`] below it and not taken before, as IPsec's anti-replay window does, so
+//! that frames the network reorders are still taken; anything else is refused, with its
+//! reason).
 //!
 //! ```
 //! use frta_net::msg::Message;
@@ -26,6 +29,42 @@ use frta_token::wire::{Key, MissionId, Refusal, WireError};
 
 use crate::msg::{Control, Message};
 
+/// How far below the highest sequence number taken on a key a frame may come and still be
+/// taken (once): frames reordered by the network within this many.
+pub const REPLAY_WINDOW: u64 = 64;
+
+/// The sequence numbers taken on one key: the highest, and which of the
+/// [`REPLAY_WINDOW`] below it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct Window {
+    top: u64,
+    /// Bit `i`: `top - 1 - i` taken.
+    below: u64,
+}
+
+impl Window {
+    fn has(&self, seq: u64) -> bool {
+        seq == self.top
+            || (seq < self.top
+                && (self.top - seq > REPLAY_WINDOW || self.below >> (self.top - seq - 1) & 1 == 1))
+    }
+
+    fn take(&mut self, seq: u64) {
+        if seq > self.top {
+            let shift = seq - self.top;
+            self.below = if shift > REPLAY_WINDOW {
+                0
+            } else {
+                // The old top is taken too: it becomes bit `shift - 1`.
+                (self.below << shift.min(63) << (shift / 64)) | 1 << (shift - 1)
+            };
+            self.top = seq;
+        } else if seq < self.top {
+            self.below |= 1 << (self.top - seq - 1);
+        }
+    }
+}
+
 /// Why a control frame was refused.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Refused {
@@ -33,7 +72,7 @@ pub enum Refused {
     Frame(&'static str),
     /// A frame of another mission.
     Mission,
-    /// Not above the last sequence number taken on its key.
+    /// Taken before on its key, or too far below the highest taken there.
     Replay,
 }
 
@@ -64,8 +103,8 @@ pub struct ControlChannel {
     key: Option<Key>,
     /// This node's count of control messages sent.
     sent: u64,
-    /// The last sequence number taken per key.
-    seen: BTreeMap<String, u64>,
+    /// The sequence numbers taken per key.
+    seen: BTreeMap<String, Window>,
 }
 
 impl ControlChannel {
@@ -96,7 +135,7 @@ impl ControlChannel {
     }
 
     /// The control message of `frame`, received on `key`, if it is one to take: its sequence
-    /// number is then the last taken on `key`. A refused frame changes nothing.
+    /// number is then taken on `key`. A refused frame changes nothing.
     ///
     /// # Errors
     /// [`Refused`] with the reason.
@@ -106,10 +145,19 @@ impl ControlChannel {
         if control.mission != self.mission {
             return Err(Refused::Mission);
         }
-        if self.seen.get(key).is_some_and(|&s| control.seq <= s) {
-            return Err(Refused::Replay);
+        match self.seen.get_mut(key) {
+            Some(w) if w.has(control.seq) => return Err(Refused::Replay),
+            Some(w) => w.take(control.seq),
+            None => {
+                self.seen.insert(
+                    key.to_owned(),
+                    Window {
+                        top: control.seq,
+                        below: 0,
+                    },
+                );
+            }
         }
-        self.seen.insert(key.to_owned(), control.seq);
         Ok(control)
     }
 }
@@ -117,6 +165,24 @@ impl ControlChannel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_window_takes_each_number_once_and_nothing_too_old() {
+        let mut w = Window { top: 10, below: 0 };
+        for seq in [12, 11, 80, 20, 79] {
+            assert!(!w.has(seq), "{seq}");
+            w.take(seq);
+            assert!(w.has(seq), "{seq}");
+        }
+        // 12 and 11 were taken, 10 was the first top: all below 80 - 64 = 16 are too old.
+        assert!(w.has(15) && w.has(10) && !w.has(17) && w.has(20));
+        assert!(w.has(12) && !w.has(78));
+        let mut far = Window { top: 1, below: 0 };
+        far.take(1_000);
+        assert!(far.has(1) && !far.has(999) && far.has(1_000));
+        far.take(1_001);
+        assert!(far.has(1_000) && !far.has(999));
+    }
 
     #[test]
     fn frames_are_taken_in_order_per_key_and_forgeries_are_refused() {
@@ -127,9 +193,11 @@ mod tests {
             tx.seal(0, Message::End).expect("a"),
             tx.seal(3, Message::End).expect("b"),
         );
-        // The later one first: the earlier one is then a replay on that key, not on another.
+        // The later one first: the earlier one, reordered, is still taken, once.
         assert_eq!(rx.open("k1", &b).expect("b").epoch, 3);
+        assert_eq!(rx.open("k1", &a).expect("a").epoch, 0);
         assert_eq!(rx.open("k1", &a), Err(Refused::Replay));
+        assert_eq!(rx.open("k1", &b), Err(Refused::Replay));
         assert!(rx.open("k2", &a).is_ok());
         // Without the key, or with a bit flipped: not authentic.
         let mut plain = ControlChannel::new(MissionId([1; 16]), None);

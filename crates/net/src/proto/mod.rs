@@ -50,3 +50,11 @@ pub struct Broken {
     /// The base station counts a completion reported by a robot it declared failed.
     pub count_failed_completion: bool,
 }
+
+/// A digest of `value` (SipHash with fixed keys: the same on every run and machine).
+fn digest(value: &impl std::hash::Hash) -> u64 {
+    use std::hash::{DefaultHasher, Hasher};
+    let mut h = DefaultHasher::new();
+    value.hash(&mut h);
+    h.finish()
+}

@@ -41,7 +41,7 @@ const DROP_STREAM: u64 = 0xD00D;
 const OWN_WANDER_STREAM: u64 = 0x000A_11DE;
 
 /// How a robot ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum RobotEnd {
     /// The base station ended the mission.
     MissionEnded,
@@ -64,13 +64,15 @@ pub enum Possession {
         /// The token as it was before the hand-over, taken back if the receiver is lost
         /// with the token never seen by the base station.
         before: Held,
+        /// The epoch the envelope was sent in.
+        epoch: u32,
         /// The envelope, until its receiver acknowledges it.
         out: Outstanding<Duration>,
     },
 }
 
 /// The robot's contact with the base station.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Contact {
     /// Not heard yet, since the machine started.
     Awaiting,
@@ -105,6 +107,8 @@ pub struct RobotMachine<B: Body> {
     drop_rng: ChaCha8Rng,
     wander_rng: ChaCha8Rng,
     epoch: u32,
+    /// The latest epoch that began with a re-issue: tokens of older epochs are superseded.
+    last_reissue: u32,
     /// The mission's robots, in the token's order: a token of other robots is refused.
     team: Vec<RobotId>,
     /// The mission's tasks, in the token's order.
@@ -115,11 +119,15 @@ pub struct RobotMachine<B: Body> {
     possession: Possession,
     /// `(epoch, seq)` of the last envelope accepted, to acknowledge its resends.
     last_accepted: Option<(u32, u64)>,
+    /// Envelopes accepted.
+    accepted: u64,
     tick: u32,
     stats: NodeStats,
     channel: ControlChannel,
-    /// Free-running: completions since the last report, and a visit not yet reported.
+    /// Free-running: every completion and every claim so far, and a visit not yet
+    /// reported.
     completed: Vec<TaskId>,
+    claims: Vec<crate::msg::Claim>,
     visit: Option<VisitReport>,
     last_motion: WireMotion,
     contact: Contact,
@@ -197,15 +205,18 @@ impl<B: Body> RobotMachine<B> {
             drop_rng: stream(mix(DROP_STREAM), Stream::Comm),
             wander_rng: stream(mix(OWN_WANDER_STREAM), Stream::Wander),
             epoch: 0,
+            last_reissue: 0,
             team: scenario.robots.iter().map(|r| RobotId(r.id)).collect(),
             mission_tasks: tasks.iter().map(|t| t.id).collect(),
             failed: BTreeSet::new(),
             failed_completed: Vec::new(),
             possession: Possession::Empty,
             last_accepted: None,
+            accepted: 0,
             tick: 0,
             stats: NodeStats::default(),
             completed: Vec::new(),
+            claims: Vec::new(),
             visit: None,
             last_motion: WireMotion {
                 worked: false,
@@ -294,6 +305,40 @@ impl<B: Body> RobotMachine<B> {
     #[must_use]
     pub fn stats(&self) -> &NodeStats {
         &self.stats
+    }
+
+    /// `(epoch, seq)` of the last envelope it accepted.
+    #[must_use]
+    pub fn last_accepted(&self) -> Option<(u32, u64)> {
+        self.last_accepted
+    }
+
+    /// How many envelopes it has accepted.
+    #[must_use]
+    pub fn accepted(&self) -> u64 {
+        self.accepted
+    }
+
+    /// A digest of the protocol's state (not of the counts): equal before and after a
+    /// frame means the frame changed nothing.
+    #[doc(hidden)]
+    #[must_use]
+    pub fn state_digest(&self) -> u64 {
+        super::digest(&(
+            format!("{:?}{:?}", self.acceptor, self.possession),
+            (self.epoch, self.last_accepted, self.accepted, self.tick),
+            (
+                &self.failed,
+                &self.failed_completed,
+                self.contact,
+                self.last_reissue,
+            ),
+            (
+                self.completed.len(),
+                self.claims.len(),
+                self.visit.is_some(),
+            ),
+        ))
     }
 
     /// Switches on deliberately broken behaviour (for the simulation test's teeth).
@@ -397,6 +442,10 @@ impl<B: Body> RobotMachine<B> {
             return Ok(());
         }
         self.heard_base();
+        if control.epoch < self.epoch && matches!(control.message, Message::Epoch { .. }) {
+            // An older epoch's announcement, reordered: what it says is already known.
+            return Ok(());
+        }
         self.raise_epoch(control.epoch);
         if let Some(end) = self.on_base(control.message)? {
             self.finish(end);
@@ -424,8 +473,15 @@ impl<B: Body> RobotMachine<B> {
                 failed,
                 completed,
                 reissued_to,
+                last_reissue,
             } => {
-                self.failed_completed = completed;
+                for t in completed {
+                    if !self.failed_completed.contains(&t) {
+                        self.failed_completed.push(t);
+                    }
+                }
+                self.last_reissue = self.last_reissue.max(last_reissue);
+                self.drop_superseded();
                 self.take_back(&failed, reissued_to)?;
                 self.on_failed(&failed)
             }
@@ -512,6 +568,20 @@ impl<B: Body> RobotMachine<B> {
         Ok(None)
     }
 
+    /// A token of an epoch older than the latest re-issue is dropped: the re-issued one
+    /// supersedes it, and carrying it into the new epoch would make two.
+    fn drop_superseded(&mut self) {
+        let epoch = match &self.possession {
+            Possession::Empty => return,
+            Possession::Holding(held) => held.epoch,
+            Possession::Passing { epoch, .. } => *epoch,
+        };
+        if epoch < self.last_reissue {
+            self.refused("superseded");
+            self.set_possession(Possession::Empty);
+        }
+    }
+
     /// A hand-over whose receiver failed: if the base station re-issued the token, it is
     /// its copy that circulates; if not (it never saw this hand-over: the transmission was
     /// lost), this robot takes its token back and chooses again.
@@ -526,7 +596,7 @@ impl<B: Body> RobotMachine<B> {
         if !failed.contains(&out.to()) {
             return Ok(());
         }
-        let Possession::Passing { before, out } =
+        let Possession::Passing { before, out, .. } =
             std::mem::replace(&mut self.possession, Possession::Empty)
         else {
             return Ok(());
@@ -609,6 +679,7 @@ impl<B: Body> RobotMachine<B> {
     /// An accepted envelope: acknowledged, the base station's news applied, visited.
     fn accept(&mut self, env: Envelope) -> Result<(), NetError> {
         self.last_accepted = Some((env.epoch, env.seq));
+        self.accepted += 1;
         self.raise_epoch(env.epoch);
         self.ack(env.epoch, env.seq)?;
         let Envelope {
@@ -648,6 +719,7 @@ impl<B: Body> RobotMachine<B> {
 
     fn visit(&mut self, held: &mut Held) -> Result<(), NetError> {
         let v = self.brain.visit(held)?;
+        self.claims.extend(v.claims.iter().copied());
         let env = Envelope {
             mission: self.mission,
             epoch: held.epoch,
@@ -730,11 +802,13 @@ impl<B: Body> RobotMachine<B> {
             token: held.token,
             draws: held.draws,
         };
+        let epoch = env.epoch;
         let frame = encode(&env, self.key.as_ref())?;
         self.transmit(next, &frame);
         self.timers.set(Timer::Resend, self.now + self.ack_timeout);
         self.possession = Possession::Passing {
             before,
+            epoch,
             out: Outstanding::new(next, seq, frame, self.now),
         };
         Ok(())
@@ -806,9 +880,10 @@ impl<B: Body> RobotMachine<B> {
         let message = Message::Report {
             robot: self.id,
             tick: self.tick,
-            completed: std::mem::take(&mut self.completed),
+            completed: self.completed.clone(),
             motion: self.last_motion,
             visit: self.visit.take(),
+            claims: self.claims.clone(),
             stats: self.take_stats(),
         };
         let key = self.keys.report(self.id);

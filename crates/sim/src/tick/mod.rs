@@ -258,6 +258,11 @@ impl<'a> World<'a> {
         Ok(())
     }
 
+    /// The index of task `id`.
+    pub(crate) fn task_index(&self, id: frta_token::TaskId) -> Result<usize, SimError> {
+        self.ids.index(id)
+    }
+
     /// The index of robot `id`.
     pub(crate) fn robot_index(&self, id: frta_token::RobotId) -> Result<usize, SimError> {
         self.robots

@@ -62,6 +62,7 @@ impl BaseMachine<'_> {
                 completed,
                 motion,
                 visit,
+                claims,
                 stats,
                 ..
             } = m
@@ -73,6 +74,11 @@ impl BaseMachine<'_> {
                 && self.apply_free_visit(robot, &v).is_err()
             {
                 self.refused("visit");
+            }
+            for c in &claims {
+                if self.station.record_claim(robot, c).is_err() {
+                    self.refused("claim");
+                }
             }
             if self.apply_free_motion(robot, completed, &motion).is_err() {
                 self.refused("report");
@@ -88,6 +94,10 @@ impl BaseMachine<'_> {
         motion: &WireMotion,
     ) -> Result<(), NetError> {
         for task in completed {
+            if self.counts.contains_key(&task) {
+                // Counted from an earlier report (reports repeat every completion).
+                continue;
+            }
             if self.broken.count_failed_completion && self.is_failed(robot) {
                 *self.counts.entry(task).or_default() += 1;
                 continue;

@@ -176,9 +176,10 @@ impl BaseMachine<'_> {
             .filter(|r| self.moved.get(r).is_some_and(|m| m.motion.wants_heading))
             .collect();
         self.moved.clear();
-        self.fail_the_lost()?;
         let (done, headings) = self.station.end_tick(&wants)?;
         self.compare(tick)?;
+        // After the simulator's tick alongside: there too they fail at the next one.
+        self.fail_the_lost()?;
         if done {
             return self.begin_ending();
         }

@@ -159,8 +159,10 @@ pub struct BaseMachine<'a> {
     reissue: Option<Outstanding<Duration>>,
     token_frame_bytes: usize,
     channel: ControlChannel,
-    /// Whom the token was re-issued to when the current epoch began.
+    /// Whom the token was re-issued to when the current epoch began, and the latest epoch
+    /// that began with a re-issue.
     reissued_to: Option<RobotId>,
+    last_reissue: u32,
     phase: Phase,
     phase_timeout: Duration,
     /// When the mission started (`None` while the team gathers).
@@ -246,6 +248,7 @@ impl<'a> BaseMachine<'a> {
             reissue: None,
             token_frame_bytes: 0,
             reissued_to: None,
+            last_reissue: 0,
             phase: Phase::Gathering,
             phase_timeout: Duration::from_millis(PHASE_TIMEOUT_MS + 2 * plan.lease_ms),
             started: None,
@@ -335,6 +338,32 @@ impl<'a> BaseMachine<'a> {
     #[must_use]
     pub fn station(&self) -> &Station<'a> {
         &self.station
+    }
+
+    /// A digest of the protocol's state (not of the counts): equal before and after a
+    /// frame means the frame changed nothing.
+    #[doc(hidden)]
+    #[must_use]
+    pub fn state_digest(&self) -> u64 {
+        super::digest(&(
+            format!(
+                "{:?}{:?}{:?}{:?}{:?}",
+                self.members,
+                self.phase,
+                self.reissue,
+                self.visited,
+                self.station.world().token()
+            ),
+            (
+                self.epoch,
+                self.seq,
+                self.copy_version,
+                self.reissued_to,
+                self.last_reissue,
+            ),
+            (&self.counts, self.moved.len(), self.reports.len()),
+            (self.holder_kill_armed, self.fault_at, self.recoveries.len()),
+        ))
     }
 
     /// The time is `now`: the phase's deadline, the heartbeat, resumes, the holder kill, a
@@ -439,7 +468,8 @@ impl<'a> BaseMachine<'a> {
     /// from the simulator, the model refusing what a robot reported.
     fn end_on_failure(&mut self, outcome: Result<(), NetError>) -> Result<(), NetError> {
         match outcome {
-            Err(e) if !matches!(self.phase, Phase::Ending { .. } | Phase::Done) => {
+            // (`Done` without a result is a phase being left, not the end.)
+            Err(e) if !matches!(self.phase, Phase::Ending { .. }) && self.result.is_none() => {
                 self.failure = Some(e);
                 self.begin_ending()
             }
@@ -636,13 +666,14 @@ impl<'a> BaseMachine<'a> {
             Timer::Heartbeat,
             self.now + Duration::from_millis(EPOCH_EVERY_MS),
         );
-        let reissued_to = self.reissued_to;
+        let (reissued_to, last_reissue) = (self.reissued_to, self.last_reissue);
         self.send_control(
             self.keys.epoch(),
             Message::Epoch {
                 failed,
                 completed,
                 reissued_to,
+                last_reissue,
             },
         )
     }
@@ -691,6 +722,9 @@ impl<'a> BaseMachine<'a> {
                 self.members.declare_failed(r);
             }
             self.epoch += 1;
+            if reissued {
+                self.last_reissue = self.epoch;
+            }
             self.announce_epoch()?;
         }
         if reissued {

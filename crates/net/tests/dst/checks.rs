@@ -1,0 +1,168 @@
+//! The protocol's promises, checked after every event of a simulated mission.
+
+use std::collections::BTreeMap;
+
+use frta_net::proto::base::{BaseMachine, Membership};
+use frta_net::proto::robot::Possession;
+use frta_token::RobotId;
+
+use crate::net::{Proc, Robot};
+
+/// What the checks remember between events, and the first promise broken.
+#[derive(Debug, Default)]
+pub(crate) struct Checks {
+    /// Per robot: the highest epoch it has been in, and its count of accepted envelopes
+    /// with the version of the last.
+    epochs: Vec<u32>,
+    accepted: Vec<(u64, Option<(u32, u64)>)>,
+    /// How many times the "no task lost" check found the team quiet.
+    pub(crate) quiet_checks: u64,
+    pub(crate) violation: Option<String>,
+}
+
+impl Checks {
+    pub(crate) fn new(robots: usize) -> Self {
+        Checks {
+            epochs: vec![0; robots],
+            accepted: vec![(0, None); robots],
+            ..Checks::default()
+        }
+    }
+
+    pub(crate) fn after_event(
+        &mut self,
+        base: &BaseMachine<'_>,
+        robots: &[Robot],
+        in_flight: usize,
+    ) {
+        if self.violation.is_some() {
+            return;
+        }
+        self.violation = completed_at_most_once(base)
+            .or_else(|| self.epochs_forward(robots))
+            .or_else(|| one_token_per_epoch(base, robots))
+            .or_else(|| {
+                (in_flight == 0)
+                    .then(|| self.nothing_lost(base, robots))
+                    .flatten()
+            });
+    }
+
+    /// Epochs never go backwards at any robot, and what a robot accepts is newer than what
+    /// it accepted before and of no older epoch than the one it was in.
+    fn epochs_forward(&mut self, robots: &[Robot]) -> Option<String> {
+        for (i, r) in robots.iter().enumerate() {
+            let m = &r.machine;
+            let (count, last) = self.accepted[i];
+            if m.accepted() != count {
+                let now = m.last_accepted();
+                if now.is_some_and(|(e, _)| e < self.epochs[i]) {
+                    return Some(format!(
+                        "robot {i} accepted an envelope of epoch {:?} in epoch {}",
+                        now.map(|v| v.0),
+                        self.epochs[i]
+                    ));
+                }
+                if last.is_some() && now <= last {
+                    return Some(format!(
+                        "robot {i} accepted envelope {now:?} after {last:?}: the same or older"
+                    ));
+                }
+                self.accepted[i] = (m.accepted(), now);
+            }
+            if m.epoch() < self.epochs[i] {
+                return Some(format!(
+                    "robot {i}'s epoch went back from {} to {}",
+                    self.epochs[i],
+                    m.epoch()
+                ));
+            }
+            self.epochs[i] = m.epoch();
+        }
+        None
+    }
+
+    /// When no frame is in flight and every live robot knows every failure the base station
+    /// declared: each task of each live holder's token is completed, unallocated, or
+    /// claimed by a robot not declared failed.
+    fn nothing_lost(&mut self, base: &BaseMachine<'_>, robots: &[Robot]) -> Option<String> {
+        let declared: Vec<RobotId> = robots
+            .iter()
+            .map(|r| r.machine.id())
+            .filter(|&id| base.membership(id) == Some(Membership::Failed))
+            .collect();
+        let live: Vec<&Robot> = robots.iter().filter(|r| is_live(base, r)).collect();
+        if live
+            .iter()
+            .any(|r| declared.iter().any(|d| !r.machine.failed().contains(d)))
+        {
+            return None;
+        }
+        self.quiet_checks += 1;
+        for r in live {
+            let Possession::Holding(held) = r.machine.possession() else {
+                continue;
+            };
+            let token = &held.token;
+            for &task in token.tasks() {
+                let claimant = token.claimant(task).ok().flatten();
+                let done = token.is_completed(task).unwrap_or(false);
+                if let Some(c) = claimant
+                    && !done
+                    && declared.contains(&c)
+                {
+                    return Some(format!(
+                        "{task} is lost: claimed by {c}, declared failed, in the token {} holds",
+                        r.machine.id()
+                    ));
+                }
+            }
+        }
+        None
+    }
+}
+
+/// A robot the base station has not declared failed, whose process runs.
+fn is_live(base: &BaseMachine<'_>, r: &Robot) -> bool {
+    r.proc == Proc::Running && base.membership(r.machine.id()) != Some(Membership::Failed)
+}
+
+/// No task completed twice, and every completion counted is one the base station's model
+/// recorded (from a robot it had not declared failed, which held the claim).
+fn completed_at_most_once(base: &BaseMachine<'_>) -> Option<String> {
+    let world = base.station().world();
+    base.counts().iter().find_map(|(&t, &n)| {
+        if n > 1 {
+            return Some(format!("{t} was counted completed {n} times"));
+        }
+        let k = world.tasks().iter().position(|x| x.id == t.0)?;
+        (!matches!(
+            world.task_status()[k],
+            frta_sim::TaskStatus::Completed { .. }
+        ))
+        .then(|| {
+            format!(
+                "{t} was counted completed, and the model has it {:?}",
+                world.task_status()[k]
+            )
+        })
+    })
+}
+
+/// At most one token accepted per epoch among live robots: no two of them hold a token of
+/// the same epoch.
+fn one_token_per_epoch(base: &BaseMachine<'_>, robots: &[Robot]) -> Option<String> {
+    let mut holders: BTreeMap<u32, RobotId> = BTreeMap::new();
+    for r in robots.iter().filter(|r| is_live(base, r)) {
+        if let Possession::Holding(held) = r.machine.possession()
+            && let Some(other) = holders.insert(held.epoch, r.machine.id())
+        {
+            return Some(format!(
+                "{other} and {} both hold a token of epoch {}",
+                r.machine.id(),
+                held.epoch
+            ));
+        }
+    }
+    None
+}
