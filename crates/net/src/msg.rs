@@ -129,6 +129,10 @@ pub enum Message {
         /// is superseded, whoever holds it (the base station may have re-issued from a copy
         /// older than a hand-over it missed), and is dropped, never carried into this epoch.
         last_reissue: u32,
+        /// The highest token sequence number the base station has seen on the wire: a
+        /// sender whose receiver failed takes its token back only when the base station saw
+        /// neither its hand-over nor anything after it (the transmission was lost).
+        seen_seq: u64,
     },
     /// A receiver: it holds the token's envelope `seq`.
     Ack {

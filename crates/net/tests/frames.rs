@@ -40,6 +40,7 @@ fn controls(tick: u32, seq: u64) -> Vec<Control> {
             completed: vec![TaskId(5)],
             reissued_to: Some(RobotId(1)),
             last_reissue: 2,
+            seen_seq: 9,
         },
         Message::Ack {
             robot: RobotId(1),

@@ -50,6 +50,9 @@ pub(crate) struct Ledger {
     known: Vec<u32>,
     /// The tick of each task's first claim.
     first_claim: Vec<Option<u32>>,
+    /// Whether a claim, completion or release out of order is a defect (the simulator's
+    /// own run) or news that came late (a base station's, from robots' reports).
+    strict: bool,
 }
 
 impl Ledger {
@@ -65,6 +68,7 @@ impl Ledger {
             missed: 0,
             known: vec![0; tasks],
             first_claim: vec![None; tasks],
+            strict: true,
         }
     }
 
@@ -111,13 +115,22 @@ impl Ledger {
         (claim, done)
     }
 
+    /// Claims, completions and releases out of order are news that came late, not defects
+    /// (a base station's ledger, kept from robots' reports).
+    pub(crate) fn lenient(&mut self) {
+        self.strict = false;
+    }
+
     pub(crate) fn status(&self) -> &[TaskStatus] {
         &self.status
     }
 
     /// Task `k` claimed by robot `robot` with `capability`.
     pub(crate) fn claim(&mut self, k: usize, robot: usize, capability: f64, tick: u32) {
-        debug_assert_eq!(self.status[k], TaskStatus::Open);
+        debug_assert!(!self.strict || self.status[k] == TaskStatus::Open);
+        if self.status[k] != TaskStatus::Open {
+            return;
+        }
         self.status[k] = TaskStatus::Claimed { robot, capability };
         self.first_claim[k].get_or_insert(tick);
         self.in_progress += 1;
@@ -138,7 +151,7 @@ impl Ledger {
             self.completed += 1;
             self.last_completion = Some(tick);
         } else {
-            debug_assert!(false, "task {k} completed from {:?}", self.status[k]);
+            debug_assert!(!self.strict, "task {k} completed from {:?}", self.status[k]);
         }
     }
 
@@ -150,7 +163,7 @@ impl Ledger {
             self.awaiting_reclaim[k] = true;
             self.released += 1;
         } else {
-            debug_assert!(false, "task {k} released from {:?}", self.status[k]);
+            debug_assert!(!self.strict, "task {k} released from {:?}", self.status[k]);
         }
     }
 

@@ -133,8 +133,10 @@ impl<'a> Station<'a> {
         run: u64,
     ) -> Result<Self, SimError> {
         Self::supports(config)?;
+        let mut world = World::new(scenario, allocator, config, run_seed, run)?;
+        world.ledger_from_reports();
         Ok(Station {
-            world: World::new(scenario, allocator, config, run_seed, run)?,
+            world,
             evaluations: 0,
             runtime_ns: 0,
         })
@@ -255,9 +257,9 @@ impl<'a> Station<'a> {
             }
         }
         for c in claims {
-            if self.is_completed(c.task)? {
-                // A visit reported late (a report the network delayed past the completion
-                // of what it claimed): the completion stands.
+            if !self.is_open(c.task)? {
+                // A visit reported late (a report the network delayed past what it claimed
+                // was recorded from a later report, or completed): what was recorded stands.
                 continue;
             }
             let pick = Pick {
@@ -293,9 +295,7 @@ impl<'a> Station<'a> {
     /// [`SimError::InvalidParameter`] for a robot or task not in the scenario.
     pub fn record_claim(&mut self, robot: RobotId, claim: &Claim) -> Result<bool, SimError> {
         let index = self.world.robot_index(robot)?;
-        let k = self.world.task_index(claim.task)?;
-        let open = matches!(self.world.task_status()[k], crate::TaskStatus::Open);
-        if !open || self.world.token().claimant(claim.task)? != Some(robot) {
+        if !self.is_open(claim.task)? || self.world.token().claimant(claim.task)? != Some(robot) {
             return Ok(false);
         }
         let pick = Pick {
@@ -307,12 +307,9 @@ impl<'a> Station<'a> {
         Ok(true)
     }
 
-    fn is_completed(&self, task: TaskId) -> Result<bool, SimError> {
+    fn is_open(&self, task: TaskId) -> Result<bool, SimError> {
         let k = self.world.task_index(task)?;
-        Ok(matches!(
-            self.world.task_status()[k],
-            crate::TaskStatus::Completed { .. }
-        ))
+        Ok(self.world.task_status()[k] == crate::TaskStatus::Open)
     }
 
     /// Robot `robot`'s motion this tick (an active robot: alive with resource left).

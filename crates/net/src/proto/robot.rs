@@ -474,6 +474,7 @@ impl<B: Body> RobotMachine<B> {
                 completed,
                 reissued_to,
                 last_reissue,
+                seen_seq,
             } => {
                 for t in completed {
                     if !self.failed_completed.contains(&t) {
@@ -482,7 +483,8 @@ impl<B: Body> RobotMachine<B> {
                 }
                 self.last_reissue = self.last_reissue.max(last_reissue);
                 self.drop_superseded();
-                self.take_back(&failed, reissued_to)?;
+                let lost_on_the_way = reissued_to.is_none();
+                self.take_back(&failed, lost_on_the_way, seen_seq)?;
                 self.on_failed(&failed)
             }
             Message::Tick {
@@ -519,6 +521,10 @@ impl<B: Body> RobotMachine<B> {
         }
         if action == Act::HandOver(self.id) {
             self.hand_over()?;
+        }
+        if action == Act::Visit(self.id) {
+            // A token held with nothing to take, until a failure released tasks.
+            self.visit_held()?;
         }
         Ok(None)
     }
@@ -582,13 +588,15 @@ impl<B: Body> RobotMachine<B> {
         }
     }
 
-    /// A hand-over whose receiver failed: if the base station re-issued the token, it is
-    /// its copy that circulates; if not (it never saw this hand-over: the transmission was
-    /// lost), this robot takes its token back and chooses again.
+    /// A hand-over whose receiver failed: if the base station re-issued the token, or saw
+    /// this hand-over or anything after it (`seen_seq`), it is not this robot's any more
+    /// (the re-issued copy circulates, or the token went on from the receiver); if not, the
+    /// transmission was lost: this robot takes its token back and chooses again.
     fn take_back(
         &mut self,
         failed: &[RobotId],
-        reissued_to: Option<RobotId>,
+        not_reissued: bool,
+        seen_seq: u64,
     ) -> Result<(), NetError> {
         let Possession::Passing { out, .. } = &self.possession else {
             return Ok(());
@@ -602,7 +610,7 @@ impl<B: Body> RobotMachine<B> {
             return Ok(());
         };
         self.timers.clear(Timer::Resend);
-        if reissued_to.is_none() {
+        if not_reissued && seen_seq < out.seq() {
             let mut held = before;
             held.epoch = held.epoch.max(self.epoch);
             held.seq = held.seq.max(out.seq());
@@ -700,10 +708,10 @@ impl<B: Body> RobotMachine<B> {
             .brain
             .record(&mut held, &self.failed_completed, &failed)
             .and_then(|()| {
-                if held.token.visit_done() {
-                    Ok(())
-                } else {
+                if visit_pending(&held) {
                     self.visit(&mut held)
+                } else {
+                    Ok(())
                 }
             });
         match applied {
@@ -783,13 +791,16 @@ impl<B: Body> RobotMachine<B> {
 
     /// Algorithm 1's hand-over of the token this robot holds with its visit done.
     fn hand_over(&mut self) -> Result<(), NetError> {
-        let Possession::Holding(mut held) =
-            std::mem::replace(&mut self.possession, Possession::Empty)
-        else {
+        if !matches!(self.possession, Possession::Holding(_)) {
             return Err(NetError::Protocol(format!(
                 "{} was told to hand over a token it does not hold",
                 self.id
             )));
+        }
+        let Possession::Holding(mut held) =
+            std::mem::replace(&mut self.possession, Possession::Empty)
+        else {
+            return Ok(());
         };
         let before = held.clone();
         let next = self.brain.hand_over(&mut held)?;
@@ -840,10 +851,28 @@ impl<B: Body> RobotMachine<B> {
         Ok(())
     }
 
-    /// One tick of the robot's own clock: hand the token on when its visit is done, step
-    /// the body (its own wander draws), report.
+    /// The visit of the token held, when it is pending (the simulator's rule: a token with
+    /// nothing unallocated is not visited).
+    fn visit_held(&mut self) -> Result<(), NetError> {
+        if !matches!(&self.possession, Possession::Holding(held) if visit_pending(held)) {
+            return Ok(());
+        }
+        let Possession::Holding(mut held) =
+            std::mem::replace(&mut self.possession, Possession::Empty)
+        else {
+            return Ok(());
+        };
+        let visited = self.visit(&mut held);
+        self.possession = Possession::Holding(held);
+        visited
+    }
+
+    /// One tick of the robot's own clock: visit a token whose tasks a failure released,
+    /// hand the token on when its visit is done, step the body (its own wander draws),
+    /// report.
     fn free_tick(&mut self) -> Result<(), NetError> {
         self.tick += 1;
+        self.visit_held()?;
         let can_pass = match &self.possession {
             Possession::Holding(h) => {
                 h.token.visit_done()
@@ -907,4 +936,10 @@ impl<B: Body> RobotMachine<B> {
     fn refused(&mut self, reason: &str) {
         *self.stats.refused.entry(reason.to_owned()).or_default() += 1;
     }
+}
+
+/// Whether the holder of `held` visits it now: its visit is open and something is left to
+/// take (as the simulator's hand-over rule, `frta_sim`'s `handover::next`).
+fn visit_pending(held: &Held) -> bool {
+    !held.token.visit_done() && held.token.num_unallocated() > 0
 }

@@ -17,12 +17,16 @@ pub(crate) struct Checks {
     accepted: Vec<(u64, Option<(u32, u64)>)>,
     /// How many times the "no task lost" check found the team quiet.
     pub(crate) quiet_checks: u64,
+    /// Whether no process fails, pauses or is cut off in this schedule: the token then
+    /// never vanishes (someone holds it, or passes it on) once a robot has taken it.
+    pub(crate) token_must_persist: bool,
     pub(crate) violation: Option<String>,
 }
 
 impl Checks {
-    pub(crate) fn new(robots: usize) -> Self {
+    pub(crate) fn new(robots: usize, token_must_persist: bool) -> Self {
         Checks {
+            token_must_persist,
             epochs: vec![0; robots],
             accepted: vec![(0, None); robots],
             ..Checks::default()
@@ -41,6 +45,7 @@ impl Checks {
         self.violation = completed_at_most_once(base)
             .or_else(|| self.epochs_forward(robots))
             .or_else(|| one_token_per_epoch(base, robots))
+            .or_else(|| self.token_persists(base, robots))
             .or_else(|| {
                 (in_flight == 0)
                     .then(|| self.nothing_lost(base, robots))
@@ -119,6 +124,20 @@ impl Checks {
             }
         }
         None
+    }
+}
+
+impl Checks {
+    fn token_persists(&self, base: &BaseMachine<'_>, robots: &[Robot]) -> Option<String> {
+        let taken = robots.iter().any(|r| r.machine.accepted() > 0);
+        let running = matches!(base.phase(), frta_net::proto::base::Phase::Running { .. });
+        if !self.token_must_persist || !taken || !running {
+            return None;
+        }
+        let somewhere = robots
+            .iter()
+            .any(|r| !matches!(r.machine.possession(), Possession::Empty));
+        (!somewhere).then(|| "the token vanished: no robot holds it or passes it on".into())
     }
 }
 

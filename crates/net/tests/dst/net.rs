@@ -224,7 +224,17 @@ impl<'a> Team<'a> {
             in_flight: 0,
             cut: None,
             history: vec![Vec::new(); n + 1],
-            checks: Checks::new(n),
+            checks: Checks::new(
+                n,
+                !schedule.dynamic
+                    && schedule.plan_kills.is_empty()
+                    && schedule.faults.iter().all(|f| {
+                        !matches!(
+                            f.fault,
+                            Fault::Crash { .. } | Fault::Pause { .. } | Fault::Cut { .. }
+                        )
+                    }),
+            ),
             events: 0,
             error: None,
             trace: std::env::var_os("FRTA_DST_TRACE").is_some(),

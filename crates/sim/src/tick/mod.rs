@@ -258,6 +258,11 @@ impl<'a> World<'a> {
         Ok(())
     }
 
+    /// Its ledger is kept from robots' reports, which may come late (a base station's).
+    pub(crate) fn ledger_from_reports(&mut self) {
+        self.ledger.lenient();
+    }
+
     /// The index of task `id`.
     pub(crate) fn task_index(&self, id: frta_token::TaskId) -> Result<usize, SimError> {
         self.ids.index(id)

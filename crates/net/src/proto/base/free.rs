@@ -24,7 +24,9 @@ impl BaseMachine<'_> {
             self.station.fail_next_tick(r)?;
         }
         let start = self.station.begin_tick()?;
-        self.after_failures(tick, &start)?;
+        if self.after_failures(tick, &start)?.1 {
+            self.send_token()?;
+        }
         let until = at + Duration::from_millis(tick_ms);
         self.phase = Phase::Running { tick, until };
         self.timers.set(Timer::Phase, until);

@@ -78,7 +78,7 @@ impl BaseMachine<'_> {
         completed: Vec<TaskId>,
         headings: Vec<(RobotId, f64)>,
     ) -> Result<(), NetError> {
-        let failed = self.after_failures(tick, start)?;
+        let (failed, send_token) = self.after_failures(tick, start)?;
         let action = match start.action {
             Action::None => Act::None,
             Action::Visit(r) => Act::Visit(r),
@@ -94,6 +94,12 @@ impl BaseMachine<'_> {
                 action,
             },
         )?;
+        // A visit reported before now is not this tick's; the token goes after the tick's
+        // news, so that its receiver visits knowing the tick and its failures.
+        self.visited = None;
+        if send_token {
+            self.send_token()?;
+        }
         match action {
             Act::None => self.begin_motion(tick),
             _ => {

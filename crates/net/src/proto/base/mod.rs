@@ -152,6 +152,7 @@ pub struct BaseMachine<'a> {
     /// base station then sees.
     holder_kill_armed: bool,
     counts: BTreeMap<TaskId, u32>,
+    /// The lockstep visit reported this tick: its robot, the visit.
     visited: Option<(RobotId, VisitReport)>,
     moved: BTreeMap<RobotId, WireMotion>,
     reports: Vec<(RobotId, Message)>,
@@ -666,7 +667,7 @@ impl<'a> BaseMachine<'a> {
             Timer::Heartbeat,
             self.now + Duration::from_millis(EPOCH_EVERY_MS),
         );
-        let (reissued_to, last_reissue) = (self.reissued_to, self.last_reissue);
+        let (reissued_to, last_reissue, seen_seq) = (self.reissued_to, self.last_reissue, self.seq);
         self.send_control(
             self.keys.epoch(),
             Message::Epoch {
@@ -674,6 +675,7 @@ impl<'a> BaseMachine<'a> {
                 completed,
                 reissued_to,
                 last_reissue,
+                seen_seq,
             },
         )
     }
@@ -707,9 +709,13 @@ impl<'a> BaseMachine<'a> {
     }
 
     /// What a tick's start did, carried out on the network: the epoch raised and
-    /// announced for the robots Algorithm 2 failed; the token sent when it was issued or
-    /// re-issued. Returns the failed robots.
-    fn after_failures(&mut self, t: u32, start: &TickStart) -> Result<Vec<RobotId>, NetError> {
+    /// announced for the robots Algorithm 2 failed. Returns the failed robots, and whether
+    /// the token is to be sent (it was issued or re-issued).
+    fn after_failures(
+        &mut self,
+        t: u32,
+        start: &TickStart,
+    ) -> Result<(Vec<RobotId>, bool), NetError> {
         let failed: Vec<RobotId> = start.failures.iter().map(|f| f.robot).collect();
         let reissued = start.failures.iter().any(|f| f.reissued_to.is_some());
         for &r in &failed {
@@ -733,10 +739,7 @@ impl<'a> BaseMachine<'a> {
                 epoch: self.epoch,
             });
         }
-        if start.issued || reissued {
-            self.send_token()?;
-        }
-        Ok(failed)
+        Ok((failed, start.issued || reissued))
     }
 
     /// The robot a fault's target names now.
