@@ -21,6 +21,8 @@ pub(crate) struct Checks {
     /// never vanishes (someone holds it, or passes it on) once a robot has taken it.
     pub(crate) token_must_persist: bool,
     pub(crate) violation: Option<String>,
+    /// Task ids to their index in the scenario.
+    task_index: BTreeMap<u32, usize>,
 }
 
 impl Checks {
@@ -42,7 +44,8 @@ impl Checks {
         if self.violation.is_some() {
             return;
         }
-        self.violation = completed_at_most_once(base)
+        self.violation = self
+            .completed_at_most_once(base)
             .or_else(|| self.epochs_forward(robots))
             .or_else(|| one_token_per_epoch(base, robots))
             .or_else(|| self.token_persists(base, robots))
@@ -146,26 +149,28 @@ fn is_live(base: &BaseMachine<'_>, r: &Robot) -> bool {
     r.proc == Proc::Running && base.membership(r.machine.id()) != Some(Membership::Failed)
 }
 
-/// No task completed twice, and every completion counted is one the base station's model
-/// recorded (from a robot it had not declared failed, which held the claim).
-fn completed_at_most_once(base: &BaseMachine<'_>) -> Option<String> {
-    let world = base.station().world();
-    base.counts().iter().find_map(|(&t, &n)| {
-        if n > 1 {
-            return Some(format!("{t} was counted completed {n} times"));
+impl Checks {
+    /// No task completed twice, and every completion counted is one the base station's
+    /// model recorded (from a robot it had not declared failed, which held the claim).
+    fn completed_at_most_once(&mut self, base: &BaseMachine<'_>) -> Option<String> {
+        let world = base.station().world();
+        if self.task_index.is_empty() {
+            self.task_index = world
+                .tasks()
+                .iter()
+                .enumerate()
+                .map(|(k, t)| (t.id, k))
+                .collect();
         }
-        let k = world.tasks().iter().position(|x| x.id == t.0)?;
-        (!matches!(
-            world.task_status()[k],
-            frta_sim::TaskStatus::Completed { .. }
-        ))
-        .then(|| {
-            format!(
-                "{t} was counted completed, and the model has it {:?}",
-                world.task_status()[k]
-            )
+        base.counts().iter().find_map(|(&t, &n)| {
+            if n > 1 {
+                return Some(format!("{t} was counted completed {n} times"));
+            }
+            let status = world.task_status()[*self.task_index.get(&t.0)?];
+            (!matches!(status, frta_sim::TaskStatus::Completed { .. }))
+                .then(|| format!("{t} was counted completed, and the model has it {status:?}"))
         })
-    })
+    }
 }
 
 /// At most one token accepted per epoch among live robots: no two of them hold a token of

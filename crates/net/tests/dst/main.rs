@@ -20,7 +20,7 @@ use std::time::Duration;
 
 use frta_net::proto::{Broken, EPOCH_EVERY_MS};
 
-use crate::net::{Team, plan_of};
+use crate::net::{Team, plan_for, plan_of};
 use crate::schedule::Schedule;
 
 /// The schedules a default run checks.
@@ -64,22 +64,30 @@ fn bound(s: &Schedule) -> Duration {
     }
 }
 
-fn run(s: &Schedule, broken: Broken) -> Outcome {
-    let fail = |e: String| Outcome {
+fn set_up_failure(e: String) -> Outcome {
+    Outcome {
         failure: Some(format!("set-up: {e}")),
         events: 0,
         quiet_checks: 0,
         report: None,
-    };
-    let plan = match plan_of(s, &key_file()) {
-        Ok(p) => p,
-        Err(e) => return fail(e),
-    };
+    }
+}
+
+fn run(s: &Schedule, broken: Broken) -> Outcome {
+    match plan_of(s, &key_file()) {
+        Ok(plan) => run_plan(s, &plan, broken),
+        Err(e) => set_up_failure(e),
+    }
+}
+
+/// `plan` run under schedule `s`.
+fn run_plan(s: &Schedule, plan: &frta_net::plan::Plan, broken: Broken) -> Outcome {
+    let fail = set_up_failure;
     let checked = match plan.check() {
         Ok(c) => c,
         Err(e) => return fail(e.to_string()),
     };
-    let mut team = match Team::new(s, &plan, &checked, broken) {
+    let mut team = match Team::new(s, plan, &checked, broken) {
         Ok(t) => t,
         Err(e) => return fail(e),
     };
@@ -241,6 +249,71 @@ fn lockstep_without_faults_is_the_simulators_run() {
         let net = o.report.expect("a report").run;
         assert_eq!(net.without_runtime(), sim.without_runtime(), "seed {seed}");
     }
+}
+
+/// The lockstep team of every allocator, on `scenario` under `config`, computes the
+/// simulator's run (the real machines over the simulated network, no faults).
+fn every_allocator_is_the_simulators(scenario: &frta_sim::Scenario, config: &frta_sim::SimConfig) {
+    for alg in ["FRTA", "SAL", "LAL", "FCFS", "FIA", "IFIS"] {
+        for seed in 0..3 {
+            let mut s = Schedule::generate(seed);
+            s.lockstep = true;
+            s.faults.clear();
+            s.plan_kills.clear();
+            (s.drop, s.duplicate, s.max_delay_ms) = (0.0, 0.0, 0);
+            let plan = plan_for(&s, &key_file(), scenario, config.clone(), alg);
+            let o = run_plan(&s, &plan, Broken::default());
+            assert_eq!(o.failure, None, "{alg} seed {seed}");
+            let allocator = frta_alloc::by_name(alg).expect("named");
+            let sim = frta_sim::simulate(
+                scenario,
+                allocator.as_ref(),
+                config,
+                plan.run_seed(),
+                0,
+                &mut frta_sim::NoObserver,
+            )
+            .expect("simulate");
+            let net = o.report.expect("a report").run;
+            assert_eq!(
+                net.without_runtime(),
+                sim.without_runtime(),
+                "{alg} seed {seed}"
+            );
+        }
+    }
+}
+
+#[test]
+fn lockstep_teams_are_the_simulators_static() {
+    every_allocator_is_the_simulators(
+        &frta_sim::Scenario::paper_instance(1).expect("instance"),
+        &frta_sim::SimConfig::static_scenario(),
+    );
+}
+
+#[test]
+fn lockstep_teams_are_the_simulators_dynamic() {
+    let config = frta_sim::SimConfig {
+        failures: frta_sim::FailureModel::PerRobot { h: 3_000.0 },
+        ..frta_sim::SimConfig::default()
+    };
+    every_allocator_is_the_simulators(
+        &frta_sim::Scenario::paper_instance(1).expect("instance"),
+        &config,
+    );
+    every_allocator_is_the_simulators(
+        &frta_sim::Scenario::paper_instance(3).expect("instance"),
+        &frta_sim::SimConfig::dynamic_scenario(),
+    );
+}
+
+#[test]
+fn lockstep_teams_are_the_simulators_firebird() {
+    every_allocator_is_the_simulators(
+        &frta_sim::firebird::dynamic_scenario().expect("firebird"),
+        &frta_sim::SimConfig::static_scenario(),
+    );
 }
 
 /// A broken variant must fail within the default schedules.

@@ -118,13 +118,16 @@ pub(crate) struct Team<'a> {
     pub(crate) checks: Checks,
     pub(crate) events: u64,
     pub(crate) error: Option<String>,
+    /// Each node's subscriptions.
+    subscriptions: Vec<(Node, Vec<String>)>,
     /// `FRTA_DST_TRACE`: every event printed.
     trace: bool,
     plan_prefix: String,
     key: Option<frta_token::wire::Key>,
 }
 
-/// A plan of the schedule's world (its endpoints are never opened).
+/// A plan of the schedule's world (its endpoints are never opened): the first robots and
+/// tasks of the paper's instance 1, FRTA.
 pub(crate) fn plan_of(s: &Schedule, key_file: &std::path::Path) -> Result<Plan, String> {
     let mut scenario = frta_sim::Scenario::paper_instance(1).map_err(|e| e.to_string())?;
     scenario.robots.truncate(s.robots);
@@ -136,12 +139,23 @@ pub(crate) fn plan_of(s: &Schedule, key_file: &std::path::Path) -> Result<Plan, 
     } else {
         frta_sim::SimConfig::static_scenario()
     };
+    Ok(plan_for(s, key_file, &scenario, config, "FRTA"))
+}
+
+/// A plan of `scenario` under `config` with `algorithm`, the schedule's network settings.
+pub(crate) fn plan_for(
+    s: &Schedule,
+    key_file: &std::path::Path,
+    scenario: &frta_sim::Scenario,
+    config: frta_sim::SimConfig,
+    algorithm: &str,
+) -> Plan {
     let mut mission = [0u8; 16];
     mission[..8].copy_from_slice(&s.seed.to_le_bytes());
-    Ok(Plan {
+    Plan {
         scenario_json: scenario.to_json(),
         config,
-        algorithm: "FRTA".into(),
+        algorithm: algorithm.into(),
         seed: s.seed,
         run: 0,
         mission: MissionId(mission),
@@ -154,7 +168,7 @@ pub(crate) fn plan_of(s: &Schedule, key_file: &std::path::Path) -> Result<Plan, 
         drop: 0.0,
         key_file: s.keyed.then(|| key_file.to_path_buf()),
         base_endpoint: "tcp/127.0.0.1:1".into(),
-        robot_endpoints: (0..s.robots)
+        robot_endpoints: (0..scenario.robots.len())
             .map(|i| format!("tcp/127.0.0.1:{}", i + 2))
             .collect(),
         lease_ms: s.lease_ms,
@@ -173,7 +187,7 @@ pub(crate) fn plan_of(s: &Schedule, key_file: &std::path::Path) -> Result<Plan, 
         compare_sim: s.lockstep,
         out: std::env::temp_dir(),
         intruder_every_ms: None,
-    })
+    }
 }
 
 impl<'a> Team<'a> {
@@ -212,7 +226,12 @@ impl<'a> Team<'a> {
             });
         }
         let n = robots.len();
+        let mut subscriptions = vec![(Node::Base, base.subscriptions().to_vec())];
+        for (i, r) in robots.iter().enumerate() {
+            subscriptions.push((Node::Robot(i), r.machine.subscriptions().to_vec()));
+        }
         let mut team = Team {
+            subscriptions,
             schedule,
             plan,
             now: Duration::ZERO,
@@ -516,17 +535,11 @@ impl<'a> Team<'a> {
     }
 
     fn subscribers(&self, key: &str) -> Vec<Node> {
-        let matches = |subs: &[String]| subs.iter().any(|s| key_matches(s, key));
-        let mut out = Vec::new();
-        if matches(&self.base.subscriptions()) {
-            out.push(Node::Base);
-        }
-        for (i, r) in self.robots.iter().enumerate() {
-            if matches(&r.machine.subscriptions()) {
-                out.push(Node::Robot(i));
-            }
-        }
-        out
+        self.subscriptions
+            .iter()
+            .filter(|(_, subs)| subs.iter().any(|s| key_matches(s, key)))
+            .map(|(n, _)| *n)
+            .collect()
     }
 
     fn publish(&mut self, from: Node, t: Transmit) {
