@@ -40,11 +40,13 @@ pub struct Visit {
     pub runtime_ns: u64,
 }
 
-/// A robot's decision making: its body, its allocator, the mission's tasks.
+/// A robot's decision making: its body, its allocator, the mission's tasks. A clone
+/// shares the allocator (allocators decide from what they are given, `&self`).
+#[derive(Clone)]
 pub struct Brain<B: Body> {
     id: RobotId,
     body: B,
-    allocator: Box<dyn Allocator>,
+    allocator: Arc<dyn Allocator>,
     tasks: Arc<[TaskView]>,
     ids: TaskIds,
     token_rng: ChaCha8Rng,
@@ -107,8 +109,8 @@ impl<B: Body> Brain<B> {
         Ok(Brain {
             id,
             body,
-            allocator,
             ids: TaskIds::new(&tasks),
+            allocator: Arc::from(allocator),
             candidates: Candidates::new(config, world, (0..tasks.len()).collect())?,
             tasks,
             token_rng: stream(run_seed, Stream::Token),
@@ -126,6 +128,12 @@ impl<B: Body> Brain<B> {
     /// The body.
     pub fn body(&mut self) -> &mut B {
         &mut self.body
+    }
+
+    /// The body, to look at.
+    #[must_use]
+    pub fn body_ref(&self) -> &B {
+        &self.body
     }
 
     /// The visit of the robot that holds `held` with its visit open (Algorithm 1 lines

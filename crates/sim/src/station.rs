@@ -110,7 +110,7 @@ impl Observer for Failures {
 /// assert!(start.issued && matches!(start.action, Action::Visit(_)));
 /// # Ok::<(), frta_sim::SimError>(())
 /// ```
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Station<'a> {
     world: World<'a>,
     /// Allocator evaluations and wall time reported by the robots.

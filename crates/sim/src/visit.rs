@@ -260,7 +260,7 @@ impl Candidates {
 /// What a visit needs besides the token and the robot: the cost model, the reward meter, the
 /// allocator's scratch (kept across visits, so that a warm visit allocates nothing), and the
 /// allocator's counts.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Visitor {
     cost: CostModel,
     meter: RewardMeter,

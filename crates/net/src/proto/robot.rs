@@ -93,7 +93,9 @@ enum Timer {
     Silence,
 }
 
-/// A robot's protocol state.
+/// A robot's protocol state. A clone is an independent copy (a model checker's), sharing
+/// only the allocator.
+#[derive(Clone)]
 pub struct RobotMachine<B: Body> {
     id: RobotId,
     brain: Brain<B>,
@@ -325,7 +327,13 @@ impl<B: Body> RobotMachine<B> {
     #[must_use]
     pub fn state_digest(&self) -> u64 {
         super::digest(&(
-            format!("{:?}{:?}", self.acceptor, self.possession),
+            format!(
+                "{:?}{:?}{:?}{:?}",
+                self.acceptor,
+                self.possession,
+                self.timers,
+                self.brain.body_ref().motion()
+            ),
             (self.epoch, self.last_accepted, self.accepted, self.tick),
             (
                 &self.failed,

@@ -6,10 +6,18 @@ use frta_net::proto::base::{BaseMachine, Membership};
 use frta_net::proto::robot::Possession;
 use frta_token::RobotId;
 
-use crate::net::{Proc, Robot};
+use frta_net::body::SimBody;
+use frta_net::proto::robot::RobotMachine;
+
+/// A robot as the checks see it: its machine, and whether its process runs.
+#[derive(Clone, Copy)]
+pub(crate) struct Seen<'r> {
+    pub(crate) machine: &'r RobotMachine<SimBody>,
+    pub(crate) running: bool,
+}
 
 /// What the checks remember between events, and the first promise broken.
-#[derive(Debug, Default)]
+#[derive(Debug, Default, Clone)]
 pub(crate) struct Checks {
     /// Per robot: the highest epoch it has been in, and its count of accepted envelopes
     /// with the version of the last.
@@ -38,7 +46,7 @@ impl Checks {
     pub(crate) fn after_event(
         &mut self,
         base: &BaseMachine<'_>,
-        robots: &[Robot],
+        robots: &[Seen<'_>],
         in_flight: usize,
     ) {
         if self.violation.is_some() {
@@ -58,7 +66,7 @@ impl Checks {
 
     /// Epochs never go backwards at any robot, and what a robot accepts is newer than what
     /// it accepted before and of no older epoch than the one it was in.
-    fn epochs_forward(&mut self, robots: &[Robot]) -> Option<String> {
+    fn epochs_forward(&mut self, robots: &[Seen<'_>]) -> Option<String> {
         for (i, r) in robots.iter().enumerate() {
             let m = &r.machine;
             let (count, last) = self.accepted[i];
@@ -93,13 +101,13 @@ impl Checks {
     /// When no frame is in flight and every live robot knows every failure the base station
     /// declared: each task of each live holder's token is completed, unallocated, or
     /// claimed by a robot not declared failed.
-    fn nothing_lost(&mut self, base: &BaseMachine<'_>, robots: &[Robot]) -> Option<String> {
+    fn nothing_lost(&mut self, base: &BaseMachine<'_>, robots: &[Seen<'_>]) -> Option<String> {
         let declared: Vec<RobotId> = robots
             .iter()
             .map(|r| r.machine.id())
             .filter(|&id| base.membership(id) == Some(Membership::Failed))
             .collect();
-        let live: Vec<&Robot> = robots.iter().filter(|r| is_live(base, r)).collect();
+        let live: Vec<&Seen<'_>> = robots.iter().filter(|r| is_live(base, r)).collect();
         if live
             .iter()
             .any(|r| declared.iter().any(|d| !r.machine.failed().contains(d)))
@@ -131,7 +139,7 @@ impl Checks {
 }
 
 impl Checks {
-    fn token_persists(&self, base: &BaseMachine<'_>, robots: &[Robot]) -> Option<String> {
+    fn token_persists(&self, base: &BaseMachine<'_>, robots: &[Seen<'_>]) -> Option<String> {
         let taken = robots.iter().any(|r| r.machine.accepted() > 0);
         let running = matches!(base.phase(), frta_net::proto::base::Phase::Running { .. });
         if !self.token_must_persist || !taken || !running {
@@ -145,8 +153,8 @@ impl Checks {
 }
 
 /// A robot the base station has not declared failed, whose process runs.
-fn is_live(base: &BaseMachine<'_>, r: &Robot) -> bool {
-    r.proc == Proc::Running && base.membership(r.machine.id()) != Some(Membership::Failed)
+fn is_live(base: &BaseMachine<'_>, r: &Seen<'_>) -> bool {
+    r.running && base.membership(r.machine.id()) != Some(Membership::Failed)
 }
 
 impl Checks {
@@ -175,7 +183,7 @@ impl Checks {
 
 /// At most one token accepted per epoch among live robots: no two of them hold a token of
 /// the same epoch.
-fn one_token_per_epoch(base: &BaseMachine<'_>, robots: &[Robot]) -> Option<String> {
+fn one_token_per_epoch(base: &BaseMachine<'_>, robots: &[Seen<'_>]) -> Option<String> {
     let mut holders: BTreeMap<u32, RobotId> = BTreeMap::new();
     for r in robots.iter().filter(|r| is_live(base, r)) {
         if let Possession::Holding(held) = r.machine.possession()

@@ -12,10 +12,12 @@
 //! commands that replay either.
 
 mod checks;
+mod explore;
 mod net;
 mod schedule;
 
 use std::path::{Path, PathBuf};
+
 use std::time::Duration;
 
 use frta_net::proto::{Broken, EPOCH_EVERY_MS};
@@ -314,6 +316,93 @@ fn lockstep_teams_are_the_simulators_firebird() {
         &frta_sim::firebird::dynamic_scenario().expect("firebird"),
         &frta_sim::SimConfig::static_scenario(),
     );
+}
+
+/// Every state of the small team within `bounds` holds every promise.
+fn exhaustive(bounds: explore::Bounds) {
+    let plan = explore::small_plan(&key_file());
+    let started = std::time::Instant::now();
+    let e = explore::explore(&plan, bounds, Broken::default());
+    println!(
+        "exhaustive: 2 robots, 3 tasks, {} ticks, free-running, at most {} frames lost, {} \
+         duplicated, {} robot crashed: {} states, {} transitions, {} distinct ends, depth {}, \
+         {:.1} s",
+        explore::MISSION_TICKS,
+        bounds.drops,
+        bounds.dups,
+        bounds.crashes,
+        e.states,
+        e.transitions,
+        e.ended,
+        e.deepest,
+        started.elapsed().as_secs_f64()
+    );
+    assert_eq!(e.violation, None);
+    assert!(e.ended > 0, "no run of the small team ended");
+}
+
+#[test]
+fn every_state_of_a_small_team_with_a_frame_lost() {
+    exhaustive(explore::Bounds {
+        drops: 1,
+        dups: 0,
+        crashes: 0,
+    });
+}
+
+#[test]
+fn every_state_of_a_small_team_with_a_frame_duplicated() {
+    exhaustive(explore::Bounds {
+        drops: 0,
+        dups: 1,
+        crashes: 0,
+    });
+}
+
+#[test]
+fn every_state_of_a_small_team_with_a_robot_crashed() {
+    exhaustive(explore::Bounds {
+        drops: 0,
+        dups: 0,
+        crashes: 1,
+    });
+}
+
+#[test]
+fn the_exhaustive_search_catches_a_duplicated_hand_over_applied() {
+    let plan = explore::small_plan(&key_file());
+    let broken = Broken {
+        apply_duplicate_hand_over: true,
+        ..Broken::default()
+    };
+    let bounds = explore::Bounds {
+        drops: 0,
+        dups: 1,
+        crashes: 0,
+    };
+    let e = explore::explore(&plan, bounds, broken);
+    println!("exhaustive, broken: {:?}", e.violation);
+    assert!(e.violation.is_some(), "{e:?}");
+}
+
+#[test]
+#[ignore = "a deeper search: about 200 000 states, a minute in release"]
+fn every_state_of_a_small_team_with_two_faults() {
+    exhaustive(explore::Bounds {
+        drops: 1,
+        dups: 1,
+        crashes: 0,
+    });
+    exhaustive(explore::Bounds {
+        drops: 1,
+        dups: 0,
+        crashes: 1,
+    });
+    exhaustive(explore::Bounds {
+        drops: 2,
+        dups: 0,
+        crashes: 0,
+    });
 }
 
 /// A broken variant must fail within the default schedules.

@@ -20,7 +20,7 @@ use frta_net::proto::{Broken, Transmit};
 use frta_token::RobotId;
 use frta_token::wire::MissionId;
 
-use crate::checks::Checks;
+use crate::checks::{Checks, Seen};
 use crate::schedule::{Fault, Node, Schedule, fate_draw};
 
 /// The most events one schedule may take: a machine that keeps asking to be woken without
@@ -150,6 +150,11 @@ pub(crate) fn plan_for(
     config: frta_sim::SimConfig,
     algorithm: &str,
 ) -> Plan {
+    // No wall clock inside the simulation: the allocator's run time is not measured.
+    let config = frta_sim::SimConfig {
+        measure_runtime: false,
+        ..config
+    };
     let mut mission = [0u8; 16];
     mission[..8].copy_from_slice(&s.seed.to_le_bytes());
     Plan {
@@ -772,13 +777,15 @@ impl<'a> Team<'a> {
     }
 
     fn after_event(&mut self) {
-        let Team {
-            checks,
-            base,
-            robots,
-            ..
-        } = self;
-        checks.after_event(base, robots, self.in_flight);
+        let seen: Vec<Seen<'_>> = self
+            .robots
+            .iter()
+            .map(|r| Seen {
+                machine: &r.machine,
+                running: r.proc == Proc::Running,
+            })
+            .collect();
+        self.checks.after_event(&self.base, &seen, self.in_flight);
     }
 }
 
@@ -799,7 +806,7 @@ fn slot(n: Node) -> usize {
 }
 
 /// Whether zenoh's key expression `sub` (a literal, or a prefix and `/*`) matches `key`.
-fn key_matches(sub: &str, key: &str) -> bool {
+pub(crate) fn key_matches(sub: &str, key: &str) -> bool {
     match sub.strip_suffix("/*") {
         Some(prefix) => key
             .strip_prefix(prefix)

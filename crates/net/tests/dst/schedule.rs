@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// A node of the simulated team.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub(crate) enum Node {
     /// The base station.
     Base,

@@ -73,6 +73,7 @@ pub struct StepOutcome {
 /// assert_eq!(stepped.without_runtime(), run.without_runtime());
 /// # Ok::<(), frta_sim::SimError>(())
 /// ```
+#[derive(Clone)]
 pub struct World<'a> {
     scenario: &'a Scenario,
     allocator: &'a dyn Allocator,

@@ -60,6 +60,31 @@ pub enum Signal {
     Continue(RobotId),
 }
 
+/// A mission's failure kept until it is reported. Its clone (a model checker's copy of
+/// the machine) is exact but for an I/O error, whose source cannot be copied: that keeps its
+/// message.
+#[derive(Debug)]
+struct Kept(NetError);
+
+impl Clone for Kept {
+    fn clone(&self) -> Self {
+        Kept(match &self.0 {
+            NetError::Timeout { what, ms } => NetError::Timeout {
+                what: what.clone(),
+                ms: *ms,
+            },
+            NetError::Differs(d) => NetError::Differs(d.clone()),
+            NetError::Protocol(p) => NetError::Protocol(p.clone()),
+            NetError::Zenoh(z) => NetError::Zenoh(z.clone()),
+            NetError::InvalidParameter { name, reason } => NetError::InvalidParameter {
+                name,
+                reason: reason.clone(),
+            },
+            other => NetError::Protocol(other.to_string()),
+        })
+    }
+}
+
 /// Where the mission stands.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Phase {
@@ -125,7 +150,8 @@ enum Timer {
     Resume(RobotId),
 }
 
-/// The base station's protocol state.
+/// The base station's protocol state. A clone is an independent copy (a model checker's).
+#[derive(Clone)]
 pub struct BaseMachine<'a> {
     plan: &'a Plan,
     scenario: &'a Scenario,
@@ -173,8 +199,8 @@ pub struct BaseMachine<'a> {
     outbox: VecDeque<Transmit>,
     signals: VecDeque<Signal>,
     /// A failure that ends the mission early (reported when it is over).
-    failure: Option<NetError>,
-    result: Option<Result<(), NetError>>,
+    failure: Option<Kept>,
+    result: Option<Result<(), Kept>>,
     broken: Broken,
 }
 
@@ -301,7 +327,7 @@ impl<'a> BaseMachine<'a> {
     /// How the mission ended, once it is over: `Ok`, or the failure that ended it
     /// ([`NetError::Timeout`], [`NetError::Differs`], ...). Taken once.
     pub fn take_result(&mut self) -> Option<Result<(), NetError>> {
-        self.result.take()
+        self.result.take().map(|r| r.map_err(|k| k.0))
     }
 
     /// Whether the mission started (the team gathered): only then is there a report.
@@ -348,12 +374,14 @@ impl<'a> BaseMachine<'a> {
     pub fn state_digest(&self) -> u64 {
         super::digest(&(
             format!(
-                "{:?}{:?}{:?}{:?}{:?}",
+                "{:?}{:?}{:?}{:?}{:?}{:?}{:?}",
                 self.members,
                 self.phase,
                 self.reissue,
                 self.visited,
-                self.station.world().token()
+                self.station.world().token(),
+                self.timers,
+                self.station.world().tick(),
             ),
             (
                 self.epoch,
@@ -471,7 +499,7 @@ impl<'a> BaseMachine<'a> {
         match outcome {
             // (`Done` without a result is a phase being left, not the end.)
             Err(e) if !matches!(self.phase, Phase::Ending { .. }) && self.result.is_none() => {
-                self.failure = Some(e);
+                self.failure = Some(Kept(e));
                 self.begin_ending()
             }
             other => other,
@@ -482,10 +510,10 @@ impl<'a> BaseMachine<'a> {
         let outcome = match self.phase.clone() {
             Phase::Gathering => {
                 let missing: Vec<String> = self.members.absent().map(|r| r.to_string()).collect();
-                self.result = Some(Err(NetError::Timeout {
+                self.result = Some(Err(Kept(NetError::Timeout {
                     what: format!("robots {} to announce themselves", missing.join(", ")),
                     ms: START_TIMEOUT_MS,
-                }));
+                })));
                 self.phase = Phase::Done;
                 self.timers.clear_all();
                 return Ok(());
@@ -857,7 +885,7 @@ impl<'a> BaseMachine<'a> {
             None => match &self.sim {
                 Some(sim) => {
                     match report::first_difference(&self.station.report(), &sim.report()) {
-                        Some(d) => Err(NetError::Differs(d)),
+                        Some(d) => Err(Kept(NetError::Differs(d))),
                         None => Ok(()),
                     }
                 }
