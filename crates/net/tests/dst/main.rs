@@ -342,9 +342,9 @@ fn exhaustive(bounds: explore::Bounds) {
 }
 
 #[test]
-fn every_state_of_a_small_team_with_a_frame_lost() {
+fn every_state_of_a_small_team_with_two_frames_lost() {
     exhaustive(explore::Bounds {
-        drops: 1,
+        drops: 2,
         dups: 0,
         crashes: 0,
     });
@@ -386,8 +386,8 @@ fn the_exhaustive_search_catches_a_duplicated_hand_over_applied() {
 }
 
 #[test]
-#[ignore = "a deeper search: about 200 000 states, a minute in release"]
-fn every_state_of_a_small_team_with_two_faults() {
+#[ignore = "a deeper search: about 100 000 states, 20 s in release"]
+fn every_state_of_a_small_team_with_two_kinds_of_fault() {
     exhaustive(explore::Bounds {
         drops: 1,
         dups: 1,
@@ -397,11 +397,6 @@ fn every_state_of_a_small_team_with_two_faults() {
         drops: 1,
         dups: 0,
         crashes: 1,
-    });
-    exhaustive(explore::Bounds {
-        drops: 2,
-        dups: 0,
-        crashes: 0,
     });
 }
 
