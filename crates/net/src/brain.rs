@@ -18,7 +18,7 @@ use crate::msg::Claim;
 
 /// The token a robot holds, with where its envelope stands.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Held {
+pub struct HeldToken {
     /// The token.
     pub token: MissionToken,
     /// The epoch of the envelope it came in.
@@ -28,6 +28,10 @@ pub struct Held {
     /// The streams' positions.
     pub draws: Draws,
 }
+
+/// Formerly [`HeldToken`].
+#[deprecated(since = "0.1.0", note = "use `HeldToken`")]
+pub type Held = HeldToken;
 
 /// What a visit did.
 #[derive(Debug, Clone, PartialEq)]
@@ -146,7 +150,7 @@ impl<B: Body> Brain<B> {
     /// [`NetError::Protocol`] unless this robot holds the token with its visit open, or for
     /// a token whose tasks are not the mission's; [`NetError::Token`] for picks the token
     /// refuses; [`NetError::Alloc`] if the allocator fails.
-    pub fn visit(&mut self, held: &mut Held) -> Result<Visit, NetError> {
+    pub fn visit(&mut self, held: &mut HeldToken) -> Result<Visit, NetError> {
         let token = &mut held.token;
         // The token came from elsewhere: its unallocated tasks are read afresh.
         self.candidates.invalidate();
@@ -197,7 +201,7 @@ impl<B: Body> Brain<B> {
     ///
     /// # Errors
     /// [`NetError::Token`] if no robot is left to visit.
-    pub fn hand_over(&mut self, held: &mut Held) -> Result<RobotId, NetError> {
+    pub fn hand_over(&mut self, held: &mut HeldToken) -> Result<RobotId, NetError> {
         self.token_rng.set_word_pos(held.draws.token);
         let next = held.token.hand_over_random(&mut self.token_rng)?;
         held.draws.token = self.token_rng.get_word_pos();
@@ -212,7 +216,7 @@ impl<B: Body> Brain<B> {
     /// [`NetError::Token`] for a task or robot the token does not know.
     pub fn record(
         &mut self,
-        held: &mut Held,
+        held: &mut HeldToken,
         completed: &[TaskId],
         failed: &[RobotId],
     ) -> Result<(), NetError> {

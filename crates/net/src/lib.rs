@@ -33,7 +33,7 @@
 //! ```
 //! use std::sync::Arc;
 //! use frta_net::body::{Body, SimBody};
-//! use frta_net::brain::{Brain, Held};
+//! use frta_net::brain::{Brain, HeldToken};
 //! use frta_sim::station::{Action, Station};
 //! use frta_sim::{RobotState, Scenario, SimConfig};
 //!
@@ -58,7 +58,7 @@
 //! let allocator = Box::new(frta_alloc::Frta::new());
 //! let mut brain = Brain::new(first, body, allocator, &config, scenario.world, tasks, 7)?;
 //! let draws = station.draws(); // the streams' positions travel with the token
-//! let mut held = Held { token: station.world().token().clone(), epoch: 0, seq: 1, draws };
+//! let mut held = HeldToken { token: station.world().token().clone(), epoch: 0, seq: 1, draws };
 //! let visit = brain.visit(&mut held)?;
 //! assert!(!visit.claims.is_empty());
 //! assert!(held.token.visit_done());

@@ -40,21 +40,20 @@ impl Control {
     }
 }
 
-/// What the token does in a lockstep tick's visit phase (see
-/// [`frta_sim::station::Action`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Act {
-    /// No visit.
-    None,
-    /// This robot holds the token with its visit pending: it visits.
-    Visit(RobotId),
-    /// This robot hands the token over; the receiver visits.
-    HandOver(RobotId),
-}
+/// What the token does in a lockstep tick's visit phase (the simulator's own).
+pub use frta_sim::station::Action;
+
+/// Formerly the wire's copy of [`Action`], now [`Action`] itself.
+#[deprecated(since = "0.1.0", note = "use `Action`")]
+pub type Act = Action;
+
+/// Formerly [`MotionReport`].
+#[deprecated(since = "0.1.0", note = "use `MotionReport`")]
+pub type WireMotion = MotionReport;
 
 /// A robot's body after a tick, and whether it worked in it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct WireMotion {
+pub struct MotionReport {
     /// Whether it worked this tick (alive with resource left).
     pub worked: bool,
     /// Position, resource, odometry, the completion, the need of a heading.
@@ -106,7 +105,7 @@ pub enum Message {
         /// `(robot, heading)`.
         headings: Vec<(RobotId, f64)>,
         /// The token's action.
-        action: Act,
+        action: Action,
     },
     /// Base station, lockstep: every robot steps its body.
     Move {
@@ -157,7 +156,7 @@ pub enum Message {
         /// The tick.
         tick: u32,
         /// Its body.
-        motion: WireMotion,
+        motion: MotionReport,
         /// Its counts.
         stats: NodeStats,
     },
@@ -171,7 +170,7 @@ pub enum Message {
         /// the base station counts each once).
         completed: Vec<TaskId>,
         /// Its body now.
-        motion: WireMotion,
+        motion: MotionReport,
         /// A visit since the last report.
         visit: Option<VisitReport>,
         /// Every claim it has made, in order (the base station records those its visit

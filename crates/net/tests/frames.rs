@@ -2,7 +2,7 @@
 //! frames are refused; a token envelope is never read as a control message nor the other
 //! way round.
 
-use frta_net::msg::{Act, Control, Message, Motion, NodeStats, WireMotion};
+use frta_net::msg::{Action, Control, Message, Motion, MotionReport, NodeStats};
 use frta_token::wire::{Envelope, Key, MissionId, Sender, decode, encode};
 use frta_token::{MissionToken, RobotId, TaskId};
 use proptest::prelude::*;
@@ -13,7 +13,7 @@ fn key() -> Key {
 
 fn controls(tick: u32, seq: u64) -> Vec<Control> {
     let m = MissionId([9; 16]);
-    let motion = WireMotion {
+    let motion = MotionReport {
         worked: true,
         motion: Motion {
             x: 1.5,
@@ -31,7 +31,7 @@ fn controls(tick: u32, seq: u64) -> Vec<Control> {
             completed: vec![TaskId(1)],
             failed: vec![RobotId(2)],
             headings: vec![(RobotId(0), 90.0)],
-            action: Act::HandOver(RobotId(1)),
+            action: Action::HandOver(RobotId(1)),
         },
         Message::Move { tick },
         Message::End,

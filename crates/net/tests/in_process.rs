@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use frta_alloc::TaskView;
 use frta_net::body::SimBody;
-use frta_net::brain::{Brain, Held};
+use frta_net::brain::{Brain, HeldToken};
 use frta_sim::station::Station;
 use frta_sim::{Scenario, SimConfig};
 
@@ -39,7 +39,7 @@ fn a_brain_refuses_to_visit_a_token_it_does_not_hold() {
     token
         .issue(frta_token::RobotId(scenario.robots[1].id))
         .expect("issued to another robot");
-    let mut held = Held {
+    let mut held = HeldToken {
         token: token.clone(),
         epoch: 0,
         seq: 0,

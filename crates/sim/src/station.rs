@@ -36,7 +36,7 @@ pub struct Failure {
 }
 
 /// What the token does in a tick's visit phase.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Action {
     /// Nothing: no task unallocated, or no robot left to visit.
     None,

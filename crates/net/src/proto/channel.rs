@@ -104,7 +104,7 @@ pub struct ControlChannel {
     /// This node's count of control messages sent.
     sent: u64,
     /// The sequence numbers taken per key.
-    seen: BTreeMap<String, Window>,
+    taken: BTreeMap<String, Window>,
 }
 
 impl ControlChannel {
@@ -115,7 +115,7 @@ impl ControlChannel {
             mission,
             key,
             sent: 0,
-            seen: BTreeMap::new(),
+            taken: BTreeMap::new(),
         }
     }
 
@@ -145,11 +145,11 @@ impl ControlChannel {
         if control.mission != self.mission {
             return Err(Refused::Mission);
         }
-        match self.seen.get_mut(key) {
+        match self.taken.get_mut(key) {
             Some(w) if w.has(control.seq) => return Err(Refused::Replay),
             Some(w) => w.take(control.seq),
             None => {
-                self.seen.insert(
+                self.taken.insert(
                     key.to_owned(),
                     Window {
                         top: control.seq,

@@ -58,3 +58,40 @@ fn digest(value: &impl std::hash::Hash) -> u64 {
     value.hash(&mut h);
     h.finish()
 }
+
+#[cfg(test)]
+mod tests {
+    /// This module's promise, checked on its sources: no networking, no clock, no threads,
+    /// no processes, no files.
+    #[test]
+    fn the_protocol_does_no_io() {
+        let sources = [
+            ("mod.rs", include_str!("mod.rs")),
+            ("channel.rs", include_str!("channel.rs")),
+            ("reliable.rs", include_str!("reliable.rs")),
+            ("robot.rs", include_str!("robot.rs")),
+            ("timers.rs", include_str!("timers.rs")),
+            ("base/mod.rs", include_str!("base/mod.rs")),
+            ("base/free.rs", include_str!("base/free.rs")),
+            ("base/lockstep.rs", include_str!("base/lockstep.rs")),
+            ("base/members.rs", include_str!("base/members.rs")),
+            ("base/report.rs", include_str!("base/report.rs")),
+        ];
+        // Spelled in halves, so that this test does not find itself.
+        let banned = [
+            ("Inst", "ant"),
+            ("System", "Time"),
+            ("std::", "thread"),
+            ("std::", "process"),
+            ("std::", "net"),
+            ("std::", "fs"),
+            ("zenoh", "::"),
+        ]
+        .map(|(a, b)| format!("{a}{b}"));
+        for (file, text) in sources {
+            for b in &banned {
+                assert!(!text.contains(b.as_str()), "proto/{file} names {b}");
+            }
+        }
+    }
+}

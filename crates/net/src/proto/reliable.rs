@@ -1,6 +1,6 @@
 //! Send until acknowledged: one frame outstanding to one receiver, resent each time the
 //! acknowledgement timeout passes, done when the receiver acknowledges its sequence number.
-//! Time is an input (`now`), never read here: the nodes pass `Instant`s, a simulation test
+//! Time is an input (`now`), never read here: the machines pass their `Duration`s, a test
 //! any clock of its own.
 //!
 //! ```

@@ -24,9 +24,9 @@ use super::timers::Timers;
 use super::{Broken, EPOCH_EVERY_MS, Transmit};
 use crate::NetError;
 use crate::body::Body;
-use crate::brain::{Brain, Held};
+use crate::brain::{Brain, HeldToken};
 use crate::keys::Keys;
-use crate::msg::{Act, Message, Motion, NodeStats, VisitReport, WireMotion};
+use crate::msg::{Action, Message, Motion, MotionReport, NodeStats, VisitReport};
 use crate::plan::{CheckedPlan, Clock};
 
 /// How long a robot waits for the base station's first word before it gives up, ms (added
@@ -58,12 +58,12 @@ pub enum Possession {
     /// Nothing.
     Empty,
     /// The token, its visit done or about to be.
-    Holding(Held),
+    Holding(HeldToken),
     /// A hand-over sent and not yet acknowledged.
     Passing {
         /// The token as it was before the hand-over, taken back if the receiver is lost
         /// with the token never seen by the base station.
-        before: Held,
+        before: HeldToken,
         /// The epoch the envelope was sent in.
         epoch: u32,
         /// The envelope, until its receiver acknowledges it.
@@ -131,7 +131,7 @@ pub struct RobotMachine<B: Body> {
     completed: Vec<TaskId>,
     claims: Vec<crate::msg::Claim>,
     visit: Option<VisitReport>,
-    last_motion: WireMotion,
+    last_motion: MotionReport,
     contact: Contact,
     /// How long the robot waits for the base station's first word; the silence after
     /// which it fences itself.
@@ -220,7 +220,7 @@ impl<B: Body> RobotMachine<B> {
             completed: Vec::new(),
             claims: Vec::new(),
             visit: None,
-            last_motion: WireMotion {
+            last_motion: MotionReport {
                 worked: false,
                 motion: Motion {
                     x: 0.0,
@@ -515,7 +515,7 @@ impl<B: Body> RobotMachine<B> {
         completed: &[TaskId],
         failed: &[RobotId],
         headings: &[(RobotId, f64)],
-        action: Act,
+        action: Action,
     ) -> Result<Option<RobotEnd>, NetError> {
         self.tick = tick;
         if let Some(&(_, h)) = headings.iter().find(|(r, _)| *r == self.id) {
@@ -527,10 +527,10 @@ impl<B: Body> RobotMachine<B> {
         if let Possession::Holding(held) = &mut self.possession {
             self.brain.record(held, completed, failed)?;
         }
-        if action == Act::HandOver(self.id) {
+        if action == Action::HandOver(self.id) {
             self.hand_over()?;
         }
-        if action == Act::Visit(self.id) {
+        if action == Action::Visit(self.id) {
             // A token held with nothing to take, until a failure released tasks.
             self.visit_held()?;
         }
@@ -541,7 +541,7 @@ impl<B: Body> RobotMachine<B> {
     fn on_move(&mut self, tick: u32) -> Result<(), NetError> {
         self.tick = tick;
         let step = self.brain.body().step(&mut || None);
-        let motion = WireMotion {
+        let motion = MotionReport {
             worked: step.worked,
             motion: Motion {
                 completed: step.completed,
@@ -705,7 +705,7 @@ impl<B: Body> RobotMachine<B> {
             draws,
             ..
         } = env;
-        let mut held = Held {
+        let mut held = HeldToken {
             token,
             epoch,
             seq,
@@ -733,7 +733,7 @@ impl<B: Body> RobotMachine<B> {
         Ok(())
     }
 
-    fn visit(&mut self, held: &mut Held) -> Result<(), NetError> {
+    fn visit(&mut self, held: &mut HeldToken) -> Result<(), NetError> {
         let v = self.brain.visit(held)?;
         self.claims.extend(v.claims.iter().copied());
         let env = Envelope {
@@ -897,7 +897,7 @@ impl<B: Body> RobotMachine<B> {
             .brain
             .body()
             .step(&mut || Some(frta_sim::random_heading(rng)));
-        let motion = WireMotion {
+        let motion = MotionReport {
             worked: step.worked,
             motion: Motion {
                 completed: step.completed,
@@ -948,6 +948,6 @@ impl<B: Body> RobotMachine<B> {
 
 /// Whether the holder of `held` visits it now: its visit is open and something is left to
 /// take (as the simulator's hand-over rule, `frta_sim`'s `handover::next`).
-fn visit_pending(held: &Held) -> bool {
+fn visit_pending(held: &HeldToken) -> bool {
     !held.token.visit_done() && held.token.num_unallocated() > 0
 }

@@ -8,7 +8,7 @@ use frta_token::{RobotId, TaskId};
 
 use super::{BaseMachine, Phase, Timer};
 use crate::NetError;
-use crate::msg::{Message, Motion, VisitReport, WireMotion};
+use crate::msg::{Message, Motion, MotionReport, VisitReport};
 use crate::plan::Clock;
 
 impl BaseMachine<'_> {
@@ -93,7 +93,7 @@ impl BaseMachine<'_> {
         &mut self,
         robot: RobotId,
         completed: Vec<TaskId>,
-        motion: &WireMotion,
+        motion: &MotionReport,
     ) -> Result<(), NetError> {
         for task in completed {
             if self.counts.contains_key(&task) {
@@ -144,7 +144,7 @@ impl BaseMachine<'_> {
     }
 }
 
-fn motion_of(m: &WireMotion, completed: Option<TaskId>) -> Motion {
+fn motion_of(m: &MotionReport, completed: Option<TaskId>) -> Motion {
     Motion {
         completed,
         ..m.motion

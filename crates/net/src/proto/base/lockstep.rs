@@ -8,7 +8,7 @@ use frta_token::{RobotId, TaskId};
 
 use super::{BaseMachine, Membership, Phase, Timer};
 use crate::NetError;
-use crate::msg::{Act, Message};
+use crate::msg::Message;
 
 impl BaseMachine<'_> {
     /// Tick `world.tick() + 1` begins: its faults, its failures (their processes killed,
@@ -79,11 +79,7 @@ impl BaseMachine<'_> {
         headings: Vec<(RobotId, f64)>,
     ) -> Result<(), NetError> {
         let (failed, send_token) = self.after_failures(tick, start)?;
-        let action = match start.action {
-            Action::None => Act::None,
-            Action::Visit(r) => Act::Visit(r),
-            Action::HandOver(r) => Act::HandOver(r),
-        };
+        let action = start.action;
         self.send_control(
             self.keys.tick(),
             Message::Tick {
@@ -101,7 +97,7 @@ impl BaseMachine<'_> {
             self.send_token()?;
         }
         match action {
-            Act::None => self.begin_motion(tick),
+            Action::None => self.begin_motion(tick),
             _ => {
                 self.enter(Phase::Visit { tick, action });
                 Ok(())
@@ -113,11 +109,11 @@ impl BaseMachine<'_> {
     /// applied at the next tick's start, the token re-issued then). After a hand-over the
     /// receiver visits: any robot, the holder itself included when a new round has just
     /// begun.
-    fn visit_arrived(&self, action: Act) -> bool {
+    fn visit_arrived(&self, action: Action) -> bool {
         let (expect, from) = match action {
-            Act::None => return true,
-            Act::Visit(r) => (Some(r), r),
-            Act::HandOver(h) => (None, h),
+            Action::None => return true,
+            Action::Visit(r) => (Some(r), r),
+            Action::HandOver(h) => (None, h),
         };
         self.members.is_gone(from)
             || self

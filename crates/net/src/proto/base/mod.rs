@@ -30,7 +30,7 @@ use super::timers::Timers;
 use super::{Broken, EPOCH_EVERY_MS, Transmit};
 use crate::NetError;
 use crate::keys::Keys;
-use crate::msg::{Act, Message, NodeStats, VisitReport, WireMotion};
+use crate::msg::{Action, Message, MotionReport, NodeStats, VisitReport};
 use crate::plan::{Clock, Fault, Plan, Target};
 use crate::report::{Reissue, TeamReport};
 
@@ -109,7 +109,7 @@ pub enum Phase {
         /// The tick.
         tick: u32,
         /// What the token does.
-        action: Act,
+        action: Action,
     },
     /// Lockstep: every alive robot's motion of tick `tick` awaited.
     Motion {
@@ -180,7 +180,7 @@ pub struct BaseMachine<'a> {
     counts: BTreeMap<TaskId, u32>,
     /// The lockstep visit reported this tick: its robot, the visit.
     visited: Option<(RobotId, VisitReport)>,
-    moved: BTreeMap<RobotId, WireMotion>,
+    moved: BTreeMap<RobotId, MotionReport>,
     reports: Vec<(RobotId, Message)>,
     /// The re-issued token, until its receiver acknowledges it or holds something newer.
     reissue: Option<Outstanding<Duration>>,
