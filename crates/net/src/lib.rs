@@ -5,6 +5,10 @@
 //! network transport ([zenoh](https://zenoh.io) 1.x, pure Rust), detect failed robots,
 //! recover a token lost with its holder, and refuse what does not belong to the mission.
 //!
+//! - the **protocol** ([`proto`]): the base station's and the robot's state machines,
+//!   without I/O (no socket, no clock read, no thread), checked by a deterministic
+//!   simulation test under seeded fault schedules and by an exhaustive search of a small
+//!   team; the processes below are loops that move frames between a machine and zenoh;
 //! - a **robot node** ([`robot`]) receives the token, runs any [`frta_alloc::Allocator`] on
 //!   its own view ([`brain::Brain`]), hands over by Algorithm 1 and drives a [`body::Body`]
 //!   (a real robot's, or the simulator's [`body::SimBody`]);

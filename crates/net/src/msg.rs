@@ -121,16 +121,16 @@ pub enum Message {
         /// The tasks they completed, as the base station counted them: a holder marks them
         /// in its token before Algorithm 2 releases the rest (its token has not seen them).
         completed: Vec<TaskId>,
-        /// Whom the token was re-issued to when this epoch began (`None`: the token was not
-        /// lost; a sender whose receiver failed keeps it and chooses again).
+        /// Whom the token was re-issued to when this epoch began (`None`: it was not), for
+        /// the record: robots go by `last_reissue` and `seen_seq`.
         reissued_to: Option<RobotId>,
         /// The latest epoch that began with a re-issue (0: none): a token of an older epoch
         /// is superseded, whoever holds it (the base station may have re-issued from a copy
         /// older than a hand-over it missed), and is dropped, never carried into this epoch.
         last_reissue: u32,
         /// The highest token sequence number the base station has seen on the wire: a
-        /// sender whose receiver failed takes its token back only when the base station saw
-        /// neither its hand-over nor anything after it (the transmission was lost).
+        /// sender whose receiver failed stops resending once the base station has seen its
+        /// hand-over (it then re-issues the token, or the token went on).
         seen_seq: u64,
     },
     /// A receiver: it holds the token's envelope `seq`.

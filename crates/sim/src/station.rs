@@ -312,6 +312,20 @@ impl<'a> Station<'a> {
         Ok(self.world.task_status()[k] == crate::TaskStatus::Open)
     }
 
+    /// A token seen on its way to a robot already failed, newer than the base station's copy
+    /// (it missed the hand-over, so it did not re-issue the token when the robot failed): it
+    /// becomes the copy, and Algorithm 2 on its holder re-issues it. Returns whom to.
+    ///
+    /// # Errors
+    /// [`SimError::Token`] for a token that breaks its invariants.
+    pub fn reissue_lost(
+        &mut self,
+        token: MissionToken,
+        draws: Draws,
+    ) -> Result<Option<RobotId>, SimError> {
+        self.world.reissue_lost(token, &draws)
+    }
+
     /// Robot `robot`'s motion this tick (an active robot: alive with resource left).
     ///
     /// # Errors

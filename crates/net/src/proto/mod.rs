@@ -18,6 +18,68 @@
 //!
 //! Time is a [`std::time::Duration`] since an origin of the caller's choosing (the driver's
 //! start; the simulation's clock).
+//!
+//! A lockstep team with no network at all: every frame handed at once to every machine
+//! subscribed to its key, the clock moved to the next deadline when nothing is on the wire.
+//! It computes the simulator's run (`compare_sim` checks it tick by tick).
+//!
+//! ```
+//! use std::sync::Arc;
+//! use std::time::Duration;
+//! use frta_net::plan::Plan;
+//! use frta_net::proto::{Transmit, base::BaseMachine, robot::RobotMachine};
+//! use frta_sim::{Scenario, SimConfig};
+//! use frta_token::RobotId;
+//!
+//! let mut scenario = Scenario::paper_instance(1)?;
+//! scenario.robots.truncate(3);
+//! scenario.tasks.truncate(8);
+//! let config = SimConfig::static_scenario();
+//! let out = std::env::temp_dir();
+//! // Its endpoints are never opened.
+//! let plan = Plan { compare_sim: true, ..Plan::local(&scenario, config, "FRTA", 7, 0, out)? };
+//! let checked = plan.check()?;
+//! let (scenario, zero) = (checked.scenario(), Duration::ZERO);
+//! let mut base = BaseMachine::new(&plan, scenario, checked.allocator(), None, zero)?;
+//! let tasks: Arc<[_]> = scenario.tasks.iter().map(|t| t.view()).collect();
+//! let mut robots = Vec::new();
+//! for (i, spec) in scenario.robots.iter().enumerate() {
+//!     let own = plan.check()?;
+//!     let body = frta_net::robot::sim_body(&own, i)?;
+//!     let id = RobotId(spec.id);
+//!     robots.push(RobotMachine::new(own, id, body, tasks.clone(), zero)?);
+//!     base.handle_alive(zero, id, true)?;
+//! }
+//! let takes = |subs: &[String], key: &str| {
+//!     subs.iter().any(|s| s == key || s.strip_suffix('*').is_some_and(|p| key.starts_with(p)))
+//! };
+//! let mut now = zero;
+//! while !base.is_done() {
+//!     let mut wire: Vec<Transmit> = std::iter::from_fn(|| base.poll_transmit()).collect();
+//!     for r in &mut robots {
+//!         wire.extend(std::iter::from_fn(|| r.poll_transmit()));
+//!     }
+//!     if wire.is_empty() {
+//!         let next = robots.iter().filter_map(|r| r.poll_timeout()).chain(base.poll_timeout());
+//!         now = now.max(next.min().unwrap_or(now));
+//!         base.handle_timeout(now)?;
+//!         for r in &mut robots {
+//!             r.handle_timeout(now)?;
+//!         }
+//!     }
+//!     for t in wire {
+//!         if takes(&base.subscriptions(), &t.key) {
+//!             base.handle_frame(now, &t.key, &t.frame)?;
+//!         }
+//!         for r in robots.iter_mut().filter(|r| takes(&r.subscriptions(), &t.key)) {
+//!             r.handle_frame(now, &t.key, &t.frame)?;
+//!         }
+//!     }
+//! }
+//! base.take_result().expect("the mission is over")?; // the simulator alongside agreed
+//! assert_eq!(base.report().run.tasks, 8);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod base;
 pub mod channel;

@@ -8,7 +8,7 @@
 //! [`RobotMachine::end`]. The driver ([`crate::robot`]) only moves bytes between these and
 //! its zenoh link.
 
-use std::collections::{BTreeSet, VecDeque};
+use std::collections::VecDeque;
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -115,7 +115,9 @@ pub struct RobotMachine<B: Body> {
     team: Vec<RobotId>,
     /// The mission's tasks, in the token's order.
     mission_tasks: Vec<TaskId>,
-    failed: BTreeSet<RobotId>,
+    /// The failed robots, in the order the base station declared them (Algorithm 2 draws
+    /// in that order).
+    failed: Vec<RobotId>,
     /// The tasks the failed robots completed (from the base station's epoch).
     failed_completed: Vec<TaskId>,
     possession: Possession,
@@ -210,7 +212,7 @@ impl<B: Body> RobotMachine<B> {
             last_reissue: 0,
             team: scenario.robots.iter().map(|r| RobotId(r.id)).collect(),
             mission_tasks: tasks.iter().map(|t| t.id).collect(),
-            failed: BTreeSet::new(),
+            failed: Vec::new(),
             failed_completed: Vec::new(),
             possession: Possession::Empty,
             last_accepted: None,
@@ -284,7 +286,7 @@ impl<B: Body> RobotMachine<B> {
 
     /// The robots it knows to have failed.
     #[must_use]
-    pub fn failed(&self) -> &BTreeSet<RobotId> {
+    pub fn failed(&self) -> &[RobotId] {
         &self.failed
     }
 
@@ -313,6 +315,12 @@ impl<B: Body> RobotMachine<B> {
     #[must_use]
     pub fn last_accepted(&self) -> Option<(u32, u64)> {
         self.last_accepted
+    }
+
+    /// The latest epoch it knows to have begun with a re-issue.
+    #[must_use]
+    pub fn last_reissue(&self) -> u32 {
+        self.last_reissue
     }
 
     /// How many envelopes it has accepted.
@@ -480,7 +488,8 @@ impl<B: Body> RobotMachine<B> {
             Message::Epoch {
                 failed,
                 completed,
-                reissued_to,
+                // Whom a re-issue went to is for the record: the epochs decide.
+                reissued_to: _,
                 last_reissue,
                 seen_seq,
             } => {
@@ -489,10 +498,12 @@ impl<B: Body> RobotMachine<B> {
                         self.failed_completed.push(t);
                     }
                 }
-                self.last_reissue = self.last_reissue.max(last_reissue);
+                if last_reissue > self.last_reissue {
+                    self.last_reissue = last_reissue;
+                    self.acceptor.raise_epoch(last_reissue);
+                }
                 self.drop_superseded();
-                let lost_on_the_way = reissued_to.is_none();
-                self.take_back(&failed, lost_on_the_way, seen_seq)?;
+                self.forget_if_seen(&failed, seen_seq);
                 self.on_failed(&failed)
             }
             Message::Tick {
@@ -562,16 +573,24 @@ impl<B: Body> RobotMachine<B> {
         )
     }
 
-    /// The failed set grows: stop if this robot is in it; forget a hand-over to a failed
-    /// robot (the base station re-issues that token); apply Algorithm 2 to the token held.
+    /// The failed set grows: stop if this robot is in it; in lockstep, forget a hand-over to
+    /// a failed robot (the base station re-issues that token); apply Algorithm 2 to the token
+    /// held.
     fn on_failed(&mut self, failed: &[RobotId]) -> Result<Option<RobotEnd>, NetError> {
         if failed.contains(&self.id) {
             return Ok(Some(RobotEnd::DeclaredFailed));
         }
-        self.failed.extend(failed.iter().copied());
-        let all: Vec<RobotId> = self.failed.iter().copied().collect();
+        for &f in failed {
+            if !self.failed.contains(&f) {
+                self.failed.push(f);
+            }
+        }
+        let all = self.failed.clone();
+        let lockstep = self.clock == Clock::Lockstep;
         match &mut self.possession {
-            Possession::Passing { out, .. } if all.contains(&out.to()) => {
+            // Lockstep, the base station saw the hand-over (it sees every frame before the
+            // tick goes on) and re-issues the token; free-running, see `forget_if_seen`.
+            Possession::Passing { out, .. } if lockstep && all.contains(&out.to()) => {
                 self.set_possession(Possession::Empty);
             }
             Possession::Holding(held) => {
@@ -596,44 +615,26 @@ impl<B: Body> RobotMachine<B> {
         }
     }
 
-    /// A hand-over whose receiver failed: if the base station re-issued the token, or saw
-    /// this hand-over or anything after it (`seen_seq`), it is not this robot's any more
-    /// (the re-issued copy circulates, or the token went on from the receiver); if not, the
-    /// transmission was lost: this robot takes its token back and chooses again.
-    fn take_back(
-        &mut self,
-        failed: &[RobotId],
-        not_reissued: bool,
-        seen_seq: u64,
-    ) -> Result<(), NetError> {
-        let Possession::Passing { out, .. } = &self.possession else {
-            return Ok(());
-        };
-        if !failed.contains(&out.to()) {
-            return Ok(());
+    /// A hand-over whose receiver failed, seen by the base station (`seen_seq`): no longer
+    /// this robot's to resend (the base station re-issues it if it is lost, or it went on
+    /// from the receiver). One the base station has not seen is resent until it does: on its
+    /// way to a robot it has declared failed, the base station re-issues it under a new
+    /// epoch, which supersedes any copy the receiver passed on meanwhile. The sender never
+    /// takes a token back on its own: an acknowledgement lost is not a hand-over lost.
+    fn forget_if_seen(&mut self, failed: &[RobotId], seen_seq: u64) {
+        if let Possession::Passing { out, .. } = &self.possession
+            && (failed.contains(&out.to()) || self.failed.contains(&out.to()))
+            && seen_seq >= out.seq()
+        {
+            self.set_possession(Possession::Empty);
         }
-        let Possession::Passing { before, out, .. } =
-            std::mem::replace(&mut self.possession, Possession::Empty)
-        else {
-            return Ok(());
-        };
-        self.timers.clear(Timer::Resend);
-        if not_reissued && seen_seq < out.seq() {
-            let mut held = before;
-            held.epoch = held.epoch.max(self.epoch);
-            held.seq = held.seq.max(out.seq());
-            self.brain
-                .record(&mut held, &self.failed_completed, failed)?;
-            self.possession = Possession::Holding(held);
-        }
-        Ok(())
     }
 
+    /// The epoch heard. A token's envelope is refused only for an epoch older than the
+    /// last re-issue (an epoch raised for a failure that lost no token leaves the tokens in
+    /// flight valid), or as older than one accepted.
     fn raise_epoch(&mut self, epoch: u32) {
-        if epoch > self.epoch {
-            self.epoch = epoch;
-            self.acceptor.raise_epoch(epoch);
-        }
+        self.epoch = self.epoch.max(epoch);
     }
 
     fn set_possession(&mut self, possession: Possession) {
@@ -711,7 +712,7 @@ impl<B: Body> RobotMachine<B> {
             seq,
             draws,
         };
-        let failed: Vec<RobotId> = self.failed.iter().copied().collect();
+        let failed = self.failed.clone();
         let applied = self
             .brain
             .record(&mut held, &self.failed_completed, &failed)

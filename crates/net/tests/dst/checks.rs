@@ -22,6 +22,8 @@ pub(crate) struct Checks {
     /// Per robot: the highest epoch it has been in, and its count of accepted envelopes
     /// with the version of the last.
     epochs: Vec<u32>,
+    /// Per robot: the last re-issue it knew of after the last event.
+    reissues: Vec<u32>,
     accepted: Vec<(u64, Option<(u32, u64)>)>,
     /// How many times the "no task lost" check found the team quiet.
     pub(crate) quiet_checks: u64,
@@ -38,6 +40,7 @@ impl Checks {
         Checks {
             token_must_persist,
             epochs: vec![0; robots],
+            reissues: vec![0; robots],
             accepted: vec![(0, None); robots],
             ..Checks::default()
         }
@@ -72,11 +75,12 @@ impl Checks {
             let (count, last) = self.accepted[i];
             if m.accepted() != count {
                 let now = m.last_accepted();
-                if now.is_some_and(|(e, _)| e < self.epochs[i]) {
+                if now.is_some_and(|(e, _)| e < self.reissues[i]) {
                     return Some(format!(
-                        "robot {i} accepted an envelope of epoch {:?} in epoch {}",
+                        "robot {i} accepted an envelope of epoch {:?}, older than the re-issue \
+                         of epoch {} it knew of",
                         now.map(|v| v.0),
-                        self.epochs[i]
+                        self.reissues[i]
                     ));
                 }
                 if last.is_some() && now <= last {
@@ -94,6 +98,7 @@ impl Checks {
                 ));
             }
             self.epochs[i] = m.epoch();
+            self.reissues[i] = m.last_reissue();
         }
         None
     }
@@ -142,12 +147,18 @@ impl Checks {
     fn token_persists(&self, base: &BaseMachine<'_>, robots: &[Seen<'_>]) -> Option<String> {
         let taken = robots.iter().any(|r| r.machine.accepted() > 0);
         let running = matches!(base.phase(), frta_net::proto::base::Phase::Running { .. });
-        if !self.token_must_persist || !taken || !running {
+        // A robot that fenced itself (the frames lost were its base station's) is a failure
+        // too: its token is re-issued.
+        let failure = robots
+            .iter()
+            .any(|r| base.membership(r.machine.id()) == Some(Membership::Failed));
+        if !self.token_must_persist || !taken || !running || failure {
             return None;
         }
-        let somewhere = robots
-            .iter()
-            .any(|r| !matches!(r.machine.possession(), Possession::Empty));
+        let somewhere = base.issuing()
+            || robots
+                .iter()
+                .any(|r| !matches!(r.machine.possession(), Possession::Empty));
         (!somewhere).then(|| "the token vanished: no robot holds it or passes it on".into())
     }
 }

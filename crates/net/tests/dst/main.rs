@@ -26,7 +26,7 @@ use crate::net::{Team, plan_for, plan_of};
 use crate::schedule::Schedule;
 
 /// The schedules a default run checks.
-const DEFAULT_SCHEDULES: u64 = 1_000;
+const DEFAULT_SCHEDULES: u64 = 2_000;
 
 /// The first seed of a default run.
 const DEFAULT_SEED: u64 = 1;

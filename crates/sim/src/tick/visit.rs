@@ -152,6 +152,32 @@ impl World<'_> {
         Ok(token)
     }
 
+    /// A token seen on its way to a robot this world has already failed (a hand-over it had
+    /// missed, so that it did not re-issue the token then): brought up to date, it becomes
+    /// the token, and Algorithm 2 on its holder re-issues it. Returns whom it was re-issued
+    /// to (`None`: its holder is alive after all, and it is only adopted).
+    pub(crate) fn reissue_lost(
+        &mut self,
+        token: MissionToken,
+        draws: &Draws,
+    ) -> Result<Option<frta_token::RobotId>, SimError> {
+        let token = self.brought_up_to_date(token)?;
+        self.replace_token(token, draws);
+        let Some(holder) = self.board.token().holder() else {
+            return Ok(None);
+        };
+        if self.robots.iter().any(|r| r.id == holder && r.alive) {
+            return Ok(None);
+        }
+        let report = self.board.handle_failure(holder, &mut self.streams.token)?;
+        for &tid in &report.released {
+            if let Some(k) = self.ids.get(tid) {
+                self.ledger.release(k);
+            }
+        }
+        Ok(report.reissued_to)
+    }
+
     /// The token replaced by one from elsewhere, the streams that travel with it at `draws`.
     pub(crate) fn replace_token(&mut self, token: MissionToken, draws: &Draws) {
         self.board.replace(token);

@@ -31,6 +31,8 @@ pub(super) struct Members {
     /// Robots stopped and not yet let go.
     paused: BTreeSet<RobotId>,
     detections: Vec<Detection>,
+    /// The failed, in the order they were declared.
+    declared: Vec<RobotId>,
 }
 
 impl Members {
@@ -42,6 +44,7 @@ impl Members {
             signalled: BTreeMap::new(),
             paused: BTreeSet::new(),
             detections: Vec::new(),
+            declared: Vec::new(),
         }
     }
 
@@ -79,6 +82,9 @@ impl Members {
     pub(super) fn declare_failed(&mut self, r: RobotId) {
         if let Some(m) = self.state.get_mut(&r) {
             *m = Membership::Failed;
+            if !self.declared.contains(&r) {
+                self.declared.push(r);
+            }
         }
     }
 
@@ -111,8 +117,9 @@ impl Members {
         self.with(Membership::Expected)
     }
 
+    /// The failed, in the order they were declared (Algorithm 2's order).
     pub(super) fn failed(&self) -> impl Iterator<Item = RobotId> + '_ {
-        self.with(Membership::Failed)
+        self.declared.iter().copied()
     }
 
     /// Lost and not yet declared failed.

@@ -354,6 +354,12 @@ impl<'a> BaseMachine<'a> {
         self.members.get(robot)
     }
 
+    /// Whether a token the base station issued or re-issued is still unacknowledged.
+    #[must_use]
+    pub fn issuing(&self) -> bool {
+        self.reissue.is_some()
+    }
+
     /// The completions counted, by task.
     #[must_use]
     pub fn counts(&self) -> &BTreeMap<TaskId, u32> {
@@ -628,14 +634,39 @@ impl<'a> BaseMachine<'a> {
             self.stop_resending();
         }
         let newer = (env.epoch, env.seq) > self.copy_version;
-        if newer
-            && self.members.get(to) != Some(Membership::Failed)
-            && matches!(self.plan.clock, Clock::FreeRunning { .. })
-            && self.station.observe_token(env.token, env.draws).is_ok()
-        {
-            self.copy_version = (env.epoch, env.seq);
+        let free = matches!(self.plan.clock, Clock::FreeRunning { .. });
+        if !newer || !free || env.epoch < self.last_reissue {
+            return Ok(());
+        }
+        let version = (env.epoch, env.seq);
+        if self.is_failed(to) {
+            return self.reissue_lost(env, version);
+        }
+        if self.station.observe_token(env.token, env.draws).is_ok() {
+            self.copy_version = version;
         }
         Ok(())
+    }
+
+    /// A token on its way to a robot already declared failed, newer than the copy: the
+    /// hand-over was missed when the robot failed, so the token may have died with it. It
+    /// is re-issued from this envelope under a new epoch, which supersedes any copy the
+    /// receiver passed on meanwhile.
+    fn reissue_lost(&mut self, env: Envelope, version: (u32, u64)) -> Result<(), NetError> {
+        let Ok(Some(_)) = self.station.reissue_lost(env.token, env.draws) else {
+            self.refused("token");
+            return Ok(());
+        };
+        self.copy_version = version;
+        self.epoch += 1;
+        self.last_reissue = self.epoch;
+        self.reissued_to = self.station.world().token().holder();
+        self.reissues.push(Reissue {
+            tick: self.station.world().tick(),
+            epoch: self.epoch,
+        });
+        self.announce_epoch()?;
+        self.send_token()
     }
 
     fn stop_resending(&mut self) {
