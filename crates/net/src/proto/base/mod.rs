@@ -45,6 +45,10 @@ pub const PHASE_TIMEOUT_MS: u64 = 15_000;
 /// them reach every peer of the mesh).
 pub const SETTLE_MS: u64 = 300;
 
+/// How long a robot stopped to be killed as the holder is watched for a hand-over it made
+/// before it stopped (frames in flight), ms.
+pub const STRIKE_GRACE_MS: u64 = 50;
+
 /// How many times the end of the mission is announced, and how far apart, ms.
 const END_REPEATS: u8 = 3;
 const END_EVERY_MS: u64 = 30;
@@ -148,6 +152,8 @@ enum Timer {
     HolderKill,
     /// A paused robot's SIGCONT.
     Resume(RobotId),
+    /// A robot stopped to be killed as the holder: killed now, or let go.
+    Strike,
 }
 
 /// The base station's protocol state. A clone is an independent copy (a model checker's).
@@ -177,6 +183,13 @@ pub struct BaseMachine<'a> {
     /// the hand-overs), or, when none does by its timer (the token at rest), the holder the
     /// base station then sees.
     holder_kill_armed: bool,
+    /// The highest sequence number acknowledged.
+    acked_seq: u64,
+    /// A `holder` kill under way: the robot stopped when it acknowledged this sequence
+    /// number, killed unless it turns out to have passed the token on before it stopped.
+    strike: Option<(RobotId, u64)>,
+    /// Per robot, the highest sequence number of the envelopes it sent.
+    sent_by: BTreeMap<RobotId, u64>,
     counts: BTreeMap<TaskId, u32>,
     /// The lockstep visit reported this tick: its robot, the visit.
     visited: Option<(RobotId, VisitReport)>,
@@ -268,6 +281,9 @@ impl<'a> BaseMachine<'a> {
             recoveries: Vec::new(),
             fault_at: None,
             holder_kill_armed: false,
+            acked_seq: 0,
+            strike: None,
+            sent_by: BTreeMap::new(),
             counts: BTreeMap::new(),
             visited: None,
             moved: BTreeMap::new(),
@@ -397,7 +413,12 @@ impl<'a> BaseMachine<'a> {
                 self.last_reissue,
             ),
             (&self.counts, self.moved.len(), self.reports.len()),
-            (self.holder_kill_armed, self.fault_at, self.recoveries.len()),
+            (
+                self.holder_kill_armed,
+                self.strike,
+                self.fault_at,
+                self.recoveries.len(),
+            ),
         ))
     }
 
@@ -417,6 +438,7 @@ impl<'a> BaseMachine<'a> {
                 Timer::Heartbeat => self.announce_epoch()?,
                 Timer::Resend => self.resend_reissue(),
                 Timer::HolderKill => self.holder_kill_fallback(),
+                Timer::Strike => self.strike_holder(),
                 Timer::Resume(r) => {
                     if self.members.resumed(r) {
                         self.signals.push_back(Signal::Continue(r));
@@ -603,11 +625,20 @@ impl<'a> BaseMachine<'a> {
             self.recoveries
                 .push(self.now.saturating_sub(t).as_secs_f64() * 1e3);
         }
-        if self.holder_kill_armed && self.members.get(robot) != Some(Membership::Failed) {
-            // This robot has just taken the token: it is the holder now.
+        let newest = seq > self.acked_seq;
+        self.acked_seq = self.acked_seq.max(seq);
+        if newest && self.holder_kill_armed && self.members.get(robot) != Some(Membership::Failed) {
+            // This robot has just taken the newest token: it is the holder now (an
+            // acknowledgement of a resend says nothing of who holds the token now). It is
+            // stopped first: a kill takes a few ms to land, time enough to pass the token on.
             self.holder_kill_armed = false;
             self.timers.clear(Timer::HolderKill);
-            self.kill(robot);
+            self.signals.push_back(Signal::Stop(robot));
+            self.strike = Some((robot, seq));
+            self.timers.set(
+                Timer::Strike,
+                self.now + Duration::from_millis(STRIKE_GRACE_MS),
+            );
         }
     }
 
@@ -618,13 +649,22 @@ impl<'a> BaseMachine<'a> {
         let Ok(env) = decode(frame, self.key.as_ref()) else {
             return Ok(());
         };
-        if env.mission != self.mission || env.epoch < self.epoch || env.token.holder() != Some(to) {
+        // Of any epoch: one older than the current may still be the live token (an epoch
+        // raised for a failure that lost no token); one older than the last re-issue is not.
+        if env.mission != self.mission
+            || env.token.holder() != Some(to)
+            || env.epoch < self.last_reissue
+        {
             return Ok(());
         }
         if self.token_frame_bytes == 0 {
             self.token_frame_bytes = frame.len();
         }
         self.seq = self.seq.max(env.seq);
+        if let Sender::Robot(from) = env.sender {
+            let sent = self.sent_by.entry(from).or_default();
+            *sent = (*sent).max(env.seq);
+        }
         if self
             .reissue
             .as_ref()
@@ -635,7 +675,7 @@ impl<'a> BaseMachine<'a> {
         }
         let newer = (env.epoch, env.seq) > self.copy_version;
         let free = matches!(self.plan.clock, Clock::FreeRunning { .. });
-        if !newer || !free || env.epoch < self.last_reissue {
+        if !newer || !free {
             return Ok(());
         }
         let version = (env.epoch, env.seq);
@@ -868,6 +908,31 @@ impl<'a> BaseMachine<'a> {
         self.members.get(r) == Some(Membership::Failed)
     }
 
+    /// The robot stopped as the holder: if it sent a newer envelope than the one it
+    /// acknowledged, it had passed the token on before it stopped; it is let go and the next
+    /// robot to take the token is struck. If not, it holds the token: it is killed.
+    fn strike_holder(&mut self) {
+        let Some((r, seq)) = self.strike.take() else {
+            return;
+        };
+        if self.sent_by.get(&r).is_some_and(|&sent| sent > seq) {
+            self.signals.push_back(Signal::Continue(r));
+            self.holder_kill_armed = true;
+            let wait = self.plan.ack_timeout_ms + 2 * self.tick_ms();
+            self.timers
+                .set(Timer::HolderKill, self.now + Duration::from_millis(wait));
+        } else {
+            self.kill(r);
+        }
+    }
+
+    fn tick_ms(&self) -> u64 {
+        match self.plan.clock {
+            Clock::FreeRunning { tick_ms } => tick_ms,
+            Clock::Lockstep => 0,
+        }
+    }
+
     fn holder_kill_fallback(&mut self) {
         if !std::mem::take(&mut self.holder_kill_armed) {
             return;
@@ -905,6 +970,9 @@ impl<'a> BaseMachine<'a> {
 
     fn finish(&mut self) -> Result<(), NetError> {
         // A robot still stopped is let go, so that it can read the end and exit.
+        if let Some((r, _)) = self.strike.take() {
+            self.signals.push_back(Signal::Continue(r));
+        }
         for r in self.members.still_paused() {
             self.members.resumed(r);
             self.signals.push_back(Signal::Continue(r));
