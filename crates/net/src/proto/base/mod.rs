@@ -153,7 +153,7 @@ enum Timer {
     /// A paused robot's SIGCONT.
     Resume(RobotId),
     /// A robot stopped to be killed as the holder: killed now, or let go.
-    Strike,
+    Strike(RobotId),
 }
 
 /// The base station's protocol state. A clone is an independent copy (a model checker's).
@@ -185,9 +185,9 @@ pub struct BaseMachine<'a> {
     holder_kill_armed: bool,
     /// The highest sequence number acknowledged.
     acked_seq: u64,
-    /// A `holder` kill under way: the robot stopped when it acknowledged this sequence
+    /// `holder` kills under way: each robot stopped when it acknowledged its sequence
     /// number, killed unless it turns out to have passed the token on before it stopped.
-    strike: Option<(RobotId, u64)>,
+    strikes: BTreeMap<RobotId, u64>,
     /// Per robot, the highest sequence number of the envelopes it sent.
     sent_by: BTreeMap<RobotId, u64>,
     counts: BTreeMap<TaskId, u32>,
@@ -282,7 +282,7 @@ impl<'a> BaseMachine<'a> {
             fault_at: None,
             holder_kill_armed: false,
             acked_seq: 0,
-            strike: None,
+            strikes: BTreeMap::new(),
             sent_by: BTreeMap::new(),
             counts: BTreeMap::new(),
             visited: None,
@@ -332,6 +332,11 @@ impl<'a> BaseMachine<'a> {
     #[must_use]
     pub fn poll_timeout(&self) -> Option<Duration> {
         self.timers.next()
+    }
+
+    /// Whether the mission's end is being announced or is over.
+    fn is_over(&self) -> bool {
+        matches!(self.phase, Phase::Ending { .. } | Phase::Done)
     }
 
     /// Whether the mission is over ([`take_result`](Self::take_result) then says how).
@@ -415,7 +420,7 @@ impl<'a> BaseMachine<'a> {
             (&self.counts, self.moved.len(), self.reports.len()),
             (
                 self.holder_kill_armed,
-                self.strike,
+                &self.strikes,
                 self.fault_at,
                 self.recoveries.len(),
             ),
@@ -438,7 +443,7 @@ impl<'a> BaseMachine<'a> {
                 Timer::Heartbeat => self.announce_epoch()?,
                 Timer::Resend => self.resend_reissue(),
                 Timer::HolderKill => self.holder_kill_fallback(),
-                Timer::Strike => self.strike_holder(),
+                Timer::Strike(r) => self.strike_holder(r),
                 Timer::Resume(r) => {
                     if self.members.resumed(r) {
                         self.signals.push_back(Signal::Continue(r));
@@ -460,6 +465,9 @@ impl<'a> BaseMachine<'a> {
         present: bool,
     ) -> Result<(), NetError> {
         self.now = self.now.max(now);
+        if self.is_over() {
+            return Ok(());
+        }
         if present {
             self.members.appeared(robot);
         } else {
@@ -475,6 +483,10 @@ impl<'a> BaseMachine<'a> {
     /// error.
     pub fn handle_frame(&mut self, now: Duration, key: &str, frame: &[u8]) -> Result<(), NetError> {
         self.now = self.now.max(now);
+        if self.is_over() {
+            // The mission has ended: nothing is applied, re-issued or announced any more.
+            return Ok(());
+        }
         if let Some(r) = self.keys.robot_of("token", key) {
             self.observe_token(r, frame)?;
             return self.progress();
@@ -634,9 +646,9 @@ impl<'a> BaseMachine<'a> {
             self.holder_kill_armed = false;
             self.timers.clear(Timer::HolderKill);
             self.signals.push_back(Signal::Stop(robot));
-            self.strike = Some((robot, seq));
+            self.strikes.insert(robot, seq);
             self.timers.set(
-                Timer::Strike,
+                Timer::Strike(robot),
                 self.now + Duration::from_millis(STRIKE_GRACE_MS),
             );
         }
@@ -911,8 +923,8 @@ impl<'a> BaseMachine<'a> {
     /// The robot stopped as the holder: if it sent a newer envelope than the one it
     /// acknowledged, it had passed the token on before it stopped; it is let go and the next
     /// robot to take the token is struck. If not, it holds the token: it is killed.
-    fn strike_holder(&mut self) {
-        let Some((r, seq)) = self.strike.take() else {
+    fn strike_holder(&mut self, r: RobotId) {
+        let Some(seq) = self.strikes.remove(&r) else {
             return;
         };
         if self.sent_by.get(&r).is_some_and(|&sent| sent > seq) {
@@ -922,7 +934,10 @@ impl<'a> BaseMachine<'a> {
             self.timers
                 .set(Timer::HolderKill, self.now + Duration::from_millis(wait));
         } else {
-            self.kill(r);
+            // Killed whatever it was signalled before: a process stopped here is not left so.
+            self.signals.push_back(Signal::Kill(r));
+            self.members.signalled(r, self.now);
+            self.fault_at.get_or_insert(self.now);
         }
     }
 
@@ -970,7 +985,7 @@ impl<'a> BaseMachine<'a> {
 
     fn finish(&mut self) -> Result<(), NetError> {
         // A robot still stopped is let go, so that it can read the end and exit.
-        if let Some((r, _)) = self.strike.take() {
+        for r in std::mem::take(&mut self.strikes).into_keys() {
             self.signals.push_back(Signal::Continue(r));
         }
         for r in self.members.still_paused() {
