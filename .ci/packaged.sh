@@ -57,4 +57,11 @@ opt-level = 1
 opt-level = 1
 TOML
 cp Cargo.lock "$out/Cargo.lock"
-CARGO_TARGET_DIR="$root/target" cargo test --manifest-path "$out/Cargo.toml" --workspace --all-features
+# The network crate's long runs (the team of processes, the simulation test's searches) are
+# built here from the packaged files and run in the test step, from the same files: running
+# them twice costs a minute of CI.
+CARGO_TARGET_DIR="$root/target" cargo test --manifest-path "$out/Cargo.toml" --workspace --all-features \
+    -- --skip lockstep_instance1 --skip lockstep_firebird --skip lockstep_kill \
+    --skip lockstep_with_an_intruder --skip free_sigkill --skip free_sigstop --skip free_twenty \
+    --skip free_intruder --skip every_schedule_holds --skip lockstep_teams_are \
+    --skip every_state_of_a_small_team

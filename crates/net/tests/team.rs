@@ -319,15 +319,22 @@ fn expect_failures(r: &TeamReport, n: u32) -> Result<(), String> {
 
 fn main() -> ExitCode {
     frta_net::team::exit_if_role();
-    let filters: Vec<String> = std::env::args()
-        .skip(1)
-        .filter(|a| !a.starts_with('-'))
-        .collect();
+    // As libtest: names to run (any that contains one), `--skip NAME` to leave out.
+    let (mut filters, mut skips) = (Vec::new(), Vec::new());
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        if a == "--skip" {
+            skips.extend(args.next());
+        } else if !a.starts_with('-') {
+            filters.push(a);
+        }
+    }
     let mut failed = 0;
     let cases = cases();
     let chosen: Vec<_> = cases
         .iter()
         .filter(|(name, _)| filters.is_empty() || filters.iter().any(|f| name.contains(f.as_str())))
+        .filter(|(name, _)| !skips.iter().any(|s| name.contains(s.as_str())))
         .collect();
     println!("\nrunning {} tests", chosen.len());
     for (name, case) in chosen {

@@ -20,7 +20,6 @@ use frta_net::plan::Plan;
 use frta_net::proto::Broken;
 use frta_net::proto::base::BaseMachine;
 use frta_net::proto::robot::RobotMachine;
-use frta_token::RobotId;
 
 use crate::checks::{Checks, Seen};
 use crate::schedule::Node;
@@ -157,36 +156,8 @@ fn start<'a>(
     bounds: Bounds,
     broken: Broken,
 ) -> Sys<'a> {
-    let mut base = BaseMachine::new(
-        plan,
-        checked.scenario(),
-        checked.allocator(),
-        checked.key().cloned(),
-        Duration::ZERO,
-    )
-    .expect("base");
-    base.break_on_purpose(broken);
-    let tasks: Arc<[frta_alloc::TaskView]> =
-        checked.scenario().tasks.iter().map(|t| t.view()).collect();
-    let robots: Vec<RobotMachine<SimBody>> = checked
-        .scenario()
-        .robots
-        .iter()
-        .enumerate()
-        .map(|(i, spec)| {
-            let own = plan.check().expect("plan");
-            let body = frta_net::robot::sim_body(&own, i).expect("body");
-            let mut m =
-                RobotMachine::new(own, RobotId(spec.id), body, tasks.clone(), Duration::ZERO)
-                    .expect("robot");
-            m.break_on_purpose(broken);
-            m
-        })
-        .collect();
-    let mut subscriptions = vec![(Node::Base, base.subscriptions().to_vec())];
-    for (i, r) in robots.iter().enumerate() {
-        subscriptions.push((Node::Robot(i), r.subscriptions().to_vec()));
-    }
+    let (base, robots) = crate::net::machines(plan, checked, broken).expect("the small team");
+    let subscriptions = crate::net::subscriptions(&base, robots.iter());
     let n = robots.len();
     let mut sys = Sys {
         base,

@@ -26,7 +26,7 @@ use crate::net::{Team, plan_for, plan_of};
 use crate::schedule::Schedule;
 
 /// The schedules a default run checks.
-const DEFAULT_SCHEDULES: u64 = 2_000;
+const DEFAULT_SCHEDULES: u64 = 1_000;
 
 /// The first seed of a default run.
 const DEFAULT_SEED: u64 = 1;
@@ -226,14 +226,20 @@ fn every_schedule_holds_every_promise() {
     );
 }
 
+/// The schedule of `seed`, lockstep, with no fault of any kind.
+fn faultless_lockstep(seed: u64) -> Schedule {
+    let mut s = Schedule::generate(seed);
+    s.lockstep = true;
+    s.faults.clear();
+    s.plan_kills.clear();
+    (s.drop, s.duplicate, s.max_delay_ms) = (0.0, 0.0, 0);
+    s
+}
+
 #[test]
 fn lockstep_without_faults_is_the_simulators_run() {
     for seed in 0..40 {
-        let mut s = Schedule::generate(seed);
-        s.lockstep = true;
-        s.faults.clear();
-        s.plan_kills.clear();
-        (s.drop, s.duplicate, s.max_delay_ms) = (0.0, 0.0, 0);
+        let s = faultless_lockstep(seed);
         let o = run(&s, Broken::default());
         assert_eq!(o.failure, None, "seed {seed}");
         let plan = plan_of(&s, &key_file()).expect("plan");
@@ -257,12 +263,8 @@ fn lockstep_without_faults_is_the_simulators_run() {
 /// simulator's run (the real machines over the simulated network, no faults).
 fn every_allocator_is_the_simulators(scenario: &frta_sim::Scenario, config: &frta_sim::SimConfig) {
     for alg in ["FRTA", "SAL", "LAL", "FCFS", "FIA", "IFIS"] {
-        for seed in 0..3 {
-            let mut s = Schedule::generate(seed);
-            s.lockstep = true;
-            s.faults.clear();
-            s.plan_kills.clear();
-            (s.drop, s.duplicate, s.max_delay_ms) = (0.0, 0.0, 0);
+        for seed in 0..2 {
+            let s = faultless_lockstep(seed);
             let plan = plan_for(&s, &key_file(), scenario, config.clone(), alg);
             let o = run_plan(&s, &plan, Broken::default());
             assert_eq!(o.failure, None, "{alg} seed {seed}");

@@ -195,6 +195,49 @@ pub(crate) fn plan_for(
     }
 }
 
+/// The machines of a team of `plan` (checked as `checked`), all started at time zero, with
+/// `broken` behaviour.
+pub(crate) fn machines<'a>(
+    plan: &'a Plan,
+    checked: &'a CheckedPlan<'a>,
+    broken: Broken,
+) -> Result<(BaseMachine<'a>, Vec<RobotMachine<SimBody>>), String> {
+    let e = |e: frta_net::NetError| e.to_string();
+    let mut base = BaseMachine::new(
+        plan,
+        checked.scenario(),
+        checked.allocator(),
+        checked.key().cloned(),
+        Duration::ZERO,
+    )
+    .map_err(e)?;
+    base.break_on_purpose(broken);
+    let tasks: Arc<[TaskView]> = checked.scenario().tasks.iter().map(|t| t.view()).collect();
+    let mut robots = Vec::new();
+    for (i, spec) in checked.scenario().robots.iter().enumerate() {
+        let own = plan.check().map_err(e)?;
+        let body = frta_net::robot::sim_body(&own, i).map_err(e)?;
+        let mut machine =
+            RobotMachine::new(own, RobotId(spec.id), body, tasks.clone(), Duration::ZERO)
+                .map_err(e)?;
+        machine.break_on_purpose(broken);
+        robots.push(machine);
+    }
+    Ok((base, robots))
+}
+
+/// Each node's subscriptions.
+pub(crate) fn subscriptions<'r>(
+    base: &BaseMachine<'_>,
+    robots: impl Iterator<Item = &'r RobotMachine<SimBody>>,
+) -> Vec<(Node, Vec<String>)> {
+    let mut out = vec![(Node::Base, base.subscriptions().to_vec())];
+    for (i, r) in robots.enumerate() {
+        out.push((Node::Robot(i), r.subscriptions().to_vec()));
+    }
+    out
+}
+
 impl<'a> Team<'a> {
     /// The team of `plan` (checked as `checked`) under `schedule`, with `broken` behaviour.
     pub(crate) fn new(
@@ -203,38 +246,20 @@ impl<'a> Team<'a> {
         checked: &'a CheckedPlan<'a>,
         broken: Broken,
     ) -> Result<Self, String> {
-        let e = |e: frta_net::NetError| e.to_string();
-        let mut base = BaseMachine::new(
-            plan,
-            checked.scenario(),
-            checked.allocator(),
-            checked.key().cloned(),
-            Duration::ZERO,
-        )
-        .map_err(e)?;
-        base.break_on_purpose(broken);
-        let tasks: Arc<[TaskView]> = checked.scenario().tasks.iter().map(|t| t.view()).collect();
-        let mut robots = Vec::new();
-        for (i, spec) in checked.scenario().robots.iter().enumerate() {
-            let own = plan.check().map_err(e)?;
-            let body = frta_net::robot::sim_body(&own, i).map_err(e)?;
-            let mut machine =
-                RobotMachine::new(own, RobotId(spec.id), body, tasks.clone(), Duration::ZERO)
-                    .map_err(e)?;
-            machine.break_on_purpose(broken);
-            robots.push(Robot {
+        let (base, machines) = machines(plan, checked, broken)?;
+        let robots: Vec<Robot> = machines
+            .into_iter()
+            .map(|machine| Robot {
                 machine,
                 proc: Proc::Running,
                 seen_present: false,
                 unreachable_since: None,
                 backlog: Vec::new(),
-            });
-        }
+            })
+            .collect();
         let n = robots.len();
-        let mut subscriptions = vec![(Node::Base, base.subscriptions().to_vec())];
-        for (i, r) in robots.iter().enumerate() {
-            subscriptions.push((Node::Robot(i), r.machine.subscriptions().to_vec()));
-        }
+        let robot_machines = robots.iter().map(|r| &r.machine);
+        let subscriptions = subscriptions(&base, robot_machines);
         let mut team = Team {
             subscriptions,
             schedule,
