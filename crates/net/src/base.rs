@@ -111,6 +111,9 @@ fn signal(pids: &BTreeMap<RobotId, u32>, s: Signal) -> Result<(), NetError> {
             reason: format!("no process id for {r}: faults by signal need the launcher's pids"),
         });
     };
+    // In the base station's log, for a fault's reading afterwards (the holder kill's stop and
+    // its verdict among them).
+    eprintln!("base: SIG{sig} to {r} (pid {pid})");
     // Its exit status is not looked at: a process already gone is what the signal was for.
     let sent = std::process::Command::new("kill")
         .arg(format!("-{sig}"))
