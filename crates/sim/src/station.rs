@@ -262,12 +262,7 @@ impl<'a> Station<'a> {
                 // was recorded from a later report, or completed): what was recorded stands.
                 continue;
             }
-            let pick = Pick {
-                task: c.task,
-                capability: c.capability,
-                cost: c.cost,
-            };
-            self.world.take_reported(index, &pick, c.capability)?;
+            self.take_claim(index, c)?;
         }
         self.world.replace_token(token, &draws);
         self.evaluations += evaluations;
@@ -298,13 +293,18 @@ impl<'a> Station<'a> {
         if !self.is_open(claim.task)? || self.world.token().claimant(claim.task)? != Some(robot) {
             return Ok(false);
         }
-        let pick = Pick {
-            task: claim.task,
-            capability: claim.capability,
-            cost: claim.cost,
-        };
-        self.world.take_reported(index, &pick, claim.capability)?;
+        self.take_claim(index, claim)?;
         Ok(true)
+    }
+
+    /// A reported claim taken by the robot at `index`, priced as it reports.
+    fn take_claim(&mut self, index: usize, c: &Claim) -> Result<(), SimError> {
+        let pick = Pick {
+            task: c.task,
+            capability: c.capability,
+            cost: c.cost,
+        };
+        self.world.take_reported(index, &pick, c.capability)
     }
 
     fn is_open(&self, task: TaskId) -> Result<bool, SimError> {

@@ -45,16 +45,21 @@ impl World<'_> {
         if report.was_holder {
             self.radio.holder_failed();
         }
-        for &tid in &report.released {
-            if let Some(k) = self.ids.get(tid) {
-                self.ledger.release(k);
-            }
-        }
+        self.release_in_ledger(&report.released);
         observer.on_failure(self.tick, id, &report.released, report.reissued_to);
         if self.config.release == Release::FullReshuffle {
             self.reshuffle()?;
         }
         Ok(())
+    }
+
+    /// The tasks Algorithm 2 released, open again in the ledger.
+    pub(super) fn release_in_ledger(&mut self, released: &[frta_token::TaskId]) {
+        for &tid in released {
+            if let Some(k) = self.ids.get(tid) {
+                self.ledger.release(k);
+            }
+        }
     }
 
     /// A full reshuffle (spec Q9): every task claimed by an alive robot and not yet started is

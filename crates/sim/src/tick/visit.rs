@@ -170,11 +170,7 @@ impl World<'_> {
             return Ok(None);
         }
         let report = self.board.handle_failure(holder, &mut self.streams.token)?;
-        for &tid in &report.released {
-            if let Some(k) = self.ids.get(tid) {
-                self.ledger.release(k);
-            }
-        }
+        self.release_in_ledger(&report.released);
         Ok(report.reissued_to)
     }
 
