@@ -22,6 +22,20 @@ pub const MAX_LEASE_MS: u64 = 600_000;
 /// How long opening a session waits for its `connect` endpoints, ms.
 pub const CONNECT_TIMEOUT_MS: u64 = 20_000;
 
+/// Whether this build closes a zenoh TCP link at once: `TCP_LINGER_TIMEOUT=0` in the build's
+/// environment (the workspace's `.cargo/config.toml` sets it), which zenoh-link-tcp reads at
+/// build time. Without it a link to a peer cut off by a partition blocks one of zenoh's two
+/// receive workers in `close(2)` for up to 10 s, and two such links silence the whole process
+/// (docs/net.md, "What is and is not guaranteed"). [`Link::open`] warns when it is `false`.
+pub const LINGER_OFF: bool = is_zero(option_env!("TCP_LINGER_TIMEOUT"));
+
+const fn is_zero(v: Option<&str>) -> bool {
+    match v {
+        Some(s) => matches!(s.as_bytes(), [b'0']),
+        None => false,
+    }
+}
+
 /// Where a node listens and whom it connects to, and zenoh settings passed through.
 #[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct Endpoints {
@@ -155,6 +169,13 @@ impl Link {
     /// As [`zenoh_config`]; [`NetError::Zenoh`] when the session cannot open (an endpoint
     /// taken, a peer not reachable within [`CONNECT_TIMEOUT_MS`]).
     pub fn open(endpoints: &Endpoints, keys: Keys) -> Result<Self, NetError> {
+        if !LINGER_OFF {
+            // Once per session, in the process's log: the build, not the run, decides it.
+            eprintln!(
+                "frta-net: built without TCP_LINGER_TIMEOUT=0: a partition can silence this \
+                 process (see frta_net::transport::LINGER_OFF)"
+            );
+        }
         let session = zenoh::open(zenoh_config(endpoints)?)
             .wait()
             .map_err(NetError::zenoh)?;
@@ -281,4 +302,18 @@ pub fn free_ports(count: usize) -> Result<Vec<u16>, NetError> {
                 .map_err(|e| NetError::io("reading a port", e))
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    /// The workspace's `.cargo/config.toml` must keep zenoh's TCP links from lingering on
+    /// close: without it a real partition silences the base station's side as well.
+    #[test]
+    fn the_workspace_builds_zenoh_links_without_linger() {
+        assert!(
+            super::LINGER_OFF,
+            "TCP_LINGER_TIMEOUT=0 missing from the build"
+        );
+        assert!(!super::is_zero(Some("10")) && !super::is_zero(None) && super::is_zero(Some("0")));
+    }
 }
