@@ -3,7 +3,8 @@
 //! ```text
 //! cargo run --release -p frta-net --example team -- (--instance N | --scenario FILE)
 //!     [--algorithm NAME] [--seed S] [--run R] [--dynamic] [--lockstep | --tick-ms MS]
-//!     [--kill ROBOT@TICK]... [--pause ROBOT@TICK:MS]... [--drop P] [--lease-ms MS]
+//!     [--kill ROBOT@TICK]... [--pause ROBOT@TICK:MS]... [--partition GROUP@TICK:MS]...
+//!     [--drop P] [--lease-ms MS]
 //!     [--key FILE] [--compare-sim] [--reward common|own] [--out DIR]
 //! ```
 //!
@@ -17,7 +18,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use frta_net::NetError;
-use frta_net::plan::{Clock, Fault, Plan};
+use frta_net::plan::{Clock, Fault, Partition, Plan};
 use frta_net::team::launch;
 use frta_sim::{Reward, Scenario, SimConfig};
 
@@ -62,6 +63,11 @@ struct Args {
     /// SIGSTOP robot ROBOT at tick TICK, SIGCONT MS ms later.
     #[arg(long, value_name = "ROBOT@TICK:MS", value_parser = Fault::parse_pause)]
     pause: Vec<Fault>,
+    /// Cuts GROUP (comma-separated robot ids, `station:K`, `base`) off from the rest at tick
+    /// TICK for MS ms: a real partition (every process in a network namespace of its own;
+    /// root and iproute2). Repeatable; free-running only.
+    #[arg(long, value_name = "GROUP@TICK:MS", value_parser = Partition::parse)]
+    partition: Vec<Partition>,
     /// The fraction of token transmissions dropped at the sender (seeded).
     #[arg(long, default_value_t = 0.0, value_parser = fraction)]
     drop: f64,
@@ -165,6 +171,7 @@ fn lead(args: &Args) -> Result<(), NetError> {
         faults: args.kill.iter().chain(&args.pause).copied().collect(),
         compare_sim: args.compare_sim,
         intruder_every_ms: args.intruder,
+        partitions: args.partition.clone(),
         ..Plan::local(&scenario, config, &args.algorithm, args.seed, args.run, out)?
     };
     let started = std::time::Instant::now();

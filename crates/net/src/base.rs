@@ -40,7 +40,7 @@ pub fn run_base(plan: &Plan, pids: &BTreeMap<RobotId, u32>) -> Result<TeamReport
         link.subscribe(&k)?;
     }
     link.watch_alive()?;
-    let driven = drive(&mut base, &link, pids, origin);
+    let driven = drive(&mut base, &link, pids, origin, &plan.out.join(STARTED_FILE));
     link.close();
     driven?;
     let result = base.take_result().unwrap_or(Ok(()));
@@ -52,14 +52,25 @@ pub fn run_base(plan: &Plan, pids: &BTreeMap<RobotId, u32>) -> Result<TeamReport
     result.map(|()| report)
 }
 
+/// The file the base station writes in the plan's `out` when the mission starts: the
+/// launcher times its partitions from it.
+pub const STARTED_FILE: &str = "started";
+
 /// The loop: frames and liveliness into the machine, its frames and signals out.
 fn drive(
     base: &mut BaseMachine<'_>,
     link: &Link,
     pids: &BTreeMap<RobotId, u32>,
     origin: Instant,
+    started_file: &std::path::Path,
 ) -> Result<(), NetError> {
+    let mut marked = false;
     loop {
+        if !marked && base.mission_started() {
+            marked = true;
+            std::fs::write(started_file, b"")
+                .map_err(|e| NetError::io(format!("writing {}", started_file.display()), e))?;
+        }
         while let Some(t) = base.poll_transmit() {
             link.put(&t.key, t.frame)?;
         }

@@ -48,6 +48,12 @@ pub enum NetError {
     /// The networked run and the simulator's run differ (`--compare-sim`).
     #[error("the network and the simulator differ: {0}")]
     Differs(String),
+    /// Something the run needs is not there (network namespaces without root or iproute2).
+    #[error("unavailable: {0}")]
+    Unavailable(String),
+    /// SIGINT or SIGTERM ended the run (every process reaped, every namespace removed).
+    #[error("interrupted")]
+    Interrupted,
     /// A peer broke the protocol (an unexpected message from an authenticated member).
     #[error("protocol: {0}")]
     Protocol(String),

@@ -95,6 +95,8 @@ mod error;
 pub mod intruder;
 pub mod keys;
 pub mod msg;
+pub mod nemesis;
+pub mod netns;
 pub mod plan;
 pub mod proto;
 pub mod report;

@@ -146,6 +146,99 @@ impl Fault {
     }
 }
 
+/// A process a partition cuts off: a robot's, a station's, or the base station's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Member {
+    /// Robot `id`'s process.
+    Robot(RobotId),
+    /// Station `k`'s process (`station:K`; with one station, station 0 is the base station).
+    Station(u32),
+    /// Whichever station leads when the partition starts (`base`).
+    Base,
+}
+
+/// The longest partition a plan may ask for, ms.
+pub const MAX_PARTITION_MS: u64 = 600_000;
+
+/// A real network partition: the group's links down at the tick, back `ms` later.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Partition {
+    /// Who is cut off from the rest (each other included: every link of the group goes
+    /// down).
+    pub group: Vec<Member>,
+    /// When, in mission ticks.
+    pub tick: u32,
+    /// For how long, ms.
+    pub ms: u64,
+}
+
+impl std::str::FromStr for Member {
+    type Err = NetError;
+
+    /// A robot id, `station:K` or `base`.
+    fn from_str(s: &str) -> Result<Self, NetError> {
+        if s == "base" {
+            return Ok(Member::Base);
+        }
+        if let Some(k) = s.strip_prefix("station:") {
+            return k
+                .parse()
+                .map(Member::Station)
+                .map_err(|_| fault_syntax(format!("{k:?} is not a station's index")));
+        }
+        s.parse().map(|id| Member::Robot(RobotId(id))).map_err(|_| {
+            fault_syntax(format!(
+                "{s:?} is neither a robot id, `station:K` nor `base`"
+            ))
+        })
+    }
+}
+
+impl Partition {
+    /// A partition written `GROUP@TICK:MS`, `GROUP` a comma-separated list of robot ids,
+    /// `station:K` and `base`, as `team --partition` takes it.
+    ///
+    /// ```
+    /// use frta_net::plan::{Member, Partition};
+    /// use frta_token::RobotId;
+    /// let p = Partition::parse("0,1,base@40:2000")?;
+    /// assert_eq!(p.group, vec![Member::Robot(RobotId(0)), Member::Robot(RobotId(1)), Member::Base]);
+    /// assert_eq!((p.tick, p.ms), (40, 2000));
+    /// assert!(Partition::parse("@40:2000").is_err());
+    /// assert!(Partition::parse("0,0@40:2000").is_err());
+    /// # Ok::<(), frta_net::NetError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`NetError::InvalidParameter`] naming what is not of that form (an empty group, a
+    /// member twice, a tick below 1, a duration outside 1..=[`MAX_PARTITION_MS`]).
+    pub fn parse(s: &str) -> Result<Partition, NetError> {
+        let form = || fault_syntax(format!("{s:?} is not GROUP@TICK:MS"));
+        let (g, rest) = s.split_once('@').ok_or_else(form)?;
+        let (t, ms) = rest.split_once(':').ok_or_else(form)?;
+        let group = g
+            .split(',')
+            .map(str::parse)
+            .collect::<Result<Vec<Member>, _>>()?;
+        let mut sorted = group.clone();
+        sorted.sort();
+        sorted.dedup();
+        if sorted.len() != group.len() {
+            return Err(fault_syntax(format!("{g:?} names a member twice")));
+        }
+        let ms = ms
+            .parse::<u64>()
+            .ok()
+            .filter(|m| (1..=MAX_PARTITION_MS).contains(m))
+            .ok_or_else(|| fault_syntax(format!("{ms:?} is not 1..={MAX_PARTITION_MS} ms")))?;
+        Ok(Partition {
+            group,
+            tick: fault_tick(t)?,
+            ms,
+        })
+    }
+}
+
 /// A plan checked once ([`Plan::check`]): the plan, its parsed scenario and its allocator.
 pub struct CheckedPlan<'p> {
     plan: &'p Plan,
@@ -236,6 +329,10 @@ pub struct Plan {
     /// the tests ([`crate::intruder`]).
     #[serde(default)]
     pub intruder_every_ms: Option<u64>,
+    /// Real partitions (the launcher runs every process in a network namespace of its own
+    /// when there is one; [`crate::netns`]).
+    #[serde(default)]
+    pub partitions: Vec<Partition>,
 }
 
 impl Plan {
@@ -274,6 +371,7 @@ impl Plan {
             compare_sim: false,
             out,
             intruder_every_ms: None,
+            partitions: Vec::new(),
         })
     }
 
@@ -412,6 +510,7 @@ impl Plan {
                 );
             }
         }
+        self.validate_partitions(&s)?;
         for f in &self.faults {
             if let Fault::Kill {
                 target: Target::Robot(r),
@@ -427,6 +526,37 @@ impl Plan {
             }
         }
         Ok(s)
+    }
+
+    /// Partitions need a free-running clock (a lockstep phase waits for every robot) and
+    /// name only robots of the scenario and stations there are.
+    fn validate_partitions(&self, s: &Scenario) -> Result<(), NetError> {
+        let bad = |reason: String| {
+            Err(NetError::InvalidParameter {
+                name: "partition",
+                reason,
+            })
+        };
+        if !self.partitions.is_empty() && self.clock == Clock::Lockstep {
+            return bad("a partition needs a free-running clock (--tick-ms)".into());
+        }
+        for p in &self.partitions {
+            if p.group.is_empty() {
+                return bad("an empty group".into());
+            }
+            for m in &p.group {
+                match *m {
+                    Member::Robot(r) if !s.robots.iter().any(|x| x.id == r.0) => {
+                        return bad(format!("{r} is not in the scenario"));
+                    }
+                    Member::Station(k) if k >= 1 => {
+                        return bad(format!("station:{k}: the team has one station"));
+                    }
+                    _ => {}
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Writes the plan to `path`.

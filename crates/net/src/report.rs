@@ -81,6 +81,23 @@ pub struct NetSection {
     pub clock: String,
     /// Wall time of the mission, ms.
     pub wall_ms: f64,
+    /// Every completion the base station counted, in the order it counted them.
+    #[serde(default)]
+    pub counted: Vec<Counted>,
+    /// The partitions the launcher carried out (it adds them after the run).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub partitions: Vec<crate::nemesis::Applied>,
+}
+
+/// A completion the base station counted.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Counted {
+    /// The task.
+    pub task: u32,
+    /// The robot whose report it came in.
+    pub robot: u32,
+    /// When, ms after the mission started on the base station's clock.
+    pub ms: f64,
 }
 
 /// One task's completions as the base station counted them.

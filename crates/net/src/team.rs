@@ -6,12 +6,16 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 
 use frta_token::RobotId;
 
 use crate::NetError;
-use crate::plan::{Clock, Plan};
+use crate::nemesis::Applied;
+use crate::netns::Namespaces;
+use crate::plan::{Clock, Member, Plan};
 use crate::report::TeamReport;
 
 /// How long the launcher lets a lockstep mission run, ms.
@@ -48,10 +52,12 @@ impl Guard {
     ///
     /// # Errors
     /// [`NetError::Io`] if waiting fails.
+    /// Returns early, `None`, once `stop` is set.
     pub fn wait_for(
         &mut self,
         name: &str,
         limit: Duration,
+        stop: &AtomicBool,
     ) -> Result<Option<ExitStatus>, NetError> {
         let deadline = Instant::now() + limit;
         let Some((_, child)) = self.children.iter_mut().find(|(n, _)| n == name) else {
@@ -64,7 +70,7 @@ impl Guard {
             {
                 return Ok(Some(status));
             }
-            if Instant::now() > deadline {
+            if Instant::now() > deadline || stop.load(Ordering::Relaxed) {
                 return Ok(None);
             }
             std::thread::sleep(Duration::from_millis(20));
@@ -107,79 +113,132 @@ pub use crate::transport::free_ports;
 /// Runs a team: the plan saved in `plan.out`, one process of `exe` per robot
 /// (`--role robot --plan FILE --robot ID`) and one for the base station (`--role base
 /// --plan FILE --pids ID:PID,...`), their output in `robot-<id>.log` and `base.log`.
+/// With partitions in the plan, every process runs in a network namespace of its own
+/// ([`crate::netns`]; the plan's endpoints become the namespaces' addresses) and the
+/// partitions are carried out ([`crate::nemesis`]); every namespace is removed on the way
+/// out. SIGINT and SIGTERM end the run the same way ([`NetError::Interrupted`]).
 ///
 /// # Errors
 /// [`NetError::Differs`] when the base station reports a difference from the simulator;
 /// [`NetError::Timeout`] past the mission's bound; [`NetError::Protocol`] when the base
-/// station fails (with the end of its log); [`NetError::Io`] for files and processes.
+/// station fails (with the end of its log); [`NetError::Unavailable`] when namespaces
+/// cannot be made; [`NetError::Io`] for files and processes.
 pub fn launch(plan: &Plan, exe: &Path) -> Result<Outcome, NetError> {
     let scenario = plan.validate()?;
     std::fs::create_dir_all(&plan.out)
         .map_err(|e| NetError::io(format!("creating {}", plan.out.display()), e))?;
-    let _ = std::fs::remove_file(plan.out.join("report.json"));
+    for stale in ["report.json", crate::base::STARTED_FILE] {
+        let _ = std::fs::remove_file(plan.out.join(stale));
+    }
+    let stop = interrupt_flag()?;
+    let members = scenario.robots.len() + 2;
+    // Declared before the guard: the processes are reaped before their namespaces go.
+    let ns = if plan.partitions.is_empty() {
+        None
+    } else {
+        Some(Namespaces::create(members)?)
+    };
+    let plan = match &ns {
+        Some(_) => placed(plan),
+        None => plan.clone(),
+    };
     let plan_path = plan.out.join("plan.json");
     plan.save(&plan_path)?;
-    let mut guard = Guard::default();
-    let mut pids = Vec::new();
-    for r in &scenario.robots {
-        let name = format!("robot-{}", r.id);
-        let child = spawn(
-            exe,
-            &plan.out,
-            &name,
-            &[
-                "--role",
-                "robot",
-                "--plan",
-                &path_arg(&plan_path),
-                "--robot",
-                &r.id.to_string(),
-            ],
-        )?;
-        pids.push(format!("{}:{}", r.id, child.id()));
-        guard.push(name, child);
-    }
-    let base = spawn(
+    let spawner = Spawner {
         exe,
-        &plan.out,
-        "base",
-        &[
-            "--role",
-            "base",
-            "--plan",
-            &path_arg(&plan_path),
-            "--pids",
-            &pids.join(","),
-        ],
-    )?;
-    guard.push("base", base);
-    if plan.intruder_every_ms.is_some() {
-        let intruder = spawn(
-            exe,
-            &plan.out,
-            "intruder",
-            &["--role", "intruder", "--plan", &path_arg(&plan_path)],
-        )?;
-        guard.push("intruder", intruder);
-    }
+        dir: &plan.out,
+        ns: ns.as_ref(),
+    };
+    let mut guard = Guard::default();
+    start_team(&plan, &scenario, &plan_path, &spawner, &mut guard)?;
     let limit = match plan.clock {
         Clock::Lockstep => Duration::from_millis(LOCKSTEP_LIMIT_MS),
         Clock::FreeRunning { tick_ms } => Duration::from_millis(
             tick_ms.saturating_mul(u64::from(scenario.mission_ticks) + 2) + 120_000,
         ),
     };
-    let status = guard.wait_for("base", limit)?;
-    let mut killed_at_end = 0;
+    let (status, applied) = std::thread::scope(|scope| {
+        let nemesis = ns.as_ref().map(|ns| {
+            let (p, stop) = (&plan, &stop);
+            scope.spawn(move || partitions(ns, p, stop))
+        });
+        let status = guard.wait_for("base", limit, &stop);
+        let stopped = stop.swap(true, Ordering::Relaxed);
+        let applied = nemesis.map(|h| h.join());
+        // The flag was the nemesis's stop; an interrupt is the run's.
+        (
+            status.and_then(|s| {
+                if stopped {
+                    Err(NetError::Interrupted)
+                } else {
+                    Ok(s)
+                }
+            }),
+            applied,
+        )
+    });
+    let status = status?;
+    let applied = match applied {
+        Some(Ok(r)) => r?,
+        Some(Err(_)) => return Err(NetError::Protocol("the partitions' thread panicked".into())),
+        None => Vec::new(),
+    };
+    let killed_at_end = reap_robots(&scenario, &mut guard)?;
+    guard.reap();
+    finish(&plan, status, limit, applied, killed_at_end)
+}
+
+/// The robots, the base station and the intruder, started.
+fn start_team(
+    plan: &Plan,
+    scenario: &frta_sim::Scenario,
+    plan_path: &Path,
+    spawner: &Spawner<'_>,
+    guard: &mut Guard,
+) -> Result<(), NetError> {
+    let plan_arg = path_arg(plan_path);
+    let mut pids = Vec::new();
+    for (i, r) in scenario.robots.iter().enumerate() {
+        let name = format!("robot-{}", r.id);
+        let id = r.id.to_string();
+        let args = ["--role", "robot", "--plan", &plan_arg, "--robot", &id];
+        let child = spawner.spawn(&name, 1 + i, &args)?;
+        pids.push(format!("{}:{}", r.id, child.id()));
+        guard.push(name, child);
+    }
+    let pids = pids.join(",");
+    let args = ["--role", "base", "--plan", &plan_arg, "--pids", &pids];
+    guard.push("base", spawner.spawn("base", 0, &args)?);
+    if plan.intruder_every_ms.is_some() {
+        let args = ["--role", "intruder", "--plan", &plan_arg];
+        let member = 1 + scenario.robots.len();
+        guard.push("intruder", spawner.spawn("intruder", member, &args)?);
+    }
+    Ok(())
+}
+
+/// The robots' exits after the base station's: how many had to be killed.
+fn reap_robots(scenario: &frta_sim::Scenario, guard: &mut Guard) -> Result<usize, NetError> {
+    let never = AtomicBool::new(false);
+    let mut killed = 0;
     for r in &scenario.robots {
         let name = format!("robot-{}", r.id);
-        if guard
-            .wait_for(&name, Duration::from_millis(EXIT_GRACE_MS))?
-            .is_none()
-        {
-            killed_at_end += 1;
+        let grace = Duration::from_millis(EXIT_GRACE_MS);
+        if guard.wait_for(&name, grace, &never)?.is_none() {
+            killed += 1;
         }
     }
-    guard.reap();
+    Ok(killed)
+}
+
+/// The base station's end read: its status, its report (with the partitions carried out).
+fn finish(
+    plan: &Plan,
+    status: Option<ExitStatus>,
+    limit: Duration,
+    applied: Vec<Applied>,
+    killed_at_end: usize,
+) -> Result<Outcome, NetError> {
     let Some(status) = status else {
         return Err(NetError::Timeout {
             what: "the base station to end the mission".into(),
@@ -198,32 +257,99 @@ pub fn launch(plan: &Plan, exe: &Path) -> Result<Outcome, NetError> {
     let path = plan.out.join("report.json");
     let text = std::fs::read_to_string(&path)
         .map_err(|e| NetError::io(format!("reading {}", path.display()), e))?;
-    let report = serde_json::from_str(&text)
+    let mut report: TeamReport = serde_json::from_str(&text)
         .map_err(|e| NetError::Protocol(format!("{}: {e}", path.display())))?;
+    if !applied.is_empty() {
+        report.net.partitions = applied;
+        let text = serde_json::to_string_pretty(&report)
+            .map_err(|e| NetError::Protocol(format!("report: {e}")))?;
+        std::fs::write(&path, text)
+            .map_err(|e| NetError::io(format!("writing {}", path.display()), e))?;
+    }
     Ok(Outcome {
         report,
         killed_at_end,
     })
 }
 
-fn path_arg(p: &Path) -> String {
-    p.display().to_string()
+/// The plan with every process on its namespace's address ([`crate::netns::address`]):
+/// member 0 the base station, 1 + i robot i, then the intruder.
+fn placed(plan: &Plan) -> Plan {
+    let at = |i: usize| format!("tcp/{}:{}", crate::netns::address(i), crate::netns::PORT);
+    Plan {
+        base_endpoint: at(0),
+        robot_endpoints: (0..plan.robot_endpoints.len()).map(|i| at(1 + i)).collect(),
+        ..plan.clone()
+    }
 }
 
-fn spawn(exe: &Path, dir: &Path, name: &str, args: &[&str]) -> Result<Child, NetError> {
-    let log_path = dir.join(format!("{name}.log"));
-    let log = File::create(&log_path)
-        .map_err(|e| NetError::io(format!("creating {}", log_path.display()), e))?;
-    let err = log
-        .try_clone()
-        .map_err(|e| NetError::io("duplicating a log", e))?;
-    Command::new(exe)
-        .args(args)
-        .stdin(Stdio::null())
-        .stdout(log)
-        .stderr(err)
-        .spawn()
-        .map_err(|e| NetError::io(format!("starting {} as {name}", exe.display()), e))
+/// The plan's partitions carried out over `ns` (free-running only: the plan says so).
+fn partitions(ns: &Namespaces, plan: &Plan, stop: &AtomicBool) -> Result<Vec<Applied>, NetError> {
+    let Clock::FreeRunning { tick_ms } = plan.clock else {
+        return Ok(Vec::new());
+    };
+    let scenario = plan.scenario()?;
+    let member_of = |m: Member| -> Vec<usize> {
+        match m {
+            Member::Base | Member::Station(_) => vec![0],
+            Member::Robot(r) => scenario
+                .robots
+                .iter()
+                .position(|x| x.id == r.0)
+                .map(|i| vec![1 + i])
+                .unwrap_or_default(),
+        }
+    };
+    let started = plan.out.join(crate::base::STARTED_FILE);
+    crate::nemesis::run(ns, &plan.partitions, &member_of, tick_ms, &started, stop)
+}
+
+/// A flag SIGINT and SIGTERM set (registered once per process), cleared for this run.
+fn interrupt_flag() -> Result<Arc<AtomicBool>, NetError> {
+    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    if let Some(f) = FLAG.get() {
+        f.store(false, Ordering::Relaxed);
+        return Ok(Arc::clone(f));
+    }
+    let f = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, Arc::clone(&f))
+            .map_err(|e| NetError::io("registering for SIGINT and SIGTERM", e))?;
+    }
+    Ok(Arc::clone(FLAG.get_or_init(|| f)))
+}
+
+/// Starts the team's processes: in their namespaces when there are namespaces.
+struct Spawner<'a> {
+    exe: &'a Path,
+    dir: &'a Path,
+    ns: Option<&'a Namespaces>,
+}
+
+impl Spawner<'_> {
+    fn spawn(&self, name: &str, member: usize, args: &[&str]) -> Result<Child, NetError> {
+        let log_path = self.dir.join(format!("{name}.log"));
+        let log = File::create(&log_path)
+            .map_err(|e| NetError::io(format!("creating {}", log_path.display()), e))?;
+        let err = log
+            .try_clone()
+            .map_err(|e| NetError::io("duplicating a log", e))?;
+        let mut command = match self.ns {
+            Some(ns) => ns.command(member, self.exe),
+            None => Command::new(self.exe),
+        };
+        command
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(log)
+            .stderr(err)
+            .spawn()
+            .map_err(|e| NetError::io(format!("starting {} as {name}", self.exe.display()), e))
+    }
+}
+
+fn path_arg(p: &Path) -> String {
+    p.display().to_string()
 }
 
 /// The last line of a log (what a failed process said).

@@ -310,10 +310,8 @@ mod tests {
     /// close: without it a real partition silences the base station's side as well.
     #[test]
     fn the_workspace_builds_zenoh_links_without_linger() {
-        assert!(
-            super::LINGER_OFF,
-            "TCP_LINGER_TIMEOUT=0 missing from the build"
-        );
+        let linger_off = std::hint::black_box(super::LINGER_OFF);
+        assert!(linger_off, "TCP_LINGER_TIMEOUT=0 missing from the build");
         assert!(!super::is_zero(Some("10")) && !super::is_zero(None) && super::is_zero(Some("0")));
     }
 }

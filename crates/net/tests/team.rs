@@ -307,7 +307,60 @@ fn cases() -> Vec<Case> {
             }
             sound(&r, false)
         }),
+        (
+            "free_real_partition_leaves_the_base_stations_side_running",
+            partition_of_two_robots,
+        ),
     ]
+}
+
+/// A real partition of robots 0 and 1 (every process in a network namespace of its own):
+/// the base station's side runs to the end, the cut-off robots are declared failed and
+/// fence themselves, and nothing they did while cut off is counted. Needs root and
+/// iproute2: skipped with a message without them, unless `FRTA_REQUIRE_NETNS=1`.
+fn partition_of_two_robots() -> Result<(), String> {
+    // Longer than the lease and the fence together (1 000 + 1 400 ms): a link that lingers
+    // on close would silence the base station's side for longer than its robots wait.
+    let cut = frta_net::plan::Partition::parse("0,1@40:3000").map_err(|e| e.to_string())?;
+    let r = match free("free-partition", vec![], |p| Plan {
+        clock: Clock::FreeRunning { tick_ms: 20 },
+        partitions: vec![cut],
+        ..p
+    }) {
+        Err(e) if e.starts_with("unavailable") && std::env::var("FRTA_REQUIRE_NETNS").is_err() => {
+            println!("    skipped (set FRTA_REQUIRE_NETNS=1 to require it): {e}");
+            return Ok(());
+        }
+        other => other?,
+    };
+    expect_failures(&r, 2)?;
+    sound(&r, false)?;
+    let [applied] = r.net.partitions.as_slice() else {
+        return Err(format!("partitions carried out: {:?}", r.net.partitions));
+    };
+    let to = applied.to_ms.ok_or("the partition never healed")?;
+    if let Some(c) = r
+        .net
+        .counted
+        .iter()
+        .find(|c| c.robot <= 1 && c.ms > applied.from_ms && c.ms < to)
+    {
+        return Err(format!("counted while cut off: {c:?}"));
+    }
+    for id in 0..6 {
+        let log = std::fs::read_to_string(out("free-partition").join(format!("robot-{id}.log")))
+            .map_err(|e| e.to_string())?;
+        let end = log.lines().last().unwrap_or("");
+        let want = if id <= 1 {
+            ["CutOff", "DeclaredFailed"]
+        } else {
+            ["MissionEnded"; 2]
+        };
+        if !want.iter().any(|w| end.ends_with(w)) {
+            return Err(format!("robot {id} ended {end:?}, expected {want:?}"));
+        }
+    }
+    Ok(())
 }
 
 fn expect_failures(r: &TeamReport, n: u32) -> Result<(), String> {

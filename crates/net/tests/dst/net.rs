@@ -192,6 +192,7 @@ pub(crate) fn plan_for(
         compare_sim: s.lockstep,
         out: std::env::temp_dir(),
         intruder_every_ms: None,
+        partitions: Vec::new(),
     }
 }
 

@@ -101,7 +101,7 @@ impl BaseMachine<'_> {
                 continue;
             }
             if self.broken.count_failed_completion && self.is_failed(robot) {
-                *self.counts.entry(task).or_default() += 1;
+                self.count(task, robot);
                 continue;
             }
             let token = self.station.world().token();
@@ -113,7 +113,7 @@ impl BaseMachine<'_> {
             }
             self.station
                 .apply_motion(robot, &motion_of(motion, Some(task)))?;
-            *self.counts.entry(task).or_default() += 1;
+            self.count(task, robot);
         }
         self.station.apply_motion(robot, &motion_of(motion, None))?;
         Ok(())

@@ -166,7 +166,7 @@ impl BaseMachine<'_> {
             }
             self.station.apply_motion(r, &m.motion)?;
             if let Some(task) = m.motion.completed {
-                *self.counts.entry(task).or_default() += 1;
+                self.count(task, r);
                 completed.push(task);
             }
         }

@@ -32,7 +32,7 @@ use crate::NetError;
 use crate::keys::Keys;
 use crate::msg::{Action, Message, MotionReport, NodeStats, VisitReport};
 use crate::plan::{Clock, Fault, Plan, Target};
-use crate::report::{Reissue, TeamReport};
+use crate::report::{Counted, Reissue, TeamReport};
 
 /// How long the base station waits for every robot to announce itself, ms.
 pub const START_TIMEOUT_MS: u64 = 60_000;
@@ -191,6 +191,8 @@ pub struct BaseMachine<'a> {
     /// Per robot, the highest sequence number of the envelopes it sent.
     sent_by: BTreeMap<RobotId, u64>,
     counts: BTreeMap<TaskId, u32>,
+    /// Every completion counted: by whom and when.
+    counted: Vec<Counted>,
     /// The lockstep visit reported this tick: its robot, the visit.
     visited: Option<(RobotId, VisitReport)>,
     moved: BTreeMap<RobotId, MotionReport>,
@@ -285,6 +287,7 @@ impl<'a> BaseMachine<'a> {
             strikes: BTreeMap::new(),
             sent_by: BTreeMap::new(),
             counts: BTreeMap::new(),
+            counted: Vec::new(),
             visited: None,
             moved: BTreeMap::new(),
             reports: Vec::new(),
@@ -748,6 +751,19 @@ impl<'a> BaseMachine<'a> {
     fn take_stats(&mut self, robot: RobotId, mut stats: NodeStats) {
         self.hops.append(&mut stats.hops_ms);
         self.stats.insert(robot, stats);
+    }
+
+    /// Counts a completion of `task` reported by `robot`, now.
+    fn count(&mut self, task: TaskId, robot: RobotId) {
+        *self.counts.entry(task).or_default() += 1;
+        let since = self
+            .started
+            .map_or(Duration::ZERO, |s| self.now.saturating_sub(s));
+        self.counted.push(Counted {
+            task: task.0,
+            robot: robot.0,
+            ms: since.as_secs_f64() * 1e3,
+        });
     }
 
     fn refused(&mut self, reason: &str) {

@@ -28,6 +28,8 @@ pub(super) fn build(base: &BaseMachine<'_>) -> TeamReport {
             Clock::FreeRunning { .. } => "free-running".into(),
         },
         wall_ms: wall.as_secs_f64() * 1e3,
+        counted: base.counted.clone(),
+        partitions: Vec::new(),
     };
     for s in base.stats.values() {
         net.transmissions += s.transmissions;
