@@ -5,7 +5,7 @@
 //!     [--algorithm NAME] [--seed S] [--run R] [--dynamic] [--lockstep | --tick-ms MS]
 //!     [--kill ROBOT@TICK]... [--pause ROBOT@TICK:MS]... [--partition GROUP@TICK:MS]...
 //!     [--drop P] [--lease-ms MS]
-//!     [--key FILE] [--compare-sim] [--reward common|own] [--out DIR]
+//!     [--key FILE | --insecure] [--compare-sim] [--reward common|own] [--out DIR]
 //! ```
 //!
 //! It spawns the base station and one process per robot (this same program, in their
@@ -81,6 +81,11 @@ struct Args {
     /// authenticated with HMAC-SHA256 under a key derived for the mission.
     #[arg(long)]
     key: Option<PathBuf>,
+    /// No mission key: frames are not authenticated (a warning on stderr and in the
+    /// report). Without --key and without this, the launcher makes a random key in
+    /// DIR/mission.key.
+    #[arg(long, conflicts_with = "key")]
+    insecure: bool,
     /// A zenoh configuration (JSON5) every session starts from: TLS, a router.
     #[arg(long)]
     zenoh_config: Option<PathBuf>,
@@ -172,6 +177,7 @@ fn lead(args: &Args) -> Result<(), NetError> {
         compare_sim: args.compare_sim,
         intruder_every_ms: args.intruder,
         partitions: args.partition.clone(),
+        insecure: args.insecure,
         ..Plan::local(&scenario, config, &args.algorithm, args.seed, args.run, out)?
     };
     let started = std::time::Instant::now();

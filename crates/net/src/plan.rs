@@ -309,7 +309,8 @@ pub struct Plan {
     pub ack_timeout_ms: u64,
     /// The fraction of token transmissions the sender drops on purpose (seeded).
     pub drop: f64,
-    /// A file holding the mission's secret (every envelope and message authenticated).
+    /// A file holding the mission's secret (every envelope and message authenticated). The
+    /// launcher makes one (`DIR/mission.key`) when there is none, unless `insecure`.
     pub key_file: Option<PathBuf>,
     /// The base station's listening endpoint.
     pub base_endpoint: String,
@@ -329,6 +330,10 @@ pub struct Plan {
     /// the tests ([`crate::intruder`]).
     #[serde(default)]
     pub intruder_every_ms: Option<u64>,
+    /// Run without a key when `key_file` is `None` (`--insecure`): the launcher otherwise
+    /// makes one ([`crate::team::launch`]).
+    #[serde(default)]
+    pub insecure: bool,
     /// Real partitions (the launcher runs every process in a network namespace of its own
     /// when there is one; [`crate::netns`]).
     #[serde(default)]
@@ -372,6 +377,7 @@ impl Plan {
             out,
             intruder_every_ms: None,
             partitions: Vec::new(),
+            insecure: false,
         })
     }
 

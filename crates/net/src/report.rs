@@ -84,6 +84,10 @@ pub struct NetSection {
     /// Every completion the base station counted, in the order it counted them.
     #[serde(default)]
     pub counted: Vec<Counted>,
+    /// Whether the mission ran without a key (`--insecure`): then anyone on the network who
+    /// knows the mission id could speak for it.
+    #[serde(default)]
+    pub insecure: bool,
     /// The partitions the launcher carried out (it adds them after the run).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub partitions: Vec<crate::nemesis::Applied>,

@@ -142,6 +142,7 @@ pub fn launch(plan: &Plan, exe: &Path) -> Result<Outcome, NetError> {
         Some(_) => placed(plan),
         None => plan.clone(),
     };
+    let plan = keyed(plan)?;
     let plan_path = plan.out.join("plan.json");
     plan.save(&plan_path)?;
     let spawner = Spawner {
@@ -270,6 +271,49 @@ fn finish(
         report,
         killed_at_end,
     })
+}
+
+/// The name of the key file the launcher makes in the plan's `out`.
+pub const KEY_FILE: &str = "mission.key";
+
+/// The length of the secret the launcher makes, bytes.
+pub const KEY_BYTES: usize = 32;
+
+/// The plan with a key: its own, or a fresh random one in `DIR/mission.key` (mode 0600),
+/// unless it is `insecure` (then a warning on stderr; the report says so too).
+fn keyed(plan: Plan) -> Result<Plan, NetError> {
+    if plan.key_file.is_some() {
+        return Ok(plan);
+    }
+    if plan.insecure {
+        eprintln!(
+            "team: WARNING: --insecure: no mission key, frames are not authenticated; anyone \
+             on the network who knows the mission id can speak for it"
+        );
+        return Ok(plan);
+    }
+    let mut secret = [0u8; KEY_BYTES];
+    getrandom::getrandom(&mut secret)
+        .map_err(|e| NetError::Unavailable(format!("the system's random numbers: {e}")))?;
+    let path = plan.out.join(KEY_FILE);
+    write_secret(&path, &secret)?;
+    Ok(Plan {
+        key_file: Some(path),
+        ..plan
+    })
+}
+
+/// Writes `secret` to `path`, readable by its owner only.
+fn write_secret(path: &Path, secret: &[u8]) -> Result<(), NetError> {
+    use std::io::Write;
+    let what = || format!("writing {}", path.display());
+    let _ = std::fs::remove_file(path);
+    let mut options = std::fs::OpenOptions::new();
+    options.write(true).create_new(true);
+    #[cfg(unix)]
+    std::os::unix::fs::OpenOptionsExt::mode(&mut options, 0o600);
+    let mut file = options.open(path).map_err(|e| NetError::io(what(), e))?;
+    file.write_all(secret).map_err(|e| NetError::io(what(), e))
 }
 
 /// The plan with every process on its namespace's address ([`crate::netns::address`]):

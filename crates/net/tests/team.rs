@@ -307,6 +307,32 @@ fn cases() -> Vec<Case> {
             }
             sound(&r, false)
         }),
+        ("free_team_without_a_key_is_given_one", || {
+            let r = free("free-default-key", vec![], |p| Plan {
+                intruder_every_ms: Some(5),
+                ..p
+            })?;
+            let key = out("free-default-key").join(frta_net::team::KEY_FILE);
+            let meta = std::fs::metadata(&key).map_err(|e| format!("{}: {e}", key.display()))?;
+            use std::os::unix::fs::PermissionsExt;
+            if meta.len() != frta_net::team::KEY_BYTES as u64
+                || meta.permissions().mode() & 0o077 != 0
+            {
+                return Err(format!(
+                    "{}: {} bytes, mode {:o}",
+                    key.display(),
+                    meta.len(),
+                    meta.permissions().mode()
+                ));
+            }
+            if r.net.insecure || r.net.refused.get("tag").copied().unwrap_or(0) == 0 {
+                return Err(format!(
+                    "insecure {}, refused {:?}",
+                    r.net.insecure, r.net.refused
+                ));
+            }
+            sound(&r, false)
+        }),
         (
             "free_real_partition_leaves_the_base_stations_side_running",
             partition_of_two_robots,

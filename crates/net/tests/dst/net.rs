@@ -193,6 +193,7 @@ pub(crate) fn plan_for(
         out: std::env::temp_dir(),
         intruder_every_ms: None,
         partitions: Vec::new(),
+        insecure: false,
     }
 }
 

@@ -30,6 +30,7 @@ pub(super) fn build(base: &BaseMachine<'_>) -> TeamReport {
         wall_ms: wall.as_secs_f64() * 1e3,
         counted: base.counted.clone(),
         partitions: Vec::new(),
+        insecure: base.key.is_none(),
     };
     for s in base.stats.values() {
         net.transmissions += s.transmissions;
