@@ -14,6 +14,10 @@ use frta_net::team::{Outcome, launch};
 use frta_sim::{Scenario, SimConfig};
 use frta_token::{RobotId, RobotStatus};
 
+#[cfg(feature = "tls")]
+#[path = "common/tls.rs"]
+mod tls;
+
 const SEED: u64 = 20_230_196;
 const LEASE_MS: u64 = 1_000;
 
@@ -333,11 +337,39 @@ fn cases() -> Vec<Case> {
             }
             sound(&r, false)
         }),
+        ("free_team_over_mutual_tls_completes", tls_team),
         (
             "free_real_partition_leaves_the_base_stations_side_running",
             partition_of_two_robots,
         ),
     ]
+}
+
+/// A free-running team over `tls/127.0.0.1:PORT` endpoints with mutual TLS, certificates of
+/// one authority made here (`--features tls`; skipped with a message without it).
+#[cfg(feature = "tls")]
+fn tls_team() -> Result<(), String> {
+    let json5 = tls::authority(&out("tls-certs"), "team")?.peer();
+    let to_tls = |e: &String| e.replacen("tcp/", "tls/", 1);
+    let r = free("free-tls", vec![], |p| Plan {
+        base_endpoint: to_tls(&p.base_endpoint),
+        robot_endpoints: p.robot_endpoints.iter().map(to_tls).collect(),
+        zenoh_json5: Some(json5),
+        ..p
+    })?;
+    if r.run.completed == 0 || r.run.failures != 0 {
+        return Err(format!(
+            "{} completed, {} failures",
+            r.run.completed, r.run.failures
+        ));
+    }
+    sound(&r, false)
+}
+
+#[cfg(not(feature = "tls"))]
+fn tls_team() -> Result<(), String> {
+    println!("    skipped: built without the tls feature (cargo test --features tls)");
+    Ok(())
 }
 
 /// A real partition of robots 0 and 1 (every process in a network namespace of its own):
