@@ -1,11 +1,12 @@
 //! A team of robot processes passing the mission token over zenoh on loopback.
 //!
 //! ```text
-//! cargo run --release -p frta-net --example team -- (--instance N | --scenario FILE)
+//! cargo run --release -p frta-net --example team -- (--instance N | --scenario FILE | --robots N --tasks M)
 //!     [--algorithm NAME] [--seed S] [--run R] [--dynamic] [--lockstep | --tick-ms MS]
 //!     [--kill ROBOT@TICK]... [--pause ROBOT@TICK:MS]... [--partition GROUP@TICK:MS]...
 //!     [--drop P] [--lease-ms MS]
-//!     [--key FILE | --insecure] [--compare-sim] [--reward common|own] [--out DIR]
+//!     [--key FILE | --insecure] [--topology auto|mesh|router] [--robots-per-process K]
+//!     [--compare-sim] [--reward common|own] [--out DIR]
 //! ```
 //!
 //! It spawns the base station and one process per robot (this same program, in their
@@ -18,16 +19,19 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use frta_net::NetError;
-use frta_net::plan::{Clock, Fault, Partition, Plan};
+use frta_net::plan::{Clock, Fault, Partition, Plan, Topology};
 use frta_net::team::launch;
 use frta_sim::{Reward, Scenario, SimConfig};
+
+/// Instance 4's task density: 500 tasks in 750 x 750 px.
+const INSTANCE_4_DENSITY: f64 = 500.0 / (750.0 * 750.0);
 
 /// The seed the examples of the workspace use by default.
 const DEFAULT_SEED: u64 = 20_230_196;
 
 #[derive(Parser, Debug)]
 #[command(
-    group(clap::ArgGroup::new("what").required(true).args(["instance", "scenario"])),
+    group(clap::ArgGroup::new("what").required(true).args(["instance", "scenario", "robots"])),
     name = "team",
     version,
     about = "A team of robot processes passing the FRTA mission token over zenoh"
@@ -39,6 +43,13 @@ struct Args {
     /// A scenario file (JSON; docs/scenario-format.md).
     #[arg(long)]
     scenario: Option<PathBuf>,
+    /// A random world like instance 4 with this many robots (its make-up, task mix and task
+    /// density; seeded with --seed): a large team.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=2_000), requires = "tasks")]
+    robots: Option<u32>,
+    /// The tasks of the --robots world.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    tasks: Option<u32>,
     /// The allocator.
     #[arg(long, default_value = "FRTA")]
     algorithm: String,
@@ -101,6 +112,15 @@ struct Args {
     /// (each algorithm's own capability).
     #[arg(long, default_value = "common", value_parser = str::parse::<Reward>, value_name = "common|own")]
     reward: Reward,
+    /// How the sessions reach each other: a full mesh of peers, a zenoh router (a process
+    /// the launcher starts; every session its client), or auto (a mesh up to 24 robot
+    /// processes, a router above).
+    #[arg(long, default_value = "auto", value_parser = ["auto", "mesh", "router"])]
+    topology: String,
+    /// Robots per process (each on a thread with its own session); faults by signal and
+    /// --dynamic need 1.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=500))]
+    robots_per_process: u32,
     /// Where the plan, the logs and report.json go.
     #[arg(long, default_value = "target/frta-team")]
     out: PathBuf,
@@ -133,13 +153,20 @@ fn main() -> ExitCode {
 }
 
 fn lead(args: &Args) -> Result<(), NetError> {
-    let scenario = match (&args.scenario, args.instance) {
-        (Some(path), _) => Scenario::from_path(path)?,
-        (None, Some(n)) => Scenario::paper_instance(n)?,
-        (None, None) => {
+    let scenario = match (&args.scenario, args.instance, args.robots, args.tasks) {
+        (Some(path), ..) => Scenario::from_path(path)?,
+        (None, Some(n), ..) => Scenario::paper_instance(n)?,
+        (None, None, Some(robots), Some(tasks)) => frta_sim::study::worlds::like_instance_4(
+            robots,
+            tasks,
+            500,
+            INSTANCE_4_DENSITY,
+            args.seed,
+        )?,
+        _ => {
             return Err(NetError::InvalidParameter {
                 name: "scenario",
-                reason: "give --instance N or --scenario FILE".into(),
+                reason: "give --instance N, --scenario FILE or --robots N --tasks M".into(),
             });
         }
     };
@@ -161,7 +188,17 @@ fn lead(args: &Args) -> Result<(), NetError> {
         None => None,
     };
     let out = std::path::absolute(&args.out).unwrap_or_else(|_| args.out.clone());
+    let local = Plan::local(&scenario, config, &args.algorithm, args.seed, args.run, out)?;
+    let topology = match (args.topology.as_str(), &local.topology) {
+        ("mesh", _) => Topology::Mesh,
+        ("router", Topology::Mesh) => Topology::Router {
+            endpoint: format!("tcp/127.0.0.1:{}", frta_net::transport::free_ports(1)?[0]),
+        },
+        (_, auto) => auto.clone(),
+    };
     let plan = Plan {
+        topology,
+        robots_per_process: args.robots_per_process,
         clock: args
             .tick_ms
             .map_or(Clock::Lockstep, |tick_ms| Clock::FreeRunning { tick_ms }),
@@ -178,7 +215,7 @@ fn lead(args: &Args) -> Result<(), NetError> {
         intruder_every_ms: args.intruder,
         partitions: args.partition.clone(),
         insecure: args.insecure,
-        ..Plan::local(&scenario, config, &args.algorithm, args.seed, args.run, out)?
+        ..local
     };
     let started = std::time::Instant::now();
     let exe = std::env::current_exe().map_err(|e| NetError::Io {
@@ -188,7 +225,8 @@ fn lead(args: &Args) -> Result<(), NetError> {
     let outcome = launch(&plan, &exe)?;
     let r = &outcome.report;
     println!(
-        "team: {} robots, {} ({}): {} of {} tasks completed, {} ticks, {} messages; {} transmissions, {} re-issues, hop p50 {:.3} ms p99 {:.3} ms; {:.1} s",
+        "team: {} robots in {} processes, {} ({}): {} of {} tasks completed, {} ticks, {} messages; {} transmissions, {} re-issues, hop p50 {:.3} ms p99 {:.3} ms; {:.1} s",
+        plan.robot_endpoints.len(),
         r.net.processes,
         r.run.algorithm,
         r.net.clock,

@@ -12,7 +12,7 @@ use rand_chacha::rand_core::{Rng, SeedableRng};
 use crate::NetError;
 use crate::keys::Keys;
 use crate::plan::Plan;
-use crate::transport::{Endpoints, Event, Link};
+use crate::transport::{Event, Link};
 
 /// The most frames an intruder publishes.
 pub const INTRUDER_MAX_FRAMES: usize = 400;
@@ -45,15 +45,7 @@ pub struct Attacks {
 pub fn run_intruder(plan: &Plan, every: Duration) -> Result<Attacks, NetError> {
     let scenario = plan.scenario()?;
     let keys = Keys::new(plan.mission);
-    let mut connect = vec![plan.base_endpoint.clone()];
-    connect.extend(plan.robot_endpoints.iter().cloned());
-    let endpoints = Endpoints {
-        listen: Vec::new(),
-        connect,
-        lease_ms: plan.lease_ms,
-        zenoh_json5: plan.zenoh_json5.clone(),
-    };
-    let link = Link::open(&endpoints, keys.clone())?;
+    let link = Link::open(&plan.observer_endpoints(), keys.clone())?;
     link.subscribe(&format!("{}/**", keys.prefix()))?;
     let robots: Vec<RobotId> = scenario.robots.iter().map(|r| RobotId(r.id)).collect();
     let tasks: Vec<TaskId> = scenario.tasks.iter().map(|t| TaskId(t.id)).collect();

@@ -9,10 +9,34 @@ use frta_token::wire::{Key, MissionId};
 use serde::{Deserialize, Serialize};
 
 use crate::NetError;
-use crate::transport::Endpoints;
+use crate::transport::{Endpoints, Mode};
 
-/// The largest team a plan may hold (one process each).
-pub const MAX_TEAM: usize = 64;
+/// The largest team a plan may hold, robots.
+pub const MAX_TEAM: usize = 2_000;
+
+/// The most robot processes a full mesh of peers may have (each pair one link).
+pub const MAX_MESH_PROCESSES: usize = 64;
+
+/// `auto`'s rule: a full mesh up to this many robot processes, a router above.
+pub const AUTO_MESH_MAX: usize = 24;
+
+/// The most robots one process may run (`--robots-per-process`).
+pub const MAX_ROBOTS_PER_PROCESS: u32 = 500;
+
+/// How the team's sessions reach each other.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Topology {
+    /// A full mesh of peers: every robot connects to the base station and to every robot
+    /// before it (what small teams use: one hop, no hub).
+    #[default]
+    Mesh,
+    /// A star: a zenoh router listens on `endpoint` (the launcher starts it, `--role
+    /// router`) and every session is its client.
+    Router {
+        /// The router's listening endpoint.
+        endpoint: String,
+    },
+}
 
 /// The longest key file read, bytes.
 pub const MAX_KEY_FILE_BYTES: u64 = 4096;
@@ -334,6 +358,13 @@ pub struct Plan {
     /// makes one ([`crate::team::launch`]).
     #[serde(default)]
     pub insecure: bool,
+    /// How the sessions reach each other.
+    #[serde(default)]
+    pub topology: Topology,
+    /// How many robots one process runs (1: a process per robot). Faults by signal and the
+    /// dynamic scenario's failures need 1: a signal strikes a whole process.
+    #[serde(default = "one")]
+    pub robots_per_process: u32,
     /// Real partitions (the launcher runs every process in a network namespace of its own
     /// when there is one; [`crate::netns`]).
     #[serde(default)]
@@ -343,7 +374,9 @@ pub struct Plan {
 impl Plan {
     /// A plan for a team on loopback: a fresh mission id, free ports on 127.0.0.1 for the
     /// base station and each robot, lockstep, a 2 s lease, 200 ms acknowledgement timeout,
-    /// no key, no faults.
+    /// no key (the launcher makes one), no faults, a process per robot, and `auto`'s
+    /// topology: a full mesh up to [`AUTO_MESH_MAX`] robots, a router (on a free port of its
+    /// own) above.
     ///
     /// # Errors
     /// [`NetError::Io`] if no port can be had.
@@ -355,8 +388,15 @@ impl Plan {
         run: u64,
         out: PathBuf,
     ) -> Result<Self, NetError> {
-        let ports = crate::transport::free_ports(scenario.robots.len() + 1)?;
+        let ports = crate::transport::free_ports(scenario.robots.len() + 2)?;
         let endpoint = |p: &u16| format!("tcp/127.0.0.1:{p}");
+        let topology = if scenario.robots.len() > AUTO_MESH_MAX {
+            Topology::Router {
+                endpoint: endpoint(&ports[scenario.robots.len() + 1]),
+            }
+        } else {
+            Topology::Mesh
+        };
         Ok(Plan {
             scenario_json: scenario.to_json(),
             config,
@@ -369,7 +409,10 @@ impl Plan {
             drop: 0.0,
             key_file: None,
             base_endpoint: endpoint(&ports[0]),
-            robot_endpoints: ports[1..].iter().map(endpoint).collect(),
+            robot_endpoints: ports[1..=scenario.robots.len()]
+                .iter()
+                .map(endpoint)
+                .collect(),
             lease_ms: 2_000,
             zenoh_json5: None,
             faults: Vec::new(),
@@ -378,6 +421,8 @@ impl Plan {
             intruder_every_ms: None,
             partitions: Vec::new(),
             insecure: false,
+            topology,
+            robots_per_process: 1,
         })
     }
 
@@ -408,8 +453,9 @@ impl Plan {
         Ok(Some(Key::for_mission(&secret, self.mission)?))
     }
 
-    /// The endpoints of robot `index`: it listens on its own and connects to the base
-    /// station's and to every robot's before it (a full mesh, each link made once).
+    /// The endpoints of robot `index`: in a mesh it listens on its own and connects to the
+    /// base station's and to every robot's before it (each link made once); through a router
+    /// it is the router's client.
     ///
     /// # Errors
     /// [`NetError::InvalidParameter`] for an index outside the team.
@@ -424,9 +470,13 @@ impl Plan {
                     self.robot_endpoints.len()
                 ),
             })?;
+        if let Topology::Router { endpoint } = &self.topology {
+            return Ok(self.client_of(endpoint));
+        }
         let mut connect = vec![self.base_endpoint.clone()];
         connect.extend(self.robot_endpoints[..index].iter().cloned());
         Ok(Endpoints {
+            mode: Mode::Peer,
             listen: vec![listen.clone()],
             connect,
             lease_ms: self.lease_ms,
@@ -434,15 +484,76 @@ impl Plan {
         })
     }
 
-    /// The base station's endpoints: it listens, the robots connect.
+    /// The base station's endpoints: in a mesh it listens and the robots connect; through a
+    /// router it is the router's client.
     #[must_use]
     pub fn base_endpoints(&self) -> Endpoints {
+        if let Topology::Router { endpoint } = &self.topology {
+            return self.client_of(endpoint);
+        }
         Endpoints {
+            mode: Mode::Peer,
             listen: vec![self.base_endpoint.clone()],
             connect: Vec::new(),
             lease_ms: self.lease_ms,
             zenoh_json5: self.zenoh_json5.clone(),
         }
+    }
+
+    /// The endpoints of a process that only listens in (the tests' intruder): every member's
+    /// in a mesh, the router's otherwise.
+    #[must_use]
+    pub fn observer_endpoints(&self) -> Endpoints {
+        if let Topology::Router { endpoint } = &self.topology {
+            return self.client_of(endpoint);
+        }
+        let mut connect = vec![self.base_endpoint.clone()];
+        connect.extend(self.robot_endpoints.iter().cloned());
+        Endpoints {
+            mode: Mode::Peer,
+            listen: Vec::new(),
+            connect,
+            lease_ms: self.lease_ms,
+            zenoh_json5: self.zenoh_json5.clone(),
+        }
+    }
+
+    /// The router's endpoints (`None` in a mesh): it listens, everyone connects.
+    #[must_use]
+    pub fn router_endpoints(&self) -> Option<Endpoints> {
+        let Topology::Router { endpoint } = &self.topology else {
+            return None;
+        };
+        Some(Endpoints {
+            mode: Mode::Router,
+            listen: vec![endpoint.clone()],
+            connect: Vec::new(),
+            lease_ms: self.lease_ms,
+            zenoh_json5: self.zenoh_json5.clone(),
+        })
+    }
+
+    fn client_of(&self, router: &str) -> Endpoints {
+        Endpoints {
+            mode: Mode::Client,
+            listen: Vec::new(),
+            connect: vec![router.to_owned()],
+            lease_ms: self.lease_ms,
+            zenoh_json5: self.zenoh_json5.clone(),
+        }
+    }
+
+    /// How many robot processes the team has.
+    #[must_use]
+    pub fn processes(&self) -> usize {
+        let k = self.robots_per_process.max(1) as usize;
+        self.robot_endpoints.len().div_ceil(k)
+    }
+
+    /// The robot process that runs the robot at `index` of the scenario.
+    #[must_use]
+    pub fn process_of(&self, index: usize) -> usize {
+        index / self.robots_per_process.max(1) as usize
     }
 
     /// The plan checked against its scenario ([`validate`](Self::validate)), with the
@@ -477,9 +588,10 @@ impl Plan {
         if s.robots.len() > MAX_TEAM {
             return bad(
                 "scenario",
-                format!("{} robots: at most {MAX_TEAM} processes", s.robots.len()),
+                format!("{} robots: at most {MAX_TEAM}", s.robots.len()),
             );
         }
+        self.validate_processes()?;
         if self.robot_endpoints.len() != s.robots.len() {
             return bad(
                 "robot_endpoints",
@@ -534,6 +646,42 @@ impl Plan {
         Ok(s)
     }
 
+    /// A process runs 1 to [`MAX_ROBOTS_PER_PROCESS`] robots; a mesh has at most
+    /// [`MAX_MESH_PROCESSES`] processes; signals and the dynamic failures strike whole
+    /// processes, so they need one robot each.
+    fn validate_processes(&self) -> Result<(), NetError> {
+        let bad = |name, reason: String| Err(NetError::InvalidParameter { name, reason });
+        let k = self.robots_per_process;
+        if !(1..=MAX_ROBOTS_PER_PROCESS).contains(&k) {
+            return bad(
+                "robots_per_process",
+                format!("{k} is outside 1..={MAX_ROBOTS_PER_PROCESS}"),
+            );
+        }
+        if self.topology == Topology::Mesh && self.processes() > MAX_MESH_PROCESSES {
+            return bad(
+                "topology",
+                format!(
+                    "{} robot processes: a full mesh takes at most {MAX_MESH_PROCESSES}; use a router",
+                    self.processes()
+                ),
+            );
+        }
+        if k > 1 && !self.faults.is_empty() {
+            return bad(
+                "fault",
+                "faults by signal strike a whole process: they need --robots-per-process 1".into(),
+            );
+        }
+        if k > 1 && self.config.failures != frta_sim::FailureModel::None {
+            return bad(
+                "robots_per_process",
+                "the dynamic scenario's failures are kills of a robot's process: they need --robots-per-process 1".into(),
+            );
+        }
+        Ok(())
+    }
+
     /// Partitions need a free-running clock (a lockstep phase waits for every robot) and
     /// name only robots of the scenario and stations there are.
     fn validate_partitions(&self, s: &Scenario) -> Result<(), NetError> {
@@ -550,6 +698,12 @@ impl Plan {
             if p.group.is_empty() {
                 return bad("an empty group".into());
             }
+            if let Some(split) = self.split_process(s, &p.group) {
+                return bad(format!(
+                    "the group splits robot process {split}: with {} robots a process, a group holds whole processes",
+                    self.robots_per_process
+                ));
+            }
             for m in &p.group {
                 match *m {
                     Member::Robot(r) if !s.robots.iter().any(|x| x.id == r.0) => {
@@ -563,6 +717,18 @@ impl Plan {
             }
         }
         Ok(())
+    }
+
+    /// A robot process of which `group` holds some robots but not all.
+    fn split_process(&self, s: &Scenario, group: &[Member]) -> Option<usize> {
+        let held = |i: usize| {
+            let id = RobotId(s.robots[i].id);
+            group.contains(&Member::Robot(id))
+        };
+        (0..s.robots.len())
+            .filter(|&i| held(i))
+            .map(|i| self.process_of(i))
+            .find(|&p| (0..s.robots.len()).any(|j| self.process_of(j) == p && !held(j)))
     }
 
     /// Writes the plan to `path`.
@@ -588,6 +754,10 @@ impl Plan {
             reason: format!("{}: {e}", path.display()),
         })
     }
+}
+
+fn one() -> u32 {
+    1
 }
 
 /// A mission id nobody else has: the clock and the process id, mixed (random per mission;
@@ -717,6 +887,83 @@ mod tests {
                 ..plan()
             }),
             "comm"
+        );
+        assert_eq!(
+            refused(Plan {
+                robots_per_process: 0,
+                ..plan()
+            }),
+            "robots_per_process"
+        );
+        let three = || Plan {
+            robots_per_process: 3,
+            ..plan()
+        };
+        assert!(three().validate().is_ok());
+        assert_eq!(three().processes(), 2);
+        assert_eq!(
+            refused(Plan {
+                faults: vec![Fault::Kill {
+                    target: Target::Holder,
+                    tick: 4
+                }],
+                ..three()
+            }),
+            "fault"
+        );
+        assert_eq!(
+            refused(Plan {
+                config: SimConfig::dynamic_scenario(),
+                ..three()
+            }),
+            "robots_per_process"
+        );
+        let free = |p: Plan| Plan {
+            clock: Clock::FreeRunning { tick_ms: 10 },
+            ..p
+        };
+        let split = Partition::parse("0,1@5:100").expect("a partition");
+        let whole = Partition::parse("0,1,2@5:100").expect("a partition");
+        assert_eq!(
+            refused(Plan {
+                partitions: vec![split.clone()],
+                ..free(three())
+            }),
+            "partition"
+        );
+        assert!(
+            Plan {
+                partitions: vec![whole],
+                ..free(three())
+            }
+            .validate()
+            .is_ok()
+        );
+        assert_eq!(
+            refused(Plan {
+                partitions: vec![split],
+                ..plan()
+            }),
+            "partition"
+        );
+        let big = Scenario::paper_instance(4).expect("instance 4");
+        let local = Plan::local(
+            &big,
+            SimConfig::static_scenario(),
+            "FRTA",
+            1,
+            0,
+            "target/plan-test".into(),
+        )
+        .expect("ports");
+        assert!(matches!(local.topology, Topology::Router { .. }));
+        assert!(local.validate().is_ok());
+        assert_eq!(
+            refused(Plan {
+                topology: Topology::Mesh,
+                ..local
+            }),
+            "topology"
         );
         assert!(plan().robot_endpoints(6).is_err());
         assert_eq!(plan().robot_endpoints(2).expect("robot 2").connect.len(), 3);

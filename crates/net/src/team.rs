@@ -15,7 +15,7 @@ use frta_token::RobotId;
 use crate::NetError;
 use crate::nemesis::Applied;
 use crate::netns::Namespaces;
-use crate::plan::{Clock, Member, Plan};
+use crate::plan::{Clock, Member, Plan, Topology};
 use crate::report::TeamReport;
 
 /// How long the launcher lets a lockstep mission run, ms.
@@ -131,7 +131,7 @@ pub fn launch(plan: &Plan, exe: &Path) -> Result<Outcome, NetError> {
         let _ = std::fs::remove_file(plan.out.join(stale));
     }
     let stop = interrupt_flag()?;
-    let members = scenario.robots.len() + 2;
+    let members = plan.processes() + 3;
     // Declared before the guard: the processes are reaped before their namespaces go.
     let ns = if plan.partitions.is_empty() {
         None
@@ -152,12 +152,10 @@ pub fn launch(plan: &Plan, exe: &Path) -> Result<Outcome, NetError> {
     };
     let mut guard = Guard::default();
     start_team(&plan, &scenario, &plan_path, &spawner, &mut guard)?;
-    let limit = match plan.clock {
-        Clock::Lockstep => Duration::from_millis(LOCKSTEP_LIMIT_MS),
-        Clock::FreeRunning { tick_ms } => Duration::from_millis(
-            tick_ms.saturating_mul(u64::from(scenario.mission_ticks) + 2) + 120_000,
-        ),
-    };
+    let limit = Duration::from_millis(mission_limit_ms(
+        plan.clock,
+        u64::from(scenario.mission_ticks),
+    ));
     let (status, applied) = std::thread::scope(|scope| {
         let nemesis = ns.as_ref().map(|ns| {
             let (p, stop) = (&plan, &stop);
@@ -184,12 +182,14 @@ pub fn launch(plan: &Plan, exe: &Path) -> Result<Outcome, NetError> {
         Some(Err(_)) => return Err(NetError::Protocol("the partitions' thread panicked".into())),
         None => Vec::new(),
     };
-    let killed_at_end = reap_robots(&scenario, &mut guard)?;
+    let killed_at_end = reap_robots(&plan, &scenario, &mut guard)?;
     guard.reap();
     finish(&plan, status, limit, applied, killed_at_end)
 }
 
-/// The robots, the base station and the intruder, started.
+/// The router (with one), the robot processes, the base station and the intruder, started.
+/// Namespace members: 0 the base station, 1 + p robot process p, then the intruder, then
+/// the router.
 fn start_team(
     plan: &Plan,
     scenario: &frta_sim::Scenario,
@@ -198,13 +198,29 @@ fn start_team(
     guard: &mut Guard,
 ) -> Result<(), NetError> {
     let plan_arg = path_arg(plan_path);
+    let processes = plan.processes();
+    if plan.router_endpoints().is_some() {
+        let args = ["--role", "router", "--plan", &plan_arg];
+        guard.push("router", spawner.spawn("router", processes + 2, &args)?);
+    }
     let mut pids = Vec::new();
-    for (i, r) in scenario.robots.iter().enumerate() {
-        let name = format!("robot-{}", r.id);
-        let id = r.id.to_string();
-        let args = ["--role", "robot", "--plan", &plan_arg, "--robot", &id];
-        let child = spawner.spawn(&name, 1 + i, &args)?;
-        pids.push(format!("{}:{}", r.id, child.id()));
+    for p in 0..processes {
+        let robots: Vec<u32> = (0..scenario.robots.len())
+            .filter(|&i| plan.process_of(i) == p)
+            .map(|i| scenario.robots[i].id)
+            .collect();
+        let name = process_name(plan, p, &robots);
+        let (id, index) = (
+            robots.first().copied().unwrap_or(0).to_string(),
+            p.to_string(),
+        );
+        let args: Vec<&str> = if plan.robots_per_process == 1 {
+            vec!["--role", "robot", "--plan", &plan_arg, "--robot", &id]
+        } else {
+            vec!["--role", "robots", "--plan", &plan_arg, "--process", &index]
+        };
+        let child = spawner.spawn(&name, 1 + p, &args)?;
+        pids.extend(robots.iter().map(|r| format!("{r}:{}", child.id())));
         guard.push(name, child);
     }
     let pids = pids.join(",");
@@ -212,18 +228,34 @@ fn start_team(
     guard.push("base", spawner.spawn("base", 0, &args)?);
     if plan.intruder_every_ms.is_some() {
         let args = ["--role", "intruder", "--plan", &plan_arg];
-        let member = 1 + scenario.robots.len();
-        guard.push("intruder", spawner.spawn("intruder", member, &args)?);
+        guard.push("intruder", spawner.spawn("intruder", processes + 1, &args)?);
     }
     Ok(())
 }
 
+/// A robot process's name (and its log's): `robot-<id>` with one robot, `robots-<p>` with
+/// more.
+fn process_name(plan: &Plan, p: usize, robots: &[u32]) -> String {
+    match (plan.robots_per_process, robots.first()) {
+        (1, Some(id)) => format!("robot-{id}"),
+        _ => format!("robots-{p}"),
+    }
+}
+
 /// The robots' exits after the base station's: how many had to be killed.
-fn reap_robots(scenario: &frta_sim::Scenario, guard: &mut Guard) -> Result<usize, NetError> {
+fn reap_robots(
+    plan: &Plan,
+    scenario: &frta_sim::Scenario,
+    guard: &mut Guard,
+) -> Result<usize, NetError> {
     let never = AtomicBool::new(false);
     let mut killed = 0;
-    for r in &scenario.robots {
-        let name = format!("robot-{}", r.id);
+    for p in 0..plan.processes() {
+        let robots: Vec<u32> = (0..scenario.robots.len())
+            .filter(|&i| plan.process_of(i) == p)
+            .map(|i| scenario.robots[i].id)
+            .collect();
+        let name = process_name(plan, p, &robots);
         let grace = Duration::from_millis(EXIT_GRACE_MS);
         if guard.wait_for(&name, grace, &never)?.is_none() {
             killed += 1;
@@ -316,13 +348,26 @@ fn write_secret(path: &Path, secret: &[u8]) -> Result<(), NetError> {
     file.write_all(secret).map_err(|e| NetError::io(what(), e))
 }
 
-/// The plan with every process on its namespace's address ([`crate::netns::address`]):
-/// member 0 the base station, 1 + i robot i, then the intruder.
+/// The plan with every process on its namespace's address ([`crate::netns::address`];
+/// the members of [`start_team`]); the robots of one process on ports one apart.
 fn placed(plan: &Plan) -> Plan {
-    let at = |i: usize| format!("tcp/{}:{}", crate::netns::address(i), crate::netns::PORT);
+    let at = |member: usize, offset: usize| {
+        let port = crate::netns::PORT + offset as u16;
+        format!("tcp/{}:{port}", crate::netns::address(member))
+    };
+    let k = plan.robots_per_process.max(1) as usize;
+    let topology = match plan.topology {
+        Topology::Mesh => Topology::Mesh,
+        Topology::Router { .. } => Topology::Router {
+            endpoint: at(plan.processes() + 2, 0),
+        },
+    };
     Plan {
-        base_endpoint: at(0),
-        robot_endpoints: (0..plan.robot_endpoints.len()).map(|i| at(1 + i)).collect(),
+        base_endpoint: at(0, 0),
+        robot_endpoints: (0..plan.robot_endpoints.len())
+            .map(|i| at(1 + plan.process_of(i), i % k))
+            .collect(),
+        topology,
         ..plan.clone()
     }
 }
@@ -340,7 +385,7 @@ fn partitions(ns: &Namespaces, plan: &Plan, stop: &AtomicBool) -> Result<Vec<App
                 .robots
                 .iter()
                 .position(|x| x.id == r.0)
-                .map(|i| vec![1 + i])
+                .map(|i| vec![1 + plan.process_of(i)])
                 .unwrap_or_default(),
         }
     };
@@ -448,6 +493,25 @@ fn role(args: &[String]) -> Result<String, NetError> {
                 r.run.completed, r.run.tasks, r.run.ticks
             ))
         }
+        Some("robots") => {
+            let p = value("--process")
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| NetError::InvalidParameter {
+                    name: "process",
+                    reason: "the robots role needs --process INDEX".into(),
+                })?;
+            run_robots(&plan, p)
+        }
+        Some("router") => {
+            let endpoints = plan
+                .router_endpoints()
+                .ok_or_else(|| NetError::InvalidParameter {
+                    name: "topology",
+                    reason: "the plan has no router".into(),
+                })?;
+            crate::transport::run_router(&endpoints, router_bound(&plan)?)?;
+            Ok("router: done".into())
+        }
         Some("intruder") => {
             let every = Duration::from_millis(plan.intruder_every_ms.unwrap_or(20));
             let attacks = crate::intruder::run_intruder(&plan, every)?;
@@ -455,8 +519,75 @@ fn role(args: &[String]) -> Result<String, NetError> {
         }
         other => Err(NetError::InvalidParameter {
             name: "role",
-            reason: format!("{other:?} is not base, robot or intruder"),
+            reason: format!("{other:?} is not base, robot, robots, router or intruder"),
         }),
+    }
+}
+
+/// The robots of robot process `p`, each on a thread of its own with its own session; one
+/// line per robot, in scenario order.
+fn run_robots(plan: &Plan, p: usize) -> Result<String, NetError> {
+    let scenario = plan.scenario()?;
+    let ids: Vec<RobotId> = (0..scenario.robots.len())
+        .filter(|&i| plan.process_of(i) == p)
+        .map(|i| RobotId(scenario.robots[i].id))
+        .collect();
+    if ids.is_empty() {
+        return Err(NetError::InvalidParameter {
+            name: "process",
+            reason: format!(
+                "{p} is not one of the plan's {} robot processes",
+                plan.processes()
+            ),
+        });
+    }
+    let ends = std::thread::scope(|scope| {
+        let handles: Vec<_> = ids
+            .iter()
+            .map(|&id| scope.spawn(move || crate::robot::run_sim_robot(plan, id)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(NetError::Protocol("a robot's thread panicked".into())))
+            })
+            .collect::<Vec<_>>()
+    });
+    // Every robot's end, failures included: one robot's error must not hide another's.
+    let (mut lines, mut failed) = (Vec::new(), 0);
+    for (id, end) in ids.iter().zip(ends) {
+        match end {
+            Ok(end) => lines.push(format!("robot {}: {end:?}", id.0)),
+            Err(e) => {
+                failed += 1;
+                lines.push(format!("robot {}: error: {e}", id.0));
+            }
+        }
+    }
+    if failed > 0 {
+        return Err(NetError::Protocol(format!(
+            "{failed} of {} robots failed:\n{}",
+            ids.len(),
+            lines.join("\n")
+        )));
+    }
+    Ok(lines.join("\n"))
+}
+
+/// How long a router runs at most: the mission's bound and the robots' grace.
+fn router_bound(plan: &Plan) -> Result<Duration, NetError> {
+    let ticks = u64::from(plan.scenario()?.mission_ticks);
+    Ok(Duration::from_millis(
+        mission_limit_ms(plan.clock, ticks) + EXIT_GRACE_MS,
+    ))
+}
+
+/// How long the launcher lets a mission run, ms.
+fn mission_limit_ms(clock: Clock, mission_ticks: u64) -> u64 {
+    match clock {
+        Clock::Lockstep => LOCKSTEP_LIMIT_MS,
+        Clock::FreeRunning { tick_ms } => tick_ms.saturating_mul(mission_ticks + 2) + 120_000,
     }
 }
 

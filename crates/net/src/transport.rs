@@ -19,6 +19,15 @@ pub const MIN_LEASE_MS: u64 = 100;
 /// The longest, ms.
 pub const MAX_LEASE_MS: u64 = 600_000;
 
+/// How many sessions one zenoh session (a router above all) accepts: the largest team
+/// ([`crate::plan::MAX_TEAM`]) with room for the base station, the stations and observers.
+/// zenoh's default, 1 000, refused the thousandth robot of a team through one router.
+pub const MAX_SESSIONS: usize = 4_096;
+
+/// How many incoming links may be in their handshake at once (zenoh's default: 100); a
+/// router of a large team is connected to by every robot at the start.
+pub const ACCEPT_PENDING: usize = 2_048;
+
 /// How long opening a session waits for its `connect` endpoints, ms.
 pub const CONNECT_TIMEOUT_MS: u64 = 20_000;
 
@@ -36,9 +45,37 @@ const fn is_zero(v: Option<&str>) -> bool {
     }
 }
 
+/// A session's zenoh mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// A peer: it listens and connects to the peers it is given (the team's full mesh).
+    #[default]
+    Peer,
+    /// A client of a router: everything it sends and hears goes through the router.
+    Client,
+    /// A router (the hub of a large team).
+    Router,
+}
+
+impl Mode {
+    /// zenoh's name of the mode.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::Peer => "peer",
+            Mode::Client => "client",
+            Mode::Router => "router",
+        }
+    }
+}
+
 /// Where a node listens and whom it connects to, and zenoh settings passed through.
 #[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct Endpoints {
+    /// The session's mode.
+    #[serde(default)]
+    pub mode: Mode,
     /// Endpoints to listen on, e.g. `tcp/127.0.0.1:7447` (or `tls/...` with the `tls`
     /// feature).
     pub listen: Vec<String>,
@@ -51,12 +88,13 @@ pub struct Endpoints {
     pub zenoh_json5: Option<String>,
 }
 
-/// The zenoh configuration of `e`: peer mode, multicast and gossip scouting off, the
+/// The zenoh configuration of `e`: its mode (peer unless it says otherwise), multicast and gossip scouting off, the
 /// endpoints (with any the given JSON5 names after them), the lease.
 ///
 /// ```
 /// use frta_net::transport::{Endpoints, zenoh_config};
 /// let e = Endpoints {
+///     mode: Default::default(),
 ///     listen: vec!["tcp/127.0.0.1:7447".into()],
 ///     connect: vec![],
 ///     lease_ms: 1_000,
@@ -106,7 +144,7 @@ pub fn zenoh_config(e: &Endpoints) -> Result<zenoh::Config, NetError> {
     let listen = merged("listen/endpoints", &e.listen);
     let connect = merged("connect/endpoints", &e.connect);
     let settings = [
-        ("mode", json("peer".into())),
+        ("mode", json(e.mode.as_str().into())),
         ("scouting/multicast/enabled", json(false.into())),
         ("scouting/gossip/enabled", json(false.into())),
         ("listen/endpoints", json(listen.into())),
@@ -115,6 +153,11 @@ pub fn zenoh_config(e: &Endpoints) -> Result<zenoh::Config, NetError> {
         ("connect/exit_on_failure", json(true.into())),
         ("transport/link/tx/lease", json(e.lease_ms.into())),
         ("transport/link/tx/keep_alive", json(4.into())),
+        ("transport/unicast/max_sessions", json(MAX_SESSIONS.into())),
+        (
+            "transport/unicast/accept_pending",
+            json(ACCEPT_PENDING.into()),
+        ),
     ];
     for (key, value) in settings {
         c.insert_json5(key, &value).map_err(NetError::zenoh)?;
@@ -281,6 +324,19 @@ impl Link {
         drop(self.alive);
         let _ = self.session.close().wait();
     }
+}
+
+/// Runs a zenoh router on `endpoints` (the hub of a large team) for at most `bound`, or
+/// until the process is killed (the launcher reaps it when the mission is over).
+///
+/// # Errors
+/// As [`zenoh_config`]; [`NetError::Zenoh`] when it cannot open.
+pub fn run_router(endpoints: &Endpoints, bound: Duration) -> Result<(), NetError> {
+    let session = zenoh::open(zenoh_config(endpoints)?)
+        .wait()
+        .map_err(NetError::zenoh)?;
+    std::thread::sleep(bound);
+    session.close().wait().map_err(NetError::zenoh)
 }
 
 /// `count` distinct free TCP ports on 127.0.0.1 (held open together while chosen).

@@ -54,7 +54,7 @@ fn lockstep(
     let o = launch(&p, &exe()).map_err(|e| e.to_string())?;
     all_reaped(&o)?;
     let r = &o.report;
-    if r.net.processes != scenario.robots.len() {
+    if r.net.processes != p.processes() {
         return Err(format!(
             "{} robot processes, {} robots",
             r.net.processes,
@@ -199,6 +199,44 @@ fn cases() -> Vec<Case> {
             let d = frta_sim::firebird::dynamic_scenario().map_err(|e| e.to_string())?;
             lockstep("firebird-dynamic", &d, SimConfig::static_scenario(), vec![])
         }),
+        (
+            "lockstep_instance4_through_a_router_is_the_simulators_run",
+            || {
+                let s = Scenario::paper_instance(4).map_err(|e| e.to_string())?;
+                lockstep("instance4", &s, SimConfig::static_scenario(), vec![])?;
+                lockstep(
+                    "instance4-dynamic",
+                    &s,
+                    SimConfig::dynamic_scenario(),
+                    vec![],
+                )
+            },
+        ),
+        (
+            "lockstep_three_robots_a_process_is_the_simulators_run",
+            || {
+                let s = Scenario::paper_instance(2).map_err(|e| e.to_string())?;
+                let endpoint = format!(
+                    "tcp/127.0.0.1:{}",
+                    frta_net::transport::free_ports(1).map_err(|e| e.to_string())?[0]
+                );
+                let p = Plan {
+                    compare_sim: true,
+                    robots_per_process: 3,
+                    topology: frta_net::plan::Topology::Router { endpoint },
+                    ..plan("three-a-process", &s, SimConfig::static_scenario())
+                };
+                let o = launch(&p, &exe()).map_err(|e| e.to_string())?;
+                all_reaped(&o)?;
+                if o.report.net.processes != 3 {
+                    return Err(format!(
+                        "{} robot processes, 3 expected",
+                        o.report.net.processes
+                    ));
+                }
+                once_at_most(&o.report)
+            },
+        ),
         (
             "lockstep_kill_of_a_non_holder_is_the_simulators_run",
             || {

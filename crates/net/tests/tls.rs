@@ -20,6 +20,7 @@ fn dir() -> PathBuf {
 
 fn peer(json5: &str, listen: Vec<String>, connect: Vec<String>) -> zenoh::Config {
     let e = Endpoints {
+        mode: frta_net::transport::Mode::Peer,
         listen,
         connect,
         lease_ms: 1_000,

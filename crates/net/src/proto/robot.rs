@@ -30,8 +30,12 @@ use crate::msg::{Action, Message, Motion, MotionReport, NodeStats, VisitReport};
 use crate::plan::{CheckedPlan, Clock};
 
 /// How long a robot waits for the base station's first word before it gives up, ms (added
-/// to the lease); once heard, a silence of the lease and two heartbeats fences it.
-pub const BASE_SILENCE_MS: u64 = 30_000;
+/// to the lease); once heard, a silence of the lease and two heartbeats fences it. At least
+/// as long as the base station waits for the whole team to announce itself
+/// ([`START_TIMEOUT_MS`](crate::proto::base::START_TIMEOUT_MS)) and 10 s more: a robot that
+/// started first must not give up on a team that is still gathering (with 30 s, 410 of a
+/// 1 000-robot team gave up while the last ones were connecting).
+pub const BASE_SILENCE_MS: u64 = crate::proto::base::START_TIMEOUT_MS + 10_000;
 
 /// The purpose of the stream that drops transmissions on purpose (`--drop`), mixed with
 /// the robot's id: a stream of its own, so dropping shifts no other draw.

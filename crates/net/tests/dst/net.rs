@@ -194,6 +194,8 @@ pub(crate) fn plan_for(
         intruder_every_ms: None,
         partitions: Vec::new(),
         insecure: false,
+        topology: frta_net::plan::Topology::Mesh,
+        robots_per_process: 1,
     }
 }
 

@@ -22,7 +22,7 @@ pub(super) fn build(base: &BaseMachine<'_>) -> TeamReport {
         recoveries_ms: base.recoveries.clone(),
         hops: base.hops.len(),
         token_frame_bytes: base.token_frame_bytes,
-        processes: base.scenario.robots.len(),
+        processes: base.plan.processes(),
         clock: match base.plan.clock {
             Clock::Lockstep => "lockstep".into(),
             Clock::FreeRunning { .. } => "free-running".into(),
