@@ -6,7 +6,7 @@
 //!     [--kill ROBOT@TICK]... [--pause ROBOT@TICK:MS]... [--partition GROUP@TICK:MS]...
 //!     [--drop P] [--lease-ms MS]
 //!     [--key FILE | --insecure] [--topology auto|mesh|router] [--robots-per-process K]
-//!     [--compare-sim] [--reward common|own] [--out DIR]
+//!     [--stations N] [--compare-sim] [--reward common|own] [--out DIR]
 //! ```
 //!
 //! It spawns the base station and one process per robot (this same program, in their
@@ -121,6 +121,10 @@ struct Args {
     /// --dynamic need 1.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=500))]
     robots_per_process: u32,
+    /// Stations replicating the base station (Raft): 1 is the base station alone; 3 or 5
+    /// survive the loss of one or two. `--kill base@TICK` kills whichever leads.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=7))]
+    stations: u32,
     /// Where the plan, the logs and report.json go.
     #[arg(long, default_value = "target/frta-team")]
     out: PathBuf,
@@ -196,7 +200,13 @@ fn lead(args: &Args) -> Result<(), NetError> {
         },
         (_, auto) => auto.clone(),
     };
+    let station_ports = frta_net::transport::free_ports(args.stations as usize - 1)?;
     let plan = Plan {
+        stations: args.stations,
+        station_endpoints: station_ports
+            .iter()
+            .map(|p| format!("tcp/127.0.0.1:{p}"))
+            .collect(),
         topology,
         robots_per_process: args.robots_per_process,
         clock: args

@@ -25,6 +25,10 @@ const MAX_WAIT_MS: u64 = 20;
 /// first); [`NetError::Timeout`] when robots do not show up or a lockstep phase stalls;
 /// any other [`NetError`] from the session, the plan or the model.
 pub fn run_base(plan: &Plan, pids: &BTreeMap<RobotId, u32>) -> Result<TeamReport, NetError> {
+    let pids = Pids {
+        robots: pids.clone(),
+        ..Pids::default()
+    };
     let checked = plan.check()?;
     let origin = Instant::now();
     let link = Link::open(&plan.base_endpoints(), crate::keys::Keys::new(plan.mission))?;
@@ -40,7 +44,13 @@ pub fn run_base(plan: &Plan, pids: &BTreeMap<RobotId, u32>) -> Result<TeamReport
         link.subscribe(&k)?;
     }
     link.watch_alive()?;
-    let driven = drive(&mut base, &link, pids, origin, &plan.out.join(STARTED_FILE));
+    let driven = drive(
+        &mut base,
+        &link,
+        &pids,
+        origin,
+        &plan.out.join(STARTED_FILE),
+    );
     link.close();
     driven?;
     let result = base.take_result().unwrap_or(Ok(()));
@@ -60,7 +70,7 @@ pub const STARTED_FILE: &str = "started";
 fn drive(
     base: &mut BaseMachine<'_>,
     link: &Link,
-    pids: &BTreeMap<RobotId, u32>,
+    pids: &Pids,
     origin: Instant,
     started_file: &std::path::Path,
 ) -> Result<(), NetError> {
@@ -105,26 +115,82 @@ fn write_report(plan: &Plan, report: &TeamReport) -> Result<(), NetError> {
     std::fs::write(&path, text).map_err(|e| NetError::io(format!("writing {}", path.display()), e))
 }
 
-/// Sends the machine's signal to the robot's process, by its id (never by name: only the
-/// team's own processes), with the system's `kill`. A SIGCONT is best effort.
-fn signal(pids: &BTreeMap<RobotId, u32>, s: Signal) -> Result<(), NetError> {
-    let (r, sig) = match s {
-        Signal::Kill(r) => (r, "KILL"),
-        Signal::Stop(r) => (r, "STOP"),
-        Signal::Continue(r) => (r, "CONT"),
-    };
-    let Some(&pid) = pids.get(&r) else {
-        if matches!(s, Signal::Continue(_)) {
-            return Ok(());
+/// Where the machine's signals go: the robots' processes and the stations', by id.
+#[derive(Debug, Clone, Default)]
+pub struct Pids {
+    /// Each robot's process.
+    pub robots: BTreeMap<RobotId, u32>,
+    /// Each station's process (station 0 is the base station).
+    pub stations: BTreeMap<u32, u32>,
+    /// The station this process is.
+    pub own: u32,
+    /// A file of the stations' process ids (`K:PID,...`), read when a station is signalled
+    /// and `stations` does not have it (the launcher writes it once every station started).
+    pub stations_file: Option<std::path::PathBuf>,
+}
+
+/// Sends the machine's signal to its process, by id (never by name: only the team's own
+/// processes), with the system's `kill`. A SIGCONT is best effort. A station paused is let go
+/// by a `sleep; kill -CONT` of its own, started before it stops.
+pub(crate) fn signal(pids: &Pids, s: Signal) -> Result<(), NetError> {
+    let station = |k: Option<u32>| {
+        let k = k.unwrap_or(pids.own);
+        if k == pids.own {
+            return Ok(std::process::id());
         }
-        return Err(NetError::InvalidParameter {
-            name: "pids",
-            reason: format!("no process id for {r}: faults by signal need the launcher's pids"),
-        });
+        let from_file = || {
+            let text = std::fs::read_to_string(pids.stations_file.as_ref()?).ok()?;
+            text.split(',').find_map(|p| {
+                let (id, pid) = p.split_once(':')?;
+                (id.trim().parse::<u32>().ok()? == k).then(|| pid.trim().parse().ok())?
+            })
+        };
+        pids.stations
+            .get(&k)
+            .copied()
+            .or_else(from_file)
+            .ok_or_else(|| NetError::InvalidParameter {
+                name: "pids",
+                reason: format!("no process id for station {k}"),
+            })
+    };
+    let (who, pid, sig) = match s {
+        Signal::Kill(r) | Signal::Stop(r) | Signal::Continue(r) => {
+            let Some(&pid) = pids.robots.get(&r) else {
+                if matches!(s, Signal::Continue(_)) {
+                    return Ok(());
+                }
+                return Err(NetError::InvalidParameter {
+                    name: "pids",
+                    reason: format!(
+                        "no process id for {r}: faults by signal need the launcher's pids"
+                    ),
+                });
+            };
+            let sig = match s {
+                Signal::Kill(_) => "KILL",
+                Signal::Stop(_) => "STOP",
+                _ => "CONT",
+            };
+            (r.to_string(), pid, sig)
+        }
+        Signal::KillStation(k) => ("a station".to_owned(), station(k)?, "KILL"),
+        Signal::PauseStation(k, ms) => {
+            let pid = station(k)?;
+            let wake = format!("sleep {}.{:03}; kill -CONT {pid}", ms / 1000, ms % 1000);
+            std::process::Command::new("sh")
+                .args(["-c", &wake])
+                .stdin(std::process::Stdio::null())
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .spawn()
+                .map_err(|e| NetError::io("starting a station's wake-up", e))?;
+            ("a station".to_owned(), pid, "STOP")
+        }
     };
     // In the base station's log, for a fault's reading afterwards (the holder kill's stop and
     // its verdict among them).
-    eprintln!("base: SIG{sig} to {r} (pid {pid})");
+    eprintln!("base: SIG{sig} to {who} (pid {pid})");
     // Its exit status is not looked at: a process already gone is what the signal was for.
     let sent = std::process::Command::new("kill")
         .arg(format!("-{sig}"))
@@ -134,7 +200,7 @@ fn signal(pids: &BTreeMap<RobotId, u32>, s: Signal) -> Result<(), NetError> {
     match (sent, s) {
         (Ok(_), _) | (Err(_), Signal::Continue(_)) => Ok(()),
         (Err(e), _) => Err(NetError::io(
-            format!("sending SIG{sig} to {r} (pid {pid}) with kill"),
+            format!("sending SIG{sig} to {who} (pid {pid}) with kill"),
             e,
         )),
     }

@@ -101,6 +101,7 @@ pub mod plan;
 pub mod proto;
 pub mod report;
 pub mod robot;
+pub mod station;
 pub mod stations;
 pub mod team;
 pub mod transport;

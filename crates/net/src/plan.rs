@@ -57,13 +57,18 @@ pub enum Clock {
     },
 }
 
-/// A robot, given by id or as whoever holds the token (or is receiving it) at that tick.
+/// Whom a fault strikes: a robot, given by id or as whoever holds the token (or is
+/// receiving it) at that tick, or a station.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Target {
     /// This robot.
     Robot(RobotId),
     /// The token's holder.
     Holder,
+    /// Whichever station leads at that tick (`base`; with one station, the base station).
+    Base,
+    /// Station `k` (`station:K`).
+    Station(u32),
 }
 
 /// A fault the base station injects with a real signal.
@@ -93,14 +98,24 @@ pub const MAX_PAUSE_MS: u64 = 600_000;
 impl std::str::FromStr for Target {
     type Err = NetError;
 
-    /// A robot id, or `holder`.
+    /// A robot id, `holder`, `base` or `station:K`.
     fn from_str(s: &str) -> Result<Self, NetError> {
-        if s == "holder" {
-            return Ok(Target::Holder);
+        match s {
+            "holder" => return Ok(Target::Holder),
+            "base" => return Ok(Target::Base),
+            _ => {}
         }
-        s.parse()
-            .map(|id| Target::Robot(RobotId(id)))
-            .map_err(|_| fault_syntax(format!("{s:?} is neither a robot id nor `holder`")))
+        if let Some(k) = s.strip_prefix("station:") {
+            return k
+                .parse()
+                .map(Target::Station)
+                .map_err(|_| fault_syntax(format!("{k:?} is not a station's index")));
+        }
+        s.parse().map(|id| Target::Robot(RobotId(id))).map_err(|_| {
+            fault_syntax(format!(
+                "{s:?} is neither a robot id, `holder`, `base` nor `station:K`"
+            ))
+        })
     }
 }
 
@@ -365,6 +380,14 @@ pub struct Plan {
     /// dynamic scenario's failures need 1: a signal strikes a whole process.
     #[serde(default = "one")]
     pub robots_per_process: u32,
+    /// How many stations replicate the base station (1: the base station alone; 3 or 5 to
+    /// survive the loss of one or two). Station 0 listens on `base_endpoint`, station k > 0
+    /// on `station_endpoints[k - 1]`.
+    #[serde(default = "one")]
+    pub stations: u32,
+    /// The listening endpoints of stations 1 to N - 1.
+    #[serde(default)]
+    pub station_endpoints: Vec<String>,
     /// Real partitions (the launcher runs every process in a network namespace of its own
     /// when there is one; [`crate::netns`]).
     #[serde(default)]
@@ -423,6 +446,8 @@ impl Plan {
             insecure: false,
             topology,
             robots_per_process: 1,
+            stations: 1,
+            station_endpoints: Vec::new(),
         })
     }
 
@@ -473,7 +498,7 @@ impl Plan {
         if let Topology::Router { endpoint } = &self.topology {
             return Ok(self.client_of(endpoint));
         }
-        let mut connect = vec![self.base_endpoint.clone()];
+        let mut connect = self.all_station_endpoints();
         connect.extend(self.robot_endpoints[..index].iter().cloned());
         Ok(Endpoints {
             mode: Mode::Peer,
@@ -507,7 +532,7 @@ impl Plan {
         if let Topology::Router { endpoint } = &self.topology {
             return self.client_of(endpoint);
         }
-        let mut connect = vec![self.base_endpoint.clone()];
+        let mut connect = self.all_station_endpoints();
         connect.extend(self.robot_endpoints.iter().cloned());
         Endpoints {
             mode: Mode::Peer,
@@ -592,6 +617,7 @@ impl Plan {
             );
         }
         self.validate_processes()?;
+        self.validate_stations()?;
         if self.robot_endpoints.len() != s.robots.len() {
             return bad(
                 "robot_endpoints",
@@ -682,6 +708,84 @@ impl Plan {
         Ok(())
     }
 
+    /// 1 to [`MAX_STATIONS`](crate::stations::MAX_STATIONS) stations, an endpoint for each
+    /// beyond the first, faults naming stations there are.
+    fn validate_stations(&self) -> Result<(), NetError> {
+        let bad = |name, reason: String| Err(NetError::InvalidParameter { name, reason });
+        let n = self.stations;
+        if !(1..=crate::stations::MAX_STATIONS).contains(&n) {
+            return bad(
+                "stations",
+                format!("{n} is outside 1..={}", crate::stations::MAX_STATIONS),
+            );
+        }
+        if self.station_endpoints.len() + 1 != n as usize {
+            return bad(
+                "station_endpoints",
+                format!("{} for {n} stations", self.station_endpoints.len()),
+            );
+        }
+        for f in &self.faults {
+            if let Fault::Kill {
+                target: Target::Station(k),
+                ..
+            }
+            | Fault::Pause {
+                target: Target::Station(k),
+                ..
+            } = *f
+                && k >= n
+            {
+                return bad("fault", format!("station:{k}: the team has {n} stations"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Station `k`'s listening endpoint.
+    #[must_use]
+    pub fn station_endpoint(&self, k: u32) -> Option<&str> {
+        match k {
+            0 => Some(&self.base_endpoint),
+            k => self
+                .station_endpoints
+                .get(k as usize - 1)
+                .map(String::as_str),
+        }
+    }
+
+    /// Every station's listening endpoint, station 0 first.
+    #[must_use]
+    pub fn all_station_endpoints(&self) -> Vec<String> {
+        std::iter::once(self.base_endpoint.clone())
+            .chain(self.station_endpoints.iter().cloned())
+            .collect()
+    }
+
+    /// Station `k`'s endpoints: in a mesh it listens on its own and connects to the stations
+    /// before it (the robots connect to it); through a router it is the router's client.
+    ///
+    /// # Errors
+    /// [`NetError::InvalidParameter`] for a station the plan does not have.
+    pub fn station_endpoints_of(&self, k: u32) -> Result<Endpoints, NetError> {
+        let listen = self
+            .station_endpoint(k)
+            .ok_or_else(|| NetError::InvalidParameter {
+                name: "station",
+                reason: format!("{k} of {} stations", self.stations),
+            })?;
+        if let Topology::Router { endpoint } = &self.topology {
+            return Ok(self.client_of(endpoint));
+        }
+        Ok(Endpoints {
+            mode: Mode::Peer,
+            listen: vec![listen.to_owned()],
+            connect: self.all_station_endpoints()[..k as usize].to_vec(),
+            lease_ms: self.lease_ms,
+            zenoh_json5: self.zenoh_json5.clone(),
+        })
+    }
+
     /// Partitions need a free-running clock (a lockstep phase waits for every robot) and
     /// name only robots of the scenario and stations there are.
     fn validate_partitions(&self, s: &Scenario) -> Result<(), NetError> {
@@ -709,8 +813,11 @@ impl Plan {
                     Member::Robot(r) if !s.robots.iter().any(|x| x.id == r.0) => {
                         return bad(format!("{r} is not in the scenario"));
                     }
-                    Member::Station(k) if k >= 1 => {
-                        return bad(format!("station:{k}: the team has one station"));
+                    Member::Station(k) if k >= self.stations => {
+                        return bad(format!(
+                            "station:{k}: the team has {} stations",
+                            self.stations
+                        ));
                     }
                     _ => {}
                 }

@@ -88,9 +88,28 @@ pub struct NetSection {
     /// knows the mission id could speak for it.
     #[serde(default)]
     pub insecure: bool,
+    /// The stations that led, one entry per leader, in order: the tick of the mission when it
+    /// took over (the leader's own mission clock), its index and its Raft term (0 with one
+    /// station, which leads from tick 0).
+    #[serde(default)]
+    pub leaders: Vec<Leader>,
+    /// From each leader's loss (its last input) to the next leader's first heartbeat, ms.
+    #[serde(default)]
+    pub failovers_ms: Vec<f64>,
     /// The partitions the launcher carried out (it adds them after the run).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub partitions: Vec<crate::nemesis::Applied>,
+}
+
+/// A station that led the mission.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Leader {
+    /// The mission's tick when it took over.
+    pub tick: u32,
+    /// The station's index.
+    pub station: u32,
+    /// Its Raft term.
+    pub term: u64,
 }
 
 /// A completion the base station counted.

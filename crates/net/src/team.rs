@@ -127,11 +127,16 @@ pub fn launch(plan: &Plan, exe: &Path) -> Result<Outcome, NetError> {
     let scenario = plan.validate()?;
     std::fs::create_dir_all(&plan.out)
         .map_err(|e| NetError::io(format!("creating {}", plan.out.display()), e))?;
-    for stale in ["report.json", crate::base::STARTED_FILE] {
+    for stale in [
+        "report.json",
+        crate::base::STARTED_FILE,
+        LEADER_FILE,
+        STATION_PIDS_FILE,
+    ] {
         let _ = std::fs::remove_file(plan.out.join(stale));
     }
     let stop = interrupt_flag()?;
-    let members = plan.processes() + 3;
+    let members = plan.processes() + 3 + plan.stations as usize - 1;
     // Declared before the guard: the processes are reaped before their namespaces go.
     let ns = if plan.partitions.is_empty() {
         None
@@ -161,7 +166,7 @@ pub fn launch(plan: &Plan, exe: &Path) -> Result<Outcome, NetError> {
             let (p, stop) = (&plan, &stop);
             scope.spawn(move || partitions(ns, p, stop))
         });
-        let status = guard.wait_for("base", limit, &stop);
+        let status = wait_stations(&plan, &mut guard, limit, &stop);
         let stopped = stop.swap(true, Ordering::Relaxed);
         let applied = nemesis.map(|h| h.join());
         // The flag was the nemesis's stop; an interrupt is the run's.
@@ -224,13 +229,61 @@ fn start_team(
         guard.push(name, child);
     }
     let pids = pids.join(",");
-    let args = ["--role", "base", "--plan", &plan_arg, "--pids", &pids];
-    guard.push("base", spawner.spawn("base", 0, &args)?);
+    let mut stations = Vec::new();
+    for k in 0..plan.stations {
+        let name = station_name(plan, k);
+        let index = k.to_string();
+        let args: Vec<&str> = if plan.stations == 1 {
+            vec!["--role", "base", "--plan", &plan_arg, "--pids", &pids]
+        } else {
+            vec![
+                "--role",
+                "station",
+                "--plan",
+                &plan_arg,
+                "--station",
+                &index,
+                "--pids",
+                &pids,
+            ]
+        };
+        let child = spawner.spawn(&name, station_member(plan, k), &args)?;
+        stations.push(format!("{k}:{}", child.id()));
+        guard.push(name, child);
+    }
+    // Read by a station when it signals another (`--kill station:K`).
+    let path = plan.out.join(STATION_PIDS_FILE);
+    std::fs::write(&path, stations.join(","))
+        .map_err(|e| NetError::io(format!("writing {}", path.display()), e))?;
     if plan.intruder_every_ms.is_some() {
         let args = ["--role", "intruder", "--plan", &plan_arg];
         guard.push("intruder", spawner.spawn("intruder", processes + 1, &args)?);
     }
     Ok(())
+}
+
+/// The file the launcher writes the stations' process ids to (`K:PID,...`).
+pub const STATION_PIDS_FILE: &str = "station.pids";
+
+/// The file a station that takes the lead writes its index and term to (`K TERM`): the
+/// launcher's partitions read it to cut off `base`.
+pub const LEADER_FILE: &str = "leader";
+
+/// A station's process name (and its log's): `base` when it is the only one.
+fn station_name(plan: &Plan, k: u32) -> String {
+    if plan.stations == 1 {
+        "base".to_owned()
+    } else {
+        format!("station-{k}")
+    }
+}
+
+/// Station `k`'s namespace member: 0 for station 0, after the router for the others.
+fn station_member(plan: &Plan, k: u32) -> usize {
+    match k {
+        0 => 0,
+        k => plan.processes() + 2 + k as usize,
+    }
 }
 
 /// A robot process's name (and its log's): `robot-<id>` with one robot, `robots-<p>` with
@@ -240,6 +293,35 @@ fn process_name(plan: &Plan, p: usize, robots: &[u32]) -> String {
         (1, Some(id)) => format!("robot-{id}"),
         _ => format!("robots-{p}"),
     }
+}
+
+/// Every station's exit, within `limit` in all: the best of them (a success, else a
+/// difference from the simulator, else the first failure), `None` if one is still running.
+fn wait_stations(
+    plan: &Plan,
+    guard: &mut Guard,
+    limit: Duration,
+    stop: &AtomicBool,
+) -> Result<Option<(ExitStatus, String)>, NetError> {
+    let deadline = Instant::now() + limit;
+    let mut ends = Vec::new();
+    for k in 0..plan.stations {
+        let name = station_name(plan, k);
+        let left = deadline.saturating_duration_since(Instant::now());
+        let Some(status) = guard.wait_for(&name, left, stop)? else {
+            return Ok(None);
+        };
+        ends.push((status, name));
+    }
+    let best = ends
+        .iter()
+        .position(|(s, _)| s.success())
+        .or_else(|| {
+            ends.iter()
+                .position(|(s, _)| s.code() == Some(EXIT_DIFFERS))
+        })
+        .unwrap_or(0);
+    Ok(ends.into_iter().nth(best))
 }
 
 /// The robots' exits after the base station's: how many had to be killed.
@@ -267,24 +349,30 @@ fn reap_robots(
 /// The base station's end read: its status, its report (with the partitions carried out).
 fn finish(
     plan: &Plan,
-    status: Option<ExitStatus>,
+    status: Option<(ExitStatus, String)>,
     limit: Duration,
     applied: Vec<Applied>,
     killed_at_end: usize,
 ) -> Result<Outcome, NetError> {
-    let Some(status) = status else {
+    let Some((status, name)) = status else {
         return Err(NetError::Timeout {
             what: "the base station to end the mission".into(),
             ms: limit.as_millis() as u64,
         });
     };
-    let log = tail(&plan.out.join("base.log"));
+    let log = tail(&plan.out.join(format!("{name}.log")));
     if status.code() == Some(EXIT_DIFFERS) {
         return Err(NetError::Differs(log));
     }
+    if status.code().is_none() {
+        // Killed by a signal (`--kill base@TICK`), with no other station to go on.
+        return Err(NetError::Protocol(format!(
+            "the mission stopped: {name} was killed ({status}) and no other station took over"
+        )));
+    }
     if !status.success() {
         return Err(NetError::Protocol(format!(
-            "the base station failed ({status}): {log}"
+            "{name} failed ({status}): {log}"
         )));
     }
     let path = plan.out.join("report.json");
@@ -367,6 +455,9 @@ fn placed(plan: &Plan) -> Plan {
         robot_endpoints: (0..plan.robot_endpoints.len())
             .map(|i| at(1 + plan.process_of(i), i % k))
             .collect(),
+        station_endpoints: (1..plan.stations)
+            .map(|s| at(station_member(plan, s), 0))
+            .collect(),
         topology,
         ..plan.clone()
     }
@@ -380,7 +471,8 @@ fn partitions(ns: &Namespaces, plan: &Plan, stop: &AtomicBool) -> Result<Vec<App
     let scenario = plan.scenario()?;
     let member_of = |m: Member| -> Vec<usize> {
         match m {
-            Member::Base | Member::Station(_) => vec![0],
+            Member::Station(k) => vec![station_member(plan, k)],
+            Member::Base => vec![station_member(plan, leader(plan))],
             Member::Robot(r) => scenario
                 .robots
                 .iter()
@@ -391,6 +483,15 @@ fn partitions(ns: &Namespaces, plan: &Plan, stop: &AtomicBool) -> Result<Vec<App
     };
     let started = plan.out.join(crate::base::STARTED_FILE);
     crate::nemesis::run(ns, &plan.partitions, &member_of, tick_ms, &started, stop)
+}
+
+/// The station that leads, as the last one to take over wrote ([`LEADER_FILE`]); station 0
+/// when none has.
+fn leader(plan: &Plan) -> u32 {
+    std::fs::read_to_string(plan.out.join(LEADER_FILE))
+        .ok()
+        .and_then(|t| t.split_whitespace().next()?.parse().ok())
+        .unwrap_or(0)
 }
 
 /// A flag SIGINT and SIGTERM set (registered once per process), cleared for this run.
@@ -493,6 +594,25 @@ fn role(args: &[String]) -> Result<String, NetError> {
                 r.run.completed, r.run.tasks, r.run.ticks
             ))
         }
+        Some("station") => {
+            let k = value("--station")
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| NetError::InvalidParameter {
+                    name: "station",
+                    reason: "the station role needs --station K".into(),
+                })?;
+            let pids = crate::base::Pids {
+                robots: parse_pids(&value("--pids").unwrap_or_default())?,
+                stations: Default::default(),
+                own: k,
+                stations_file: Some(plan.out.join(STATION_PIDS_FILE)),
+            };
+            let r = crate::station::run_station(&plan, k, &pids)?;
+            Ok(format!(
+                "station {k}: {} of {} tasks completed in {} ticks",
+                r.run.completed, r.run.tasks, r.run.ticks
+            ))
+        }
         Some("robots") => {
             let p = value("--process")
                 .and_then(|v| v.parse().ok())
@@ -519,7 +639,7 @@ fn role(args: &[String]) -> Result<String, NetError> {
         }
         other => Err(NetError::InvalidParameter {
             name: "role",
-            reason: format!("{other:?} is not base, robot, robots, router or intruder"),
+            reason: format!("{other:?} is not base, station, robot, robots, router or intruder"),
         }),
     }
 }

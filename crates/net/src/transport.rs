@@ -232,6 +232,12 @@ impl Link {
         })
     }
 
+    /// The zenoh session (the stations' consensus declares its own queries on it).
+    #[must_use]
+    pub fn session(&self) -> &zenoh::Session {
+        &self.session
+    }
+
     /// The mission's keys.
     #[must_use]
     pub fn keys(&self) -> &Keys {
@@ -281,6 +287,33 @@ impl Link {
             .background()
             .wait()
             .map_err(NetError::zenoh)
+    }
+
+    /// The robots whose liveliness tokens are there now (a query, answered within
+    /// `timeout`): what a station that takes the lead reconciles its machine with.
+    ///
+    /// # Errors
+    /// [`NetError::Zenoh`] if zenoh refuses the query.
+    pub fn alive_now(
+        &self,
+        timeout: Duration,
+    ) -> Result<std::collections::BTreeSet<RobotId>, NetError> {
+        let replies = self
+            .session
+            .liveliness()
+            .get(self.keys.all("alive"))
+            .timeout(timeout)
+            .wait()
+            .map_err(NetError::zenoh)?;
+        let mut present = std::collections::BTreeSet::new();
+        while let Ok(reply) = replies.recv() {
+            if let Ok(sample) = reply.result()
+                && let Some(r) = self.keys.robot_of("alive", sample.key_expr().as_str())
+            {
+                present.insert(r);
+            }
+        }
+        Ok(present)
     }
 
     /// Announces robot `r` with a liveliness token, held as long as this link.

@@ -377,6 +377,20 @@ fn cases() -> Vec<Case> {
         }),
         ("free_team_over_mutual_tls_completes", tls_team),
         (
+            "free_three_stations_survive_the_leaders_kill",
+            three_stations_kill,
+        ),
+        ("free_one_station_killed_stops_the_mission", || {
+            match free("free-one-station-kill", vec![kill(Target::Base, 40)], |p| p) {
+                Err(e) if e.contains("the mission stopped") => Ok(()),
+                other => Err(format!("expected the mission to stop, got {other:?}")),
+            }
+        }),
+        (
+            "free_three_stations_partition_of_the_leader_and_two_robots",
+            three_stations_partition,
+        ),
+        (
             "free_real_partition_leaves_the_base_stations_side_running",
             partition_of_two_robots,
         ),
@@ -408,6 +422,82 @@ fn tls_team() -> Result<(), String> {
 fn tls_team() -> Result<(), String> {
     println!("    skipped: built without the tls feature (cargo test --features tls)");
     Ok(())
+}
+
+/// A plan of three stations on loopback.
+fn three_stations(p: Plan) -> Plan {
+    let ports = frta_net::transport::free_ports(2).expect("ports for the stations");
+    Plan {
+        stations: 3,
+        station_endpoints: ports.iter().map(|p| format!("tcp/127.0.0.1:{p}")).collect(),
+        ..p
+    }
+}
+
+fn leaders_changed(r: &TeamReport) -> Result<(), String> {
+    if r.net.leaders.len() < 2 || r.net.failovers_ms.is_empty() {
+        return Err(format!(
+            "leaders {:?}, fail-overs {:?} ms",
+            r.net.leaders, r.net.failovers_ms
+        ));
+    }
+    println!(
+        "    leaders {:?}, fail-overs {:?} ms",
+        r.net.leaders, r.net.failovers_ms
+    );
+    Ok(())
+}
+
+/// Three stations, the leader killed at tick 40: another takes over and the mission ends,
+/// nothing doubled or lost.
+fn three_stations_kill() -> Result<(), String> {
+    let r = free(
+        "free-stations-kill",
+        vec![kill(Target::Base, 40)],
+        three_stations,
+    )?;
+    leaders_changed(&r)?;
+    if r.run.completed == 0 {
+        return Err("nothing completed".into());
+    }
+    sound(&r, false)
+}
+
+/// Three stations; the leader and robots 0 and 1 cut off for 2 s from tick 40 (20 ms
+/// ticks): the majority side elects a new leader and goes on, the minority counts nothing
+/// while cut off, the mission ends with nothing doubled or lost. Needs root (skipped
+/// without, unless `FRTA_REQUIRE_NETNS=1`).
+fn three_stations_partition() -> Result<(), String> {
+    let cut = frta_net::plan::Partition::parse("0,1,base@40:2000").map_err(|e| e.to_string())?;
+    let r = match free("free-stations-partition", vec![], |p| {
+        three_stations(Plan {
+            clock: Clock::FreeRunning { tick_ms: 20 },
+            partitions: vec![cut],
+            ..p
+        })
+    }) {
+        Err(e) if e.starts_with("unavailable") && std::env::var("FRTA_REQUIRE_NETNS").is_err() => {
+            println!("    skipped (set FRTA_REQUIRE_NETNS=1 to require it): {e}");
+            return Ok(());
+        }
+        other => other?,
+    };
+    leaders_changed(&r)?;
+    let [applied] = r.net.partitions.as_slice() else {
+        return Err(format!("partitions carried out: {:?}", r.net.partitions));
+    };
+    let to = applied.to_ms.ok_or("the partition never healed")?;
+    if let Some(c) = r
+        .net
+        .counted
+        .iter()
+        .find(|c| c.robot <= 1 && c.ms > applied.from_ms + 50.0 && c.ms < to)
+    {
+        return Err(format!(
+            "the minority's completion counted while cut off: {c:?}"
+        ));
+    }
+    sound(&r, false)
 }
 
 /// A real partition of robots 0 and 1 (every process in a network namespace of its own):

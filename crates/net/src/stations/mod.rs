@@ -40,21 +40,27 @@ pub const RAFT_HEARTBEAT_MS: u64 = 50;
 
 /// The shortest election timeout, ms (a follower that hears no leader this long, and up to
 /// [`RAFT_ELECTION_MAX_MS`], stands for election).
-pub const RAFT_ELECTION_MIN_MS: u64 = 300;
+pub const RAFT_ELECTION_MIN_MS: u64 = 150;
 
 /// The longest election timeout, ms.
-pub const RAFT_ELECTION_MAX_MS: u64 = 600;
+pub const RAFT_ELECTION_MAX_MS: u64 = 300;
 
 /// The most log entries one replication RPC carries (each a whole decision state).
 pub const MAX_ENTRIES_PER_RPC: u64 = 16;
 
-/// A proposal: the whole decision state, as the base station writes it.
+/// A proposal: bytes of the base station's (a batch of its machine's inputs), and the
+/// station that proposed them (the one that acts on them).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Proposal(pub Vec<u8>);
+pub struct Proposal {
+    /// The proposing station.
+    pub from: NodeId,
+    /// What it proposed.
+    pub bytes: Vec<u8>,
+}
 
 impl std::fmt::Display for Proposal {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "decisions of {} bytes", self.0.len())
+        write!(f, "{} bytes from station {}", self.bytes.len(), self.from)
     }
 }
 
@@ -139,6 +145,9 @@ impl Replica {
             election_timeout_min: RAFT_ELECTION_MIN_MS,
             election_timeout_max: RAFT_ELECTION_MAX_MS,
             max_payload_entries: MAX_ENTRIES_PER_RPC,
+            // Every station applies every entry to its own copy of the machine: the log is
+            // kept whole (a mission's inputs), never compacted into a snapshot.
+            snapshot_policy: openraft::SnapshotPolicy::Never,
             ..Config::default()
         }
         .validate()
@@ -184,14 +193,17 @@ impl Replica {
         }
     }
 
-    /// Commits `state` (the whole decision state) and returns its index in the log, waiting
+    /// Commits `bytes` as this station's proposal and returns its index in the log, waiting
     /// at most `bound`.
     ///
     /// # Errors
     /// [`NetError::Protocol`] when this station does not lead (any more) or the state could
     /// not be committed (no majority reachable); [`NetError::Timeout`] past `bound`.
-    pub fn propose(&self, state: Vec<u8>, bound: Duration) -> Result<u64, NetError> {
-        let write = self.raft.client_write(Proposal(state));
+    pub fn propose(&self, bytes: Vec<u8>, bound: Duration) -> Result<u64, NetError> {
+        let write = self.raft.client_write(Proposal {
+            from: self.station,
+            bytes,
+        });
         let done = self
             .runtime
             .block_on(async { tokio::time::timeout(bound, write).await });
@@ -205,10 +217,16 @@ impl Replica {
         }
     }
 
-    /// The newest committed decision state this station has applied.
+    /// The bytes of the newest proposal this station has applied.
     #[must_use]
     pub fn committed(&self) -> Option<Vec<u8>> {
         self.store.state()
+    }
+
+    /// Every proposal applied since the last call, in log order, with its index.
+    #[must_use]
+    pub fn take_applied(&self) -> Vec<(u64, Proposal)> {
+        self.store.take_applied()
     }
 
     /// Waits at most `bound` for this station to apply the log up to `index`.

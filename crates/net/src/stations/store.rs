@@ -22,8 +22,11 @@ use super::{Applied, NodeId, Proposal, TypeConfig};
 pub(super) struct Machine {
     pub(super) last_applied: Option<LogId<NodeId>>,
     pub(super) membership: StoredMembership<NodeId, openraft::EmptyNode>,
-    /// The newest committed decision state (opaque bytes: the base station's).
+    /// The newest committed proposal's bytes (the base station's).
     pub(super) state: Option<Vec<u8>>,
+    /// The proposals applied and not yet taken by the station's loop.
+    #[serde(skip)]
+    pub(super) fresh: std::collections::VecDeque<(u64, Proposal)>,
 }
 
 #[derive(Debug, Default)]
@@ -51,9 +54,14 @@ impl Store {
         f(&mut g)
     }
 
-    /// The newest committed decision state.
+    /// The newest committed proposal's bytes.
     pub(super) fn state(&self) -> Option<Vec<u8>> {
         self.with(|i| i.machine.state.clone())
+    }
+
+    /// The proposals applied since the last call.
+    pub(super) fn take_applied(&self) -> Vec<(u64, Proposal)> {
+        self.with(|i| i.machine.fresh.drain(..).collect())
     }
 }
 
@@ -187,8 +195,9 @@ impl RaftStorage<TypeConfig> for Store {
                     i.machine.last_applied = Some(e.log_id);
                     match &e.payload {
                         EntryPayload::Blank => {}
-                        EntryPayload::Normal(Proposal(state)) => {
-                            i.machine.state = Some(state.clone());
+                        EntryPayload::Normal(p) => {
+                            i.machine.state = Some(p.bytes.clone());
+                            i.machine.fresh.push_back((e.log_id.index, p.clone()));
                         }
                         EntryPayload::Membership(m) => {
                             i.machine.membership = StoredMembership::new(Some(e.log_id), m.clone());

@@ -196,6 +196,8 @@ pub(crate) fn plan_for(
         insecure: false,
         topology: frta_net::plan::Topology::Mesh,
         robots_per_process: 1,
+        stations: 1,
+        station_endpoints: Vec::new(),
     }
 }
 
@@ -607,6 +609,8 @@ impl<'a> Team<'a> {
             Signal::Kill(r) => self.crash(self.index_of(r)),
             Signal::Stop(r) => self.pause(self.index_of(r), None),
             Signal::Continue(r) => self.resume(self.index_of(r)),
+            // The schedules' plans strike robots only; a station's crash is the schedule's own.
+            Signal::KillStation(_) | Signal::PauseStation(..) => {}
         }
     }
 

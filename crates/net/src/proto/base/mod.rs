@@ -10,6 +10,7 @@
 //! [`BaseMachine::is_done`], [`BaseMachine::take_result`] and [`BaseMachine::report`].
 
 mod free;
+mod input;
 mod lockstep;
 mod members;
 mod report;
@@ -22,6 +23,7 @@ use frta_sim::{Scenario, World};
 use frta_token::wire::{Envelope, Key, MissionId, Sender, decode, encode};
 use frta_token::{RobotId, TaskId};
 
+pub use self::input::{Input, micros};
 use self::members::Members;
 pub use self::members::Membership;
 use super::channel::ControlChannel;
@@ -32,7 +34,7 @@ use crate::NetError;
 use crate::keys::Keys;
 use crate::msg::{Action, Message, MotionReport, NodeStats, VisitReport};
 use crate::plan::{Clock, Fault, Plan, Target};
-use crate::report::{Counted, Reissue, TeamReport};
+use crate::report::{Counted, Leader, Reissue, TeamReport};
 
 /// How long the base station waits for every robot to announce itself, ms.
 pub const START_TIMEOUT_MS: u64 = 60_000;
@@ -62,6 +64,11 @@ pub enum Signal {
     Stop(RobotId),
     /// Let a stopped one go on; best effort (it may have exited).
     Continue(RobotId),
+    /// Kill a station's process: `None` the one that leads (the station acting on this
+    /// signal, itself), `Some(k)` station k.
+    KillStation(Option<u32>),
+    /// Stop a station's process for `ms` ms, then let it go on (`None`: the leader).
+    PauseStation(Option<u32>, u64),
 }
 
 /// A mission's failure kept until it is reported. Its clone (a model checker's copy of
@@ -193,6 +200,12 @@ pub struct BaseMachine<'a> {
     counts: BTreeMap<TaskId, u32>,
     /// Every completion counted: by whom and when.
     counted: Vec<Counted>,
+    /// The stations that led, in order (a replicated base station's [`Input::Leader`]s).
+    leaders: Vec<Leader>,
+    /// From each leader's last input to the next leader's first, ms.
+    failovers: Vec<f64>,
+    /// When the last input other than a leader's arrival was handled ([`Self::apply`]).
+    last_input: Option<Duration>,
     /// The lockstep visit reported this tick: its robot, the visit.
     visited: Option<(RobotId, VisitReport)>,
     moved: BTreeMap<RobotId, MotionReport>,
@@ -288,6 +301,9 @@ impl<'a> BaseMachine<'a> {
             sent_by: BTreeMap::new(),
             counts: BTreeMap::new(),
             counted: Vec::new(),
+            leaders: Vec::new(),
+            failovers: Vec::new(),
+            last_input: None,
             visited: None,
             moved: BTreeMap::new(),
             reports: Vec::new(),
@@ -358,6 +374,12 @@ impl<'a> BaseMachine<'a> {
     #[must_use]
     pub fn mission_started(&self) -> bool {
         self.started.is_some()
+    }
+
+    /// The team's robots, in scenario order.
+    #[must_use]
+    pub fn team(&self) -> Vec<RobotId> {
+        self.scenario.robots.iter().map(|r| RobotId(r.id)).collect()
     }
 
     /// Where the mission stands.
@@ -874,6 +896,7 @@ impl<'a> BaseMachine<'a> {
         match target {
             Target::Robot(r) => Some(r),
             Target::Holder => self.station.world().token().holder(),
+            Target::Base | Target::Station(_) => None,
         }
     }
 
@@ -891,6 +914,36 @@ impl<'a> BaseMachine<'a> {
             .collect();
         for f in faults {
             match (f, self.plan.clock) {
+                (
+                    Fault::Kill {
+                        target: Target::Base,
+                        ..
+                    },
+                    _,
+                ) => self.signals.push_back(Signal::KillStation(None)),
+                (
+                    Fault::Kill {
+                        target: Target::Station(k),
+                        ..
+                    },
+                    _,
+                ) => self.signals.push_back(Signal::KillStation(Some(k))),
+                (
+                    Fault::Pause {
+                        target: Target::Base,
+                        ms,
+                        ..
+                    },
+                    _,
+                ) => self.signals.push_back(Signal::PauseStation(None, ms)),
+                (
+                    Fault::Pause {
+                        target: Target::Station(k),
+                        ms,
+                        ..
+                    },
+                    _,
+                ) => self.signals.push_back(Signal::PauseStation(Some(k), ms)),
                 (
                     Fault::Kill {
                         target: Target::Holder,

@@ -31,6 +31,17 @@ pub(super) fn build(base: &BaseMachine<'_>) -> TeamReport {
         counted: base.counted.clone(),
         partitions: Vec::new(),
         insecure: base.key.is_none(),
+        leaders: if base.leaders.is_empty() {
+            // One station: it leads from the start.
+            vec![crate::report::Leader {
+                tick: 0,
+                station: 0,
+                term: 0,
+            }]
+        } else {
+            base.leaders.clone()
+        },
+        failovers_ms: base.failovers.clone(),
     };
     for s in base.stats.values() {
         net.transmissions += s.transmissions;

@@ -1,0 +1,112 @@
+//! The base station's inputs as values. A replicated base station commits them, in order,
+//! through its stations' consensus ([`crate::stations`]); every station applies the same
+//! inputs to its own copy of the machine, so every copy is the same machine (state machine
+//! replication: the machine is a function of its inputs and the times they carry). Only the
+//! station that proposed an input sends the frames and signals it produces.
+
+use std::time::Duration;
+
+use frta_token::RobotId;
+use serde::{Deserialize, Serialize};
+
+use super::BaseMachine;
+use crate::NetError;
+use crate::report::Leader;
+
+/// One input of the base station's machine, with the time it is handled at (microseconds
+/// on the mission's clock, which a new leader continues).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Input {
+    /// [`BaseMachine::handle_frame`].
+    Frame {
+        /// When, µs.
+        at_us: u64,
+        /// The key it came on.
+        key: String,
+        /// Its bytes.
+        frame: Vec<u8>,
+    },
+    /// [`BaseMachine::handle_alive`].
+    Alive {
+        /// When, µs.
+        at_us: u64,
+        /// The robot.
+        robot: RobotId,
+        /// Whether its liveliness appeared.
+        present: bool,
+    },
+    /// [`BaseMachine::handle_timeout`].
+    Timeout {
+        /// When, µs.
+        at_us: u64,
+    },
+    /// A station took the lead (its first input in its term): the machine notes it and, in
+    /// a running mission, announces the epoch at once (the new leader's first heartbeat).
+    Leader {
+        /// When, µs.
+        at_us: u64,
+        /// The station.
+        station: u32,
+        /// Its Raft term.
+        term: u64,
+    },
+}
+
+impl Input {
+    /// The time it carries.
+    #[must_use]
+    pub fn at(&self) -> Duration {
+        let us = match *self {
+            Input::Frame { at_us, .. }
+            | Input::Alive { at_us, .. }
+            | Input::Timeout { at_us }
+            | Input::Leader { at_us, .. } => at_us,
+        };
+        Duration::from_micros(us)
+    }
+}
+
+/// A time as an input carries it.
+#[must_use]
+pub fn micros(t: Duration) -> u64 {
+    u64::try_from(t.as_micros()).unwrap_or(u64::MAX)
+}
+
+impl BaseMachine<'_> {
+    /// Applies `input` (what [`Input`]'s variants name).
+    ///
+    /// # Errors
+    /// As the `handle_*` method it names.
+    pub fn apply(&mut self, input: &Input) -> Result<(), NetError> {
+        let at = input.at();
+        let handled = match input {
+            Input::Frame { key, frame, .. } => self.handle_frame(at, key, frame),
+            Input::Alive { robot, present, .. } => self.handle_alive(at, *robot, *present),
+            Input::Timeout { .. } => self.handle_timeout(at),
+            Input::Leader { station, term, .. } => return self.take_over(at, *station, *term),
+        };
+        self.last_input = Some(at);
+        handled
+    }
+
+    /// Station `station` leads from `at` in `term`: noted, with the time since the last
+    /// input of the leader before (the fail-over), and the epoch announced at once when the
+    /// mission runs.
+    fn take_over(&mut self, at: Duration, station: u32, term: u64) -> Result<(), NetError> {
+        let since = self.last_input.filter(|_| !self.leaders.is_empty());
+        self.now = self.now.max(at);
+        if let Some(last) = since {
+            self.failovers
+                .push(at.saturating_sub(last).as_secs_f64() * 1e3);
+        }
+        self.leaders.push(Leader {
+            tick: self.station.world().tick(),
+            station,
+            term,
+        });
+        if self.started.is_some() && !self.is_over() {
+            self.announce_epoch()?;
+        }
+        Ok(())
+    }
+}
