@@ -15,7 +15,7 @@ use crate::NetError;
 use crate::base::{Pids, STARTED_FILE, signal};
 use crate::keys::Keys;
 use crate::plan::Plan;
-use crate::proto::base::{BaseMachine, Input, micros};
+use crate::proto::base::{BaseMachine, Input, nanos};
 use crate::report::TeamReport;
 use crate::stations::Replica;
 use crate::transport::{Event, Link};
@@ -121,7 +121,7 @@ fn drive(
             (true, _) => {
                 term = Some(l.term);
                 inputs.push(Input::Leader {
-                    at_us: micros(clock.now()),
+                    at_ns: nanos(clock.now()),
                     station: k,
                     term: l.term,
                 });
@@ -139,7 +139,7 @@ fn drive(
         gather(link, clock, term.is_some(), next, &mut inputs);
         if term.is_some() {
             inputs.push(Input::Timeout {
-                at_us: micros(clock.now()),
+                at_ns: nanos(clock.now()),
             });
             let batch = postcard::to_allocvec(&inputs)
                 .map_err(|e| NetError::Protocol(format!("a batch of inputs: {e}")))?;
@@ -164,33 +164,16 @@ fn drive(
 /// How long a new leader waits for the liveliness tokens there are, ms.
 const ALIVE_QUERY_MS: u64 = 100;
 
-/// A new leader's view of who is there, as inputs: a change of liveliness between the last
-/// leader's last input and now was heard by nobody who could commit it.
+/// A new leader's view of who is there, as inputs ([`BaseMachine::reconcile`], from a
+/// liveliness query).
 fn reconcile(
     base: &BaseMachine<'_>,
     link: &Link,
     clock: &Continued,
     inputs: &mut Vec<Input>,
 ) -> Result<(), NetError> {
-    use crate::proto::base::Membership;
     let present = link.alive_now(Duration::from_millis(ALIVE_QUERY_MS))?;
-    let at_us = micros(clock.now());
-    for robot in base.team() {
-        let there = present.contains(&robot);
-        match base.membership(robot) {
-            Some(Membership::Present) if !there => inputs.push(Input::Alive {
-                at_us,
-                robot,
-                present: false,
-            }),
-            Some(Membership::Expected) if there => inputs.push(Input::Alive {
-                at_us,
-                robot,
-                present: true,
-            }),
-            _ => {}
-        }
-    }
+    inputs.extend(base.reconcile(clock.now(), &present));
     Ok(())
 }
 
@@ -214,15 +197,15 @@ fn gather(
         if !leading {
             continue;
         }
-        let at_us = micros(clock.now());
+        let at_ns = nanos(clock.now());
         inputs.push(match event {
             Event::Data { key, payload, .. } => Input::Frame {
-                at_us,
+                at_ns,
                 key,
                 frame: payload,
             },
             Event::Alive { robot, present, .. } => Input::Alive {
-                at_us,
+                at_ns,
                 robot,
                 present,
             },

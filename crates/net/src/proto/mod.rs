@@ -111,6 +111,9 @@ pub struct Broken {
     pub apply_duplicate_hand_over: bool,
     /// The base station counts a completion reported by a robot it declared failed.
     pub count_failed_completion: bool,
+    /// A station that takes the lead does not reconcile its view of who is there
+    /// ([`base::BaseMachine::reconcile`]).
+    pub skip_reconcile: bool,
 }
 
 /// A digest of `value` (SipHash with fixed keys: the same on every run and machine).

@@ -96,6 +96,9 @@ fn run_plan(s: &Schedule, plan: &frta_net::plan::Plan, broken: Broken) -> Outcom
     team.run(bound(s));
     let mut failure = team.checks.violation.take().or(team.error.take());
     if failure.is_none() {
+        failure = team.detection_held().err();
+    }
+    if failure.is_none() {
         failure = match team.base.take_result() {
             Some(Ok(())) => None,
             Some(Err(e)) => Some(format!("the mission failed: {e}")),
@@ -207,7 +210,7 @@ fn report_failure(s: &Schedule, failure: &str) -> String {
 fn every_schedule_holds_every_promise() {
     let list = schedules();
     let started = std::time::Instant::now();
-    let (mut events, mut quiet, mut faults) = (0, 0, 0);
+    let (mut events, mut quiet, mut faults, mut replicated, mut changes) = (0, 0, 0, 0, 0);
     for s in &list {
         let o = run(s, Broken::default());
         if let Some(f) = &o.failure {
@@ -216,7 +219,15 @@ fn every_schedule_holds_every_promise() {
         events += o.events;
         quiet += o.quiet_checks;
         faults += s.faults.len();
+        replicated += usize::from(s.stations > 1);
+        changes += o
+            .report
+            .as_ref()
+            .map_or(0, |r| r.net.leaders.len().saturating_sub(1));
     }
+    println!(
+        "dst: {replicated} schedules with 3 stations, {changes} leader changes (the leader crashed)"
+    );
     let secs = started.elapsed().as_secs_f64();
     println!(
         "dst: {} schedules, {faults} faults, {events} events, {quiet} quiet checks, {:.1} s ({:.0} schedules/s)",
@@ -232,6 +243,7 @@ fn faultless_lockstep(seed: u64) -> Schedule {
     s.lockstep = true;
     s.faults.clear();
     s.plan_kills.clear();
+    s.stations = 1;
     (s.drop, s.duplicate, s.max_delay_ms) = (0.0, 0.0, 0);
     s
 }
@@ -436,6 +448,14 @@ fn applying_a_duplicated_hand_over_is_caught() {
 fn counting_a_completion_from_a_failed_robot_is_caught() {
     caught(Broken {
         count_failed_completion: true,
+        ..Broken::default()
+    });
+}
+
+#[test]
+fn a_new_leader_that_does_not_reconcile_who_is_there_is_caught() {
+    caught(Broken {
+        skip_reconcile: true,
         ..Broken::default()
     });
 }

@@ -13,7 +13,7 @@ use frta_alloc::TaskView;
 use frta_net::body::SimBody;
 use frta_net::msg::Message;
 use frta_net::plan::{CheckedPlan, Clock, Plan};
-use frta_net::proto::base::{BaseMachine, Signal};
+use frta_net::proto::base::{BaseMachine, Input, Signal, nanos};
 use frta_net::proto::channel::ControlChannel;
 use frta_net::proto::robot::{BASE_SILENCE_MS, Contact, RobotMachine};
 use frta_net::proto::{Broken, Transmit};
@@ -64,6 +64,8 @@ enum Ev {
     Heal {
         until: Duration,
     },
+    /// A station takes the lead after the leader's crash.
+    Elected,
 }
 
 struct Queued {
@@ -99,6 +101,8 @@ pub(crate) struct Robot {
     pub(crate) unreachable_since: Option<Duration>,
     /// Frames held while it is paused.
     pub(crate) backlog: Vec<(Node, String, Vec<u8>)>,
+    /// When its process was killed (a crash, a kill).
+    pub(crate) crashed_at: Option<Duration>,
 }
 
 /// The simulated team.
@@ -124,6 +128,20 @@ pub(crate) struct Team<'a> {
     trace: bool,
     plan_prefix: String,
     key: Option<frta_token::wire::Key>,
+    /// A replicated base station: the followers' copies of the machine, the committed
+    /// inputs, and whether an election is under way (nobody leads, nobody hears).
+    stations: Stations<'a>,
+}
+
+/// The replicated base station's model: the leader is `Team::base`; every input it handles
+/// is committed at once (the stations are never cut from one another here) and applied by
+/// every follower to its own copy, whose state must then be the leader's.
+pub(crate) struct Stations<'a> {
+    followers: Vec<BaseMachine<'a>>,
+    committed: usize,
+    electing: bool,
+    term: u64,
+    leader: u32,
 }
 
 /// A plan of the schedule's world (its endpoints are never opened): the first robots and
@@ -261,6 +279,7 @@ impl<'a> Team<'a> {
                 seen_present: false,
                 unreachable_since: None,
                 backlog: Vec::new(),
+                crashed_at: None,
             })
             .collect();
         let n = robots.len();
@@ -295,7 +314,24 @@ impl<'a> Team<'a> {
             trace: std::env::var_os("FRTA_DST_TRACE").is_some(),
             plan_prefix: frta_net::keys::Keys::new(plan.mission).prefix().to_owned(),
             key: checked.key().cloned(),
+            stations: Stations {
+                followers: Vec::new(),
+                committed: 0,
+                electing: false,
+                term: 1,
+                leader: 0,
+            },
         };
+        team.stations.followers = (1..schedule.stations).map(|_| team.base.clone()).collect();
+        if schedule.stations > 1 {
+            // The first leader's first input, as a station's (`frta_net::station`).
+            let first = Input::Leader {
+                at_ns: 0,
+                station: 0,
+                term: 1,
+            };
+            team.base_input(first).map_err(|e| e.to_string())?;
+        }
         for r in 0..n {
             team.push(
                 Duration::from_millis(1 + r as u64),
@@ -335,7 +371,9 @@ impl<'a> Team<'a> {
                 best = Some((at, Some(node)));
             }
         };
-        consider(self.base.poll_timeout(), Node::Base);
+        if !self.stations.electing {
+            consider(self.base.poll_timeout(), Node::Base);
+        }
         for (i, r) in self.robots.iter().enumerate() {
             if r.proc == Proc::Running {
                 consider(r.machine.poll_timeout(), Node::Robot(i));
@@ -404,7 +442,7 @@ impl<'a> Team<'a> {
     fn wake(&mut self, node: Node) {
         let now = self.now;
         let r = match node {
-            Node::Base => self.base.handle_timeout(now),
+            Node::Base => self.base_input(Input::Timeout { at_ns: nanos(now) }),
             Node::Robot(i) => self.robots[i].machine.handle_timeout(now),
         };
         match (r, node) {
@@ -482,6 +520,7 @@ impl<'a> Team<'a> {
             }
             Ev::Fault(f) => self.fault(f),
             Ev::Resume { robot } => self.resume(robot),
+            Ev::Elected => self.elected(),
             Ev::Heal { until } => {
                 if self.cut.as_ref().is_some_and(|(_, u)| *u == until) {
                     self.cut = None;
@@ -493,7 +532,12 @@ impl<'a> Team<'a> {
 
     fn alive(&mut self, robot: usize, present: bool) {
         let id = self.robot_id(robot);
-        if let Err(e) = self.base.handle_alive(self.now, id, present) {
+        let input = Input::Alive {
+            at_ns: nanos(self.now),
+            robot: id,
+            present,
+        };
+        if let Err(e) = self.base_input(input) {
             self.error = Some(format!("the base station failed: {e}"));
         }
         self.flush(Node::Base);
@@ -510,7 +554,7 @@ impl<'a> Team<'a> {
     }
 
     fn deliver(&mut self, from: Node, to: Node, key: String, frame: Vec<u8>) {
-        if self.separated(from, to) {
+        if self.separated(from, to) || (to == Node::Base && self.stations.electing) {
             return;
         }
         if let Node::Robot(i) = to {
@@ -531,7 +575,11 @@ impl<'a> Team<'a> {
     fn give(&mut self, to: Node, key: &str, frame: &[u8]) {
         let now = self.now;
         let r = match to {
-            Node::Base => self.base.handle_frame(now, key, frame),
+            Node::Base => self.base_input(Input::Frame {
+                at_ns: nanos(now),
+                key: key.to_owned(),
+                frame: frame.to_vec(),
+            }),
             Node::Robot(i) => self.robots[i].machine.handle_frame(now, key, frame),
         };
         if let Err(e) = r {
@@ -639,8 +687,83 @@ impl<'a> Team<'a> {
                 self.push(until, Ev::Heal { until });
                 self.reach();
             }
+            Fault::CrashLeader { elect_ms } => {
+                if !self.stations.followers.is_empty() && !self.stations.electing {
+                    self.stations.electing = true;
+                    let at = self.now + Duration::from_millis(elect_ms);
+                    self.push(at, Ev::Elected);
+                }
+            }
             other => self.intrude(other),
         }
+    }
+
+    /// An input of the base station: handled by the leader, committed, applied by every
+    /// follower, whose copy must then be the leader's. Nothing while no one leads.
+    fn base_input(&mut self, input: Input) -> Result<(), frta_net::NetError> {
+        if self.stations.electing {
+            return Ok(());
+        }
+        self.base.apply(&input)?;
+        if self.stations.followers.is_empty() {
+            return Ok(());
+        }
+        self.stations.committed += 1;
+        let digest = self.base.state_digest();
+        for (k, f) in self.stations.followers.iter_mut().enumerate() {
+            f.apply(&input)?;
+            // A follower's frames and signals go nowhere.
+            while f.poll_transmit().is_some() {}
+            while f.poll_signal().is_some() {}
+            if f.state_digest() != digest && self.error.is_none() {
+                self.error = Some(format!(
+                    "follower {k}'s copy differs from the leader's after input {}",
+                    self.stations.committed
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The first follower takes the lead: the leader's crash is over for the team. Its first
+    /// input names it; then it reconciles who is there (a loss during the election was
+    /// heard by no one who could commit it).
+    fn elected(&mut self) {
+        if !self.stations.electing || self.stations.followers.is_empty() {
+            return;
+        }
+        self.base = self.stations.followers.remove(0);
+        self.stations.electing = false;
+        self.stations.term += 1;
+        self.stations.leader += 1;
+        let at_ns = nanos(self.now);
+        let mut inputs = vec![Input::Leader {
+            at_ns,
+            station: self.stations.leader,
+            term: self.stations.term,
+        }];
+        let present: BTreeSet<RobotId> = (0..self.robots.len())
+            .filter(|&i| {
+                self.robots[i].proc != Proc::Gone && self.robots[i].unreachable_since.is_none()
+            })
+            .map(|i| self.robot_id(i))
+            .collect();
+        inputs.extend(self.base.reconcile(self.now, &present));
+        for i in 0..self.robots.len() {
+            let id = self.robot_id(i);
+            if inputs
+                .iter()
+                .any(|x| matches!(x, Input::Alive { robot, .. } if *robot == id))
+            {
+                self.robots[i].seen_present = present.contains(&id);
+            }
+        }
+        for input in inputs {
+            if let Err(e) = self.base_input(input) {
+                self.error = Some(format!("the new leader failed: {e}"));
+            }
+        }
+        self.flush(Node::Base);
     }
 
     fn crash(&mut self, robot: usize) {
@@ -651,6 +774,7 @@ impl<'a> Team<'a> {
             self.in_flight -= r.backlog.len();
             r.backlog.clear();
             r.proc = Proc::Gone;
+            r.crashed_at = Some(self.now);
             self.reach();
         }
     }
@@ -807,6 +931,28 @@ impl<'a> Team<'a> {
             }
             _ => None,
         }
+    }
+
+    /// At the end: every robot whose process was killed a lease and a second before the
+    /// mission ended was declared failed (detection is a promise too: a robot the base
+    /// station still counts on holds its tasks forever).
+    pub(crate) fn detection_held(&self) -> Result<(), String> {
+        let grace = Duration::from_millis(self.plan.lease_ms + 1_000);
+        for (i, r) in self.robots.iter().enumerate() {
+            let Some(at) = r.crashed_at else { continue };
+            let id = self.robot_id(i);
+            if self.now > at + grace
+                && self.base.membership(id) != Some(frta_net::proto::base::Membership::Failed)
+            {
+                return Err(format!(
+                    "{id} was killed at {} ms and is {:?} at the end ({} ms)",
+                    at.as_millis(),
+                    self.base.membership(id),
+                    self.now.as_millis()
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn after_event(&mut self) {

@@ -33,6 +33,9 @@ pub(crate) enum Fault {
     Foreign { node: Node },
     /// A control frame of the mission without its key (keyed missions only).
     Unsigned { node: Node },
+    /// The leading station's process dies (replicated base stations only); another takes
+    /// the lead `elect_ms` later (Raft's election), and nobody hears anything meanwhile.
+    CrashLeader { elect_ms: u64 },
 }
 
 /// A fault and when it strikes.
@@ -65,7 +68,18 @@ pub(crate) struct Schedule {
     /// holder at that tick.
     #[serde(default)]
     pub(crate) plan_kills: Vec<(Option<usize>, u32)>,
+    /// Stations replicating the base station (1: the base station alone).
+    #[serde(default = "one")]
+    pub(crate) stations: u32,
 }
+
+fn one() -> u32 {
+    1
+}
+
+/// The purpose of the stream the stations' faults are drawn from (a stream of its own:
+/// adding them shifted no earlier schedule's draws).
+const STATIONS_PURPOSE: u64 = 0x57A7_10E5_0000_0003;
 
 /// A small seeded generator (splitmix64): schedules need nothing stronger, and its draws
 /// are the same everywhere.
@@ -136,6 +150,7 @@ impl Schedule {
             max_delay_ms,
             faults: Vec::new(),
             plan_kills: Vec::new(),
+            stations: 1,
         };
         for _ in 0..d.range(0, 2) {
             let target = (!d.chance(0.4)).then(|| d.range(0, robots as u64 - 1) as usize);
@@ -145,7 +160,35 @@ impl Schedule {
         if faulty {
             s.draw_faults(&mut d, mission_ms);
         }
+        s.draw_stations(seed, mission_ms);
         s
+    }
+
+    /// Free-running, three stations in a third of the schedules, their leader crashing once
+    /// in most of those (with a robot crashing at the same moment in half: a loss nobody who
+    /// leads hears).
+    fn draw_stations(&mut self, seed: u64, mission_ms: u64) {
+        let mut d = Draw::new(frta_rng::splitmix64(seed ^ STATIONS_PURPOSE));
+        if self.lockstep || !d.chance(0.33) {
+            return;
+        }
+        self.stations = 3;
+        if d.chance(0.8) {
+            let at_ms = d.range(300, mission_ms * 6 / 10 + 300);
+            let elect_ms = d.range(150, 300);
+            self.faults.push(FaultAt {
+                at_ms,
+                fault: Fault::CrashLeader { elect_ms },
+            });
+            if d.chance(0.5) {
+                let robot = d.range(0, self.robots as u64 - 1) as usize;
+                self.faults.push(FaultAt {
+                    at_ms: at_ms + d.range(0, elect_ms),
+                    fault: Fault::Crash { robot },
+                });
+            }
+            self.faults.sort_by_key(|f| f.at_ms);
+        }
     }
 
     fn draw_faults(&mut self, d: &mut Draw, mission_ms: u64) {

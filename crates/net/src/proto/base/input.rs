@@ -4,23 +4,24 @@
 //! replication: the machine is a function of its inputs and the times they carry). Only the
 //! station that proposed an input sends the frames and signals it produces.
 
+use std::collections::BTreeSet;
 use std::time::Duration;
 
 use frta_token::RobotId;
 use serde::{Deserialize, Serialize};
 
-use super::BaseMachine;
+use super::{BaseMachine, Membership};
 use crate::NetError;
 use crate::report::Leader;
 
-/// One input of the base station's machine, with the time it is handled at (microseconds
+/// One input of the base station's machine, with the time it is handled at (nanoseconds
 /// on the mission's clock, which a new leader continues).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Input {
     /// [`BaseMachine::handle_frame`].
     Frame {
-        /// When, µs.
-        at_us: u64,
+        /// When, ns.
+        at_ns: u64,
         /// The key it came on.
         key: String,
         /// Its bytes.
@@ -28,8 +29,8 @@ pub enum Input {
     },
     /// [`BaseMachine::handle_alive`].
     Alive {
-        /// When, µs.
-        at_us: u64,
+        /// When, ns.
+        at_ns: u64,
         /// The robot.
         robot: RobotId,
         /// Whether its liveliness appeared.
@@ -37,14 +38,14 @@ pub enum Input {
     },
     /// [`BaseMachine::handle_timeout`].
     Timeout {
-        /// When, µs.
-        at_us: u64,
+        /// When, ns.
+        at_ns: u64,
     },
     /// A station took the lead (its first input in its term): the machine notes it and, in
     /// a running mission, announces the epoch at once (the new leader's first heartbeat).
     Leader {
-        /// When, µs.
-        at_us: u64,
+        /// When, ns.
+        at_ns: u64,
         /// The station.
         station: u32,
         /// Its Raft term.
@@ -56,20 +57,20 @@ impl Input {
     /// The time it carries.
     #[must_use]
     pub fn at(&self) -> Duration {
-        let us = match *self {
-            Input::Frame { at_us, .. }
-            | Input::Alive { at_us, .. }
-            | Input::Timeout { at_us }
-            | Input::Leader { at_us, .. } => at_us,
+        let ns = match *self {
+            Input::Frame { at_ns, .. }
+            | Input::Alive { at_ns, .. }
+            | Input::Timeout { at_ns }
+            | Input::Leader { at_ns, .. } => at_ns,
         };
-        Duration::from_micros(us)
+        Duration::from_nanos(ns)
     }
 }
 
 /// A time as an input carries it.
 #[must_use]
-pub fn micros(t: Duration) -> u64 {
-    u64::try_from(t.as_micros()).unwrap_or(u64::MAX)
+pub fn nanos(t: Duration) -> u64 {
+    u64::try_from(t.as_nanos()).unwrap_or(u64::MAX)
 }
 
 impl BaseMachine<'_> {
@@ -87,6 +88,35 @@ impl BaseMachine<'_> {
         };
         self.last_input = Some(at);
         handled
+    }
+
+    /// The inputs a station that takes the lead commits after its [`Input::Leader`], at
+    /// `at`, so that the machine's view of who is there is `present` (the robots whose
+    /// liveliness tokens are there now): a change between the last leader's last input and
+    /// now was heard by no one who could commit it. A robot the machine has as present and
+    /// that is not there is lost; one it still expects and that is there has appeared.
+    #[must_use]
+    pub fn reconcile(&self, at: Duration, present: &BTreeSet<RobotId>) -> Vec<Input> {
+        if self.broken.skip_reconcile {
+            return Vec::new();
+        }
+        let at_ns = nanos(at);
+        self.team()
+            .into_iter()
+            .filter_map(|robot| {
+                let there = present.contains(&robot);
+                match self.membership(robot)? {
+                    Membership::Present if !there => Some(false),
+                    Membership::Expected if there => Some(true),
+                    _ => None,
+                }
+                .map(|present| Input::Alive {
+                    at_ns,
+                    robot,
+                    present,
+                })
+            })
+            .collect()
     }
 
     /// Station `station` leads from `at` in `term`: noted, with the time since the last

@@ -23,7 +23,7 @@ use frta_sim::{Scenario, World};
 use frta_token::wire::{Envelope, Key, MissionId, Sender, decode, encode};
 use frta_token::{RobotId, TaskId};
 
-pub use self::input::{Input, micros};
+pub use self::input::{Input, nanos};
 use self::members::Members;
 pub use self::members::Membership;
 use super::channel::ControlChannel;
