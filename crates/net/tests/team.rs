@@ -391,6 +391,10 @@ fn cases() -> Vec<Case> {
             three_stations_partition,
         ),
         (
+            "free_three_stations_under_a_schedule_of_partitions",
+            three_stations_nemesis,
+        ),
+        (
             "free_real_partition_leaves_the_base_stations_side_running",
             partition_of_two_robots,
         ),
@@ -497,6 +501,78 @@ fn three_stations_partition() -> Result<(), String> {
             "the minority's completion counted while cut off: {c:?}"
         ));
     }
+    sound(&r, false)
+}
+
+/// A schedule of real partitions over three stations, in the manner of Jepsen's nemesis:
+/// the leader cut off alone, then a minority of robots, then a split of one station and
+/// half the robots from the rest, each healed after 1.2 s. Afterwards: nothing completed
+/// twice, nothing lost, the mission ended, and no robot on a side without a majority of
+/// stations had a completion counted while it was cut off. Needs root (skipped without,
+/// unless `FRTA_REQUIRE_NETNS=1`).
+fn three_stations_nemesis() -> Result<(), String> {
+    let schedule = ["base@30:1200", "4,5@110:1200", "station:0,0,1,2@190:1200"];
+    let cuts = schedule
+        .iter()
+        .map(|p| frta_net::plan::Partition::parse(p).map_err(|e| e.to_string()))
+        .collect::<Result<Vec<_>, _>>()?;
+    let r = match free("free-stations-nemesis", vec![], |p| {
+        three_stations(Plan {
+            clock: Clock::FreeRunning { tick_ms: 20 },
+            partitions: cuts,
+            ..p
+        })
+    }) {
+        Err(e) if e.starts_with("unavailable") && std::env::var("FRTA_REQUIRE_NETNS").is_err() => {
+            println!("    skipped (set FRTA_REQUIRE_NETNS=1 to require it): {e}");
+            return Ok(());
+        }
+        other => other?,
+    };
+    if r.net.partitions.len() != schedule.len() {
+        return Err(format!("partitions carried out: {:?}", r.net.partitions));
+    }
+    for applied in &r.net.partitions {
+        let to = applied.to_ms.ok_or("a partition never healed")?;
+        let stations_in = applied
+            .group
+            .iter()
+            .filter(|m| {
+                matches!(
+                    m,
+                    frta_net::plan::Member::Base | frta_net::plan::Member::Station(_)
+                )
+            })
+            .count();
+        let group_robots: Vec<u32> = applied
+            .group
+            .iter()
+            .filter_map(|m| match m {
+                frta_net::plan::Member::Robot(r) => Some(r.0),
+                _ => None,
+            })
+            .collect();
+        // The side without two of the three stations.
+        let minority: Vec<u32> = if stations_in >= 2 {
+            (0..6).filter(|r| !group_robots.contains(r)).collect()
+        } else {
+            group_robots
+        };
+        if let Some(c) = r
+            .net
+            .counted
+            .iter()
+            .find(|c| minority.contains(&c.robot) && c.ms > applied.from_ms + 50.0 && c.ms < to)
+        {
+            return Err(format!(
+                "{c:?} counted from the minority {minority:?} while cut off ({applied:?})"
+            ));
+        }
+    }
+    println!(
+        "    leaders {:?}, fail-overs {:?} ms",
+        r.net.leaders, r.net.failovers_ms
+    );
     sound(&r, false)
 }
 
