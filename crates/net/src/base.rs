@@ -66,6 +66,13 @@ pub fn run_base(plan: &Plan, pids: &BTreeMap<RobotId, u32>) -> Result<TeamReport
 /// launcher times its partitions from it.
 pub const STARTED_FILE: &str = "started";
 
+/// The file the launcher writes the stations' process ids to (`K:PID,...`).
+pub const STATION_PIDS_FILE: &str = "station.pids";
+
+/// The file a station that takes the lead writes its index and term to (`K TERM`): the
+/// launcher's partitions read it to cut off `base`.
+pub const LEADER_FILE: &str = "leader";
+
 /// The loop: frames and liveliness into the machine, its frames and signals out.
 fn drive(
     base: &mut BaseMachine<'_>,

@@ -126,8 +126,8 @@ fn drive(
                     term: l.term,
                 });
                 reconcile(base, link, clock, &mut inputs)?;
-                let path = plan.out.join(crate::team::LEADER_FILE);
-                let own = plan.out.join(format!("{}.{k}", crate::team::LEADER_FILE));
+                let path = plan.out.join(crate::base::LEADER_FILE);
+                let own = plan.out.join(format!("{}.{k}", crate::base::LEADER_FILE));
                 // For the launcher's partitions of `base`; written whole, then renamed.
                 if std::fs::write(&own, format!("{k} {}", l.term)).is_ok() {
                     let _ = std::fs::rename(&own, &path);

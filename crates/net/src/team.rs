@@ -13,6 +13,7 @@ use std::time::{Duration, Instant};
 use frta_token::RobotId;
 
 use crate::NetError;
+use crate::base::{LEADER_FILE, STATION_PIDS_FILE};
 use crate::nemesis::Applied;
 use crate::netns::Namespaces;
 use crate::plan::{Clock, Member, Plan, Topology};
@@ -261,13 +262,6 @@ fn start_team(
     }
     Ok(())
 }
-
-/// The file the launcher writes the stations' process ids to (`K:PID,...`).
-pub const STATION_PIDS_FILE: &str = "station.pids";
-
-/// The file a station that takes the lead writes its index and term to (`K TERM`): the
-/// launcher's partitions read it to cut off `base`.
-pub const LEADER_FILE: &str = "leader";
 
 /// A station's process name (and its log's): `base` when it is the only one.
 fn station_name(plan: &Plan, k: u32) -> String {

@@ -53,6 +53,24 @@ fn leader_of(replicas: &[Option<Replica>], above_term: u64) -> usize {
     }
 }
 
+/// Commits `bytes` through whichever station leads in a term above `above_term`, trying again
+/// while the first elections settle (a leader may be deposed at once by a later candidate).
+fn commit(replicas: &[Option<Replica>], bytes: &[u8], above_term: u64) -> (usize, u64, u64) {
+    let start = Instant::now();
+    loop {
+        let i = leader_of(replicas, above_term);
+        let lead = replicas[i].as_ref().expect("the leader");
+        let term = lead.leadership().term;
+        match lead.propose(bytes.to_vec(), COMMIT) {
+            Ok(at) => return (i, term, at),
+            Err(e) => assert!(
+                start.elapsed() < Duration::from_millis(ELECTION_BOUND_MS),
+                "nothing committed within {ELECTION_BOUND_MS} ms: {e}"
+            ),
+        }
+    }
+}
+
 #[test]
 fn three_stations_commit_fail_over_and_refuse_without_a_majority() {
     let key = Key::for_mission(b"the stations' test secret", MissionId([7; 16])).expect("a key");
@@ -67,10 +85,7 @@ fn three_stations_commit_fail_over_and_refuse_without_a_majority() {
         })
         .collect();
 
-    let first = leader_of(&replicas, 0);
-    let lead = replicas[first].as_ref().expect("the leader");
-    let term = lead.leadership().term;
-    let at = lead.propose(b"one".to_vec(), COMMIT).expect("committed");
+    let (first, term, at) = commit(&replicas, b"one", 0);
     for r in replicas.iter().flatten() {
         r.wait_applied(at, COMMIT).expect("applied everywhere");
         assert_eq!(r.committed().as_deref(), Some(&b"one"[..]));

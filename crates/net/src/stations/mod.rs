@@ -1,8 +1,10 @@
-//! The replicated base station's consensus: N stations (3 or 5 for fault tolerance) keep the
-//! base station's decisions in a Raft log ([`openraft`] 0.9), its RPCs carried over zenoh and
-//! authenticated with the mission's key ([`network`]). A [`Replica`] is one station's share:
-//! whether it leads, in which term, and the newest committed decision state; the leader
-//! proposes a new state and acts on it only once it is committed.
+//! The replicated base station's consensus: N stations (3 or 5 for fault tolerance) keep one
+//! Raft log ([`openraft`] 0.9), its RPCs carried over zenoh as queries on
+//! `frta/<mission>/raft/<k>` and authenticated with the mission's key. A [`Replica`] is one
+//! station's share: whether it leads and in which term ([`Replica::leadership`]), a
+//! proposal committed ([`Replica::propose`]), and every committed proposal in log order
+//! ([`Replica::take_applied`]). [`crate::station`] commits the base station's inputs through
+//! it and applies them to every station's copy of the machine.
 //!
 //! Why not elect by liveliness alone: under a partition each side sees the other's liveliness
 //! go, exactly as if it had crashed, so both sides would elect a leader and both would declare
