@@ -57,11 +57,10 @@ opt-level = 1
 opt-level = 1
 TOML
 cp Cargo.lock "$out/Cargo.lock"
-# The network crate's long runs (the team of processes, the simulation test's searches) are
-# built here from the packaged files and run in the test step, from the same files: running
-# them twice costs a minute of CI.
+# The network crate's long runs (every case of the team of processes, `lockstep_*` and
+# `free_*`; the simulation test's searches; the TLS handshakes that must time out) are built
+# here from the packaged files and run in the test step, from the same files: running them
+# twice costs two minutes of CI.
 CARGO_TARGET_DIR="$root/target" cargo test --manifest-path "$out/Cargo.toml" --workspace --all-features \
-    -- --skip lockstep_instance1 --skip lockstep_firebird --skip lockstep_kill \
-    --skip lockstep_with_an_intruder --skip free_sigkill --skip free_sigstop --skip free_twenty \
-    --skip free_intruder --skip every_schedule_holds --skip lockstep_teams_are \
-    --skip every_state_of_a_small_team
+    -- --skip lockstep_ --skip free_ --skip every_schedule_holds \
+    --skip every_state_of_a_small_team --skip only_a_peer_of_the_same_authority

@@ -214,22 +214,16 @@ pub struct Partition {
 impl std::str::FromStr for Member {
     type Err = NetError;
 
-    /// A robot id, `station:K` or `base`.
+    /// A robot id, `station:K` or `base` (a [`Target`] that names a process).
     fn from_str(s: &str) -> Result<Self, NetError> {
-        if s == "base" {
-            return Ok(Member::Base);
+        match s.parse::<Target>()? {
+            Target::Robot(r) => Ok(Member::Robot(r)),
+            Target::Station(k) => Ok(Member::Station(k)),
+            Target::Base => Ok(Member::Base),
+            Target::Holder => Err(fault_syntax(
+                "`holder` is no process to cut off: name a robot, `station:K` or `base`".into(),
+            )),
         }
-        if let Some(k) = s.strip_prefix("station:") {
-            return k
-                .parse()
-                .map(Member::Station)
-                .map_err(|_| fault_syntax(format!("{k:?} is not a station's index")));
-        }
-        s.parse().map(|id| Member::Robot(RobotId(id))).map_err(|_| {
-            fault_syntax(format!(
-                "{s:?} is neither a robot id, `station:K` nor `base`"
-            ))
-        })
     }
 }
 

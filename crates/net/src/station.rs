@@ -27,6 +27,11 @@ const BATCH_MS: u64 = 10;
 /// The longest a proposal may take to commit before the station stops acting, ms.
 const COMMIT_BOUND_MS: u64 = 500;
 
+/// How long a station that does not lead may go without a committed batch before it gives
+/// up, ms: cut off from every other station (or they are gone), it cannot learn anything
+/// more of the mission.
+pub const STATION_SILENCE_MS: u64 = 10_000;
+
 /// How long a station whose machine has ended goes on answering the others' consensus, ms
 /// (so that the others can commit the end too).
 const LINGER_MS: u64 = 1_000;
@@ -112,6 +117,7 @@ fn drive(
 ) -> Result<(), NetError> {
     let mut term: Option<u64> = None;
     let mut marked = false;
+    let mut heard = Instant::now();
     let started_file = plan.out.join(STARTED_FILE);
     while !base.is_done() {
         let l = replica.leadership();
@@ -151,7 +157,14 @@ fn drive(
                 term = None;
             }
         }
-        apply_committed(base, link, replica, clock, pids, k, term.is_some())?;
+        if apply_committed(base, link, replica, clock, pids, k, term.is_some())? {
+            heard = Instant::now();
+        } else if term.is_none() && heard.elapsed() > Duration::from_millis(STATION_SILENCE_MS) {
+            return Err(NetError::Timeout {
+                what: "a batch from the leading station".into(),
+                ms: STATION_SILENCE_MS,
+            });
+        }
         if !marked && base.mission_started() && term.is_some() {
             marked = true;
             std::fs::write(&started_file, b"")
@@ -214,7 +227,7 @@ fn gather(
 }
 
 /// Every batch committed since the last call applied to the machine; its frames and signals
-/// sent when this station proposed it and still leads.
+/// sent when this station proposed it and still leads. Whether there was one.
 fn apply_committed(
     base: &mut BaseMachine<'_>,
     link: &Link,
@@ -223,8 +236,10 @@ fn apply_committed(
     pids: &Pids,
     k: u32,
     leading: bool,
-) -> Result<(), NetError> {
-    for (_, p) in replica.take_applied() {
+) -> Result<bool, NetError> {
+    let applied = replica.take_applied();
+    let any = !applied.is_empty();
+    for (_, p) in applied {
         let inputs: Vec<Input> = postcard::from_bytes(&p.bytes)
             .map_err(|e| NetError::Protocol(format!("a committed batch: {e}")))?;
         let mine = leading && p.from == u64::from(k);
@@ -243,7 +258,7 @@ fn apply_committed(
             }
         }
     }
-    Ok(())
+    Ok(any)
 }
 
 /// Writes `report.json` through a file of station `k`'s own and a rename: every station

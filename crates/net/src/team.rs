@@ -78,6 +78,19 @@ impl Guard {
         }
     }
 
+    /// Child `name`'s exit status if it has exited, without waiting.
+    ///
+    /// # Errors
+    /// [`NetError::Io`] if asking fails.
+    pub fn try_status(&mut self, name: &str) -> Result<Option<ExitStatus>, NetError> {
+        let Some((_, child)) = self.children.iter_mut().find(|(n, _)| n == name) else {
+            return Ok(None);
+        };
+        child
+            .try_wait()
+            .map_err(|e| NetError::io(format!("waiting for {name}"), e))
+    }
+
     /// Kills and reaps every child still running; returns how many had to be killed.
     pub fn reap(&mut self) -> usize {
         let mut killed = 0;
@@ -290,7 +303,9 @@ fn process_name(plan: &Plan, p: usize, robots: &[u32]) -> String {
 }
 
 /// Every station's exit, within `limit` in all: the best of them (a success, else a
-/// difference from the simulator, else the first failure), `None` if one is still running.
+/// difference from the simulator, else the first failure), `None` if none ended. Once one
+/// station has ended the mission, the others get [`EXIT_GRACE_MS`] to end too (a station cut
+/// off when the others finished cannot learn the end from them); the guard kills the rest.
 fn wait_stations(
     plan: &Plan,
     guard: &mut Guard,
@@ -298,24 +313,41 @@ fn wait_stations(
     stop: &AtomicBool,
 ) -> Result<Option<(ExitStatus, String)>, NetError> {
     let deadline = Instant::now() + limit;
-    let mut ends = Vec::new();
-    for k in 0..plan.stations {
-        let name = station_name(plan, k);
-        let left = deadline.saturating_duration_since(Instant::now());
-        let Some(status) = guard.wait_for(&name, left, stop)? else {
-            return Ok(None);
-        };
-        ends.push((status, name));
+    let names: Vec<String> = (0..plan.stations).map(|k| station_name(plan, k)).collect();
+    let mut ends: Vec<Option<ExitStatus>> = vec![None; names.len()];
+    let mut first_success: Option<Instant> = None;
+    loop {
+        for (end, name) in ends.iter_mut().zip(&names) {
+            if end.is_none() {
+                *end = guard.try_status(name)?;
+            }
+        }
+        if first_success.is_none() && ends.iter().flatten().any(ExitStatus::success) {
+            first_success = Some(Instant::now());
+        }
+        let grace_over =
+            first_success.is_some_and(|t| t.elapsed() > Duration::from_millis(EXIT_GRACE_MS));
+        let all = ends.iter().all(Option::is_some);
+        if all || grace_over || Instant::now() > deadline || stop.load(Ordering::Relaxed) {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
     }
-    let best = ends
+    let ended: Vec<(ExitStatus, String)> = ends
+        .into_iter()
+        .zip(names)
+        .filter_map(|(e, n)| e.map(|e| (e, n)))
+        .collect();
+    let best = ended
         .iter()
         .position(|(s, _)| s.success())
         .or_else(|| {
-            ends.iter()
+            ended
+                .iter()
                 .position(|(s, _)| s.code() == Some(EXIT_DIFFERS))
         })
         .unwrap_or(0);
-    Ok(ends.into_iter().nth(best))
+    Ok(ended.into_iter().nth(best))
 }
 
 /// The robots' exits after the base station's: how many had to be killed.
@@ -571,30 +603,16 @@ fn role(args: &[String]) -> Result<String, NetError> {
     let plan = Plan::load(Path::new(&plan_path))?;
     match value("--role").as_deref() {
         Some("robot") => {
-            let id = value("--robot")
-                .and_then(|v| v.parse().ok())
-                .ok_or_else(|| NetError::InvalidParameter {
-                    name: "robot",
-                    reason: "the robot role needs --robot ID".into(),
-                })?;
+            let id: u32 = flag_number(args, "--robot", "robot")?;
             let end = crate::robot::run_sim_robot(&plan, RobotId(id))?;
             Ok(format!("robot {id}: {end:?}"))
         }
         Some("base") => {
             let pids = parse_pids(&value("--pids").unwrap_or_default())?;
-            let r = crate::base::run_base(&plan, &pids)?;
-            Ok(format!(
-                "base: {} of {} tasks completed in {} ticks",
-                r.run.completed, r.run.tasks, r.run.ticks
-            ))
+            Ok(summary("base", &crate::base::run_base(&plan, &pids)?))
         }
         Some("station") => {
-            let k = value("--station")
-                .and_then(|v| v.parse().ok())
-                .ok_or_else(|| NetError::InvalidParameter {
-                    name: "station",
-                    reason: "the station role needs --station K".into(),
-                })?;
+            let k: u32 = flag_number(args, "--station", "station")?;
             let pids = crate::base::Pids {
                 robots: parse_pids(&value("--pids").unwrap_or_default())?,
                 stations: Default::default(),
@@ -602,20 +620,9 @@ fn role(args: &[String]) -> Result<String, NetError> {
                 stations_file: Some(plan.out.join(STATION_PIDS_FILE)),
             };
             let r = crate::station::run_station(&plan, k, &pids)?;
-            Ok(format!(
-                "station {k}: {} of {} tasks completed in {} ticks",
-                r.run.completed, r.run.tasks, r.run.ticks
-            ))
+            Ok(summary(&format!("station {k}"), &r))
         }
-        Some("robots") => {
-            let p = value("--process")
-                .and_then(|v| v.parse().ok())
-                .ok_or_else(|| NetError::InvalidParameter {
-                    name: "process",
-                    reason: "the robots role needs --process INDEX".into(),
-                })?;
-            run_robots(&plan, p)
-        }
+        Some("robots") => run_robots(&plan, flag_number(args, "--process", "process")?),
         Some("router") => {
             let endpoints = plan
                 .router_endpoints()
@@ -636,6 +643,29 @@ fn role(args: &[String]) -> Result<String, NetError> {
             reason: format!("{other:?} is not base, station, robot, robots, router or intruder"),
         }),
     }
+}
+
+/// The number after `flag` in `args` (a role's `--robot ID`, `--station K`, `--process P`).
+fn flag_number<T: std::str::FromStr>(
+    args: &[String],
+    flag: &str,
+    name: &'static str,
+) -> Result<T, NetError> {
+    args.windows(2)
+        .find(|w| w[0] == flag)
+        .and_then(|w| w[1].parse().ok())
+        .ok_or_else(|| NetError::InvalidParameter {
+            name,
+            reason: format!("the role needs {flag} and a number"),
+        })
+}
+
+/// A station's last line: what its report says.
+fn summary(who: &str, r: &TeamReport) -> String {
+    format!(
+        "{who}: {} of {} tasks completed in {} ticks",
+        r.run.completed, r.run.tasks, r.run.ticks
+    )
 }
 
 /// The robots of robot process `p`, each on a thread of its own with its own session; one

@@ -467,40 +467,60 @@ fn three_stations_kill() -> Result<(), String> {
     sound(&r, false)
 }
 
+/// A run with real partitions, or `None` (and a line saying so) when this machine cannot make
+/// network namespaces and `FRTA_REQUIRE_NETNS` is not set.
+fn partitioned(run: Result<TeamReport, String>) -> Result<Option<TeamReport>, String> {
+    match run {
+        Err(e) if e.starts_with("unavailable") && std::env::var("FRTA_REQUIRE_NETNS").is_err() => {
+            println!("    skipped (set FRTA_REQUIRE_NETNS=1 to require it): {e}");
+            Ok(None)
+        }
+        other => other.map(Some),
+    }
+}
+
+/// No completion counted from `robots` while `applied` cut them off (50 ms after its start,
+/// as the launcher saw it, to its end).
+fn nothing_counted_while_cut_off(
+    r: &TeamReport,
+    applied: &frta_net::nemesis::Applied,
+    robots: &[u32],
+) -> Result<(), String> {
+    let to = applied.to_ms.ok_or("a partition never healed")?;
+    match r
+        .net
+        .counted
+        .iter()
+        .find(|c| robots.contains(&c.robot) && c.ms > applied.from_ms + 50.0 && c.ms < to)
+    {
+        Some(c) => Err(format!(
+            "{c:?} counted from {robots:?} while cut off ({applied:?})"
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Three stations; the leader and robots 0 and 1 cut off for 2 s from tick 40 (20 ms
 /// ticks): the majority side elects a new leader and goes on, the minority counts nothing
 /// while cut off, the mission ends with nothing doubled or lost. Needs root (skipped
 /// without, unless `FRTA_REQUIRE_NETNS=1`).
 fn three_stations_partition() -> Result<(), String> {
     let cut = frta_net::plan::Partition::parse("0,1,base@40:2000").map_err(|e| e.to_string())?;
-    let r = match free("free-stations-partition", vec![], |p| {
+    let Some(r) = partitioned(free("free-stations-partition", vec![], |p| {
         three_stations(Plan {
             clock: Clock::FreeRunning { tick_ms: 20 },
             partitions: vec![cut],
             ..p
         })
-    }) {
-        Err(e) if e.starts_with("unavailable") && std::env::var("FRTA_REQUIRE_NETNS").is_err() => {
-            println!("    skipped (set FRTA_REQUIRE_NETNS=1 to require it): {e}");
-            return Ok(());
-        }
-        other => other?,
+    }))?
+    else {
+        return Ok(());
     };
     leaders_changed(&r)?;
     let [applied] = r.net.partitions.as_slice() else {
         return Err(format!("partitions carried out: {:?}", r.net.partitions));
     };
-    let to = applied.to_ms.ok_or("the partition never healed")?;
-    if let Some(c) = r
-        .net
-        .counted
-        .iter()
-        .find(|c| c.robot <= 1 && c.ms > applied.from_ms + 50.0 && c.ms < to)
-    {
-        return Err(format!(
-            "the minority's completion counted while cut off: {c:?}"
-        ));
-    }
+    nothing_counted_while_cut_off(&r, applied, &[0, 1])?;
     sound(&r, false)
 }
 
@@ -516,24 +536,20 @@ fn three_stations_nemesis() -> Result<(), String> {
         .iter()
         .map(|p| frta_net::plan::Partition::parse(p).map_err(|e| e.to_string()))
         .collect::<Result<Vec<_>, _>>()?;
-    let r = match free("free-stations-nemesis", vec![], |p| {
+    let Some(r) = partitioned(free("free-stations-nemesis", vec![], |p| {
         three_stations(Plan {
             clock: Clock::FreeRunning { tick_ms: 20 },
             partitions: cuts,
             ..p
         })
-    }) {
-        Err(e) if e.starts_with("unavailable") && std::env::var("FRTA_REQUIRE_NETNS").is_err() => {
-            println!("    skipped (set FRTA_REQUIRE_NETNS=1 to require it): {e}");
-            return Ok(());
-        }
-        other => other?,
+    }))?
+    else {
+        return Ok(());
     };
     if r.net.partitions.len() != schedule.len() {
         return Err(format!("partitions carried out: {:?}", r.net.partitions));
     }
     for applied in &r.net.partitions {
-        let to = applied.to_ms.ok_or("a partition never healed")?;
         let stations_in = applied
             .group
             .iter()
@@ -558,16 +574,7 @@ fn three_stations_nemesis() -> Result<(), String> {
         } else {
             group_robots
         };
-        if let Some(c) = r
-            .net
-            .counted
-            .iter()
-            .find(|c| minority.contains(&c.robot) && c.ms > applied.from_ms + 50.0 && c.ms < to)
-        {
-            return Err(format!(
-                "{c:?} counted from the minority {minority:?} while cut off ({applied:?})"
-            ));
-        }
+        nothing_counted_while_cut_off(&r, applied, &minority)?;
     }
     println!(
         "    leaders {:?}, fail-overs {:?} ms",
@@ -584,31 +591,20 @@ fn partition_of_two_robots() -> Result<(), String> {
     // Longer than the lease and the fence together (1 000 + 1 400 ms): a link that lingers
     // on close would silence the base station's side for longer than its robots wait.
     let cut = frta_net::plan::Partition::parse("0,1@40:3000").map_err(|e| e.to_string())?;
-    let r = match free("free-partition", vec![], |p| Plan {
+    let Some(r) = partitioned(free("free-partition", vec![], |p| Plan {
         clock: Clock::FreeRunning { tick_ms: 20 },
         partitions: vec![cut],
         ..p
-    }) {
-        Err(e) if e.starts_with("unavailable") && std::env::var("FRTA_REQUIRE_NETNS").is_err() => {
-            println!("    skipped (set FRTA_REQUIRE_NETNS=1 to require it): {e}");
-            return Ok(());
-        }
-        other => other?,
+    }))?
+    else {
+        return Ok(());
     };
     expect_failures(&r, 2)?;
     sound(&r, false)?;
     let [applied] = r.net.partitions.as_slice() else {
         return Err(format!("partitions carried out: {:?}", r.net.partitions));
     };
-    let to = applied.to_ms.ok_or("the partition never healed")?;
-    if let Some(c) = r
-        .net
-        .counted
-        .iter()
-        .find(|c| c.robot <= 1 && c.ms > applied.from_ms && c.ms < to)
-    {
-        return Err(format!("counted while cut off: {c:?}"));
-    }
+    nothing_counted_while_cut_off(&r, applied, &[0, 1])?;
     for id in 0..6 {
         let log = std::fs::read_to_string(out("free-partition").join(format!("robot-{id}.log")))
             .map_err(|e| e.to_string())?;
