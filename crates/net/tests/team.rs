@@ -407,7 +407,10 @@ fn cases() -> Vec<Case> {
 fn tls_team() -> Result<(), String> {
     let json5 = tls::authority(&out("tls-certs"), "team")?.peer();
     let to_tls = |e: &String| e.replacen("tcp/", "tls/", 1);
+    // A longer lease than the other cases': this case is about the links, not detection,
+    // and TLS in the test profile on a loaded machine once let a lease of 1 s run out.
     let r = free("free-tls", vec![], |p| Plan {
+        lease_ms: 3 * LEASE_MS,
         base_endpoint: to_tls(&p.base_endpoint),
         robot_endpoints: p.robot_endpoints.iter().map(to_tls).collect(),
         zenoh_json5: Some(json5),
