@@ -159,5 +159,10 @@ fn each_quick_start_builds_in_a_fresh_crate() {
             Err(e) => failures.push(format!("{readme}: cannot run: {e}")),
         }
     }
+    if failures.is_empty() {
+        // A build of its own (the workspace's target folder is locked while its tests run):
+        // about 400 MB that nothing else reads.
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
