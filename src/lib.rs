@@ -25,6 +25,8 @@ pub mod docs {
     pub mod robustness {}
     #[doc = include_str!("../docs/viewer.md")]
     pub mod viewer {}
+    #[doc = include_str!("../docs/python.md")]
+    pub mod python {}
 }
 
 #[doc(inline)]

@@ -6,13 +6,12 @@ use std::io::IsTerminal;
 use std::path::Path;
 use std::time::Instant;
 
-/// The most runs per configuration an example accepts (aggregates are streamed, so memory does
-/// not grow with runs; this bounds the time).
-pub const MAX_RUNS: u64 = 1_000_000;
+/// The most runs per configuration an example accepts: the library's.
+pub const MAX_RUNS: u64 = frta::sim::MAX_RUNS;
 
 /// The master seed of every experiment unless `--seed` says otherwise (the paper's DOI
-/// number).
-pub const DEFAULT_SEED: u64 = 20_230_196;
+/// number): the library's, which the Python package uses too.
+pub const DEFAULT_SEED: u64 = frta::sim::paper::DEFAULT_SEED;
 
 /// The exit status of an example's `run`: success, or its error on one line (`NAME: ...`)
 /// and status 1.

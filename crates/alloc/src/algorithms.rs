@@ -274,6 +274,31 @@ impl Ifis {
     }
 }
 
+/// The linear surrogate's weight on distance in "FRTA-lin" ([`Frta::linear`]): spec §3 and
+/// §10 Q1, `C = 0.8 (1 - d̂) + 0.2 q̂`.
+pub const FRTA_LIN_ALPHA: f64 = 0.8;
+
+impl Frta {
+    /// FRTA with the linear surrogate capability `C = 0.8 (1 - d̂) + 0.2 q̂` in place of its
+    /// fuzzy system, named "FRTA-lin" (spec §10 Q1): everything else as [`Frta::new`].
+    ///
+    /// ```
+    /// use frta_alloc::{Allocator, Capability, Frta};
+    /// let lin = Frta::linear();
+    /// assert_eq!(lin.name(), "FRTA-lin");
+    /// assert_eq!(lin.config().capability, Capability::Linear { alpha: 0.8 });
+    /// ```
+    #[must_use]
+    pub fn linear() -> Self {
+        let mut cfg = Self::default_config();
+        cfg.name = "FRTA-lin".into();
+        cfg.capability = Capability::Linear {
+            alpha: FRTA_LIN_ALPHA,
+        };
+        Self::from_checked(ValidConfig::of_defaults(cfg))
+    }
+}
+
 allocator! {
     /// An allocator made entirely from a [`Config`]: a seventh algorithm without writing code
     /// (for example FRTA with the linear surrogate "FRTA-lin", or a three-pick LAL). Its
@@ -301,8 +326,29 @@ pub fn paper_algorithms() -> Vec<Box<dyn Allocator>> {
     ]
 }
 
-/// The paper's algorithm with this name (`"FCFS"`, `"SAL"`, `"LAL"`, `"FIA"`, `"IFIS"`,
-/// `"FRTA"`, case-insensitive), with its defaults.
+/// Every name [`by_name`] knows: the paper's six algorithms in its order, then the named
+/// variants ([`Fia::greedy`], [`Ifis::greedy`], [`Frta::linear`]).
+pub const ALGORITHM_NAMES: [&str; 9] = [
+    "FCFS",
+    "SAL",
+    "LAL",
+    "FIA",
+    "IFIS",
+    "FRTA",
+    "FIA-greedy",
+    "IFIS-greedy",
+    "FRTA-lin",
+];
+
+/// The algorithm with this name, with its defaults: the paper's (`"FCFS"`, `"SAL"`, `"LAL"`,
+/// `"FIA"`, `"IFIS"`, `"FRTA"`) and the named variants (`"FIA-greedy"`, `"IFIS-greedy"`,
+/// `"FRTA-lin"`), case-insensitive ([`ALGORITHM_NAMES`]).
+///
+/// ```
+/// use frta_alloc::{Allocator, by_name};
+/// assert_eq!(by_name("frta-LIN").map(|a| a.name().to_owned()).as_deref(), Some("FRTA-lin"));
+/// assert!(by_name("CBBA").is_none());
+/// ```
 #[must_use]
 pub fn by_name(name: &str) -> Option<Box<dyn Allocator>> {
     Some(match name.to_ascii_uppercase().as_str() {
@@ -312,6 +358,9 @@ pub fn by_name(name: &str) -> Option<Box<dyn Allocator>> {
         "FIA" => Box::new(Fia::new()),
         "IFIS" => Box::new(Ifis::new()),
         "FRTA" => Box::new(Frta::new()),
+        "FIA-GREEDY" => Box::new(Fia::greedy()),
+        "IFIS-GREEDY" => Box::new(Ifis::greedy()),
+        "FRTA-LIN" => Box::new(Frta::linear()),
         _ => return None,
     })
 }

@@ -14,7 +14,10 @@ mod spatial;
 #[cfg(feature = "testing")]
 pub mod testing;
 
-pub use algorithms::{Configured, Fcfs, Fia, Frta, Ifis, Lal, Sal, by_name, paper_algorithms};
+pub use algorithms::{
+    ALGORITHM_NAMES, Configured, FRTA_LIN_ALPHA, Fcfs, Fia, Frta, Ifis, Lal, Sal, by_name,
+    paper_algorithms,
+};
 pub use allocator::{Allocator, Workspace};
 pub use capability::{Capability, LINEAR_ALPHA};
 pub use config::{

@@ -82,4 +82,13 @@ pub enum SimError {
     /// candidates) or in the simulator.
     #[error("token: {0}")]
     Token(#[from] TokenError),
+    /// The run was stopped from outside ([`crate::Experiment::run_cancellable`]'s flag) before
+    /// it finished; nothing of it is reported.
+    #[error("cancelled after {done} of {total} runs")]
+    Cancelled {
+        /// The runs finished before the stop.
+        done: usize,
+        /// The runs asked for.
+        total: usize,
+    },
 }

@@ -43,7 +43,7 @@ pub use config::{
 pub use error::{MAX_QUOTED_CHARS, SimError};
 pub use experiment::{
     Accumulator, Aggregates, Cell, CellResult, CellRun, Experiment, ExperimentReport, Fingerprint,
-    MAX_SHARDS, MAX_THREADS, Metrics, MetricsAccumulator, Shard, Stat,
+    MAX_RUNS, MAX_SHARDS, MAX_THREADS, Metrics, MetricsAccumulator, Shard, Stat,
 };
 pub use failure::{DEFAULT_H, FailureModel, FailureScope};
 pub use ledger::TaskStatus;

@@ -1,7 +1,7 @@
 //! Experiments: scenarios x algorithms x runs, in parallel, reproducible bit for bit.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use frta_alloc::Allocator;
 use rayon::prelude::*;
@@ -21,6 +21,10 @@ pub use metrics::{Metrics, MetricsAccumulator};
 pub use results::{CellResult, ExperimentReport};
 pub use shards::{Aggregates, Shard};
 pub use stats::{Accumulator, Stat};
+
+/// The most runs per cell the examples and the Python package accept (aggregates are
+/// streamed, so memory does not grow with runs; this bounds the time).
+pub const MAX_RUNS: u64 = 1_000_000;
 
 /// The most worker threads an experiment may ask for.
 pub const MAX_THREADS: usize = 1024;
@@ -120,6 +124,30 @@ impl Experiment {
         progress: &(dyn Fn(usize, usize) + Sync),
         sink: &mut dyn FnMut(CellRun, &RunReport) -> Result<(), SimError>,
     ) -> Result<ExperimentReport, SimError> {
+        self.run_inner(shard, progress, sink, &AtomicBool::new(false))
+    }
+
+    /// [`run`](Self::run) that stops soon after `cancel` is set: no run starts after it, the
+    /// runs under way finish, and the result is [`SimError::Cancelled`] (for an interactive
+    /// caller's Ctrl-C, e.g. the Python package's).
+    ///
+    /// # Errors
+    /// As [`run`](Self::run); [`SimError::Cancelled`] once `cancel` is set.
+    pub fn run_cancellable(
+        &self,
+        progress: &(dyn Fn(usize, usize) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<ExperimentReport, SimError> {
+        self.run_inner(None, progress, &mut |_, _| Ok(()), cancel)
+    }
+
+    fn run_inner(
+        &self,
+        shard: Option<Shard>,
+        progress: &(dyn Fn(usize, usize) + Sync),
+        sink: &mut dyn FnMut(CellRun, &RunReport) -> Result<(), SimError>,
+        cancel: &AtomicBool,
+    ) -> Result<ExperimentReport, SimError> {
         let pool = self.pool()?;
         let jobs = self.jobs(shard);
         let total = jobs.len();
@@ -131,6 +159,10 @@ impl Experiment {
                 batch
                     .par_iter()
                     .map(|&job| {
+                        if cancel.load(Ordering::Relaxed) {
+                            let done = done.load(Ordering::Relaxed);
+                            return Err(SimError::Cancelled { done, total });
+                        }
                         let rep = self.simulate(job);
                         progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                         rep

@@ -25,6 +25,10 @@ pub use claims::{Check, Claim, ClaimKind, ClaimResult, claims};
 pub use figure::figure_svg;
 pub use table::table;
 
+/// The master seed of the reproduction (`reproduce_paper --seed`, `run_scenario --seed` and
+/// the Python package's default): the paper's DOI number.
+pub const DEFAULT_SEED: u64 = 20_230_196;
+
 /// The paper's algorithm names, in its order.
 pub const ALGORITHMS: [&str; 6] = ["FCFS", "SAL", "LAL", "FIA", "IFIS", "FRTA"];
 

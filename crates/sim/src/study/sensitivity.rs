@@ -137,7 +137,7 @@ pub const ALTERNATIVES: [Alternative; 36] = [
     alt("Q1", "§3", "blend distance weight 0.9", A("FRTA", || calibrated(7, 0.9, false))),
     alt("Q1", "§3", "blend distance weight 1.0", A("FRTA", || calibrated(7, 1.0, false))),
     alt("Q1", "§3", "full end triangles past [0, 1] (MATLAB)", A("FRTA", || calibrated(7, 0.85, true))),
-    alt("Q1", "§3", "linear surrogate FRTA-lin (0.8, 0.2)", A("FRTA", || frta_with(Capability::Linear { alpha: 0.8 }))),
+    alt("Q1", "§3", "linear surrogate FRTA-lin (0.8, 0.2)", A("FRTA", || frta_with(Capability::Linear { alpha: frta_alloc::FRTA_LIN_ALPHA }))),
     alt("response", "§2, §4", "FRTA exponent n = 1", A("FRTA", || frta(Frta::builder().exponent(1.0)))),
     alt("response", "§2, §4", "FRTA exponent n = 3", A("FRTA", || frta(Frta::builder().exponent(3.0)))),
     alt("response", "§2, §4", "FRTA exponent n = 4", A("FRTA", || frta(Frta::builder().exponent(4.0)))),

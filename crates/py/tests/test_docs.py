@@ -1,0 +1,51 @@
+"""Every Python code block of docs/python.md and of the README runs, and the package's
+docstring examples hold."""
+
+import doctest
+import re
+
+import pytest
+
+import frta
+
+BLOCK = re.compile(r"```python\n(.*?)```", re.S)
+
+
+def _blocks(path):
+    return BLOCK.findall(path.read_text())
+
+
+def _cases(root):
+    out = []
+    for name in ("docs/python.md", "README.md"):
+        for k, code in enumerate(_blocks(root / name)):
+            out.append(pytest.param(code, id=f"{name}#{k}"))
+    return out
+
+
+def test_the_pages_have_python_examples(root):
+    assert len(_blocks(root / "docs" / "python.md")) >= 6
+    assert len(_blocks(root / "README.md")) >= 1
+
+
+def pytest_generate_tests(metafunc):
+    if "code" in metafunc.fixturenames:
+        import pathlib
+
+        root = pathlib.Path(__file__).resolve().parents[3]
+        metafunc.parametrize("code", _cases(root))
+
+
+def test_each_block_runs(code, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "<docs>", "exec"), {"__name__": "__docs__"})
+    assert capsys.readouterr().out.strip(), "a page's example prints what it shows"
+
+
+@pytest.mark.parametrize("module", ["frta", "frta.fuzzy", "frta._allocator", "frta.conformance"])
+def test_docstring_examples(module):
+    import importlib
+
+    m = importlib.import_module(module)
+    failures, tried = doctest.testmod(m, verbose=False, optionflags=doctest.ELLIPSIS)
+    assert failures == 0
