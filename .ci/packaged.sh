@@ -32,7 +32,7 @@ for f in target/package/*.crate; do
     dir=$(basename "$f" .crate)
     name=${dir%-*}
     printf '  %-16s %8d bytes, %3d files\n' "$name" "$(stat -c %s "$f")" "$(tar tzf "$f" | wc -l)"
-    [ "$name" = frta-testkit ] && continue   # publish = false: not a package of the registry
+    case "$name" in frta-testkit|frta-py) continue ;; esac   # publish = false: not packages of the registry
     # --touch: a .crate stores one fixed time for every file, which would let cargo take an
     # earlier unpacking's build (in the shared target folder) for this one.
     tar xzf "$f" --touch -C "$out"
@@ -52,6 +52,7 @@ $members]
 $patches
 [profile.dev]
 opt-level = 1
+debug = "line-tables-only"
 
 [profile.test]
 opt-level = 1

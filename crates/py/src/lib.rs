@@ -4,11 +4,11 @@
 //! (`pip install ./crates/py`).
 //!
 //! Where Python meets the crates:
-//! - [`fuzzy`]: `frta.fuzzy.Engine` over [`frta_fuzzy::Engine`];
-//! - [`scenario`]: `frta.Scenario` over [`frta_sim::Scenario`];
-//! - [`config`]: `frta.SimConfig`'s validation against [`frta_sim::SimConfig`]'s JSON form;
-//! - [`allocator`]: allocators written in Python as [`frta_alloc::Allocator`]s;
-//! - [`run`]: `simulate`, `World`, `experiment`, `reproduce_paper`, the conformance suite.
+//! - `fuzzy`: `frta.fuzzy.Engine` over [`frta_fuzzy::Engine`];
+//! - `scenario`: `frta.Scenario` over [`frta_sim::Scenario`];
+//! - `config`: `frta.SimConfig`'s validation against [`frta_sim::SimConfig`]'s JSON form;
+//! - `allocator`: allocators written in Python as [`frta_alloc::Allocator`]s;
+//! - `run`: `simulate`, `World`, `experiment`, `reproduce_paper`, the conformance suite.
 
 mod allocator;
 mod config;
