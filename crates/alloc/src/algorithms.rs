@@ -286,7 +286,7 @@ impl Frta {
     /// use frta_alloc::{Allocator, Capability, Frta};
     /// let lin = Frta::linear();
     /// assert_eq!(lin.name(), "FRTA-lin");
-    /// assert_eq!(lin.config().capability, Capability::Linear { alpha: 0.8 });
+    /// assert!(matches!(lin.config().capability, Capability::Linear { alpha } if alpha == 0.8));
     /// ```
     #[must_use]
     pub fn linear() -> Self {

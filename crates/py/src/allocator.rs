@@ -14,7 +14,7 @@ use frta_alloc::{
     AllocError, Allocator, CostModel, Pick, Point, RobotView, Selection, TaskId, TaskView,
     Workspace,
 };
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -103,7 +103,6 @@ fn candidates_object(py: Python<'_>, tasks: &[TaskView]) -> PyResult<Candidates>
         .collect();
     let positions = PyArray1::from_vec(py, xy).reshape([tasks.len(), 2])?;
     let _ = positions.readwrite().make_nonwriteable();
-    let _: &Bound<'_, PyArray2<f64>> = &positions;
     Ok(Candidates {
         ids: frozen(py, tasks.iter().map(|t| t.id.0).collect()),
         positions: positions.into_any().unbind(),
@@ -135,7 +134,6 @@ pub(crate) struct Bridge {
 impl Bridge {
     /// The bridge to `obj`, an instance of a `frta.Allocator` subclass.
     pub(crate) fn new(obj: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let py = obj.py();
         let bad = |what: String| PyErr::new::<crate::errors::AllocatorError, _>(what);
         let name: String = obj
             .getattr("name")
@@ -154,7 +152,6 @@ impl Bridge {
         if !select.is_callable() {
             return Err(bad(format!("allocator {name}: `select` is not callable")));
         }
-        let _ = py;
         Ok(Bridge {
             select: select.unbind(),
             name,
