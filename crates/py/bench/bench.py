@@ -3,7 +3,7 @@
     python crates/py/bench/bench.py [--points 1000000] [--run-scenario target/release/examples/run_scenario]
 
 1. `Engine.eval` over `--points` points of the FRTA system read from its portable FLL export
-   (fuzzylite's sampled centroid, resolution 100), against pyfuzzylite 8.0.6's vectorised
+   (fuzzylite's sampled centroid, resolution 1000), against pyfuzzylite 8.0.6's vectorised
    engine on the same FLL, fed in batches of 10^4 points (pyfuzzylite holds points x
    resolution values at once); and the exact centroid.
 2. The per-call cost of a one-point `eval`.
@@ -45,7 +45,7 @@ def engine_figures(points, repeat):
     batches = [x[i : i + 10_000] for i in range(0, points, 10_000)]
     t_ours = best(lambda: [ours.eval(b) for b in batches], repeat)
     t_exact = best(lambda: [ours.eval(b, exact=True) for b in batches], repeat)
-    rows = [("frta.fuzzy, fuzzylite's sampled centroid (resolution 100)", t_ours),
+    rows = [("frta.fuzzy, fuzzylite's sampled centroid (resolution 1000, the FLL's)", t_ours),
             ("frta.fuzzy, exact centroid", t_exact)]
     try:
         import fuzzylite as fl
@@ -76,8 +76,14 @@ def engine_figures(points, repeat):
         print(f"\nfrta.fuzzy is {ratio:.0f} times faster than pyfuzzylite on the same FLL.\n")
     one = np.array([0.3, 0.7])
     n = 200_000
-    per = min(timeit.repeat(lambda: ours.eval(one), number=n, repeat=5)) / n
-    print(f"One-point `eval`: {per * 1e6:.2f} us a call (best of 5 x {n:,}).\n")
+    exact = presets.frta()
+    per_exact = min(timeit.repeat(lambda: exact.eval(one), number=n, repeat=5)) / n
+    inside = best(lambda: exact.eval(x), 1) / points
+    per_sampled = min(timeit.repeat(lambda: ours.eval(one), number=n, repeat=5)) / n
+    print(f"One-point `eval` of the preset (exact centroid): {per_exact * 1e6:.2f} us a call, of which the "
+          f"evaluation itself is about {inside * 1e6:.2f} us (its per-point time in a batch): "
+          f"**{(per_exact - inside) * 1e6:.2f} us of overhead** (best of 5 x {n:,}); of the sampled "
+          f"FLL engine: {per_sampled * 1e6:.2f} us a call.\n")
 
 
 def experiment_figures(run_scenario, repeat):

@@ -265,7 +265,7 @@ impl OutputShape {
             Defuzzifier::MeanOfMaximum => self.maxima(contribs, buf).map(|m| m.mean),
             Defuzzifier::LargestOfMaximum => self.maxima(contribs, buf).map(|m| m.largest),
             Defuzzifier::SampledCentroid { resolution, grid } => {
-                self.sampled_centroid(contribs, resolution, grid)
+                self.sampled_centroid(contribs, resolution, grid, buf)
             }
             Defuzzifier::SampledBisector { resolution, grid } => {
                 self.sampled_bisector(contribs, resolution, grid)

@@ -13,6 +13,9 @@ pub(crate) struct PlTerm {
     pub(crate) right: f64,
     /// The term as a unit trapezoid `(a, b, c, d)` (see `Trap`), for piecewise-linear shapes.
     pub(super) trap: Option<(f64, f64, f64, f64)>,
+    /// Whether the vertices are the shape itself (a piecewise-linear or discrete term), not
+    /// an approximation of a smooth one by knots.
+    pub(super) exact: bool,
 }
 
 impl PlTerm {
@@ -20,10 +23,13 @@ impl PlTerm {
         if let Membership::Discrete { points } = m
             && let (Some(first), Some(last)) = (points.first(), points.last())
         {
-            return Self::with_slopes(points.clone(), first.1, last.1);
+            let mut t = Self::with_slopes(points.clone(), first.1, last.1);
+            t.exact = true;
+            return t;
         }
         if let Some(v) = m.vertices() {
             let mut t = Self::with_slopes(v.pts[..v.len].to_vec(), v.left, v.right);
+            t.exact = true;
             t.trap = Some(match *m {
                 Membership::Triangle { a, b, c } => (a, b, b, c),
                 Membership::Trapezoid { a, b, c, d } => (a, b, c, d),
@@ -70,6 +76,7 @@ impl PlTerm {
             left,
             right,
             trap: None,
+            exact: false,
         }
     }
 }
