@@ -189,34 +189,13 @@ impl Engine {
         } else {
             &self.engine
         };
-        let (ni, no) = (e.num_inputs(), e.num_outputs());
         let x = if x.cast::<PyArray1<f64>>().is_ok() || x.cast::<PyArray2<f64>>().is_ok() {
             x.clone()
         } else {
             as_float64(py, x)?
         };
         if let Ok(a) = x.cast::<PyArray1<f64>>() {
-            let a: PyReadonlyArray1<'_, f64> = a.readonly();
-            let xs = a.as_array();
-            if xs.len() != ni {
-                return Err(arity(
-                    py,
-                    format!(
-                        "one point has {ni} values (the inputs {:?}), got {}",
-                        self.input_names(),
-                        xs.len()
-                    ),
-                ));
-            }
-            let mut out = vec![0.0; no];
-            if xs.iter().any(|v| v.is_nan()) {
-                out.fill(f64::NAN);
-            } else {
-                let point: Vec<f64> = xs.iter().copied().collect();
-                e.eval(&point, &mut out)
-                    .map_err(|err| errors::fuzzy(py, &err))?;
-            }
-            return Ok(PyArray1::from_vec(py, out).into_any());
+            return eval_point(py, e, &a.readonly(), &self.input_names());
         }
         let Ok(a) = x.cast::<PyArray2<f64>>() else {
             let ndim: usize = x.getattr("ndim")?.extract()?;
@@ -225,36 +204,11 @@ impl Engine {
                 format!("x must have 1 or 2 dimensions, got {ndim}"),
             ));
         };
-        let a: PyReadonlyArray2<'_, f64> = a.readonly();
-        let view = a.as_array();
-        let (n, cols) = view.dim();
-        if cols != ni {
-            return Err(arity(
-                py,
-                format!("x must have shape (n, {ni}), got ({n}, {cols})"),
-            ));
-        }
-        let strided: Vec<f64>;
-        let xs: &[f64] = match view.as_slice() {
-            Some(s) => s,
-            None => {
-                strided = view.iter().copied().collect();
-                &strided
-            }
-        };
-        let mut out = vec![0.0; n * no];
-        let run = |out: &mut [f64]| eval_rows(e, xs, out, ni, no);
-        if n >= DETACH_POINTS {
-            py.detach(|| run(&mut out))
-        } else {
-            run(&mut out)
-        }
-        .map_err(|err| errors::fuzzy(py, &err))?;
-        Ok(PyArray1::from_vec(py, out).reshape([n, no])?.into_any())
+        eval_batch(py, e, &a.readonly())
     }
 
     /// The engine as fuzzylite's FLL text; `portable`: in the form fuzzylite itself reads
-    /// (exact defuzzifiers written as its sampled ones, resolution 100, and only what it
+    /// (exact defuzzifiers written as its sampled ones, at 1000 midpoints, and only what it
     /// knows).
     #[pyo3(signature = (portable = false))]
     fn to_fll(&self, py: Python<'_>, portable: bool) -> PyResult<String> {
@@ -279,6 +233,69 @@ impl Engine {
             self.output_names()
         )
     }
+}
+
+/// One point: `inputs` values in, `outputs` values out.
+fn eval_point<'py>(
+    py: Python<'py>,
+    e: &RustEngine,
+    a: &PyReadonlyArray1<'_, f64>,
+    names: &[String],
+) -> PyResult<Bound<'py, PyAny>> {
+    let xs = a.as_array();
+    let ni = e.num_inputs();
+    if xs.len() != ni {
+        return Err(arity(
+            py,
+            format!(
+                "one point has {ni} values (the inputs {names:?}), got {}",
+                xs.len()
+            ),
+        ));
+    }
+    let mut out = vec![0.0; e.num_outputs()];
+    if xs.iter().any(|v| v.is_nan()) {
+        out.fill(f64::NAN);
+    } else {
+        let point: Vec<f64> = xs.iter().copied().collect();
+        e.eval(&point, &mut out)
+            .map_err(|err| errors::fuzzy(py, &err))?;
+    }
+    Ok(PyArray1::from_vec(py, out).into_any())
+}
+
+/// A batch: `(n, inputs)` in, `(n, outputs)` out, the GIL released for large ones.
+fn eval_batch<'py>(
+    py: Python<'py>,
+    e: &RustEngine,
+    a: &PyReadonlyArray2<'_, f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (ni, no) = (e.num_inputs(), e.num_outputs());
+    let view = a.as_array();
+    let (n, cols) = view.dim();
+    if cols != ni {
+        return Err(arity(
+            py,
+            format!("x must have shape (n, {ni}), got ({n}, {cols})"),
+        ));
+    }
+    let strided: Vec<f64>;
+    let xs: &[f64] = match view.as_slice() {
+        Some(s) => s,
+        None => {
+            strided = view.iter().copied().collect();
+            &strided
+        }
+    };
+    let mut out = vec![0.0; n * no];
+    let run = |out: &mut [f64]| eval_rows(e, xs, out, ni, no);
+    if n >= DETACH_POINTS {
+        py.detach(|| run(&mut out))
+    } else {
+        run(&mut out)
+    }
+    .map_err(|err| errors::fuzzy(py, &err))?;
+    Ok(PyArray1::from_vec(py, out).reshape([n, no])?.into_any())
 }
 
 /// A wrong shape, as `frta.FuzzyError` (it has no file line).
