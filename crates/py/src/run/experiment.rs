@@ -6,6 +6,7 @@
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc::RecvTimeoutError;
 use std::time::Duration;
 
 use frta_sim::{Cell, Experiment, ExperimentReport, MAX_RUNS, SimError, paper};
@@ -19,8 +20,46 @@ use crate::{errors, json};
 /// How often the calling thread checks for Ctrl-C and reports progress while runs execute.
 const POLL_MS: u64 = 50;
 
+/// What the calling thread keeps while runs execute: the progress callback, what it last
+/// reported, and the exception that stops the runs (Ctrl-C's, or the callback's own).
+struct Watch {
+    progress: Option<Py<PyAny>>,
+    reported: usize,
+    stop: Option<PyErr>,
+}
+
+impl Watch {
+    /// Checks for a signal (when `signals`) and reports progress if it moved; either one's
+    /// exception sets `cancel`.
+    fn poll(
+        &mut self,
+        py: Python<'_>,
+        signals: bool,
+        (done, total): (usize, usize),
+        cancel: &AtomicBool,
+    ) {
+        if signals
+            && self.stop.is_none()
+            && let Err(e) = py.check_signals()
+        {
+            self.stop = Some(e);
+        }
+        if let (Some(p), None) = (&self.progress, &self.stop)
+            && done != self.reported
+        {
+            self.reported = done;
+            if let Err(e) = p.bind(py).call1((done, total)) {
+                self.stop = Some(e);
+            }
+        }
+        if self.stop.is_some() {
+            cancel.store(true, Ordering::Relaxed);
+        }
+    }
+}
+
 /// Runs `exp` on its threads while this thread watches for signals and reports progress
-/// (`progress(done, total)`, from this thread only).
+/// (`progress(done, total)`, from this thread only; once more at the end).
 fn run_watched(
     py: Python<'_>,
     exp: &Experiment,
@@ -28,45 +67,38 @@ fn run_watched(
 ) -> PyResult<Result<ExperimentReport, SimError>> {
     let cancel = AtomicBool::new(false);
     let (done, total) = (AtomicUsize::new(0), AtomicUsize::new(0));
-    let mut interrupted: Option<PyErr> = None;
-    let mut reported = usize::MAX;
-    let progress = progress.map(|p| p.clone().unbind());
+    let mut watch = Watch {
+        progress: progress.map(|p| p.clone().unbind()),
+        reported: usize::MAX,
+        stop: None,
+    };
+    let counts = || (done.load(Ordering::Relaxed), total.load(Ordering::Relaxed));
     let result = py.detach(|| {
         std::thread::scope(|s| {
-            let worker = s.spawn(|| {
-                exp.run_cancellable(
+            // The worker says when it ends, so that the wait ends then, not at the next poll.
+            let (ended, wait) = std::sync::mpsc::channel::<()>();
+            let (done, total, cancel) = (&done, &total, &cancel);
+            let worker = s.spawn(move || {
+                let r = exp.run_cancellable(
                     &|d, t| {
                         done.store(d, Ordering::Relaxed);
                         total.store(t, Ordering::Relaxed);
                     },
-                    &cancel,
-                )
+                    cancel,
+                );
+                let _ = ended.send(());
+                r
             });
-            while !worker.is_finished() {
-                std::thread::sleep(Duration::from_millis(POLL_MS));
-                Python::attach(|py| {
-                    if interrupted.is_none()
-                        && let Err(e) = py.check_signals()
-                    {
-                        cancel.store(true, Ordering::Relaxed);
-                        interrupted = Some(e);
-                    }
-                    let d = done.load(Ordering::Relaxed);
-                    if let (Some(p), None) = (&progress, &interrupted)
-                        && d != reported
-                    {
-                        reported = d;
-                        if let Err(e) = p.bind(py).call1((d, total.load(Ordering::Relaxed))) {
-                            cancel.store(true, Ordering::Relaxed);
-                            interrupted = Some(e);
-                        }
-                    }
-                });
+            while let Err(RecvTimeoutError::Timeout) =
+                wait.recv_timeout(Duration::from_millis(POLL_MS))
+            {
+                Python::attach(|py| watch.poll(py, true, counts(), cancel));
             }
             worker.join()
         })
     });
-    if let Some(e) = interrupted {
+    watch.poll(py, false, counts(), &cancel);
+    if let Some(e) = watch.stop {
         return Err(e);
     }
     result.map_err(|_| pyo3::exceptions::PyRuntimeError::new_err("a run panicked"))
