@@ -65,7 +65,35 @@ ALGORITHMS: tuple = tuple(_native.ALGORITHMS)
 PAPER_SEED: int = _native.PAPER_SEED
 
 
-class SimConfig:
+class _Record:
+    """Immutable named fields read as attributes (the base of SimConfig and RunReport)."""
+
+    __slots__ = ("_fields",)
+
+    def __init__(self, fields: dict) -> None:
+        object.__setattr__(self, "_fields", fields)
+
+    def to_dict(self) -> dict:
+        """Every field (a copy), as the JSON form holds it."""
+        return _json.loads(_json.dumps(self._fields))
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            return self._fields[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"{type(self).__name__} is immutable")
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is type(self) and self._fields == other._fields
+
+    def __dir__(self) -> list:
+        return sorted(set(super().__dir__()) | set(self._fields))
+
+
+class SimConfig(_Record):
     """Settings of a run beyond the scenario and the algorithm.
 
     Keyword arguments are the fields of the Rust ``SimConfig``'s JSON form (``failures``,
@@ -80,11 +108,10 @@ class SimConfig:
     'own'
     """
 
-    __slots__ = ("_fields",)
+    __slots__ = ()
 
     def __init__(self, **fields: Any) -> None:
-        text = _native.sim_config(_json.dumps(fields))
-        object.__setattr__(self, "_fields", _json.loads(text))
+        super().__init__(_json.loads(_native.sim_config(_json.dumps(fields))))
 
     @classmethod
     def from_json(cls, text: str) -> "SimConfig":
@@ -97,58 +124,20 @@ class SimConfig:
             raise ConfigError("the settings are not a JSON object")
         return cls(**fields)
 
-    def to_dict(self) -> dict:
-        """Every field, as the JSON form holds it."""
-        return _json.loads(_json.dumps(self._fields))
-
     def to_json(self) -> str:
         """The JSON form (``SimConfig.from_json`` reads it back)."""
         return _json.dumps(self._fields)
 
-    def __getattr__(self, name: str) -> Any:
-        try:
-            return self._fields[name]
-        except KeyError:
-            raise AttributeError(name) from None
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        raise AttributeError("SimConfig is immutable: make a new one")
-
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, SimConfig) and self._fields == other._fields
-
     def __repr__(self) -> str:
         return f"SimConfig({self._fields!r})"
 
-    def __dir__(self) -> list:
-        return sorted(set(super().__dir__()) | set(self._fields))
 
-
-class RunReport:
+class RunReport(_Record):
     """What one run measured: the Rust ``RunReport``'s fields as attributes, by their names
     (``completed_pct``, ``completed``, ``messages``, ``reward_sum``, ``normalized_affinity``,
     ``resource_utilization``, ``per_type``, ...)."""
 
-    __slots__ = ("_fields",)
-
-    def __init__(self, fields: dict) -> None:
-        object.__setattr__(self, "_fields", fields)
-
-    def to_dict(self) -> dict:
-        """Every field (a copy)."""
-        return _json.loads(_json.dumps(self._fields))
-
-    def __getattr__(self, name: str) -> Any:
-        try:
-            return self._fields[name]
-        except KeyError:
-            raise AttributeError(name) from None
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        raise AttributeError("RunReport is immutable")
-
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, RunReport) and self._fields == other._fields
+    __slots__ = ()
 
     def __repr__(self) -> str:
         f = self._fields
@@ -156,9 +145,6 @@ class RunReport:
             f"RunReport(scenario={f['scenario']!r}, algorithm={f['algorithm']!r}, run={f['run']}, "
             f"completed={f['completed']}/{f['tasks']}, reward_sum={f['reward_sum']:.4f})"
         )
-
-    def __dir__(self) -> list:
-        return sorted(set(super().__dir__()) | set(self._fields))
 
 
 AlgorithmLike = Union[str, Allocator]
