@@ -232,7 +232,11 @@ def test_ctrl_c_stops_a_long_experiment(tmp_path):
     import sys
     import time
 
+    # A process started in the background by a shell without job control (CI's) inherits
+    # SIGINT ignored, and Python then installs no handler: the child restores the one an
+    # interactive session has.
     code = (
+        "import signal; signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "import frta, sys\n"
         "print('started', flush=True)\n"
         "frta.reproduce_paper(runs=100000)\n"
