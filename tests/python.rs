@@ -3,7 +3,8 @@
 //! The interpreter: `FRTA_PYTHON` when set (`.ci/run` sets it to the virtual environment it
 //! built the package into, so the package is built once); otherwise, when maturin is on the
 //! `PATH`, this test builds the package itself (dev profile, its own target folder: the
-//! workspace's is locked while tests run) into a virtual environment under the target folder.
+//! workspace's is locked while tests run) into a virtual environment under the target folder,
+//! with pytest and hypothesis from PyPI.
 //! With neither, it skips with a message; `FRTA_REQUIRE_PYTHON=1` makes that a failure.
 //! pytest's exit code 5 (no test collected) is a failure. `run_scenario` (built by
 //! `cargo test` beside this test) is handed to the suite as `FRTA_RUN_SCENARIO`.
@@ -75,6 +76,18 @@ fn build_package(tmp: &Path) -> Result<PathBuf, String> {
             .arg(&venv))?;
         if code != 0 {
             return Err(format!("python3 -m venv failed:\n{out}"));
+        }
+        // The suite's own needs, from PyPI (the system's NumPy and pyfuzzylite are seen).
+        let (code, out) = run(Command::new(&python).args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "pytest>=7",
+            "hypothesis>=6",
+        ]))?;
+        if code != 0 {
+            return Err(format!("pip install pytest hypothesis failed:\n{out}"));
         }
     }
     let (code, out) = run(Command::new("maturin")
