@@ -143,6 +143,14 @@ impl Fault {
         }
     }
 
+    /// Whom it strikes.
+    #[must_use]
+    pub fn target(&self) -> Target {
+        match *self {
+            Fault::Kill { target, .. } | Fault::Pause { target, .. } => target,
+        }
+    }
+
     /// A kill written `ROBOT@TICK` (`ROBOT` an id or `holder`), as `team --kill` takes it.
     ///
     /// ```
@@ -650,14 +658,7 @@ impl Plan {
         }
         self.validate_partitions(&s)?;
         for f in &self.faults {
-            if let Fault::Kill {
-                target: Target::Robot(r),
-                ..
-            }
-            | Fault::Pause {
-                target: Target::Robot(r),
-                ..
-            } = *f
+            if let Target::Robot(r) = f.target()
                 && !s.robots.iter().any(|x| x.id == r.0)
             {
                 return bad("fault", format!("{r} is not in the scenario"));
@@ -720,14 +721,7 @@ impl Plan {
             );
         }
         for f in &self.faults {
-            if let Fault::Kill {
-                target: Target::Station(k),
-                ..
-            }
-            | Fault::Pause {
-                target: Target::Station(k),
-                ..
-            } = *f
+            if let Target::Station(k) = f.target()
                 && k >= n
             {
                 return bad("fault", format!("station:{k}: the team has {n} stations"));

@@ -85,10 +85,19 @@ fn three_stations_commit_fail_over_and_refuse_without_a_majority() {
         })
         .collect();
 
+    // The newest proposal each replica has applied, as its loop takes them.
+    let mut newest: Vec<Option<Vec<u8>>> = vec![None; 3];
+    let take = |r: &Replica, newest: &mut Option<Vec<u8>>| {
+        if let Some((_, p)) = r.take_applied().pop() {
+            *newest = Some(p.bytes);
+        }
+        newest.clone()
+    };
     let (first, term, at) = commit(&replicas, b"one", 0);
-    for r in replicas.iter().flatten() {
+    for (k, r) in replicas.iter().enumerate() {
+        let r = r.as_ref().expect("a replica");
         r.wait_applied(at, COMMIT).expect("applied everywhere");
-        assert_eq!(r.committed().as_deref(), Some(&b"one"[..]));
+        assert_eq!(take(r, &mut newest[k]).as_deref(), Some(&b"one"[..]));
     }
     let follower = (first + 1) % 3;
     let refused = replicas[follower]
@@ -104,17 +113,18 @@ fn three_stations_commit_fail_over_and_refuse_without_a_majority() {
     assert_ne!(second, first);
     let lead = replicas[second].as_ref().expect("the new leader");
     assert_eq!(
-        lead.committed().as_deref(),
+        take(lead, &mut newest[second]).as_deref(),
         Some(&b"one"[..]),
         "the state survived"
     );
     let at = lead
         .propose(b"two".to_vec(), COMMIT)
         .expect("committed by two of three");
-    for r in replicas.iter().flatten() {
+    for (k, r) in replicas.iter().enumerate() {
+        let Some(r) = r else { continue };
         r.wait_applied(at, COMMIT)
             .expect("applied by the survivors");
-        assert_eq!(r.committed().as_deref(), Some(&b"two"[..]));
+        assert_eq!(take(r, &mut newest[k]).as_deref(), Some(&b"two"[..]));
     }
 
     // One station left alone cannot commit anything.
@@ -126,5 +136,8 @@ fn three_stations_commit_fail_over_and_refuse_without_a_majority() {
     let alone = replicas[second].as_ref().expect("the last station");
     let lonely = alone.propose(b"three".to_vec(), Duration::from_millis(1_500));
     assert!(lonely.is_err(), "a station without a majority committed");
-    assert_eq!(alone.committed().as_deref(), Some(&b"two"[..]));
+    assert_eq!(
+        take(alone, &mut newest[second]).as_deref(),
+        Some(&b"two"[..])
+    );
 }

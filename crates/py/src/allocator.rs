@@ -18,6 +18,10 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
+/// How many picks past the candidates' count a selection is read for (the rest would repeat
+/// tasks, which the conformance suite reports; an endless iterator is refused at this).
+const MAX_EXTRA_PICKS: usize = 64;
+
 /// The PCG64 increment of every visit's generator (any odd number; PCG's default stream).
 const PCG_INCREMENT: u128 = 0x5851_f42d_4c95_7f2d_1405_7b7e_f767_814f;
 
@@ -245,10 +249,20 @@ impl Bridge {
             return Ok(());
         }
         let (mut at, mut busy) = (robot.planned, robot.busy);
-        for item in result
+        // Beyond this many a selection repeats a task whatever it holds: reading stops there
+        // (an endless iterator ends the run, not the process).
+        let most = candidates.len() + MAX_EXTRA_PICKS;
+        for (k, item) in result
             .try_iter()
             .map_err(|_| bad("select must return task ids or (id, capability) pairs".into()))?
+            .enumerate()
         {
+            if k == most {
+                return Err(bad(format!(
+                    "select returned more than {most} picks of {} candidates",
+                    candidates.len()
+                )));
+            }
             let item = item?;
             let (id, capability): (u32, f64) = if let Ok(t) = item.cast::<PyTuple>() {
                 t.extract()
@@ -313,6 +327,7 @@ pub(crate) fn is_python_allocator(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
 #[pyfunction]
 #[pyo3(signature = (start, task, *, busy, speed, execution_ticks))]
 fn task_cost(
+    py: Python<'_>,
     start: (f64, f64),
     task: (f64, f64),
     busy: bool,
@@ -320,14 +335,18 @@ fn task_cost(
     execution_ticks: u32,
 ) -> PyResult<u32> {
     if !(speed.is_finite() && speed > 0.0) {
-        return Err(PyErr::new::<crate::errors::ConfigError, _>(format!(
-            "invalid parameter speed: a finite number above 0, got {speed}"
-        )));
+        return Err(crate::errors::config(
+            py,
+            "speed",
+            format!("invalid parameter speed: a finite number above 0, got {speed}"),
+        ));
     }
     let (a, b) = (Point::new(start.0, start.1), Point::new(task.0, task.1));
     if !(a.is_finite() && b.is_finite()) {
-        return Err(PyErr::new::<crate::errors::ConfigError, _>(
-            "invalid parameter position: finite coordinates".to_owned(),
+        return Err(crate::errors::config(
+            py,
+            "position",
+            format!("invalid parameter position: finite coordinates, got {start:?} and {task:?}"),
         ));
     }
     Ok(CostModel::default().cost(a, b, busy, speed, execution_ticks))

@@ -50,7 +50,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 /// A `PyErr` of type `E` with the message and one attribute set.
-fn with_attr<E: pyo3::PyTypeInfo>(
+pub(crate) fn with_attr<E: pyo3::PyTypeInfo>(
     py: Python<'_>,
     message: String,
     attr: &str,

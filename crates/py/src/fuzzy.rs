@@ -24,8 +24,9 @@ const MAX_FILE_BYTES: u64 = 16 << 20;
 pub(crate) struct Engine {
     /// The engine as defined (its own defuzzifiers: for a file, the tool's sampled ones).
     engine: RustEngine,
-    /// The same engine with every sampled defuzzifier made exact, or why it cannot be.
-    exact: Result<RustEngine, RustFuzzyError>,
+    /// The same engine with every sampled defuzzifier made exact, or why it cannot be;
+    /// `None` when it has none (the engine is its own exact form).
+    exact: Option<Result<RustEngine, RustFuzzyError>>,
 }
 
 /// The exact counterpart of a sampled defuzzifier (others unchanged).
@@ -43,32 +44,37 @@ fn exact_of(d: Defuzzifier) -> Defuzzifier {
 impl Engine {
     pub(crate) fn new(engine: RustEngine) -> Self {
         let mut b = engine.to_builder();
+        let mut sampled = false;
         for o in &mut b.outputs {
-            o.defuzzifier = exact_of(o.defuzzifier);
+            let exact = exact_of(o.defuzzifier);
+            sampled |= exact != o.defuzzifier;
+            o.defuzzifier = exact;
         }
         Engine {
-            exact: b.build(),
+            exact: sampled.then(|| b.build()),
             engine,
         }
     }
 
     fn read(
+        py: Python<'_>,
         path: PathBuf,
         parse: fn(&str) -> Result<RustEngine, RustFuzzyError>,
     ) -> PyResult<Self> {
         let len = std::fs::metadata(&path)?.len();
         if len > MAX_FILE_BYTES {
-            return Err(PyErr::new::<errors::FuzzyError, _>(format!(
-                "{}: {len} bytes, more than the {MAX_FILE_BYTES} an engine file may have",
-                path.display()
-            )));
+            return Err(refused(
+                py,
+                format!(
+                    "{}: {len} bytes, more than the {MAX_FILE_BYTES} an engine file may have",
+                    path.display()
+                ),
+            ));
         }
         let text = std::fs::read_to_string(&path)?;
-        Python::attach(|py| {
-            parse(&text)
-                .map(Engine::new)
-                .map_err(|e| errors::fuzzy(py, &e))
-        })
+        parse(&text)
+            .map(Engine::new)
+            .map_err(|e| errors::fuzzy(py, &e))
     }
 }
 
@@ -85,9 +91,7 @@ fn asarray<'py>(py: Python<'py>) -> PyResult<&'py Bound<'py, PyAny>> {
 /// `x` as a float64 array: booleans, integers and floats only (no strings, objects or
 /// complex numbers, whose conversion would lose or invent values).
 fn as_float64<'py>(py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-    let bad = |why: String| {
-        PyErr::new::<errors::FuzzyError, _>(format!("x must be an array of numbers: {why}"))
-    };
+    let bad = |why: String| refused(py, format!("x must be an array of numbers: {why}"));
     let a = asarray(py)?.call1((x,)).map_err(|e| bad(e.to_string()))?;
     let kind: String = a.getattr("dtype")?.getattr("kind")?.extract()?;
     if !matches!(kind.as_str(), "b" | "i" | "u" | "f") {
@@ -138,14 +142,14 @@ impl Engine {
 
     /// An engine from an FLL file (a `str` or `os.PathLike`).
     #[staticmethod]
-    fn from_fll_file(path: PathBuf) -> PyResult<Self> {
-        Engine::read(path, RustEngine::from_fll)
+    fn from_fll_file(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        Engine::read(py, path, RustEngine::from_fll)
     }
 
     /// An engine from a FIS file (a `str` or `os.PathLike`).
     #[staticmethod]
-    fn from_fis_file(path: PathBuf) -> PyResult<Self> {
-        Engine::read(path, RustEngine::from_fis)
+    fn from_fis_file(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        Engine::read(py, path, RustEngine::from_fis)
     }
 
     /// The engine's name.
@@ -184,10 +188,9 @@ impl Engine {
         x: &Bound<'py, PyAny>,
         exact: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let e = if exact {
-            self.exact.as_ref().map_err(|err| errors::fuzzy(py, err))?
-        } else {
-            &self.engine
+        let e = match (&self.exact, exact) {
+            (Some(made), true) => made.as_ref().map_err(|err| errors::fuzzy(py, err))?,
+            _ => &self.engine,
         };
         let x = if x.cast::<PyArray1<f64>>().is_ok() || x.cast::<PyArray2<f64>>().is_ok() {
             x.clone()
@@ -199,7 +202,7 @@ impl Engine {
         }
         let Ok(a) = x.cast::<PyArray2<f64>>() else {
             let ndim: usize = x.getattr("ndim")?.extract()?;
-            return Err(arity(
+            return Err(refused(
                 py,
                 format!("x must have 1 or 2 dimensions, got {ndim}"),
             ));
@@ -245,7 +248,7 @@ fn eval_point<'py>(
     let xs = a.as_array();
     let ni = e.num_inputs();
     if xs.len() != ni {
-        return Err(arity(
+        return Err(refused(
             py,
             format!(
                 "one point has {ni} values (the inputs {names:?}), got {}",
@@ -257,8 +260,15 @@ fn eval_point<'py>(
     if xs.iter().any(|v| v.is_nan()) {
         out.fill(f64::NAN);
     } else {
-        let point: Vec<f64> = xs.iter().copied().collect();
-        e.eval(&point, &mut out)
+        let strided: Vec<f64>;
+        let point = match xs.as_slice() {
+            Some(p) => p,
+            None => {
+                strided = xs.to_vec();
+                &strided
+            }
+        };
+        e.eval(point, &mut out)
             .map_err(|err| errors::fuzzy(py, &err))?;
     }
     Ok(PyArray1::from_vec(py, out).into_any())
@@ -274,7 +284,7 @@ fn eval_batch<'py>(
     let view = a.as_array();
     let (n, cols) = view.dim();
     if cols != ni {
-        return Err(arity(
+        return Err(refused(
             py,
             format!("x must have shape (n, {ni}), got ({n}, {cols})"),
         ));
@@ -298,11 +308,10 @@ fn eval_batch<'py>(
     Ok(PyArray1::from_vec(py, out).reshape([n, no])?.into_any())
 }
 
-/// A wrong shape, as `frta.FuzzyError` (it has no file line).
-fn arity(py: Python<'_>, message: String) -> PyErr {
-    let err = PyErr::new::<errors::FuzzyError, _>(message);
-    let _ = err.value(py).setattr("line", py.None());
-    err
+/// Input refused before the engine sees it (a shape, a dtype, a file too large), as
+/// `frta.FuzzyError` with no file line.
+fn refused(py: Python<'_>, message: String) -> PyErr {
+    errors::with_attr::<errors::FuzzyError>(py, message, "line", None)
 }
 
 /// The FRTA system of the paper (Table 2 and its rules; exact centroid).

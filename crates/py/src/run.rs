@@ -113,6 +113,31 @@ fn run_seed(py: Python<'_>, master: &Bound<'_, PyAny>, run: &Bound<'_, PyAny>) -
     ))
 }
 
+/// What a run takes besides its scenario, read from `simulate`'s and `World`'s arguments.
+struct RunArgs {
+    algorithm: Algorithm,
+    config: SimConfig,
+    seed: u64,
+    run: u64,
+}
+
+impl RunArgs {
+    fn of(
+        py: Python<'_>,
+        algorithm: &Bound<'_, PyAny>,
+        (seed, run): (&Bound<'_, PyAny>, &Bound<'_, PyAny>),
+        dynamic: bool,
+        config: Option<&str>,
+    ) -> PyResult<Self> {
+        Ok(RunArgs {
+            algorithm: Algorithm::of(algorithm)?,
+            config: run_config(py, config, dynamic)?,
+            seed: u64_arg(py, seed, "seed")?,
+            run: u64_arg(py, run, "run")?,
+        })
+    }
+}
+
 /// One run; its report as a dict (the Rust `RunReport`'s JSON form).
 #[pyfunction]
 #[pyo3(signature = (scenario, algorithm, seed, run, dynamic, config))]
@@ -125,16 +150,21 @@ fn simulate<'py>(
     dynamic: bool,
     config: Option<&str>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let alg = Algorithm::of(algorithm)?;
-    let config = run_config(py, config, dynamic)?;
-    let (seed, run) = (u64_arg(py, seed, "seed")?, u64_arg(py, run, "run")?);
-    let s = scenario.inner.clone();
-    let allocator = alg.allocator.clone();
-    let report = py
-        .detach(|| frta_sim::simulate(&s, allocator.as_ref(), &config, seed, run, &mut NoObserver));
+    let a = RunArgs::of(py, algorithm, (seed, run), dynamic, config)?;
+    let report = py.detach(|| {
+        let alloc = a.algorithm.allocator.as_ref();
+        frta_sim::simulate(
+            &scenario.inner,
+            alloc,
+            &a.config,
+            a.seed,
+            a.run,
+            &mut NoObserver,
+        )
+    });
     match report {
         Ok(r) => json::serialize(py, &r),
-        Err(e) => Err(alg.error(py, &e)),
+        Err(e) => Err(a.algorithm.error(py, &e)),
     }
 }
 
@@ -175,8 +205,12 @@ impl World {
         dynamic: bool,
         config: Option<&str>,
     ) -> PyResult<Self> {
-        let algorithm = Algorithm::of(algorithm)?;
-        let config = run_config(py, config, dynamic)?;
+        let RunArgs {
+            algorithm,
+            config,
+            seed,
+            run,
+        } = RunArgs::of(py, algorithm, (seed, run), dynamic, config)?;
         if config.tokens != Tokens::One {
             return Err(errors::config(
                 py,
@@ -184,7 +218,6 @@ impl World {
                 "World is the one-token world; simulate runs the regions of more tokens".into(),
             ));
         }
-        let (seed, run) = (u64_arg(py, seed, "seed")?, u64_arg(py, run, "run")?);
         let owner = Owner {
             scenario: scenario.inner.clone(),
             allocator: algorithm.allocator.clone(),

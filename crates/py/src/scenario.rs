@@ -59,10 +59,15 @@ impl Scenario {
     fn from_json_file(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         let len = std::fs::metadata(&path)?.len();
         if len > MAX_FILE_BYTES {
-            return Err(PyErr::new::<errors::ScenarioError, _>(format!(
-                "{}: {len} bytes, more than the {MAX_FILE_BYTES} a scenario file may have",
-                path.display()
-            )));
+            return Err(errors::with_attr::<errors::ScenarioError>(
+                py,
+                format!(
+                    "{}: {len} bytes, more than the {MAX_FILE_BYTES} a scenario file may have",
+                    path.display()
+                ),
+                "line",
+                None,
+            ));
         }
         RustScenario::from_path(&path)
             .map(Self::of)

@@ -195,7 +195,15 @@ def test_bad_allocators_are_refused_clearly():
     class NoName(frta.Allocator):
         name = ""
 
-    for bad in (NotACandidate(), NotIds()):
+    class Endless(frta.Allocator):
+        name = "endless"
+
+        def select(self, robot, candidates, rng):
+            import itertools
+
+            return (int(candidates.ids[0]) for _ in itertools.count())
+
+    for bad in (NotACandidate(), NotIds(), Endless()):
         with pytest.raises(frta.AllocatorError):
             frta.simulate(s, bad, seed=1)
     with pytest.raises(frta.AllocatorError):

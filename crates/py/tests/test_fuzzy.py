@@ -135,6 +135,9 @@ def test_bad_files_and_inputs_raise_fuzzy_error_with_the_line():
     for bad in (np.zeros(3), np.zeros((4, 3)), np.zeros((2, 2, 2)), np.array(["a", "b"]), [[1.0], [2.0, 3.0]]):
         with pytest.raises(frta.FuzzyError):
             e.eval(bad)
+    with pytest.raises(frta.FuzzyError) as err:
+        e.eval(np.zeros((4, 3)))
+    assert err.value.line is None
     with pytest.raises(frta.FuzzyError):
         e.eval([math.inf, 0.5])
     with pytest.raises(frta.FuzzyError):

@@ -105,8 +105,9 @@ def test_sim_config_is_validated_field_by_field():
             frta.SimConfig(**kwargs)
         assert isinstance(e.value, ValueError)
         assert field in str(e.value), (kwargs, str(e.value))
-    with pytest.raises(frta.ConfigError):
+    with pytest.raises(frta.ConfigError) as e:
         frta.simulate(frta.Scenario.paper_instance(1), "FRTA", seed=1, config={"reward": "own"})
+    assert e.value.field == "config"
 
 
 def test_more_tokens_run_the_regions():

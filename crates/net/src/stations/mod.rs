@@ -14,7 +14,7 @@
 //!
 //! The replica's own I/O is zenoh queries; its clock is openraft's (tokio's), on a runtime
 //! of its own, so the process's loop stays synchronous: [`Replica::propose`] blocks until the
-//! state is committed or the bound passes.
+//! proposal is committed or the bound passes.
 
 mod network;
 mod store;
@@ -47,7 +47,7 @@ pub const RAFT_ELECTION_MIN_MS: u64 = 150;
 /// The longest election timeout, ms.
 pub const RAFT_ELECTION_MAX_MS: u64 = 300;
 
-/// The most log entries one replication RPC carries (each a whole decision state).
+/// The most log entries one replication RPC carries (each a batch of the base station's inputs).
 pub const MAX_ENTRIES_PER_RPC: u64 = 16;
 
 /// A proposal: bytes of the base station's (a batch of its machine's inputs), and the
@@ -199,7 +199,7 @@ impl Replica {
     /// at most `bound`.
     ///
     /// # Errors
-    /// [`NetError::Protocol`] when this station does not lead (any more) or the state could
+    /// [`NetError::Protocol`] when this station does not lead (any more) or the proposal could
     /// not be committed (no majority reachable); [`NetError::Timeout`] past `bound`.
     pub fn propose(&self, bytes: Vec<u8>, bound: Duration) -> Result<u64, NetError> {
         let write = self.raft.client_write(Proposal {
@@ -217,12 +217,6 @@ impl Replica {
             Ok(Err(e)) => Err(raft_error(e)),
             Ok(Ok(r)) => Ok(r.log_id.index),
         }
-    }
-
-    /// The bytes of the newest proposal this station has applied.
-    #[must_use]
-    pub fn committed(&self) -> Option<Vec<u8>> {
-        self.store.state()
     }
 
     /// Every proposal applied since the last call, in log order, with its index.

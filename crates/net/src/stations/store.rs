@@ -1,6 +1,7 @@
-//! The stations' Raft storage, in memory: the log, the vote, and a state machine that holds
-//! the latest committed decisions (each entry carries the whole decision state, so the newest
-//! applied entry is the state; a snapshot is that one value).
+//! The stations' Raft storage, in memory: the log, the vote, and a state machine that hands
+//! every applied proposal (a batch of the base station's inputs) to the station's loop, in
+//! log order. The inputs are the state, so the log is kept whole: no snapshot is built
+//! (`SnapshotPolicy::Never`), and a station that is behind is sent the entries it lacks.
 
 use std::collections::BTreeMap;
 use std::fmt::Debug;
@@ -17,13 +18,11 @@ use serde::{Deserialize, Serialize};
 
 use super::{Applied, NodeId, Proposal, TypeConfig};
 
-/// What has been applied: the newest decision state and where it stands in the log.
+/// What has been applied: where it stands in the log, and the proposals not yet taken.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub(super) struct Machine {
     pub(super) last_applied: Option<LogId<NodeId>>,
     pub(super) membership: StoredMembership<NodeId, openraft::EmptyNode>,
-    /// The newest committed proposal's bytes (the base station's).
-    pub(super) state: Option<Vec<u8>>,
     /// The proposals applied and not yet taken by the station's loop.
     #[serde(skip)]
     pub(super) fresh: std::collections::VecDeque<(u64, Proposal)>,
@@ -52,11 +51,6 @@ impl Store {
         // assignment under the lock.
         let mut g = self.inner.lock().unwrap_or_else(PoisonError::into_inner);
         f(&mut g)
-    }
-
-    /// The newest committed proposal's bytes.
-    pub(super) fn state(&self) -> Option<Vec<u8>> {
-        self.with(|i| i.machine.state.clone())
     }
 
     /// The proposals applied since the last call.
@@ -196,7 +190,6 @@ impl RaftStorage<TypeConfig> for Store {
                     match &e.payload {
                         EntryPayload::Blank => {}
                         EntryPayload::Normal(p) => {
-                            i.machine.state = Some(p.bytes.clone());
                             i.machine.fresh.push_back((e.log_id.index, p.clone()));
                         }
                         EntryPayload::Membership(m) => {

@@ -65,6 +65,13 @@ ALGORITHMS: tuple = tuple(_native.ALGORITHMS)
 PAPER_SEED: int = _native.PAPER_SEED
 
 
+def _config_error(field: str, message: str) -> ConfigError:
+    """A ``ConfigError`` naming ``field``, as the native ones do."""
+    e = ConfigError(message)
+    e.field = field
+    return e
+
+
 class _Record:
     """Immutable named fields read as attributes (the base of SimConfig and RunReport)."""
 
@@ -119,9 +126,9 @@ class SimConfig(_Record):
         try:
             fields = _json.loads(text)
         except ValueError as e:
-            raise ConfigError(f"the settings are not JSON: {e}") from None
+            raise _config_error("config", f"the settings are not JSON: {e}") from None
         if not isinstance(fields, dict):
-            raise ConfigError("the settings are not a JSON object")
+            raise _config_error("config", "the settings are not a JSON object")
         return cls(**fields)
 
     def to_json(self) -> str:
@@ -154,7 +161,7 @@ def _config_json(config: Optional[SimConfig]) -> Optional[str]:
     if config is None:
         return None
     if not isinstance(config, SimConfig):
-        raise ConfigError(f"config must be a frta.SimConfig, got {type(config).__name__}")
+        raise _config_error("config", f"config must be a frta.SimConfig, got {type(config).__name__}")
     return config.to_json()
 
 

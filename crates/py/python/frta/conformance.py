@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from . import _config_error
 from . import _native
 from ._native import ConformanceError
 
@@ -24,7 +25,7 @@ def check(allocator: Any, cases: int = 200, seed: int = 7) -> None:
     name); returns ``None`` when it conforms, raises ``ConformanceError`` otherwise. An
     exception raised in ``select`` propagates as it is."""
     if isinstance(cases, bool) or not isinstance(cases, int) or cases < 1:
-        raise _native.ConfigError(f"cases must be a positive int, got {cases!r}")
+        raise _config_error("cases", f"cases must be a positive int, got {cases!r}")
     violation = _native.conformance_check(allocator, cases, seed)
     if violation is None:
         return None

@@ -133,3 +133,15 @@ pub(crate) fn metric(c: &crate::CellResult, key: &str) -> Option<crate::Stat> {
         .find(|(k, _)| *k == key)
         .map(|(_, s)| s)
 }
+
+#[cfg(test)]
+mod tests {
+    /// The paper's names are the allocators' own, in the same order.
+    #[test]
+    fn the_papers_algorithms_lead_the_allocators_names() {
+        assert_eq!(
+            &frta_alloc::ALGORITHM_NAMES[..super::ALGORITHMS.len()],
+            &super::ALGORITHMS[..]
+        );
+    }
+}

@@ -913,37 +913,20 @@ impl<'a> BaseMachine<'a> {
             .filter(|f| f.tick() == t)
             .collect();
         for f in faults {
+            // A station's fault is its process signalled (`None`: whichever leads).
+            let station = match f.target() {
+                Target::Base => Some(None),
+                Target::Station(k) => Some(Some(k)),
+                Target::Robot(_) | Target::Holder => None,
+            };
+            if let Some(k) = station {
+                self.signals.push_back(match f {
+                    Fault::Kill { .. } => Signal::KillStation(k),
+                    Fault::Pause { ms, .. } => Signal::PauseStation(k, ms),
+                });
+                continue;
+            }
             match (f, self.plan.clock) {
-                (
-                    Fault::Kill {
-                        target: Target::Base,
-                        ..
-                    },
-                    _,
-                ) => self.signals.push_back(Signal::KillStation(None)),
-                (
-                    Fault::Kill {
-                        target: Target::Station(k),
-                        ..
-                    },
-                    _,
-                ) => self.signals.push_back(Signal::KillStation(Some(k))),
-                (
-                    Fault::Pause {
-                        target: Target::Base,
-                        ms,
-                        ..
-                    },
-                    _,
-                ) => self.signals.push_back(Signal::PauseStation(None, ms)),
-                (
-                    Fault::Pause {
-                        target: Target::Station(k),
-                        ms,
-                        ..
-                    },
-                    _,
-                ) => self.signals.push_back(Signal::PauseStation(Some(k), ms)),
                 (
                     Fault::Kill {
                         target: Target::Holder,
