@@ -13,6 +13,10 @@ pub const MAX_HOPS_PER_TICK: u32 = 1_000_000;
 /// The longest acknowledgement timeout or hop latency, in ticks.
 pub const MAX_COMM_TICKS: u32 = 1_000_000;
 
+/// The most robots a relayed hand-over of the token may pass through
+/// ([`Comm::relay_hops`]).
+pub const MAX_RELAY_HOPS: u32 = 16;
+
 /// The communication model of a run (spec §1 assumes a perfect one: this default).
 ///
 /// * A hand-over reaches only unvisited robots within `range` of the holder, and an issue by
@@ -28,6 +32,15 @@ pub const MAX_COMM_TICKS: u32 = 1_000_000;
 ///   the round (not marked failed) and the holder chooses another.
 /// * A hop takes `latency` ticks, during which nobody can use the token (in flight).
 /// * Up to `hops_per_tick` hand-overs (with their visits) fit in one tick.
+/// * With `relay_hops` above 0, a holder that reaches no unvisited robot hands the token on
+///   through robots in range, hop by hop (at most `relay_hops` transmissions a hand-over),
+///   to an unvisited robot it reaches that way; each hop is one send with its own
+///   acknowledgements and retries.
+///
+/// **One rule of time for every protocol**: a message sent to one receiver that needs `k`
+/// sends to arrive reaches it `(k - 1) * ack_timeout + latency` ticks after the first send
+/// ([`Comm::send`]'s delay), and its receiver acts on it only then, whether it carries the
+/// token or a market protocol's bid, award or report ([`crate::market`]).
 ///
 /// Every transmission counts as a message, retransmissions included; retransmissions are also
 /// reported apart.
@@ -55,6 +68,10 @@ pub struct Comm {
     /// Hand-overs allowed in one tick (the paper: 1).
     #[serde(default = "default_hops")]
     pub hops_per_tick: u32,
+    /// Robots a hand-over of the token may be relayed through when no unvisited robot is in
+    /// range (0, the default: none; at most [`MAX_RELAY_HOPS`]).
+    #[serde(default)]
+    pub relay_hops: u32,
 }
 
 fn default_ack_timeout() -> u32 {
@@ -79,6 +96,7 @@ impl Default for Comm {
             max_attempts: default_max_attempts(),
             latency: 0,
             hops_per_tick: default_hops(),
+            relay_hops: 0,
         }
     }
 }
@@ -138,6 +156,12 @@ impl Comm {
                 ),
             );
         }
+        if self.relay_hops > MAX_RELAY_HOPS {
+            return bad(
+                "comm.relay_hops",
+                format!("must be at most {MAX_RELAY_HOPS}, got {}", self.relay_hops),
+            );
+        }
         for (name, v) in [
             ("comm.ack_timeout", self.ack_timeout),
             ("comm.latency", self.latency),
@@ -160,7 +184,7 @@ impl Comm {
         self.range.is_none() && self.base_range.is_none()
     }
 
-    /// Sends the token once to a chosen receiver: attempts until delivered and acknowledged,
+    /// Sends a message (the token, or a market protocol's) once to a chosen receiver: attempts until delivered and acknowledged,
     /// or `max_attempts` without delivery. Draws from `rng` only when transmissions can be
     /// lost, so a perfect radio consumes nothing.
     pub(crate) fn send(&self, rng: &mut ChaCha8Rng) -> Sent {

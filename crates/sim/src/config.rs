@@ -163,7 +163,20 @@ pub struct SimConfig {
     /// a serialisation per message, and a report then says 0.
     #[serde(default)]
     pub count_bytes: bool,
+    /// The most tasks the team may claim in one tick, whatever its protocol (`None`, the
+    /// default: no limit beyond each protocol's own: the token's hops a tick and picks a
+    /// visit, a market protocol's rounds a tick). The same budget for every contender is
+    /// what makes a comparison of their allocation speed fair; the paper's token claims at
+    /// most 2 a tick (one visit, two picks). Under a budget, the picks of a visit beyond it
+    /// are not made, an auction holds no further round, the planner awards its most valued
+    /// assignments first, and a CBBA robot whose commit does not fit waits for the next tick
+    /// (robots in index order). At most [`MAX_CLAIMS_PER_TICK`].
+    #[serde(default)]
+    pub claims_per_tick: Option<u32>,
 }
+
+/// The largest [`SimConfig::claims_per_tick`].
+pub const MAX_CLAIMS_PER_TICK: u32 = 1_000_000;
 
 impl Default for SimConfig {
     fn default() -> Self {
@@ -185,6 +198,7 @@ impl Default for SimConfig {
             coordination: Coordination::default(),
             valuation: Valuation::default(),
             count_bytes: false,
+            claims_per_tick: None,
         }
     }
 }
@@ -214,6 +228,24 @@ impl SimConfig {
         self.comm.validate()?;
         self.tokens.validate()?;
         self.coordination.validate()?;
+        if let Some(b) = self.claims_per_tick
+            && !(1..=MAX_CLAIMS_PER_TICK).contains(&b)
+        {
+            return Err(SimError::InvalidParameter {
+                name: "claims_per_tick",
+                reason: format!("must be from 1 to {MAX_CLAIMS_PER_TICK}, got {b}"),
+            });
+        }
+        if !self.coordination.is_token() && self.comm.latency > 0 {
+            return Err(SimError::InvalidParameter {
+                name: "comm.latency",
+                reason: format!(
+                    "the {} protocol's rounds complete within a tick: latency must be 0 \
+                     (retries still take their ack_timeout)",
+                    self.coordination.name()
+                ),
+            });
+        }
         if !self.coordination.is_token() && self.tokens != Tokens::One {
             return Err(SimError::InvalidParameter {
                 name: "coordination",

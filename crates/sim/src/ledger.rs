@@ -160,6 +160,23 @@ impl Ledger {
         }
     }
 
+    /// Task `k`'s claim withdrawn (its robot left it to another): unallocated again, not
+    /// counted as a release.
+    pub(crate) fn unclaim(&mut self, k: usize) {
+        if let TaskStatus::Claimed { .. } = self.status[k] {
+            self.status[k] = TaskStatus::Open;
+            self.in_progress -= 1;
+        }
+    }
+
+    /// Task `k`, claimed by one robot, done by `robot` with `capability` first: the claim is
+    /// its (a market protocol's two robots on one task).
+    pub(crate) fn reassign(&mut self, k: usize, robot: usize, capability: f64) {
+        if let TaskStatus::Claimed { .. } = self.status[k] {
+            self.status[k] = TaskStatus::Claimed { robot, capability };
+        }
+    }
+
     /// Task `k`, claimed by a robot that failed, is unallocated again.
     pub(crate) fn release(&mut self, k: usize) {
         if let TaskStatus::Claimed { .. } = self.status[k] {

@@ -260,7 +260,8 @@ impl<'a> Regions<'a> {
             .map(|(k, r)| {
                 let seed = region_seed(run_seed, k);
                 let w = World::new(&r.scenario, allocator, config, seed, run)?;
-                Ok(w.in_team_of(scenario.robots.len()))
+                let n = partition.regions.len();
+                Ok(w.in_team_of(scenario.robots.len()).as_region(k, n))
             })
             .collect::<Result<Vec<_>, SimError>>()?;
         Ok(Regions {

@@ -104,6 +104,15 @@ pub struct RunReport {
     /// The tick by which 90 % of the tasks had been claimed at least once (`None`: never).
     #[serde(default)]
     pub ticks_to_90_allocated: Option<u32>,
+    /// Under a market protocol, the distance robots travelled towards tasks another robot
+    /// did (two robots that went for one task: the first to get there does it); 0 for the
+    /// token, whose claims never clash.
+    #[serde(default)]
+    pub wasted_travel: f64,
+    /// The times a robot left a task it had taken because another did it (the clashes
+    /// behind `wasted_travel`).
+    #[serde(default)]
+    pub conflicts: u64,
 }
 
 fn token_protocol() -> String {
@@ -173,6 +182,8 @@ pub(crate) struct Part<'w> {
     pub(crate) ticks_stalled: u64,
     pub(crate) evaluations: u64,
     pub(crate) runtime_ns: u128,
+    pub(crate) wasted_travel: f64,
+    pub(crate) conflicts: u64,
 }
 
 /// A part's sums over its completed tasks.
@@ -275,6 +286,8 @@ pub(crate) fn build(of: &Of<'_>, parts: &[Part<'_>]) -> RunReport {
         completion_latency_mean: done_mean,
         completion_latency_p95: done_p95,
         ticks_to_90_allocated: allocated_share_tick(parts, m, 0.9),
+        wasted_travel: parts.iter().map(|p| p.wasted_travel).sum(),
+        conflicts: sum_u64(|p| p.conflicts),
     }
 }
 

@@ -270,6 +270,7 @@ pub struct Visitor {
     ids: Vec<TaskId>,
     rewards: Vec<f64>,
     runtime_ns: u128,
+    pick_limit: Option<usize>,
 }
 
 impl Visitor {
@@ -285,6 +286,7 @@ impl Visitor {
             ids: Vec::with_capacity(16),
             rewards: Vec::with_capacity(16),
             runtime_ns: 0,
+            pick_limit: None,
         }
     }
 
@@ -352,7 +354,16 @@ impl Visitor {
         if let Some(s) = started {
             self.runtime_ns += s.elapsed().as_nanos();
         }
+        if let Some(max) = self.pick_limit {
+            self.selection.picks.truncate(max);
+        }
         Ok(())
+    }
+
+    /// At most `max` picks in the visits to come (`None`: the allocator's own; a claims
+    /// budget, [`crate::SimConfig::claims_per_tick`], sets it): picks beyond it are not made.
+    pub fn limit_picks(&mut self, max: Option<usize>) {
+        self.pick_limit = max;
     }
 
     /// The selection a visit decided from outside applies: `decision`, once it obeys every

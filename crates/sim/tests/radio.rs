@@ -37,6 +37,7 @@ fn comm() -> impl Strategy<Value = Comm> {
                 max_attempts: attempts,
                 latency,
                 hops_per_tick: hops,
+                relay_hops: 0,
             },
         )
 }

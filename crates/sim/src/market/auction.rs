@@ -65,3 +65,89 @@ pub fn winner(bids: &[Bid]) -> Option<Bid> {
     }
     best
 }
+
+/// The base station's announcement of the open tasks (their ids).
+#[derive(serde::Serialize)]
+struct Announcement<'a> {
+    tick: u32,
+    tasks: &'a [u32],
+}
+
+/// A robot's bid, to the base station.
+#[derive(serde::Serialize)]
+struct BidMessage {
+    robot: u32,
+    task: u32,
+    value: f64,
+}
+
+/// The award of tasks to a robot, from the base station.
+#[derive(serde::Serialize)]
+pub(crate) struct Award<'a> {
+    pub(crate) robot: u32,
+    pub(crate) tasks: &'a [u32],
+}
+
+/// The auction's `rounds` rounds of this tick over `field`, the base station keeping `book`:
+/// announce, bid, award, one task a round, while the budget lasts. A bid that needs a retry
+/// arrives after its round has closed (it is counted, and lost); an award that needs one
+/// reaches its robot that many ticks later. Returns the tasks awarded.
+pub(crate) fn run(
+    field: &mut super::Field<'_>,
+    book: &mut super::book::Book,
+    rounds: u32,
+) -> Result<usize, crate::SimError> {
+    use super::Node;
+    book.hear(field);
+    let mut claimed = 0;
+    for _ in 0..rounds {
+        if field.budget_left() == Some(0) {
+            break;
+        }
+        let open = field.offer(book.open(field));
+        if open.is_empty() {
+            break;
+        }
+        let ids: Vec<u32> = open.views().iter().map(|t| t.id.0).collect();
+        field.broadcast(&Announcement {
+            tick: field.tick(),
+            tasks: &ids,
+        })?;
+        let mut bids = Vec::new();
+        for i in 0..field.robots() {
+            field.check_stop()?;
+            if !field.active(i) || !field.hears(Node::Base, Node::Robot(i)) {
+                continue;
+            }
+            let best = field.timed(|f| f.valuer().best_task(&open, &f.robot(i)))?;
+            let Some((p, value)) = best else { continue };
+            let bid = BidMessage {
+                robot: field.robot(i).id.0,
+                task: ids[p],
+                value,
+            };
+            if field.unicast(Node::Robot(i), Node::Base, &bid)? == Some(0) {
+                bids.push(Bid {
+                    robot: i,
+                    task: p as u32,
+                    value,
+                });
+            }
+        }
+        let Some(w) = field.timed(|_| winner(&bids)) else {
+            break;
+        };
+        let p = w.task as usize;
+        let award = Award {
+            robot: field.robot(w.robot).id.0,
+            tasks: &[ids[p]],
+        };
+        if let Some(delay) = field.unicast(Node::Base, Node::Robot(w.robot), &award)?
+            && field.take(w.robot, &open, &[p], delay)?
+        {
+            book.award(open.indices()[p], w.robot);
+            claimed += 1;
+        }
+    }
+    Ok(claimed)
+}

@@ -4,8 +4,9 @@
 //! 1. **Bundle construction.** The robot adds, one at a time and up to its bundle's limit,
 //!    the task of the largest marginal score along its path (the score of the path with the
 //!    task appended, less the path's), among those whose bid beats the winning bid it
-//!    knows; each task added gets that bid. Bids are *warped* (Johnson, Ponda, Choi and How,
-//!    2010): a new bid is at most the bundle's previous one, which gives the scores the
+//!    knows; each task added gets that bid. Bids are *warped* (Johnson, Choi, Ponda and How,
+//!    "Allowing non-submodular score functions in distributed task allocation", IEEE CDC
+//!    2012): a new bid is at most the bundle's previous one, which gives the scores the
 //!    diminishing marginal gain CBBA's convergence needs even when a task near an earlier
 //!    pick is worth more after it. Ties go to the larger marginal score, then the earlier
 //!    candidate. Choi et al. insert a task at its best position in the path; here the path
@@ -19,9 +20,11 @@
 //!    the first bundle task it was outbid on and every task it added after it.
 //!
 //! Equal bids go to the lower robot index. A task the robot has committed to (taken into its
-//! schedule) carries [`COMMITTED_BID`], above every score, so no consensus takes it away; a
-//! winner silent for longer than the caller's limit is forgotten ([`Agent::age_out`]), which
-//! puts a lost robot's tasks back on offer.
+//! schedule) carries [`COMMITTED_BID`], above every score, so no bid takes it away (two
+//! commitments to one task, made out of each other's hearing, are settled by the same table:
+//! the lower index keeps it); a winner silent for longer than the caller's limit is
+//! forgotten ([`Agent::age_out`]), which puts a lost robot's tasks back on offer. Tasks known
+//! done travel with the messages too ([`Message::done`]), so that nobody bids on them again.
 //!
 //! ```
 //! use frta_sim::market::cbba::{Agent, BruteForce, PathScore};
@@ -137,6 +140,8 @@ pub struct Message {
     pub winners: Vec<u32>,
     /// `s`: when the sender last had news of each robot (its own entry: `time`).
     pub stamps: Vec<u64>,
+    /// The tasks the sender knows done.
+    pub done: Vec<u32>,
 }
 
 /// One robot's CBBA state.
@@ -148,8 +153,12 @@ pub struct Agent {
     bids: Vec<f64>,
     winners: Vec<u32>,
     stamps: Vec<u64>,
+    /// The tasks it knows done.
+    done: Vec<bool>,
     /// Consecutive rounds with the bundle unchanged.
     stable: u32,
+    /// The consensus table's third-party rules left out (a defect, for tests' teeth).
+    blind: bool,
 }
 
 /// What the decision table says for one task.
@@ -171,8 +180,46 @@ impl Agent {
             bids: vec![0.0; tasks],
             winners: vec![NOBODY; tasks],
             stamps: vec![0; agents.max(index + 1)],
+            done: vec![false; tasks],
             stable: 0,
+            blind: false,
         }
+    }
+
+    /// A defective agent for tests' teeth: it applies the consensus table as if it never had
+    /// news of a third robot (every timestamp rule false), which the published algorithm
+    /// needs to converge on networks that are not complete.
+    #[doc(hidden)]
+    #[must_use]
+    pub fn ignoring_third_party_stamps(mut self) -> Self {
+        self.blind = true;
+        self
+    }
+
+    /// Whether it knows `task` done.
+    #[must_use]
+    pub fn is_done(&self, task: usize) -> bool {
+        self.done.get(task).copied().unwrap_or(false)
+    }
+
+    /// Learns that `task` is done (by itself, or seen done): it leaves its bundle (with the
+    /// tasks after it) and is never bid on again.
+    pub fn learn_done(&mut self, task: usize) {
+        if task >= self.done.len() {
+            return;
+        }
+        self.done[task] = true;
+        self.drop_unavailable(|t| t as usize != task);
+    }
+
+    /// Forgets its own claim on `task` (a task it committed to and no longer holds): its
+    /// bid back to 0, so that it is on offer again; another winner it knows is kept.
+    pub fn forget(&mut self, task: usize) {
+        if self.winners.get(task) == Some(&self.index) {
+            self.bids[task] = 0.0;
+            self.winners[task] = NOBODY;
+        }
+        self.drop_unavailable(|t| t as usize != task);
     }
 
     /// Its bundle: tasks in the order it added them.
@@ -227,6 +274,10 @@ impl Agent {
             self.winners[j as usize] = self.index;
             grew = true;
         }
+        if grew {
+            // A bundle that grew has not stayed the same.
+            self.stable = 0;
+        }
         grew
     }
 
@@ -256,6 +307,10 @@ impl Agent {
             }
         }
         out.stamps.clone_from(&self.stamps);
+        out.done.clear();
+        out.done.extend(
+            (0..self.done.len() as u32).filter(|&t| self.done[t as usize]),
+        );
     }
 
     /// Phase 2 for one message heard at `now`: the decision table per task, then the
@@ -299,6 +354,11 @@ impl Agent {
                 Action::Leave => {}
             }
         }
+        for &t in &m.done {
+            if (t as usize) < self.done.len() && !self.done[t as usize] {
+                self.learn_done(t as usize);
+            }
+        }
         for (mine, &theirs) in self.stamps.iter_mut().zip(&m.stamps) {
             *mine = (*mine).max(theirs);
         }
@@ -310,8 +370,9 @@ impl Agent {
     fn action(&self, k: u32, yk: f64, zk: u32, yi: f64, zi: u32, sk: &[u64]) -> Action {
         let i = self.index;
         // Whether the sender's news of robot m is newer than the receiver's.
-        let newer = |m: u32| sk[m as usize] > self.stamps[m as usize];
-        let older = |m: u32| self.stamps[m as usize] > sk[m as usize];
+        let blind = self.blind;
+        let newer = |m: u32| !blind && sk[m as usize] > self.stamps[m as usize];
+        let older = |m: u32| !blind && self.stamps[m as usize] > sk[m as usize];
         let higher = beats(yk, zk, yi, zi);
         use Action::{Leave, Reset, Update};
         let pick = |c: bool, a: Action| if c { a } else { Leave };
@@ -411,7 +472,8 @@ impl Agent {
     }
 
     /// Commits to its path: returns it (in execution order) and marks each of its tasks as
-    /// its own for good ([`COMMITTED_BID`]); the bundle starts again empty.
+    /// its own for good ([`COMMITTED_BID`], until [`forget`](Self::forget)); the bundle
+    /// starts again empty.
     pub fn commit(&mut self) -> Vec<u32> {
         let path = std::mem::take(&mut self.bundle);
         for &t in &path {

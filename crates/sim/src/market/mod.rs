@@ -7,11 +7,15 @@
 //! visit phase is replaced.
 //!
 //! * [`Coordination::Auction`]: a sequential single-item auction ([`auction`]) held by the
-//!   base station (at the world's centre, reaching `base_range`).
-//! * [`Coordination::Cbba`]: the consensus-based bundle algorithm ([`cbba`]) among the
-//!   robots (each hearing those within `range`).
-//! * [`Coordination::Assignment`]: a central planner with perfect information that gives the
-//!   free robots the optimal one-task-each assignment ([`hungarian`]).
+//!   base station (at the world's centre, a radio node reaching `base_range`).
+//! * [`Coordination::Cbba`]: the consensus-based bundle algorithm ([`cbba`], its rounds in
+//!   `consensus`) among the robots (each hearing those within `range`).
+//! * [`Coordination::Assignment`]: a central planner at the base station that gives the
+//!   robots it believes idle the one-task-each assignment of largest total value
+//!   ([`hungarian`]), from the robots' reports.
+//!
+//! Each knows only what it hears: they reach the world through one narrow interface,
+//! [`Field`], which has no claim book and no task states (see its notes).
 //!
 //! Every protocol values a task for a robot as the FRTA system values it, its capability `C`
 //! on Eq. (9)'s normalised distance and affinity from where the robot's plan leaves it
@@ -23,16 +27,30 @@
 //! counted in the report's `messages`, and with
 //! [`SimConfig::count_bytes`](crate::SimConfig::count_bytes) its size in `bytes`: the size of
 //! its frame in the project's wire format (`frta_token::wire`, authenticated), as the token's
-//! are. A round completes within its tick: the radio's latency is not modelled for them.
+//! are. A round completes within its tick, so a market protocol takes no radio latency (a
+//! configuration with one is refused); a message that needs retries arrives as
+//! [`crate::Comm`]'s one rule says, `ack_timeout` ticks later per retry, for every protocol.
+//! With [`SimConfig::claims_per_tick`](crate::SimConfig::claims_per_tick), every protocol
+//! claims at most that many tasks a tick. CPU time (`runtime_ms`) covers decisions only:
+//! choosing, bidding, consensus, solving; encoding messages for the byte count is outside it,
+//! as it is for the token.
 
 pub mod auction;
+pub(crate) mod book;
 pub mod cbba;
+pub(crate) mod consensus;
+pub mod field;
 pub mod hungarian;
+pub(crate) mod planner;
 pub mod value;
 
+pub use field::{Field, Node, Seen};
+
+use frta_alloc::{Chain, Pick, RobotView, Selection};
 use serde::{Deserialize, Serialize};
 
 use crate::SimError;
+use value::{OpenTasks, Valuer};
 
 /// The most protocol rounds a tick may hold.
 pub const MAX_ROUNDS_PER_TICK: u32 = 1_000;
@@ -87,11 +105,12 @@ pub enum Coordination {
         #[serde(default = "ten")]
         stale_after: u32,
     },
-    /// The instantaneous optimum (ST-SR-IA): whenever robots are free (nothing under way or
-    /// scheduled), a central planner that knows every robot and task solves the assignment of
-    /// the free robots to the open tasks, one task each, of the largest total value
-    /// (Kuhn-Munkres), and sends each its award. The reference upper bound for one round of
-    /// decisions.
+    /// A central planner: the one-task-each assignment of largest total value over the idle
+    /// robots, every tick (ST-SR-IA, Kuhn-Munkres; [`planner`]). It knows the robots only from
+    /// their reports to the base station (each robot's state, each tick it has changed, sent
+    /// through the radio and counted) and the tasks from its own book of awards; it sends
+    /// each its award. Not an optimum of the mission: it plans one task per robot and tick,
+    /// greedily in time (`frta_sim::study::optimum` solves small missions exactly).
     Assignment,
 }
 
@@ -207,4 +226,30 @@ impl Valuation {
             Valuation::Linear => "linear",
         }
     }
+}
+
+/// The picks of `picks` (positions into `open`) along `robot`'s chain: each cost the cost
+/// model's from where the one before leaves it, each capability the valuation's (its reward
+/// under the own-capability reading).
+pub(crate) fn chain(
+    valuer: &Valuer,
+    open: &OpenTasks,
+    robot: &RobotView<'_>,
+    picks: &[usize],
+) -> Result<Selection, SimError> {
+    let mut selection = Selection::new();
+    let mut chain = Chain::of(robot);
+    for (k, &p) in picks.iter().enumerate() {
+        let t = &open.views()[p];
+        let eq9 = open.normalised(valuer.cost(), robot, (chain.at, chain.busy), &picks[..k]);
+        let capability = valuer.value(open, robot, &eq9, p)?;
+        let cost = chain.cost(valuer.cost(), robot, t);
+        selection.picks.push(Pick {
+            task: t.id,
+            capability,
+            cost,
+        });
+        chain = chain.then(t, cost);
+    }
+    Ok(selection)
 }

@@ -48,6 +48,7 @@ impl World<'_> {
             self.radio.holder_failed();
         }
         self.release_in_ledger(&report.released);
+        self.market_failure(i, &report.released);
         observer.on_failure(self.tick, id, &report.released, report.reissued_to);
         if self.config.release == Release::FullReshuffle {
             self.reshuffle()?;
@@ -73,6 +74,7 @@ impl World<'_> {
             }
             let dropped: Vec<usize> = self.robots[ri].drop_schedule().map(|j| j.task).collect();
             for k in dropped {
+                self.market_dropped(ri, k);
                 self.board.release_task(self.tasks[k].id)?;
                 self.ledger.release(k);
             }

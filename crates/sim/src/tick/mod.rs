@@ -101,6 +101,9 @@ pub struct World<'a> {
     /// The team size the failure model divides by: this world's robots, or the whole
     /// team's when this world is one region of a scale-out run.
     team_size: usize,
+    /// This world's place among the regions of a scale-out run (its index, their count),
+    /// for its share of the claims budget.
+    region: Option<(usize, usize)>,
     /// Arrivals and deadlines still to come.
     schedule: arrivals::Schedule,
     /// The radio's state and counts.
@@ -177,6 +180,7 @@ impl<'a> World<'a> {
             run,
             streams,
             team_size: robots.len(),
+            region: None,
             robots,
             board,
             ids: TaskIds::new(&tasks),
@@ -198,6 +202,12 @@ impl<'a> World<'a> {
     /// divides by the whole team's size.
     pub(crate) fn in_team_of(mut self, team_size: usize) -> Self {
         self.team_size = team_size;
+        self
+    }
+
+    /// This world as region `k` of `n` of a scale-out run: its share of the claims budget.
+    pub(crate) fn as_region(mut self, k: usize, n: usize) -> Self {
+        self.region = Some((k, n));
         self
     }
 

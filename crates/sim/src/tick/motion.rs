@@ -27,6 +27,7 @@ impl World<'_> {
     /// Every active robot works one tick. Returns the number of completions.
     pub(super) fn motion_phase(&mut self) -> Result<usize, SimError> {
         let mut completed = 0;
+        let market = self.market.is_some();
         for i in 0..self.robots.len() {
             let r = &mut self.robots[i];
             if !r.active() {
@@ -34,7 +35,13 @@ impl World<'_> {
             }
             let world = self.scenario.world;
             let arrival = self.config.arrival;
-            let Some(job) = r.work(&self.tasks, world, arrival, &mut self.streams.wander) else {
+            let before = r.current.map(|(j, p)| (j.task, p));
+            let job = r.work(&self.tasks, world, arrival, &mut self.streams.wander);
+            // Under a market protocol two robots may go for one task: the world settles it.
+            if market && !self.market_motion(i, before, job)? {
+                continue;
+            }
+            let Some(job) = job else {
                 continue;
             };
             self.complete(job.task)?;

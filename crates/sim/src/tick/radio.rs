@@ -126,17 +126,18 @@ impl World<'_> {
             self.radio.stalled_tick(self.tick);
             return Ok(None);
         }
-        let pick = eligible[frta_rng::uniform_index(eligible.len(), &mut self.streams.token)];
-        let sent = self.config.comm.send(&mut self.streams.comm);
-        self.radio.extra += sent.extra;
-        self.radio.retransmissions += sent.retransmissions;
-        let Some(delay) = sent.delay else {
-            // The first send, too, brought nobody the token.
-            self.radio.extra += 1;
-            self.radio.skipped.push(pick);
-            self.radio.stalled_until = self.tick + sent.gave_up_after;
-            self.radio.stalled_tick(self.tick);
-            return Ok(None);
+        let (pick, hops) =
+            eligible[frta_rng::uniform_index(eligible.len(), &mut self.streams.token)];
+        let delay = match self.relayed_send(hops) {
+            Ok(delay) => delay,
+            Err(gave_up_after) => {
+                // The first send, too, brought nobody the token.
+                self.radio.extra += 1;
+                self.radio.skipped.push(pick);
+                self.radio.stalled_until = self.tick + gave_up_after;
+                self.radio.stalled_tick(self.tick);
+                return Ok(None);
+            }
         };
         if self.board.token().holder().is_some() {
             self.board.token_keeping_tasks().hand_over(pick)?;
@@ -151,9 +152,84 @@ impl World<'_> {
         Ok(Some((pick, true)))
     }
 
+    /// The token sent over `hops` hops (1: directly), each hop one send with its own
+    /// acknowledgements and retries; the counts added. The ticks after which the receiver
+    /// holds it, or (`Err`) the ticks the sender spent on a hop that never delivered it.
+    fn relayed_send(&mut self, hops: u32) -> Result<u32, u32> {
+        let mut delay = 0;
+        for hop in 0..hops {
+            let sent = self.config.comm.send(&mut self.streams.comm);
+            // Every hop after the first is a transmission the hand-over adds.
+            self.radio.extra += sent.extra + u64::from(hop > 0);
+            self.radio.retransmissions += sent.retransmissions;
+            delay += sent.delay.ok_or(sent.gave_up_after)?;
+        }
+        Ok(delay)
+    }
+
+    /// The unvisited robots the sender reaches, with the hops it takes (1: directly; through
+    /// robots in range up to [`crate::Comm::relay_hops`] when nobody is in reach), less those
+    /// skipped this round, in robot order.
+    fn receivers_in_range(&mut self) -> Vec<(RobotId, u32)> {
+        let direct = self.direct_receivers();
+        let relay = self.config.comm.relay_hops;
+        if !direct.is_empty() || relay < 2 || self.config.comm.range.is_none() {
+            return direct.into_iter().map(|id| (id, 1)).collect();
+        }
+        let Some(holder) = self.board.token().holder() else {
+            return Vec::new();
+        };
+        self.relayed_receivers(holder, relay)
+    }
+
+    /// The unvisited robots (not skipped) `holder` reaches through alive robots within range,
+    /// in at most `max_hops` hops (breadth first, so each with its fewest), in robot order.
+    fn relayed_receivers(&mut self, holder: RobotId, max_hops: u32) -> Vec<(RobotId, u32)> {
+        let Some(range) = self.config.comm.range else {
+            return Vec::new();
+        };
+        let Some(start) = self.robots.iter().position(|r| r.id == holder) else {
+            return Vec::new();
+        };
+        let unvisited: std::collections::BTreeSet<RobotId> =
+            self.board.token().unvisited().collect();
+        let mut hops: Vec<Option<u32>> = vec![None; self.robots.len()];
+        hops[start] = Some(0);
+        let mut frontier = vec![start];
+        let mut found = Vec::new();
+        for depth in 1..=max_hops {
+            let mut next = Vec::new();
+            for &f in &frontier {
+                let from = Point::from(self.robots[f].position);
+                self.radio
+                    .grid
+                    .within(&self.radio.positions, from, range, |i| next.push(i));
+            }
+            next.sort_unstable();
+            next.dedup();
+            next.retain(|&i| hops[i].is_none() && self.robots[i].alive);
+            for &i in &next {
+                hops[i] = Some(depth);
+                let id = self.robots[i].id;
+                if unvisited.contains(&id) && !self.radio.skipped.contains(&id) {
+                    found.push((i, depth));
+                }
+            }
+            if next.is_empty() {
+                break;
+            }
+            frontier = next;
+        }
+        found.sort_unstable();
+        found
+            .into_iter()
+            .map(|(i, d)| (self.robots[i].id, d))
+            .collect()
+    }
+
     /// The unvisited robots the sender reaches (the holder, or the base station at the world's
     /// centre when nobody holds the token), less those skipped this round, in robot order.
-    fn receivers_in_range(&mut self) -> Vec<RobotId> {
+    fn direct_receivers(&mut self) -> Vec<RobotId> {
         let comm = self.config.comm;
         let holder = self.board.token().holder();
         let (from, range) = match holder.and_then(|h| self.robots.iter().find(|r| r.id == h)) {

@@ -42,7 +42,7 @@ impl World<'_> {
     fn messages(&self) -> u64 {
         self.board.token().messages()
             + self.radio.extra
-            + self.market.as_ref().map_or(0, |m| m.messages)
+            + self.market.as_ref().map_or(0, |m| m.messages())
     }
 
     /// The run seed the streams derive from, and the run's index.
@@ -136,13 +136,15 @@ impl World<'_> {
             ledger: &self.ledger,
             tick: self.tick,
             messages: self.messages(),
-            bytes: self.radio.bytes + self.market.as_ref().map_or(0, |m| m.bytes),
+            bytes: self.radio.bytes + self.market.as_ref().map_or(0, |m| m.bytes()),
             retransmissions: self.radio.retransmissions,
             ticks_in_flight: self.radio.ticks_in_flight,
             ticks_stalled: self.radio.ticks_stalled,
             evaluations: self.visitor.evaluations(),
             runtime_ns: self.visitor.runtime_ns()
-                + self.market.as_ref().map_or(0, |m| m.runtime_ns),
+                + self.market.as_ref().map_or(0, |m| m.runtime_ns()),
+            wasted_travel: self.market.as_ref().map_or(0.0, |m| m.wasted_travel),
+            conflicts: self.market.as_ref().map_or(0, |m| m.conflicts),
         }
     }
 }

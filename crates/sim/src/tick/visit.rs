@@ -57,6 +57,14 @@ impl World<'_> {
             if self.board.token().num_unallocated() == 0 {
                 break;
             }
+            // The claims budget (none in the paper): a visit makes no picks beyond it.
+            let left = self
+                .tick_budget()
+                .map(|b| (b as usize).saturating_sub(p.claimed.unwrap_or(0)));
+            if left == Some(0) {
+                break;
+            }
+            self.visitor.limit_picks(left);
             let sends = self.token_sends();
             let next = self.next_holder()?;
             self.count_token_bytes(sends)?;

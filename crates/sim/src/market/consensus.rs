@@ -1,0 +1,195 @@
+//! CBBA's rounds among the robots of a world ([`super::Coordination::Cbba`]), each robot
+//! knowing only its own consensus table ([`super::cbba::Agent`]) and what it hears.
+//!
+//! A robot offers itself the public tasks it does not know done and nobody it knows of has
+//! committed to; builds its bundle over them; broadcasts its table (the tasks it speaks of:
+//! every public task it does not know done, its commitments included, and the tasks it knows
+//! done); applies what it hears from the robots in range; and commits (takes its path into
+//! its plan) once its bundle has stayed the same for `agree_rounds` rounds. A robot that
+//! learns that a task of its plan is done, or won by another's commitment, drops it (unless
+//! it is already executing it). Robots not heard of for `stale_after` rounds are forgotten,
+//! by each robot's own count of rounds.
+
+use super::Node;
+use super::cbba::{self, Agent, COMMITTED_BID};
+use super::field::Field;
+use super::value::{NearestBidder, OpenTasks};
+use crate::SimError;
+
+/// CBBA's settings.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Rule {
+    pub(crate) rounds: u32,
+    pub(crate) bundle: usize,
+    pub(crate) agree_rounds: u32,
+    pub(crate) stale_after: u32,
+}
+
+/// The team's CBBA state: every robot's table and offer, and the rounds held.
+#[derive(Debug, Clone)]
+pub(crate) struct Team {
+    agents: Vec<Agent>,
+    inbox: Vec<cbba::Message>,
+    /// Per robot: the tasks it offers itself (scenario indices) and their offer.
+    offers: Vec<(Vec<usize>, OpenTasks)>,
+    /// Rounds held so far: the robots' clock.
+    round: u64,
+}
+
+impl Team {
+    /// `robots` robots over `tasks` tasks, knowing nothing yet.
+    pub(crate) fn new(robots: usize, tasks: usize) -> Self {
+        Team {
+            agents: (0..robots).map(|i| Agent::new(i, tasks, robots)).collect(),
+            inbox: vec![cbba::Message::default(); robots],
+            offers: vec![(Vec::new(), OpenTasks::default()); robots],
+            round: 0,
+        }
+    }
+
+    /// This tick's rounds. Returns the tasks committed.
+    pub(crate) fn run(&mut self, field: &mut Field<'_>, rule: Rule) -> Result<usize, SimError> {
+        self.learn(field);
+        let mut claimed = 0;
+        for _ in 0..rule.rounds {
+            self.round += 1;
+            self.bundles(field, rule)?;
+            // Nobody bids on anything: nothing to agree on (a silent round).
+            if (0..field.robots()).all(|i| !field.active(i) || self.agents[i].bundle().is_empty())
+            {
+                break;
+            }
+            self.consensus(field)?;
+            self.settle(field);
+            claimed += self.commits(field, rule)?;
+        }
+        Ok(claimed)
+    }
+
+    /// What robots saw for themselves since the last tick.
+    fn learn(&mut self, field: &Field<'_>) {
+        for s in field.seen() {
+            if s.done {
+                self.agents[s.robot].learn_done(s.task);
+            } else {
+                self.agents[s.robot].learn_taken(s.task, s.by as u32, self.round);
+            }
+        }
+        for &(robot, k) in field.dropped() {
+            self.agents[robot].forget(k);
+        }
+    }
+
+    /// Whether robot `i` offers itself task `k`.
+    fn offered(&self, field: &Field<'_>, i: usize, k: usize) -> bool {
+        let a = &self.agents[i];
+        field.known(k) && !a.is_done(k) && a.belief(k).is_some_and(|(_, y)| y < COMMITTED_BID)
+    }
+
+    /// Phase 1 for every active robot, over its own offer.
+    fn bundles(&mut self, field: &mut Field<'_>, rule: Rule) -> Result<(), SimError> {
+        let now = self.round;
+        for i in 0..field.robots() {
+            field.check_stop()?;
+            if !field.active(i) {
+                continue;
+            }
+            let index: Vec<usize> = (0..field.tasks())
+                .filter(|&k| self.offered(field, i, k))
+                .collect();
+            if self.offers[i].0 != index {
+                self.offers[i].1 = field.offer(index.clone());
+                self.offers[i].0 = index;
+            }
+            let (agent, offer) = (&mut self.agents[i], &self.offers[i]);
+            agent.drop_unavailable(|t| offer.0.binary_search(&(t as usize)).is_ok());
+            agent.age_out(now, u64::from(rule.stale_after));
+            let error = field.timed(|f| {
+                let robot = f.robot(i);
+                let mut bidder = NearestBidder::new(f.valuer(), &offer.1, &robot);
+                agent.build(rule.bundle, &mut bidder);
+                bidder.take_error()
+            });
+            if let Some(e) = error {
+                return Err(e.into());
+            }
+        }
+        Ok(())
+    }
+
+    /// Phase 2: every alive robot broadcasts; each hears those in range whose copy is not
+    /// lost (in robot order), then releases what it was outbid on.
+    fn consensus(&mut self, field: &mut Field<'_>) -> Result<(), SimError> {
+        let (n, now) = (field.robots(), self.round);
+        for k in 0..n {
+            if field.alive(k) {
+                let speaks: Vec<u32> = (0..field.tasks())
+                    .filter(|&t| field.known(t) && !self.agents[k].is_done(t))
+                    .map(|t| t as u32)
+                    .collect();
+                self.agents[k].write_message(now, &speaks, &mut self.inbox[k]);
+                field.broadcast(&self.inbox[k])?;
+            }
+        }
+        for i in 0..n {
+            field.check_stop()?;
+            if !field.alive(i) {
+                continue;
+            }
+            for k in 0..n {
+                if k != i && field.alive(k) && field.hears(Node::Robot(k), Node::Robot(i)) {
+                    let (agent, inbox) = (&mut self.agents[i], &self.inbox);
+                    field.timed(|_| agent.receive(&inbox[k], now));
+                }
+            }
+            let agent = &mut self.agents[i];
+            field.timed(|_| agent.release_outbid());
+        }
+        Ok(())
+    }
+
+    /// Every robot drops the tasks of its plan it now knows done or won by another.
+    fn settle(&mut self, field: &mut Field<'_>) {
+        for i in 0..field.robots() {
+            if !field.active(i) {
+                continue;
+            }
+            let a = &self.agents[i];
+            let lost: Vec<usize> = field
+                .plan(i)
+                .filter(|&k| a.is_done(k) || a.belief(k).is_some_and(|(z, _)| z as usize != i))
+                .filter(|&k| !field.executing(i, k))
+                .collect();
+            for k in lost {
+                field.drop_job(i, k);
+            }
+        }
+    }
+
+    /// The commits of the robots whose bundles have agreed long enough, while the budget
+    /// lasts (robots in index order).
+    fn commits(&mut self, field: &mut Field<'_>, rule: Rule) -> Result<usize, SimError> {
+        let mut claimed = 0;
+        for i in 0..field.robots() {
+            let agent = &self.agents[i];
+            if !field.active(i)
+                || agent.bundle().is_empty()
+                || agent.stable_rounds() < rule.agree_rounds
+            {
+                continue;
+            }
+            let offer = &self.offers[i];
+            let picks: Option<Vec<usize>> = agent
+                .path()
+                .iter()
+                .map(|&t| offer.0.binary_search(&(t as usize)).ok())
+                .collect();
+            let Some(picks) = picks else { continue };
+            if field.take(i, &offer.1, &picks, 0)? {
+                claimed += picks.len();
+                self.agents[i].commit();
+            }
+        }
+        Ok(claimed)
+    }
+}
