@@ -179,8 +179,10 @@ impl RobotState {
     pub(crate) fn drop_task(&mut self, k: usize) {
         if self.current.is_some_and(|(j, _)| j.task == k) {
             self.current = None;
-            // What stays committed is the schedule's.
-            self.committed = self.schedule.iter().map(|j| j.cost).sum();
+            // What stays committed is the schedule's (never more than was: a job's commitment
+            // is counted down a tick at a time, so the schedule's costs may be above it).
+            let scheduled: u32 = self.schedule.iter().map(|j| j.cost).sum();
+            self.committed = self.committed.min(scheduled);
         }
         if let Some(j) = self
             .schedule

@@ -143,7 +143,7 @@ pub(crate) fn run(
             tasks: &[ids[p]],
         };
         if let Some(delay) = field.unicast(Node::Base, Node::Robot(w.robot), &award)?
-            && field.take(w.robot, &open, &[p], delay)?
+            && field.take(w.robot, &open, &[p], delay)? == super::field::Taken::Yes
         {
             book.award(open.indices()[p], w.robot);
             claimed += 1;

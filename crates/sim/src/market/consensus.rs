@@ -12,7 +12,7 @@
 
 use super::Node;
 use super::cbba::{self, Agent, COMMITTED_BID};
-use super::field::Field;
+use super::field::{Field, Taken};
 use super::value::{NearestBidder, OpenTasks};
 use crate::SimError;
 
@@ -185,9 +185,14 @@ impl Team {
                 .map(|&t| offer.0.binary_search(&(t as usize)).ok())
                 .collect();
             let Some(picks) = picks else { continue };
-            if field.take(i, &offer.1, &picks, 0)? {
-                claimed += picks.len();
-                self.agents[i].commit();
+            match field.take(i, &offer.1, &picks, 0)? {
+                Taken::Yes => {
+                    claimed += picks.len();
+                    self.agents[i].commit();
+                }
+                // Its plan moved on while the bundle agreed: it builds again.
+                Taken::Unaffordable => self.agents[i].drop_unavailable(|_| false),
+                Taken::OverBudget => {}
             }
         }
         Ok(claimed)

@@ -82,6 +82,17 @@ pub struct Seen {
     pub done: bool,
 }
 
+/// What came of [`Field::take`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Taken {
+    /// Taken (or on its way, with its award).
+    Yes,
+    /// Not: the tick's claims budget is spent.
+    OverBudget,
+    /// Not: beyond what the robot can still commit (Eq. 7).
+    Unaffordable,
+}
+
 /// What the world tells the protocols between rounds: the base station's failure notices
 /// (Algorithm 2's: the robot, and the tasks it held uncompleted), what each robot saw.
 #[derive(Debug, Clone, Default)]
@@ -364,8 +375,9 @@ impl<'w> Field<'w> {
 
     /// Robot `i` takes the offered tasks at `picks` (positions into `open`, in the order it
     /// will do them) once `delay` ticks have passed (0: now, before this tick's motion):
-    /// each priced on the run's reward reading over `open`, its resource committed. `false`
-    /// when they do not fit in this tick's budget (nothing taken then).
+    /// each priced on the run's reward reading over `open`, its resource committed. Nothing
+    /// is taken when they do not fit in this tick's budget, or in what the robot can still
+    /// commit from where its plan leaves it now (Eq. 7).
     ///
     /// # Errors
     /// [`SimError::Alloc`] if a valuation fails.
@@ -375,16 +387,20 @@ impl<'w> Field<'w> {
         open: &OpenTasks,
         picks: &[usize],
         delay: u32,
-    ) -> Result<bool, SimError> {
+    ) -> Result<Taken, SimError> {
         let n = picks.len() as u32;
         if self.budget.is_some_and(|b| b < n) {
-            return Ok(false);
+            return Ok(Taken::OverBudget);
+        }
+        let robot = self.robots[i].view(self.tasks);
+        let selection = super::chain(self.valuer, open, &robot, picks)?;
+        let cost: u64 = selection.picks.iter().map(|p| u64::from(p.cost)).sum();
+        if cost > u64::from(robot.available) {
+            return Ok(Taken::Unaffordable);
         }
         if let Some(b) = &mut self.budget {
             *b -= n;
         }
-        let robot = self.robots[i].view(self.tasks);
-        let selection = super::chain(self.valuer, open, &robot, picks)?;
         let rewards = self.pricer.price(&robot, open.views(), &selection)?;
         let jobs = picks
             .iter()
@@ -406,7 +422,7 @@ impl<'w> Field<'w> {
             place(&mut self.robots[i], &mut take);
         }
         self.takes.push(take);
-        Ok(true)
+        Ok(Taken::Yes)
     }
 
     /// Whether robot `i` is executing task `k` (it is there).

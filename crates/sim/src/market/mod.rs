@@ -44,7 +44,7 @@ pub mod hungarian;
 pub(crate) mod planner;
 pub mod value;
 
-pub use field::{Field, Node, Seen};
+pub use field::{Field, Node, Seen, Taken};
 
 use frta_alloc::{Chain, Pick, RobotView, Selection};
 use serde::{Deserialize, Serialize};

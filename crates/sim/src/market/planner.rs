@@ -150,7 +150,7 @@ impl Planner {
                 tasks: &[open.views()[p].id.0],
             };
             if let Some(delay) = field.unicast(Node::Base, Node::Robot(i), &award)?
-                && field.take(i, &open, &[p], delay)?
+                && field.take(i, &open, &[p], delay)? == super::field::Taken::Yes
             {
                 self.book.award(open.indices()[p], i);
                 if let Some(s) = &mut self.seen[i] {

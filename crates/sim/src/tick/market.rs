@@ -195,12 +195,36 @@ impl World<'_> {
             m.pending.drain(..).partition(|t| t.due <= now);
         m.pending = later;
         for mut take in due {
-            if !self.robots[take.robot].alive {
+            let i = take.robot;
+            if !self.robots[i].alive {
                 continue;
             }
-            let known = |k: usize| !matches!(self.ledger.status()[k], TaskStatus::Missed { .. });
-            take.jobs.retain(|j| known(j.task));
-            field::place(&mut self.robots[take.robot], &mut take);
+            // The robot takes what it can still afford from where its plan now leaves it
+            // (Eq. 7); it refuses the rest, one message to the base station each.
+            let mut refused = Vec::new();
+            take.jobs.retain_mut(|j| {
+                let r = &self.robots[i];
+                let t = &self.tasks[j.task];
+                let missed = matches!(self.ledger.status()[j.task], TaskStatus::Missed { .. });
+                let cost = self.config.cost.cost(
+                    r.planned_position(&self.tasks),
+                    t.position,
+                    r.busy(),
+                    r.speed,
+                    t.execution_ticks,
+                );
+                if missed || cost > r.available() {
+                    refused.push(j.task);
+                    return false;
+                }
+                j.cost = cost;
+                true
+            });
+            for k in refused {
+                m.tally.messages += 1;
+                m.news.dropped.push((i, k));
+            }
+            field::place(&mut self.robots[i], &mut take);
             self.record_take(&take);
         }
         Ok(())
