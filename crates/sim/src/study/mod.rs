@@ -8,6 +8,7 @@
 //! same way.
 
 pub mod comparison;
+pub mod optimum;
 pub mod robustness;
 pub mod rows;
 pub mod scaling;
