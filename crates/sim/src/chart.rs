@@ -20,8 +20,22 @@ struct Layout {
     ph: f64,
     left: f64,
     top: f64,
-    /// The y axis' top value.
+    /// The y axis' top value (its log10 on a log axis).
     ymax: f64,
+    /// Whether the y axis is logarithmic (base 10; values below 1 at its foot).
+    log: bool,
+}
+
+impl Layout {
+    /// The height above the axis' foot of value `v`.
+    fn height(&self, v: f64) -> f64 {
+        let frac = if self.log {
+            v.max(1.0).log10() / self.ymax
+        } else {
+            v / self.ymax
+        };
+        self.ph * frac.max(0.0)
+    }
 }
 
 /// One series of a chart: its legend label and its points `(x, y)`.
@@ -243,6 +257,41 @@ pub fn grouped_bars(
     series: &[String],
     value: &dyn Fn(usize, usize, usize) -> Option<Stat>,
 ) -> String {
+    bars(title, (panels, groups, series), value, false)
+}
+
+/// [`grouped_bars`] on a logarithmic y axis (base 10; a value below 1 is drawn at the axis'
+/// foot): for counts that span decades, such as messages.
+///
+/// ```
+/// use frta_sim::Stat;
+/// let st = |mean| Stat { mean, sd: 0.0, ci95: 0.0 };
+/// let svg = frta_sim::chart::grouped_bars_log(
+///     "messages",
+///     &["static".into()],
+///     &["instance1".into()],
+///     &["token".into(), "CBBA".into()],
+///     &|_, _, s| Some(st(if s == 0 { 30.0 } else { 30_000.0 })),
+/// );
+/// assert!(svg.contains(">10000<") && svg.contains(">1<"));
+/// ```
+#[must_use]
+pub fn grouped_bars_log(
+    title: &str,
+    panels: &[String],
+    groups: &[String],
+    series: &[String],
+    value: &dyn Fn(usize, usize, usize) -> Option<Stat>,
+) -> String {
+    bars(title, (panels, groups, series), value, true)
+}
+
+fn bars(
+    title: &str,
+    (panels, groups, series): (&[String], &[String], &[String]),
+    value: &dyn Fn(usize, usize, usize) -> Option<Stat>,
+    log: bool,
+) -> String {
     let ymax = (0..panels.len())
         .flat_map(|p| {
             (0..groups.len()).flat_map(move |g| (0..series.len()).map(move |s| (p, g, s)))
@@ -255,7 +304,12 @@ pub fn grouped_bars(
         ph: 320.0,
         left: 60.0,
         top: 50.0,
-        ymax: nice(ymax),
+        ymax: if log {
+            ymax.max(10.0).log10().ceil()
+        } else {
+            nice(ymax)
+        },
+        log,
     };
     let bottom = 60.0;
     let width = l.left + panels.len().max(1) as f64 * (l.pw + 30.0) + 20.0;
@@ -314,24 +368,28 @@ fn panel_frame(s: &mut String, l: &Layout, x0: f64, condition: &str) {
         s,
         r#"<rect x="{x0:.1}" y="{y0:.1}" width="{pw:.1}" height="{ph:.1}" fill="none" stroke="black"/>"#
     );
-    for k in 0..=5 {
-        let v = l.ymax * f64::from(k) / 5.0;
-        let y = y0 + ph - ph * v / l.ymax;
+    let ticks: Vec<f64> = if l.log {
+        (0..=l.ymax as i32).map(|k| 10f64.powi(k)).collect()
+    } else {
+        (0..=5).map(|k| l.ymax * f64::from(k) / 5.0).collect()
+    };
+    for v in ticks {
+        let y = y0 + ph - l.height(v);
         let _ = writeln!(
             s,
             r##"<line x1="{x0:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#ddd"/><text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"##,
             x0 + pw,
             x0 - 4.0,
             y + 4.0,
-            fmt_tick(v)
+            if l.log { format!("{v:.0}") } else { fmt_tick(v) }
         );
     }
 }
 
 /// One bar at `bx` of width `bw`, with its error bar of one standard deviation.
 fn bar(s: &mut String, l: &Layout, (bx, bw): (f64, f64), colour: &str, label: &str, st: Stat) {
-    let (y0, ph, ymax) = (l.top, l.ph, l.ymax);
-    let bh = ph * (st.mean / ymax).max(0.0);
+    let (y0, ph) = (l.top, l.ph);
+    let bh = l.height(st.mean);
     let _ = writeln!(
         s,
         r#"<rect x="{bx:.1}" y="{:.1}" width="{:.1}" height="{bh:.1}" fill="{colour}"><title>{label}: {:.4} ± {:.4}</title></rect>"#,
@@ -342,7 +400,7 @@ fn bar(s: &mut String, l: &Layout, (bx, bw): (f64, f64), colour: &str, label: &s
     );
     let (lo, hi) = ((st.mean - st.sd).max(0.0), st.mean + st.sd);
     let cx = bx + bw * 0.45;
-    let (ylo, yhi) = (y0 + ph - ph * lo / ymax, y0 + ph - ph * hi / ymax);
+    let (ylo, yhi) = (y0 + ph - l.height(lo), y0 + ph - l.height(hi));
     let _ = writeln!(
         s,
         r#"<line x1="{cx:.1}" y1="{ylo:.1}" x2="{cx:.1}" y2="{yhi:.1}" stroke="black"/><line x1="{:.1}" y1="{yhi:.1}" x2="{:.1}" y2="{yhi:.1}" stroke="black"/><line x1="{:.1}" y1="{ylo:.1}" x2="{:.1}" y2="{ylo:.1}" stroke="black"/>"#,
@@ -393,4 +451,111 @@ pub(crate) fn xml(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
+}
+
+/// One panel of [`scatter_grid`]: its title and its points `(series, x, y, marked)`.
+pub type ScatterPanel = (String, Vec<(usize, f64, f64, bool)>);
+
+/// Small panels in a grid of `columns`, each a scatter of points coloured by series on a log10
+/// x axis and a linear y axis from 0 to `ymax`; a marked point is filled, the others hollow
+/// (the comparison's frontiers: completion against messages, the frontier's points marked).
+///
+/// ```
+/// let panel = ("instance1".to_owned(), vec![(0, 40.0, 80.0, true), (1, 4_000.0, 70.0, false)]);
+/// let svg = frta_sim::chart::scatter_grid(
+///     "frontier", ("messages", "completed %", 100.0), &["FRTA".into(), "CBBA".into()], &[panel], 4,
+/// );
+/// assert_eq!(svg.matches("<circle").count(), 2 + 2); // points, legend
+/// ```
+#[must_use]
+pub fn scatter_grid(
+    title: &str,
+    (xlabel, ylabel, ymax): (&str, &str, f64),
+    series: &[String],
+    panels: &[ScatterPanel],
+    columns: usize,
+) -> String {
+    let (pw, ph, gap, left, top) = (230.0, 170.0, 50.0, 60.0, 50.0);
+    let cols = columns.max(1);
+    let rows = panels.len().div_ceil(cols).max(1);
+    let width = left + cols as f64 * (pw + gap);
+    let height = top + rows as f64 * (ph + gap + 10.0) + 40.0;
+    let xs: Vec<f64> = panels
+        .iter()
+        .flat_map(|p| p.1.iter().map(|q| q.1.max(1.0).log10()))
+        .collect();
+    let x0 = xs.iter().copied().fold(f64::INFINITY, f64::min).floor().min(0.0);
+    let x1 = xs.iter().copied().fold(1.0, f64::max).ceil();
+    let mut s = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" font-family="sans-serif" font-size="10"><rect width="100%" height="100%" fill="white"/><text x="{:.0}" y="20" font-size="14" text-anchor="middle">{}</text>"#,
+        width / 2.0,
+        xml(title)
+    );
+    for (k, (name, points)) in panels.iter().enumerate() {
+        let (px0, py0) = (
+            left + (k % cols) as f64 * (pw + gap),
+            top + (k / cols) as f64 * (ph + gap + 10.0),
+        );
+        let _ = write!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="middle" font-size="11">{}</text><rect x="{px0:.1}" y="{py0:.1}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#,
+            px0 + pw / 2.0,
+            py0 - 5.0,
+            xml(name)
+        );
+        for e in (x0 as i32)..=(x1 as i32) {
+            let x = px0 + (f64::from(e) - x0) / (x1 - x0).max(1e-9) * pw;
+            let _ = write!(
+                s,
+                r##"<line x1="{x:.1}" y1="{py0:.1}" x2="{x:.1}" y2="{:.1}" stroke="#eee"/><text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"##,
+                py0 + ph,
+                py0 + ph + 12.0,
+                format!("{:.0}", 10f64.powi(e))
+            );
+        }
+        for f in [0.0, 0.5, 1.0] {
+            let y = py0 + ph - f * ph;
+            let _ = write!(
+                s,
+                r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"#,
+                px0 - 3.0,
+                y + 3.0,
+                fmt_tick(f * ymax)
+            );
+        }
+        for &(series_k, x, y, marked) in points {
+            let cx = px0 + (x.max(1.0).log10() - x0) / (x1 - x0).max(1e-9) * pw;
+            let cy = py0 + ph - (y / ymax.max(1e-9)).clamp(0.0, 1.0) * ph;
+            let c = COLOURS[series_k % COLOURS.len()];
+            let fill = if marked { c } else { "white" };
+            let label = series.get(series_k).map_or("", String::as_str);
+            let _ = write!(
+                s,
+                r#"<circle cx="{cx:.1}" cy="{cy:.1}" r="4" fill="{fill}" stroke="{c}" stroke-width="1.5"><title>{}: {x:.0}, {y:.1}</title></circle>"#,
+                xml(label)
+            );
+        }
+    }
+    let ly = height - 20.0;
+    let _ = write!(
+        s,
+        r#"<text x="{left}" y="{:.1}">x: {} (log scale); y: {}; filled: on the frontier</text>"#,
+        ly - 14.0,
+        xml(xlabel),
+        xml(ylabel)
+    );
+    for (k, name) in series.iter().enumerate() {
+        let lx = left + k as f64 * 95.0;
+        let _ = write!(
+            s,
+            r#"<circle cx="{:.1}" cy="{:.1}" r="4" fill="{}"/><text x="{:.1}" y="{ly:.1}">{}</text>"#,
+            lx + 4.0,
+            ly - 4.0,
+            COLOURS[k % COLOURS.len()],
+            lx + 12.0,
+            xml(name)
+        );
+    }
+    s.push_str("</svg>\n");
+    s
 }
