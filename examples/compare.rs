@@ -1,19 +1,25 @@
-//! FRTA against a sequential single-item auction, CBBA and the optimal assignment, beside the
-//! paper's five token algorithms: instances 1 to 4, static and dynamic, over a perfect, a
-//! lossy (loss 0.2) and a short (range 50 px) radio.
+//! FRTA against a sequential single-item auction, CBBA and a central planner, beside the
+//! paper's five token algorithms and FRTA's token per region and relayed token: instances 1
+//! to 4, static and dynamic, over a perfect, a lossy (loss 0.2) and a short (range 50 px)
+//! radio, every contender at the same claims budget; and every contender against the exact
+//! optimum on small worlds.
 //!
 //! ```text
 //! cargo run --release --example compare -- [--runs N] [--seed S] [--out DIR] [--doc FILE]
-//!     [--threads N] [--large] [--limit-s S] [--shard I/N]
+//!     [--threads N] [--budgets 1,2,4,unlimited] [--optimum-worlds N] [--large]
+//!     [--limit-s S] [--shard I/N]
 //! ```
 //!
-//! Writes `DIR/comparison.json` (`{"results": [{"scenario", "condition", "radio",
-//! "protocol", "algorithm", "runs", "metrics": {name: {"mean", "sd"}}}]}`, a metric `null`
-//! where no run had it), `comparison.csv`, the SVG figures (default folder
-//! `target/frta-compare`), and the page `--doc` (default `docs/comparison.md`, the figures
-//! beside it). `--large` adds one run of every contender on a world of 1 000 robots and
-//! 10 000 tasks, each stopped after `--limit-s` seconds (60) with its cost growth measured
-//! instead. With `--shard I/N` it runs the rows of shard I only; `merge` rebuilds the files.
+//! Writes `DIR/comparison.json` (`{"results": [{"scenario", "condition", "radio", "budget",
+//! "protocol", "algorithm", "runs", "metrics": {name: {"mean", "sd"}}}], "paired": [...],
+//! "optimum": [...]}`, a metric `null` where no run had it), `comparison.csv`, the SVG
+//! figures (default folder `target/frta-compare`), and the page `--doc` (default
+//! `docs/comparison.md`, the figures beside it). `--budgets` runs every cell at each budget
+//! (default 2, the paper's token's); `--optimum-worlds` the small worlds against the exact
+//! optimum (default 50; 0 leaves them out). `--large` adds one run of every contender on a
+//! world of 1 000 robots and 10 000 tasks, each stopped after `--limit-s` seconds (60) with
+//! its cost growth measured instead. With `--shard I/N` it runs the rows of shard I only
+//! (shard 0 also the small worlds); `merge` rebuilds the files.
 
 mod common;
 
@@ -27,6 +33,12 @@ use frta::sim::study::comparison::{self, FORMAT, PREFIX, large};
 
 /// The most seconds `--limit-s` allows.
 const MAX_LIMIT_S: f64 = 3_600.0;
+
+/// The most small worlds `--optimum-worlds` allows.
+const MAX_OPTIMUM_WORLDS: usize = 10_000;
+
+/// The most budgets `--budgets` takes.
+const MAX_BUDGETS: usize = 16;
 
 /// Compare FRTA with the auction, CBBA and the optimal assignment.
 #[derive(clap::Parser, Debug)]
@@ -47,6 +59,12 @@ struct Args {
     /// Worker threads (default: one per core).
     #[arg(long, value_parser = common::threads)]
     threads: Option<usize>,
+    /// Claims budgets a tick, comma-separated (`unlimited` for none): every cell at each.
+    #[arg(long, default_value = "2", value_parser = budgets)]
+    budgets: Budgets,
+    /// Small worlds on which every contender is measured against the exact optimum (0: none).
+    #[arg(long, default_value_t = comparison::optimal::WORLDS, value_parser = optimum_worlds)]
+    optimum_worlds: usize,
     /// Also the world of 1 000 robots and 10 000 tasks (one run of each contender).
     #[arg(long)]
     large: bool,
@@ -56,6 +74,49 @@ struct Args {
     /// Run only shard I (from 0) of N of the rows; `merge` rebuilds the files.
     #[arg(long, value_parser = common::shard, value_name = "I/N")]
     shard: Option<Shard>,
+}
+
+/// The budgets of `--budgets`, in its order.
+#[derive(Debug, Clone, PartialEq)]
+struct Budgets(Vec<Option<u32>>);
+
+fn budgets(s: &str) -> Result<Budgets, String> {
+    let mut v = Vec::new();
+    for part in s.split(',') {
+        let b = match part.trim() {
+            "unlimited" => None,
+            n => {
+                let b: u32 = n
+                    .parse()
+                    .map_err(|_| format!("'{}' is neither a count nor 'unlimited'", common::cut(n)))?;
+                if !(1..=frta::sim::MAX_CLAIMS_PER_TICK).contains(&b) {
+                    return Err(format!(
+                        "a budget must be from 1 to {}, got {b}",
+                        frta::sim::MAX_CLAIMS_PER_TICK
+                    ));
+                }
+                Some(b)
+            }
+        };
+        if v.contains(&b) {
+            return Err(format!("budget {} given twice", part.trim()));
+        }
+        v.push(b);
+    }
+    if v.len() > MAX_BUDGETS {
+        return Err(format!("at most {MAX_BUDGETS} budgets, got {}", v.len()));
+    }
+    Ok(Budgets(v))
+}
+
+fn optimum_worlds(s: &str) -> Result<usize, String> {
+    let n: usize = s
+        .parse()
+        .map_err(|_| format!("'{}' is not a count", common::cut(s)))?;
+    if n > MAX_OPTIMUM_WORLDS {
+        return Err(format!("at most {MAX_OPTIMUM_WORLDS}, got {n}"));
+    }
+    Ok(n)
 }
 
 fn limit(s: &str) -> Result<f64, String> {
@@ -78,6 +139,13 @@ fn main() -> ExitCode {
 
 fn command(a: &Args) -> String {
     let mut c = common::rows::command("compare", a.runs, a.seed, &a.doc);
+    if a.budgets.0 != [Some(comparison::DEFAULT_BUDGET)] {
+        let names: Vec<String> = a.budgets.0.iter().map(|&b| comparison::budget_name(b)).collect();
+        c.push_str(&format!(" --budgets {}", names.join(",")));
+    }
+    if a.optimum_worlds != comparison::optimal::WORLDS {
+        c.push_str(&format!(" --optimum-worlds {}", a.optimum_worlds));
+    }
     if a.large {
         c.push_str(" --large");
     }
@@ -90,17 +158,21 @@ fn run(a: &Args) -> Result<(), String> {
         return Err("--large runs whole: give it without --shard".into());
     }
     let started = Instant::now();
-    let pts = comparison::points();
+    let pts = comparison::points_at(&a.budgets.0);
     let rows = common::shards::study_rows(
         &pts,
         a.shard,
         |k, point, p| comparison::row((a.runs, a.seed, a.threads), k, point, p),
-        |p| format!("instance{} {} {}", p.instance, p.condition, p.radio),
+        comparison::Point::name,
     )?;
-    let names: Vec<String> = pts
-        .iter()
-        .map(|p| format!("instance{}/{}/{}", p.instance, p.condition, p.radio))
-        .collect();
+    let names: Vec<String> = pts.iter().map(comparison::Point::name).collect();
+    let optimum = if a.optimum_worlds > 0 && a.shard.is_none_or(|s| s.index == 0) {
+        eprintln!("  the optimum: {} small worlds", a.optimum_worlds);
+        let e = comparison::optimal::entries(a.optimum_worlds, a.seed).map_err(|e| e.to_string())?;
+        Some(e)
+    } else {
+        None
+    };
     if let Some(shard) = a.shard {
         let study = Study {
             format: FORMAT,
@@ -109,6 +181,9 @@ fn run(a: &Args) -> Result<(), String> {
             runs: a.runs,
             command: command(a),
         };
+        if let Some(e) = &optimum {
+            common::comparison::write_optimum(&a.out, e)?;
+        }
         study.write_shard(&a.out, shard, names.iter().map(String::as_str), rows)?;
         return Ok(());
     }
@@ -125,7 +200,7 @@ fn run(a: &Args) -> Result<(), String> {
         &command(a),
         &a.out,
         &a.doc,
-        big.as_deref(),
+        (big.as_deref(), optimum.as_deref()),
     )?;
     println!(
         "{} cells in {:.0} s; wrote {} and {}",

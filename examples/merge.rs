@@ -68,7 +68,9 @@ fn run(a: &Args) -> Result<(), String> {
     {
         let doc = a.out.join("comparison.md");
         let runs = (head.runs, head.seed);
-        common::comparison::write(&rows, runs, &head.command, &a.out, &doc, None)?;
+        let optimum = common::comparison::read_optimum(&a.dirs)?;
+        let extras = (None, optimum.as_deref());
+        common::comparison::write(&rows, runs, &head.command, &a.out, &doc, extras)?;
         println!(
             "Merged {} shards of compare ({} rows); wrote comparison.json, comparison.csv, the figures and comparison.md to {}",
             head.shard.count,

@@ -357,6 +357,36 @@ impl<'a> Regions<'a> {
         Ok(TokenSet::from_tokens(tokens)?)
     }
 
+    /// Each task's state, by the scenario's task index (robots by the scenario's index),
+    /// gathered from the regions.
+    #[must_use]
+    pub fn task_status(&self) -> Vec<crate::TaskStatus> {
+        use crate::TaskStatus;
+        let mut out = vec![TaskStatus::Pending; self.scenario.tasks.len()];
+        for (w, region) in self.worlds.iter().zip(self.partition.regions()) {
+            let robot = |i: usize| region.robots[i];
+            for (k, s) in region.tasks.iter().zip(w.task_status()) {
+                out[*k] = match *s {
+                    TaskStatus::Claimed { robot: r, capability } => TaskStatus::Claimed {
+                        robot: robot(r),
+                        capability,
+                    },
+                    TaskStatus::Completed {
+                        robot: r,
+                        capability,
+                        tick,
+                    } => TaskStatus::Completed {
+                        robot: robot(r),
+                        capability,
+                        tick,
+                    },
+                    other => other,
+                };
+            }
+        }
+        out
+    }
+
     /// The whole run's report, merged from the regions': counts and sums added, means
     /// weighted, percentiles over all tasks, ticks the longest region's.
     #[must_use]

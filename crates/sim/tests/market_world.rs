@@ -200,3 +200,100 @@ fn a_market_protocol_refuses_more_than_one_token() {
     };
     assert!(bad.validate().is_err());
 }
+
+/// The base station is a radio node like the robots: under a short radio (its reach too),
+/// a robot out of its reach neither bids nor hears awards, and the planner hears no report
+/// from it, so the auction's and the planner's runs change; CBBA's robots hear fewer peers.
+#[test]
+fn a_short_radio_reaches_the_base_station_too() {
+    let scenario = Scenario::paper_instance(2).expect("shipped");
+    let frta = frta_alloc::Frta::new();
+    let short = Comm {
+        range: Some(50.0),
+        base_range: Some(50.0),
+        ..Comm::default()
+    };
+    for coordination in protocols() {
+        let run = |comm: Comm| {
+            let config = SimConfig {
+                coordination,
+                comm,
+                claims_per_tick: Some(2),
+                measure_runtime: false,
+                ..SimConfig::static_scenario()
+            };
+            frta_sim::simulate(&scenario, &frta, &config, 5, 0, &mut frta_sim::NoObserver)
+                .expect("runs")
+        };
+        let (perfect, near) = (run(Comm::default()), run(short));
+        assert_ne!(
+            (perfect.completed, perfect.messages),
+            (near.completed, near.messages),
+            "{coordination:?}: the short radio changed nothing"
+        );
+    }
+}
+
+/// CBBA's robots, each on its own table, may both go for a task out of each other's
+/// hearing: the clash is counted, with the travel it wasted, and a task is still completed
+/// once at most.
+#[test]
+fn cbba_out_of_hearing_clashes_and_counts_them() {
+    let scenario = Scenario::paper_instance(4).expect("shipped");
+    let frta = frta_alloc::Frta::new();
+    let config = SimConfig {
+        coordination: Coordination::cbba(),
+        comm: Comm {
+            range: Some(50.0),
+            base_range: Some(50.0),
+            ..Comm::default()
+        },
+        claims_per_tick: Some(2),
+        measure_runtime: false,
+        ..SimConfig::static_scenario()
+    };
+    let mut w = World::new(&scenario, &frta, &config, 3, 0).expect("valid");
+    while !w.is_done() {
+        w.step().expect("steps");
+    }
+    let r = w.report();
+    assert!(r.conflicts > 0 && r.wasted_travel > 0.0, "{} clashes", r.conflicts);
+    let done = w
+        .task_status()
+        .iter()
+        .filter(|s| matches!(s, TaskStatus::Completed { .. }))
+        .count();
+    assert_eq!(done as u32, r.completed);
+}
+
+/// A budget bounds every protocol's claims in a tick.
+#[test]
+fn the_claims_budget_holds_for_every_protocol() {
+    let scenario = Scenario::paper_instance(1).expect("shipped");
+    let frta = frta_alloc::Frta::new();
+    for coordination in [
+        Coordination::Token,
+        Coordination::Auction { rounds_per_tick: 1_000 },
+        Coordination::cbba(),
+        Coordination::Assignment,
+    ] {
+        for budget in [1, 2] {
+            let config = SimConfig {
+                coordination,
+                claims_per_tick: Some(budget),
+                measure_runtime: false,
+                ..SimConfig::static_scenario()
+            };
+            let mut w = World::new(&scenario, &frta, &config, 4, 0).expect("valid");
+            while !w.is_done() {
+                let step = w.step().expect("steps");
+                assert!(
+                    step.claimed <= budget as usize,
+                    "{coordination:?}: {} claims at tick {} with a budget of {budget}",
+                    step.claimed,
+                    step.tick
+                );
+            }
+        }
+    }
+}

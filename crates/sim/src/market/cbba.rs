@@ -54,6 +54,9 @@
 
 use serde::Serialize;
 
+/// Tasks a receiver compares with the sender's at once ([`Agent::receive`]).
+const BLOCK: usize = 32;
+
 /// Nobody (a task no robot is known to win).
 pub const NOBODY: u32 = u32::MAX;
 
@@ -125,23 +128,68 @@ impl<S: PathScore + ?Sized> Bidder for BruteForce<'_, S> {
 
 /// What one robot broadcasts: its winning bids, winners and timestamps (a copy of its state:
 /// rounds are synchronous, every robot hears what the others held before the round's
-/// consensus), stamped with the time it sends them.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+/// consensus), stamped with the time it sends them. Its tables are indexed by task, so that a
+/// receiver compares them with its own in one pass; on the wire (its `Serialize` form, the
+/// byte count's) it carries only the tasks the sender speaks of.
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Message {
     /// The sender's index.
     pub sender: u32,
     /// When it sends.
     pub time: u64,
-    /// The tasks it speaks of (those still on offer: a task taken for good is settled).
-    pub tasks: Vec<u32>,
-    /// `y`: the winning bid of each of those tasks, as the sender knows it.
+    /// Per task: whether the sender speaks of it (those it knows on offer or committed; a
+    /// task known done is settled, in `done`).
+    pub spoken: Vec<bool>,
+    /// `y`: per task, the winning bid as the sender knows it (0 where it does not speak).
     pub bids: Vec<f64>,
-    /// `z`: the winner of each ([`NOBODY`]: none).
+    /// `z`: per task, the winner ([`NOBODY`]: none).
     pub winners: Vec<u32>,
     /// `s`: when the sender last had news of each robot (its own entry: `time`).
     pub stamps: Vec<u64>,
-    /// The tasks the sender knows done.
-    pub done: Vec<u32>,
+    /// The tasks the sender knows done, as a bit set: task `t` is bit `t % 64` of word
+    /// `t / 64`.
+    pub done: Vec<u64>,
+}
+
+impl Message {
+    /// The tasks it speaks of, in index order.
+    pub fn tasks(&self) -> impl Iterator<Item = u32> + '_ {
+        self.spoken
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| **s)
+            .map(|(t, _)| t as u32)
+    }
+}
+
+/// A message as it goes on the wire: the spoken tasks' entries only.
+#[derive(Serialize)]
+struct Wire<'a> {
+    sender: u32,
+    time: u64,
+    tasks: Vec<u32>,
+    bids: Vec<f64>,
+    winners: Vec<u32>,
+    stamps: &'a [u64],
+    done: Vec<u32>,
+}
+
+impl Serialize for Message {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let tasks: Vec<u32> = self.tasks().collect();
+        Wire {
+            sender: self.sender,
+            time: self.time,
+            bids: tasks.iter().map(|&t| self.bids[t as usize]).collect(),
+            winners: tasks.iter().map(|&t| self.winners[t as usize]).collect(),
+            tasks,
+            stamps: &self.stamps,
+            done: (0..(64 * self.done.len()) as u32)
+                .filter(|&t| bit(&self.done, t as usize))
+                .collect(),
+        }
+        .serialize(serializer)
+    }
 }
 
 /// One robot's CBBA state.
@@ -153,12 +201,14 @@ pub struct Agent {
     bids: Vec<f64>,
     winners: Vec<u32>,
     stamps: Vec<u64>,
-    /// The tasks it knows done.
-    done: Vec<bool>,
+    /// The tasks it knows done (a bit set, as [`Message::done`]).
+    done: Vec<u64>,
     /// Consecutive rounds with the bundle unchanged.
     stable: u32,
     /// The consensus table's third-party rules left out (a defect, for tests' teeth).
     blind: bool,
+    /// Tasks whose belief changed since the caller last drained them.
+    touched: Vec<u32>,
 }
 
 /// What the decision table says for one task.
@@ -180,10 +230,25 @@ impl Agent {
             bids: vec![0.0; tasks],
             winners: vec![NOBODY; tasks],
             stamps: vec![0; agents.max(index + 1)],
-            done: vec![false; tasks],
+            done: vec![0; tasks.div_ceil(64)],
             stable: 0,
             blind: false,
+            touched: Vec::new(),
         }
+    }
+
+    /// Its belief of task `j` set to `(y, z)`, the change noted.
+    fn set(&mut self, j: usize, y: f64, z: u32) {
+        if self.bids[j] != y || self.winners[j] != z {
+            self.bids[j] = y;
+            self.winners[j] = z;
+            self.touched.push(j as u32);
+        }
+    }
+
+    /// The tasks whose belief changed since the last call (each at least once), into `out`.
+    pub fn drain_touched(&mut self, out: &mut Vec<u32>) {
+        out.append(&mut self.touched);
     }
 
     /// A defective agent for tests' teeth: it applies the consensus table as if it never had
@@ -199,16 +264,16 @@ impl Agent {
     /// Whether it knows `task` done.
     #[must_use]
     pub fn is_done(&self, task: usize) -> bool {
-        self.done.get(task).copied().unwrap_or(false)
+        task < self.bids.len() && bit(&self.done, task)
     }
 
     /// Learns that `task` is done (by itself, or seen done): it leaves its bundle (with the
     /// tasks after it) and is never bid on again.
     pub fn learn_done(&mut self, task: usize) {
-        if task >= self.done.len() {
+        if task >= self.bids.len() {
             return;
         }
-        self.done[task] = true;
+        self.done[task / 64] |= 1 << (task % 64);
         self.drop_unavailable(|t| t as usize != task);
     }
 
@@ -216,8 +281,7 @@ impl Agent {
     /// bid back to 0, so that it is on offer again; another winner it knows is kept.
     pub fn forget(&mut self, task: usize) {
         if self.winners.get(task) == Some(&self.index) {
-            self.bids[task] = 0.0;
-            self.winners[task] = NOBODY;
+            self.set(task, 0.0, NOBODY);
         }
         self.drop_unavailable(|t| t as usize != task);
     }
@@ -270,8 +334,7 @@ impl Agent {
                 break;
             }
             self.bundle.push(j);
-            self.bids[j as usize] = bid;
-            self.winners[j as usize] = self.index;
+            self.set(j as usize, bid, self.index);
             grew = true;
         }
         if grew {
@@ -292,25 +355,21 @@ impl Agent {
     /// What it broadcasts at `now` about `tasks` (those on offer) into `out`, reusing its
     /// buffers.
     pub fn write_message(&mut self, now: u64, tasks: &[u32], out: &mut Message) {
+        let m = self.bids.len();
         self.stamps[self.index as usize] = now;
         out.sender = self.index;
         out.time = now;
-        out.tasks.clear();
-        out.bids.clear();
-        out.winners.clear();
+        out.spoken.clear();
+        out.spoken.resize(m, false);
         for &t in tasks {
-            if let (Some(&y), Some(&z)) = (self.bids.get(t as usize), self.winners.get(t as usize))
-            {
-                out.tasks.push(t);
-                out.bids.push(y);
-                out.winners.push(z);
+            if let Some(s) = out.spoken.get_mut(t as usize) {
+                *s = true;
             }
         }
+        out.bids.clone_from(&self.bids);
+        out.winners.clone_from(&self.winners);
         out.stamps.clone_from(&self.stamps);
-        out.done.clear();
-        out.done.extend(
-            (0..self.done.len() as u32).filter(|&t| self.done[t as usize]),
-        );
+        out.done.clone_from(&self.done);
     }
 
     /// Phase 2 for one message heard at `now`: the decision table per task, then the
@@ -319,50 +378,84 @@ impl Agent {
     /// and so is a task it names that this robot does not know or whose winner is no robot
     /// of the team.
     pub fn receive(&mut self, m: &Message, now: u64) {
-        let k = m.sender;
-        let team = self.stamps.len();
-        if k == self.index
-            || k as usize >= team
-            || m.stamps.len() != team
-            || m.bids.len() != m.tasks.len()
-            || m.winners.len() != m.tasks.len()
-        {
+        if !self.fits(m) {
             return;
         }
-        for (e, &t) in m.tasks.iter().enumerate() {
-            let j = t as usize;
-            if j >= self.bids.len() {
-                continue;
-            }
-            let (yk, zk) = (m.bids[e], m.winners[e]);
-            if zk != NOBODY && zk as usize >= team {
-                continue;
-            }
-            // The same belief on both sides: every rule of the table leaves it as it is.
-            if yk == self.bids[j] && zk == self.winners[j] {
-                continue;
-            }
-            match self.action(k, yk, zk, self.bids[j], self.winners[j], &m.stamps) {
-                Action::Update => {
-                    self.bids[j] = yk;
-                    self.winners[j] = zk;
+        let (k, n) = (m.sender, m.spoken.len().min(self.bids.len()));
+        // Where both sides hold the same beliefs every rule of the table leaves them as they
+        // are: whole blocks alike are passed over at once, the others task by task.
+        let mut j = 0;
+        while j < n {
+            let end = (j + BLOCK).min(n);
+            if m.bids[j..end] != self.bids[j..end] || m.winners[j..end] != self.winners[j..end] {
+                for t in j..end {
+                    self.apply_entry(k, m, t);
                 }
-                Action::Reset => {
-                    self.bids[j] = 0.0;
-                    self.winners[j] = NOBODY;
-                }
-                Action::Leave => {}
+            }
+            j = end;
+        }
+        self.merge(m, now);
+    }
+
+    /// [`receive`](Self::receive) with the decision table applied to `tasks` only: the
+    /// caller vouches that on every other task the message and this robot hold the same
+    /// belief (or the message does not speak of it), where every rule of the table leaves it.
+    /// Same checks, same timestamps and tasks known done merged.
+    pub fn receive_at(&mut self, m: &Message, now: u64, tasks: &[u32]) {
+        if !self.fits(m) {
+            return;
+        }
+        let n = m.spoken.len().min(self.bids.len());
+        for &t in tasks {
+            if (t as usize) < n {
+                self.apply_entry(m.sender, m, t as usize);
             }
         }
-        for &t in &m.done {
-            if (t as usize) < self.done.len() && !self.done[t as usize] {
-                self.learn_done(t as usize);
+        self.merge(m, now);
+    }
+
+    /// Whether `m` fits this team (not its own; its sender and lists of the right sizes).
+    fn fits(&self, m: &Message) -> bool {
+        let team = self.stamps.len();
+        let n = m.spoken.len();
+        m.sender != self.index
+            && (m.sender as usize) < team
+            && m.stamps.len() == team
+            && m.bids.len() == n
+            && m.winners.len() == n
+    }
+
+    /// After a message's table: the tasks it knows done learnt, the timestamps merged.
+    fn merge(&mut self, m: &Message, now: u64) {
+        for w in 0..m.done.len().min(self.done.len()) {
+            // What the sender knows done and this robot does not.
+            let mut news = m.done[w] & !self.done[w];
+            while news != 0 {
+                let t = 64 * w + news.trailing_zeros() as usize;
+                news &= news - 1;
+                self.learn_done(t);
             }
         }
         for (mine, &theirs) in self.stamps.iter_mut().zip(&m.stamps) {
             *mine = (*mine).max(theirs);
         }
-        self.stamps[k as usize] = now;
+        self.stamps[m.sender as usize] = now;
+    }
+
+    /// The decision table for task `j` of sender `k`'s message `m`.
+    fn apply_entry(&mut self, k: u32, m: &Message, j: usize) {
+        let (yk, zk) = (m.bids[j], m.winners[j]);
+        if !m.spoken[j] || (yk == self.bids[j] && zk == self.winners[j]) {
+            return;
+        }
+        if zk != NOBODY && zk as usize >= self.stamps.len() {
+            return;
+        }
+        match self.action(k, yk, zk, self.bids[j], self.winners[j], &m.stamps) {
+            Action::Update => self.set(j, yk, zk),
+            Action::Reset => self.set(j, 0.0, NOBODY),
+            Action::Leave => {}
+        }
     }
 
     /// Table I of Choi et al.: what receiver `i` (this robot) does with the sender `k`'s
@@ -431,10 +524,9 @@ impl Agent {
             self.stable = self.stable.saturating_add(1);
             return;
         };
-        for &t in &self.bundle[at + 1..] {
+        for t in self.bundle[at + 1..].to_vec() {
             if self.winners[t as usize] == self.index {
-                self.bids[t as usize] = 0.0;
-                self.winners[t as usize] = NOBODY;
+                self.set(t as usize, 0.0, NOBODY);
             }
         }
         self.bundle.truncate(at);
@@ -450,8 +542,7 @@ impl Agent {
                 && z != self.index
                 && now.saturating_sub(self.stamps[z as usize]) > stale_after
             {
-                self.bids[j] = 0.0;
-                self.winners[j] = NOBODY;
+                self.set(j, 0.0, NOBODY);
             }
         }
     }
@@ -460,10 +551,9 @@ impl Agent {
     /// added after them, as an outbid would.
     pub fn drop_unavailable(&mut self, mut keep: impl FnMut(u32) -> bool) {
         if let Some(at) = self.bundle.iter().position(|&t| !keep(t)) {
-            for &t in &self.bundle[at..] {
+            for t in self.bundle[at..].to_vec() {
                 if self.winners[t as usize] == self.index {
-                    self.bids[t as usize] = 0.0;
-                    self.winners[t as usize] = NOBODY;
+                    self.set(t as usize, 0.0, NOBODY);
                 }
             }
             self.bundle.truncate(at);
@@ -477,8 +567,7 @@ impl Agent {
     pub fn commit(&mut self) -> Vec<u32> {
         let path = std::mem::take(&mut self.bundle);
         for &t in &path {
-            self.bids[t as usize] = COMMITTED_BID;
-            self.winners[t as usize] = self.index;
+            self.set(t as usize, COMMITTED_BID, self.index);
         }
         self.stable = 0;
         path
@@ -490,11 +579,15 @@ impl Agent {
         if task >= self.bids.len() || winner as usize >= self.stamps.len() {
             return;
         }
-        self.bids[task] = COMMITTED_BID;
-        self.winners[task] = winner;
+        self.set(task, COMMITTED_BID, winner);
         let s = &mut self.stamps[winner as usize];
         *s = (*s).max(now);
     }
+}
+
+/// Bit `t` of a bit set of words.
+fn bit(words: &[u64], t: usize) -> bool {
+    words.get(t / 64).is_some_and(|w| w >> (t % 64) & 1 == 1)
 }
 
 /// Whether bid `y1` of robot `z1` beats bid `y2` of robot `z2`: higher, ties to the lower
@@ -517,6 +610,10 @@ mod tests {
         let mut bad = fitting.clone();
         bad.sender = 7;
         a.receive(&bad, 5);
+        let mut short = fitting.clone();
+        short.bids.pop();
+        a.receive(&short, 5);
+        assert_eq!(a.belief(0), before.belief(0));
         let mut winner_out = fitting.clone();
         winner_out.bids[1] = 0.9;
         winner_out.winners[1] = 9;

@@ -119,6 +119,14 @@ impl Team {
 
     /// Phase 2: every alive robot broadcasts; each hears those in range whose copy is not
     /// lost (in robot order), then releases what it was outbid on.
+    ///
+    /// A receiver applies the decision table only where it and the sender may hold
+    /// different beliefs: the tasks where the sender's message departs from the round's
+    /// reference belief (the most common among the messages), and those where the receiver's
+    /// own table departs from it (kept up to date as the table changes). Everywhere else both
+    /// hold the reference belief, where every rule of the table leaves it: the same result as
+    /// the whole table ([`Agent::receive`]), at a cost that grows with the disagreements
+    /// rather than with robots x robots x tasks.
     fn consensus(&mut self, field: &mut Field<'_>) -> Result<(), SimError> {
         let (n, now) = (field.robots(), self.round);
         for k in 0..n {
@@ -131,19 +139,43 @@ impl Team {
                 field.broadcast(&self.inbox[k])?;
             }
         }
-        for i in 0..n {
-            field.check_stop()?;
-            if !field.alive(i) {
-                continue;
-            }
-            for k in 0..n {
-                if k != i && field.alive(k) && field.hears(Node::Robot(k), Node::Robot(i)) {
-                    let (agent, inbox) = (&mut self.agents[i], &self.inbox);
-                    field.timed(|_| agent.receive(&inbox[k], now));
+        let alive: Vec<usize> = (0..n).filter(|&k| field.alive(k)).collect();
+        let reference = Reference::of(&self.inbox, &alive, field.tasks());
+        let departs: Vec<Vec<u32>> = (0..n)
+            .map(|k| {
+                if field.alive(k) {
+                    reference.departures(&self.inbox[k], true)
+                } else {
+                    Vec::new()
                 }
-            }
-            let agent = &mut self.agents[i];
-            field.timed(|_| agent.release_outbid());
+            })
+            .collect();
+        let mut scratch = Scratch::new(field.tasks());
+        for &i in &alive {
+            field.check_stop()?;
+            scratch.own(&reference, &self.inbox[i]);
+            let heard: Vec<usize> = alive
+                .iter()
+                .copied()
+                .filter(|&k| k != i && field.hears(Node::Robot(k), Node::Robot(i)))
+                .collect();
+            let (agent, inbox) = (&mut self.agents[i], &self.inbox);
+            field.timed(|_| {
+                for &k in &heard {
+                    #[cfg(test)]
+                    if tests::WHOLE.with(std::cell::Cell::get) {
+                        agent.receive(&inbox[k], now);
+                        scratch.touched(&reference, agent);
+                        continue;
+                    }
+                    scratch.candidates(&departs[k]);
+                    agent.receive_at(&inbox[k], now, &scratch.tasks);
+                    scratch.touched(&reference, agent);
+                }
+                agent.release_outbid();
+                agent.drain_touched(&mut scratch.touched);
+                scratch.touched.clear();
+            });
         }
         Ok(())
     }
@@ -196,5 +228,153 @@ impl Team {
             }
         }
         Ok(claimed)
+    }
+}
+
+/// The round's reference belief of each task: the most common among the messages (Boyer and
+/// Moore's majority vote; any belief would do, a common one leaves fewer departures).
+struct Reference {
+    bids: Vec<f64>,
+    winners: Vec<u32>,
+}
+
+impl Reference {
+    fn of(inbox: &[cbba::Message], alive: &[usize], tasks: usize) -> Self {
+        let (mut bids, mut winners) = (vec![0.0; tasks], vec![cbba::NOBODY; tasks]);
+        for j in 0..tasks {
+            let mut count = 0u32;
+            for &k in alive {
+                let m = &inbox[k];
+                let (Some(&y), Some(&z)) = (m.bids.get(j), m.winners.get(j)) else {
+                    continue;
+                };
+                if count == 0 {
+                    (bids[j], winners[j], count) = (y, z, 1);
+                } else if y == bids[j] && z == winners[j] {
+                    count += 1;
+                } else {
+                    count -= 1;
+                }
+            }
+        }
+        Reference { bids, winners }
+    }
+
+    /// Whether belief `(y, z)` of task `j` departs from the reference.
+    fn departs(&self, j: usize, y: f64, z: u32) -> bool {
+        !(y == self.bids[j] && z == self.winners[j])
+    }
+
+    /// The tasks where `m` departs from the reference (only those it speaks of, when
+    /// `spoken`).
+    fn departures(&self, m: &cbba::Message, spoken: bool) -> Vec<u32> {
+        (0..m.bids.len().min(self.bids.len()))
+            .filter(|&j| (!spoken || m.spoken[j]) && self.departs(j, m.bids[j], m.winners[j]))
+            .map(|j| j as u32)
+            .collect()
+    }
+}
+
+/// A receiver's departures from the reference during the round, and the candidates of one
+/// message.
+struct Scratch {
+    /// The tasks where the receiver's table may depart from the reference (a superset).
+    own: Vec<u32>,
+    flagged: Vec<bool>,
+    /// Marks for one message's candidates, and the candidates.
+    mark: Vec<bool>,
+    tasks: Vec<u32>,
+    touched: Vec<u32>,
+}
+
+impl Scratch {
+    fn new(tasks: usize) -> Self {
+        Scratch {
+            own: Vec::new(),
+            flagged: vec![false; tasks],
+            mark: vec![false; tasks],
+            tasks: Vec::new(),
+            touched: Vec::new(),
+        }
+    }
+
+    /// Starts receiver `mine`'s round: its table is its own message's.
+    fn own(&mut self, reference: &Reference, mine: &cbba::Message) {
+        for &j in &self.own {
+            self.flagged[j as usize] = false;
+        }
+        self.own = reference.departures(mine, false);
+        for &j in &self.own {
+            self.flagged[j as usize] = true;
+        }
+    }
+
+    /// The tasks to apply the table to for a message departing at `departs`, into `tasks`
+    /// (each once; the table's rules for one task touch no other, so their order is free).
+    fn candidates(&mut self, departs: &[u32]) {
+        self.tasks.clear();
+        for &j in departs.iter().chain(&self.own) {
+            if !std::mem::replace(&mut self.mark[j as usize], true) {
+                self.tasks.push(j);
+            }
+        }
+        for &j in &self.tasks {
+            self.mark[j as usize] = false;
+        }
+    }
+
+    /// The receiver's changed beliefs: those that now depart from the reference join its own.
+    fn touched(&mut self, reference: &Reference, agent: &mut Agent) {
+        agent.drain_touched(&mut self.touched);
+        for j in self.touched.drain(..) {
+            let Some((z, y)) = agent.belief(j as usize) else {
+                continue;
+            };
+            if !self.flagged[j as usize] && reference.departs(j as usize, y, z) {
+                self.flagged[j as usize] = true;
+                self.own.push(j);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::market::Coordination;
+    use crate::{Comm, NoObserver, Scenario, SimConfig, simulate};
+
+    thread_local! {
+        /// Whether receivers apply the whole table (the definition) instead of the candidates.
+        pub(super) static WHOLE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    }
+
+    /// The candidates' consensus is the whole table's, run for run, on every radio.
+    #[test]
+    fn the_candidates_give_the_whole_tables_result() {
+        let scenario = Scenario::paper_instance(2).expect("shipped");
+        let frta = frta_alloc::Frta::new();
+        for comm in [
+            Comm::default(),
+            Comm { loss: 0.3, ..Comm::default() },
+            Comm { range: Some(60.0), base_range: Some(60.0), ..Comm::default() },
+        ] {
+            for dynamic in [false, true] {
+                let config = SimConfig {
+                    coordination: Coordination::cbba(),
+                    comm,
+                    claims_per_tick: Some(2),
+                    measure_runtime: false,
+                    count_bytes: true,
+                    ..if dynamic { SimConfig::dynamic_scenario() } else { SimConfig::static_scenario() }
+                };
+                let run = |whole: bool| {
+                    WHOLE.with(|w| w.set(whole));
+                    simulate(&scenario, &frta, &config, 9, 0, &mut NoObserver).expect("runs")
+                };
+                let (fast, whole) = (run(false), run(true));
+                WHOLE.with(|w| w.set(false));
+                assert_eq!(fast, whole, "{comm:?} dynamic {dynamic}");
+            }
+        }
     }
 }
