@@ -44,8 +44,9 @@ const MAX_BUDGETS: usize = 16;
 #[derive(clap::Parser, Debug)]
 #[command(name = "compare", version)]
 struct Args {
-    /// Runs per cell (1 to 1 000 000).
-    #[arg(long, default_value_t = 30, value_parser = common::runs)]
+    /// Runs per cell (1 to 1 000 000; the default keeps the whole study within 3 minutes on
+    /// 2 cores).
+    #[arg(long, default_value_t = 10, value_parser = common::runs)]
     runs: u64,
     /// Master seed.
     #[arg(long, default_value_t = common::DEFAULT_SEED)]
@@ -86,9 +87,9 @@ fn budgets(s: &str) -> Result<Budgets, String> {
         let b = match part.trim() {
             "unlimited" => None,
             n => {
-                let b: u32 = n
-                    .parse()
-                    .map_err(|_| format!("'{}' is neither a count nor 'unlimited'", common::cut(n)))?;
+                let b: u32 = n.parse().map_err(|_| {
+                    format!("'{}' is neither a count nor 'unlimited'", common::cut(n))
+                })?;
                 if !(1..=frta::sim::MAX_CLAIMS_PER_TICK).contains(&b) {
                     return Err(format!(
                         "a budget must be from 1 to {}, got {b}",
@@ -140,7 +141,12 @@ fn main() -> ExitCode {
 fn command(a: &Args) -> String {
     let mut c = common::rows::command("compare", a.runs, a.seed, &a.doc);
     if a.budgets.0 != [Some(comparison::DEFAULT_BUDGET)] {
-        let names: Vec<String> = a.budgets.0.iter().map(|&b| comparison::budget_name(b)).collect();
+        let names: Vec<String> = a
+            .budgets
+            .0
+            .iter()
+            .map(|&b| comparison::budget_name(b))
+            .collect();
         c.push_str(&format!(" --budgets {}", names.join(",")));
     }
     if a.optimum_worlds != comparison::optimal::WORLDS {
@@ -168,7 +174,8 @@ fn run(a: &Args) -> Result<(), String> {
     let names: Vec<String> = pts.iter().map(comparison::Point::name).collect();
     let optimum = if a.optimum_worlds > 0 && a.shard.is_none_or(|s| s.index == 0) {
         eprintln!("  the optimum: {} small worlds", a.optimum_worlds);
-        let e = comparison::optimal::entries(a.optimum_worlds, a.seed).map_err(|e| e.to_string())?;
+        let e =
+            comparison::optimal::entries(a.optimum_worlds, a.seed).map_err(|e| e.to_string())?;
         Some(e)
     } else {
         None

@@ -22,8 +22,9 @@ pub fn read_optimum(dirs: &[PathBuf]) -> Result<Option<Vec<OptimumEntry>>, Strin
         if path.exists() {
             let text = std::fs::read_to_string(&path)
                 .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-            let entries = serde_json::from_str(&text)
-                .map_err(|e| format!("{} is not a comparison's optimum file: {e}", path.display()))?;
+            let entries = serde_json::from_str(&text).map_err(|e| {
+                format!("{} is not a comparison's optimum file: {e}", path.display())
+            })?;
             return Ok(Some(entries));
         }
     }
@@ -47,8 +48,8 @@ pub fn write(
     }
     if let Some(o) = optimum {
         json["optimum"] = serde_json::to_value(o).map_err(|e| e.to_string())?;
-        json["optimum_gaps"] = serde_json::to_value(comparison::optimal::gaps(o))
-            .map_err(|e| e.to_string())?;
+        json["optimum_gaps"] =
+            serde_json::to_value(comparison::optimal::gaps(o)).map_err(|e| e.to_string())?;
     }
     json["runs"] = runs.into();
     json["seed"] = seed.into();

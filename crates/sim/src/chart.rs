@@ -381,7 +381,11 @@ fn panel_frame(s: &mut String, l: &Layout, x0: f64, condition: &str) {
             x0 + pw,
             x0 - 4.0,
             y + 4.0,
-            if l.log { format!("{v:.0}") } else { fmt_tick(v) }
+            if l.log {
+                format!("{v:.0}")
+            } else {
+                fmt_tick(v)
+            }
         );
     }
 }
@@ -484,57 +488,24 @@ pub fn scatter_grid(
         .iter()
         .flat_map(|p| p.1.iter().map(|q| q.1.max(1.0).log10()))
         .collect();
-    let x0 = xs.iter().copied().fold(f64::INFINITY, f64::min).floor().min(0.0);
+    let x0 = xs
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min)
+        .floor()
+        .min(0.0);
     let x1 = xs.iter().copied().fold(1.0, f64::max).ceil();
     let mut s = format!(
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" font-family="sans-serif" font-size="10"><rect width="100%" height="100%" fill="white"/><text x="{:.0}" y="20" font-size="14" text-anchor="middle">{}</text>"#,
         width / 2.0,
         xml(title)
     );
-    for (k, (name, points)) in panels.iter().enumerate() {
-        let (px0, py0) = (
+    for (k, panel) in panels.iter().enumerate() {
+        let at = (
             left + (k % cols) as f64 * (pw + gap),
             top + (k / cols) as f64 * (ph + gap + 10.0),
         );
-        let _ = write!(
-            s,
-            r#"<text x="{:.1}" y="{:.1}" text-anchor="middle" font-size="11">{}</text><rect x="{px0:.1}" y="{py0:.1}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#,
-            px0 + pw / 2.0,
-            py0 - 5.0,
-            xml(name)
-        );
-        for e in (x0 as i32)..=(x1 as i32) {
-            let x = px0 + (f64::from(e) - x0) / (x1 - x0).max(1e-9) * pw;
-            let _ = write!(
-                s,
-                r##"<line x1="{x:.1}" y1="{py0:.1}" x2="{x:.1}" y2="{:.1}" stroke="#eee"/><text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"##,
-                py0 + ph,
-                py0 + ph + 12.0,
-                format!("{:.0}", 10f64.powi(e))
-            );
-        }
-        for f in [0.0, 0.5, 1.0] {
-            let y = py0 + ph - f * ph;
-            let _ = write!(
-                s,
-                r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"#,
-                px0 - 3.0,
-                y + 3.0,
-                fmt_tick(f * ymax)
-            );
-        }
-        for &(series_k, x, y, marked) in points {
-            let cx = px0 + (x.max(1.0).log10() - x0) / (x1 - x0).max(1e-9) * pw;
-            let cy = py0 + ph - (y / ymax.max(1e-9)).clamp(0.0, 1.0) * ph;
-            let c = COLOURS[series_k % COLOURS.len()];
-            let fill = if marked { c } else { "white" };
-            let label = series.get(series_k).map_or("", String::as_str);
-            let _ = write!(
-                s,
-                r#"<circle cx="{cx:.1}" cy="{cy:.1}" r="4" fill="{fill}" stroke="{c}" stroke-width="1.5"><title>{}: {x:.0}, {y:.1}</title></circle>"#,
-                xml(label)
-            );
-        }
+        scatter_panel(&mut s, panel, at, (pw, ph), (x0, x1, ymax), series);
     }
     let ly = height - 20.0;
     let _ = write!(
@@ -558,4 +529,55 @@ pub fn scatter_grid(
     }
     s.push_str("</svg>\n");
     s
+}
+
+/// One panel of [`scatter_grid`] at `(px0, py0)` of size `(pw, ph)`, the log10 x axis from
+/// `x0` to `x1` and the y axis up to `ymax`.
+fn scatter_panel(
+    s: &mut String,
+    (name, points): &ScatterPanel,
+    (px0, py0): (f64, f64),
+    (pw, ph): (f64, f64),
+    (x0, x1, ymax): (f64, f64, f64),
+    series: &[String],
+) {
+    let _ = write!(
+        s,
+        r#"<text x="{:.1}" y="{:.1}" text-anchor="middle" font-size="11">{}</text><rect x="{px0:.1}" y="{py0:.1}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#,
+        px0 + pw / 2.0,
+        py0 - 5.0,
+        xml(name)
+    );
+    let px = |x: f64| px0 + (x.max(1.0).log10() - x0) / (x1 - x0).max(1e-9) * pw;
+    for e in (x0 as i32)..=(x1 as i32) {
+        let x = px(10f64.powi(e));
+        let _ = write!(
+            s,
+            r##"<line x1="{x:.1}" y1="{py0:.1}" x2="{x:.1}" y2="{:.1}" stroke="#eee"/><text x="{x:.1}" y="{:.1}" text-anchor="middle">{:.0}</text>"##,
+            py0 + ph,
+            py0 + ph + 12.0,
+            10f64.powi(e)
+        );
+    }
+    for f in [0.0, 0.5, 1.0] {
+        let y = py0 + ph - f * ph;
+        let _ = write!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"#,
+            px0 - 3.0,
+            y + 3.0,
+            fmt_tick(f * ymax)
+        );
+    }
+    for &(k, x, y, marked) in points {
+        let (cx, cy) = (px(x), py0 + ph - (y / ymax.max(1e-9)).clamp(0.0, 1.0) * ph);
+        let c = COLOURS[k % COLOURS.len()];
+        let fill = if marked { c } else { "white" };
+        let label = series.get(k).map_or("", String::as_str);
+        let _ = write!(
+            s,
+            r#"<circle cx="{cx:.1}" cy="{cy:.1}" r="4" fill="{fill}" stroke="{c}" stroke-width="1.5"><title>{}: {x:.0}, {y:.1}</title></circle>"#,
+            xml(label)
+        );
+    }
 }

@@ -38,8 +38,8 @@ pub mod visit;
 pub use arrivals::Arrivals;
 pub use comm::{Comm, MAX_COMM_TICKS, MAX_HOPS_PER_TICK, MAX_RELAY_HOPS};
 pub use config::{
-    AUTO_ROBOTS_PER_TOKEN, INDEX_MIN_TASKS, MAX_CLAIMS_PER_TICK, MAX_TOKENS, PartialWork, PassTiming, Release,
-    SimConfig, TaskIndexing, Tokens, Utilization,
+    AUTO_ROBOTS_PER_TOKEN, INDEX_MIN_TASKS, MAX_CLAIMS_PER_TICK, MAX_TOKENS, PartialWork,
+    PassTiming, Release, SimConfig, TaskIndexing, Tokens, Utilization,
 };
 pub use error::{MAX_QUOTED_CHARS, SimError};
 pub use experiment::{

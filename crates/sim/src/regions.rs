@@ -261,7 +261,7 @@ impl<'a> Regions<'a> {
                 let seed = region_seed(run_seed, k);
                 let w = World::new(&r.scenario, allocator, config, seed, run)?;
                 let n = partition.regions.len();
-                Ok(w.in_team_of(scenario.robots.len()).as_region(k, n))
+                Ok(w.in_team_of(scenario.robots.len()).in_region(k, n))
             })
             .collect::<Result<Vec<_>, SimError>>()?;
         Ok(Regions {
@@ -367,7 +367,10 @@ impl<'a> Regions<'a> {
             let robot = |i: usize| region.robots[i];
             for (k, s) in region.tasks.iter().zip(w.task_status()) {
                 out[*k] = match *s {
-                    TaskStatus::Claimed { robot: r, capability } => TaskStatus::Claimed {
+                    TaskStatus::Claimed {
+                        robot: r,
+                        capability,
+                    } => TaskStatus::Claimed {
                         robot: robot(r),
                         capability,
                     },

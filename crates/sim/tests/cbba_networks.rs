@@ -50,7 +50,12 @@ type Graph = Vec<Vec<usize>>;
 
 fn line(n: usize) -> Graph {
     (0..n)
-        .map(|i| [i.wrapping_sub(1), i + 1].into_iter().filter(|&j| j < n).collect())
+        .map(|i| {
+            [i.wrapping_sub(1), i + 1]
+                .into_iter()
+                .filter(|&j| j < n)
+                .collect()
+        })
         .collect()
 }
 
@@ -103,7 +108,11 @@ fn cbba(v: &[Vec<f64>], limit: usize, g: &Graph, blind: bool) -> Vec<Option<usiz
     let mut agents: Vec<Agent> = (0..n)
         .map(|i| {
             let a = Agent::new(i, m, n);
-            if blind { a.ignoring_third_party_stamps() } else { a }
+            if blind {
+                a.ignoring_third_party_stamps()
+            } else {
+                a
+            }
         })
         .collect();
     let d = diameter(g).expect("connected") as u32;
@@ -188,7 +197,10 @@ fn a_cbba_that_ignores_third_party_timestamps_fails_it() {
         .iter()
         .filter(|(v, limit, g, _)| cbba(v, *limit, g, true) == greedy(v, *limit))
         .count();
-    println!("the defective variant matches the greedy in {matched} of {}", all.len());
+    println!(
+        "the defective variant matches the greedy in {matched} of {}",
+        all.len()
+    );
     assert!(
         matched < all.len() * 9 / 10,
         "the defective variant matched {matched} of {}: the check has no teeth",

@@ -257,7 +257,11 @@ fn cbba_out_of_hearing_clashes_and_counts_them() {
         w.step().expect("steps");
     }
     let r = w.report();
-    assert!(r.conflicts > 0 && r.wasted_travel > 0.0, "{} clashes", r.conflicts);
+    assert!(
+        r.conflicts > 0 && r.wasted_travel > 0.0,
+        "{} clashes",
+        r.conflicts
+    );
     let done = w
         .task_status()
         .iter()
@@ -273,7 +277,9 @@ fn the_claims_budget_holds_for_every_protocol() {
     let frta = frta_alloc::Frta::new();
     for coordination in [
         Coordination::Token,
-        Coordination::Auction { rounds_per_tick: 1_000 },
+        Coordination::Auction {
+            rounds_per_tick: 1_000,
+        },
         Coordination::cbba(),
         Coordination::Assignment,
     ] {

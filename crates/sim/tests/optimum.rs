@@ -27,7 +27,10 @@ fn brute_force_agrees_with_the_solver() {
         checked += usize::from(solved.completed < tasks);
     }
     // The horizon binds on some of them: the choice matters there.
-    assert!(checked > 5, "only {checked} worlds where not every task fits");
+    assert!(
+        checked > 5,
+        "only {checked} worlds where not every task fits"
+    );
 }
 
 #[test]
@@ -43,10 +46,17 @@ fn the_small_worlds_are_not_trivial() {
         assert!(fcfs.completed <= best.completed);
         strictly += usize::from(fcfs.completed < best.completed);
     }
-    assert!(strictly > 0, "FCFS was optimal everywhere: the worlds are too easy");
+    assert!(
+        strictly > 0,
+        "FCFS was optimal everywhere: the worlds are too easy"
+    );
 }
 
-fn run(world: &frta_sim::Scenario, protocol: Coordination, algorithm: &str) -> Vec<frta_sim::TaskStatus> {
+fn run(
+    world: &frta_sim::Scenario,
+    protocol: Coordination,
+    algorithm: &str,
+) -> Vec<frta_sim::TaskStatus> {
     let allocator: Arc<dyn frta_alloc::Allocator> =
         Arc::from(frta_alloc::by_name(algorithm).expect("known"));
     let config = SimConfig {

@@ -524,12 +524,12 @@ impl Agent {
             self.stable = self.stable.saturating_add(1);
             return;
         };
-        for t in self.bundle[at + 1..].to_vec() {
+        let tail = self.bundle.split_off(at);
+        for &t in &tail[1..] {
             if self.winners[t as usize] == self.index {
                 self.set(t as usize, 0.0, NOBODY);
             }
         }
-        self.bundle.truncate(at);
         self.stable = 0;
     }
 
@@ -551,12 +551,11 @@ impl Agent {
     /// added after them, as an outbid would.
     pub fn drop_unavailable(&mut self, mut keep: impl FnMut(u32) -> bool) {
         if let Some(at) = self.bundle.iter().position(|&t| !keep(t)) {
-            for t in self.bundle[at..].to_vec() {
+            for t in self.bundle.split_off(at) {
                 if self.winners[t as usize] == self.index {
                     self.set(t as usize, 0.0, NOBODY);
                 }
             }
-            self.bundle.truncate(at);
             self.stable = 0;
         }
     }

@@ -55,8 +55,7 @@ impl Team {
             self.round += 1;
             self.bundles(field, rule)?;
             // Nobody bids on anything: nothing to agree on (a silent round).
-            if (0..field.robots()).all(|i| !field.active(i) || self.agents[i].bundle().is_empty())
-            {
+            if (0..field.robots()).all(|i| !field.active(i) || self.agents[i].bundle().is_empty()) {
                 break;
             }
             self.consensus(field)?;
@@ -355,8 +354,15 @@ mod tests {
         let frta = frta_alloc::Frta::new();
         for comm in [
             Comm::default(),
-            Comm { loss: 0.3, ..Comm::default() },
-            Comm { range: Some(60.0), base_range: Some(60.0), ..Comm::default() },
+            Comm {
+                loss: 0.3,
+                ..Comm::default()
+            },
+            Comm {
+                range: Some(60.0),
+                base_range: Some(60.0),
+                ..Comm::default()
+            },
         ] {
             for dynamic in [false, true] {
                 let config = SimConfig {
@@ -365,7 +371,11 @@ mod tests {
                     claims_per_tick: Some(2),
                     measure_runtime: false,
                     count_bytes: true,
-                    ..if dynamic { SimConfig::dynamic_scenario() } else { SimConfig::static_scenario() }
+                    ..if dynamic {
+                        SimConfig::dynamic_scenario()
+                    } else {
+                        SimConfig::static_scenario()
+                    }
                 };
                 let run = |whole: bool| {
                     WHOLE.with(|w| w.set(whole));

@@ -161,8 +161,46 @@ pub struct Field<'w> {
 impl<'w> Field<'w> {
     /// The field of `p`.
     pub(crate) fn new(p: Parts<'w>) -> Self {
-        let Parts { tick, robots, tasks, known, types, comm, base, rng, tally, count_bytes, measure, budget, takes, drops, news, valuer, pricer, stop } = p;
-        Field { tick, robots, tasks, known, types, comm, base, rng, tally, count_bytes, measure, budget, takes, drops, news, valuer, pricer, stop }
+        let Parts {
+            tick,
+            robots,
+            tasks,
+            known,
+            types,
+            comm,
+            base,
+            rng,
+            tally,
+            count_bytes,
+            measure,
+            budget,
+            takes,
+            drops,
+            news,
+            valuer,
+            pricer,
+            stop,
+        } = p;
+        Field {
+            tick,
+            robots,
+            tasks,
+            known,
+            types,
+            comm,
+            base,
+            rng,
+            tally,
+            count_bytes,
+            measure,
+            budget,
+            takes,
+            drops,
+            news,
+            valuer,
+            pricer,
+            stop,
+        }
     }
 
     /// The tick.

@@ -139,8 +139,20 @@ impl Planner {
             .filter(|&(w, ..)| w > 0.0)
             .collect();
         awards.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        self.award(field, &open, &free, &awards)
+    }
+
+    /// The `awards` (value, row into `free`, position into `open`) sent most valued first
+    /// while the budget lasts. Returns the tasks awarded.
+    fn award(
+        &mut self,
+        field: &mut Field<'_>,
+        open: &super::value::OpenTasks,
+        free: &[(usize, Report)],
+        awards: &[(f64, usize, usize)],
+    ) -> Result<usize, SimError> {
         let mut claimed = 0;
-        for (_, row, p) in awards {
+        for &(_, row, p) in awards {
             if field.budget_left() == Some(0) {
                 break;
             }
@@ -150,7 +162,7 @@ impl Planner {
                 tasks: &[open.views()[p].id.0],
             };
             if let Some(delay) = field.unicast(Node::Base, Node::Robot(i), &award)?
-                && field.take(i, &open, &[p], delay)? == super::field::Taken::Yes
+                && field.take(i, open, &[p], delay)? == super::field::Taken::Yes
             {
                 self.book.award(open.indices()[p], i);
                 if let Some(s) = &mut self.seen[i] {

@@ -196,7 +196,9 @@ impl Tables {
                 for &(time, val) in &here {
                     best[set] = Some(best[set].map_or(val, |b: f64| b.max(val)));
                     for next in (0..m).filter(|&n| set & (1 << n) == 0) {
-                        let Some(v) = self.value[r][last][next] else { continue };
+                        let Some(v) = self.value[r][last][next] else {
+                            continue;
+                        };
                         let t2 = time + self.ticks[r][last][next];
                         if t2 <= self.horizon {
                             add(&mut front[(set | 1 << next) * m + next], (t2, val + v));

@@ -169,7 +169,9 @@ impl World<'_> {
         };
         let mut field = Field::new(parts);
         let claimed = match &mut m.protocol {
-            Protocol::Auction { book, rounds } => crate::market::auction::run(&mut field, book, *rounds),
+            Protocol::Auction { book, rounds } => {
+                crate::market::auction::run(&mut field, book, *rounds)
+            }
             Protocol::Cbba { team, rule } => team.run(&mut field, *rule),
             Protocol::Planner(p) => p.run(&mut field),
         }?;
@@ -191,8 +193,7 @@ impl World<'_> {
     /// failed meanwhile takes nothing: its base station's notice named them).
     fn deliver(&mut self, m: &mut Market) -> Result<(), SimError> {
         let now = self.tick;
-        let (due, later): (Vec<Take>, Vec<Take>) =
-            m.pending.drain(..).partition(|t| t.due <= now);
+        let (due, later): (Vec<Take>, Vec<Take>) = m.pending.drain(..).partition(|t| t.due <= now);
         m.pending = later;
         for mut take in due {
             let i = take.robot;

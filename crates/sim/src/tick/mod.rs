@@ -206,7 +206,7 @@ impl<'a> World<'a> {
     }
 
     /// This world as region `k` of `n` of a scale-out run: its share of the claims budget.
-    pub(crate) fn as_region(mut self, k: usize, n: usize) -> Self {
+    pub(crate) fn in_region(mut self, k: usize, n: usize) -> Self {
         self.region = Some((k, n));
         self
     }

@@ -282,7 +282,7 @@ pub struct Measure {
     /// Each metric of [`METRICS`]: `None` when no run had it (the ticks to 90 % when no run
     /// got there, the makespan when none completed a task; the mean is over the runs that
     /// had it).
-    pub metrics: BTreeMap<String, Option<MeanSd>>, 
+    pub metrics: BTreeMap<String, Option<MeanSd>>,
     /// Runs that allocated 90 % of the tasks.
     pub reached_90: u64,
     /// Each metric's value in each run, in run order (`None` where a run had none): the

@@ -73,11 +73,14 @@ fn achieved(world: &Scenario, c: &Contender, seed: u64) -> Result<Optimum, SimEr
         name: "algorithm",
         reason: format!("unknown algorithm {}", c.allocator),
     })?;
+    // As `simulate` runs it: a partition of one region is the one-token run itself.
     if config.tokens != crate::Tokens::One {
         let part = crate::Partition::new(world, config.tokens)?;
-        let mut run = crate::Regions::new(world, &part, alloc.as_ref(), &config, seed, 0)?;
-        run.run()?;
-        return optimum::achieved(world, &run.task_status());
+        if part.len() > 1 {
+            let mut run = crate::Regions::new(world, &part, alloc.as_ref(), &config, seed, 0)?;
+            run.run()?;
+            return optimum::achieved(world, &run.task_status());
+        }
     }
     let mut w = World::new(world, alloc.as_ref(), &config, seed, 0)?;
     while !w.is_done() {
@@ -105,7 +108,11 @@ pub fn entries(count: usize, seed: u64) -> Result<Vec<OptimumEntry>, SimError> {
                 let got = achieved(world, c, run_seed)?;
                 let name = label_of(c.protocol.name(), c.algorithm);
                 for (metric, value, opt) in [
-                    ("completed", f64::from(got.completed), f64::from(best.completed)),
+                    (
+                        "completed",
+                        f64::from(got.completed),
+                        f64::from(best.completed),
+                    ),
                     ("reward", got.reward, best.reward),
                 ] {
                     out.push(OptimumEntry {

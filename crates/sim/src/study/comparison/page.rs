@@ -32,7 +32,9 @@ pub fn page(rows: &[Row], (runs, seed): (u64, u64), command: &str, extras: &Extr
     s.push_str(INTRO);
     s.push_str(KNOWS);
     let main = main_rows(rows);
-    let budget = main.first().map_or_else(String::new, |r| budget_name(r.budget));
+    let budget = main
+        .first()
+        .map_or_else(String::new, |r| budget_name(r.budget));
     let _ = writeln!(
         s,
         "\n{runs} runs per cell, master seed {seed}; every contender at a claims budget of \
@@ -40,6 +42,7 @@ pub fn page(rows: &[Row], (runs, seed): (u64, u64), command: &str, extras: &Extr
     );
     let pairs = paired::paired(&main.iter().map(|r| (*r).clone()).collect::<Vec<_>>());
     s.push_str("## What the numbers say\n\n");
+    s.push_str(&radio_words(&main));
     s.push_str(&headline(&pairs));
     if let Some(entries) = extras.optimum {
         s.push('\n');
@@ -82,7 +85,8 @@ total value over the robots it believes idle, every tick; Kuhn-Munkres). All thr
 task with FRTA's own capability `C` and respect the resource constraint (Eq. 7); the reward is \
 the common yardstick for all. Beside the paper's FRTA, two of FRTA's own answers to a short \
 radio: **FRTA-regions** (the scale-out mode, `--tokens auto`: a token per region of about 50 \
-robots, so one region, the paper's FRTA itself, on instances 1 to 3 and two on instance 4) and \
+robots, so one region, the paper's FRTA run for run, on instances 1 to 3 and on the small \
+worlds, and two on instance 4) and \
 **FRTA-relay** (a holder that reaches no unvisited robot hands the token on through robots in \
 range, up to 8 hops a hand-over, each hop a transmission with its own retries). The radios: \
 the paper's perfect one, a lossy one (each transmission lost with probability 0.2, \
@@ -121,6 +125,34 @@ the runs that got there; – when none did); makespan the tick of the last compl
 the distance all robots covered; idle the share of robot-ticks without a task; wasted the \
 travel towards tasks another robot did, and clashes the times it happened. Under each cell, \
 FRTA's paired differences from each rival (FRTA minus the rival, 95 % CI, the verdict).\n\n";
+
+/// What the short radio does to each contender: its mean completion over the cells of each
+/// radio.
+fn radio_words(rows: &[&Row]) -> String {
+    let Some(first) = rows.first() else {
+        return String::new();
+    };
+    let mean = |k: usize, radio: &str| {
+        let v: Vec<f64> = rows
+            .iter()
+            .filter(|r| r.radio == radio)
+            .filter_map(|r| r.measures.get(k)?.mean("completed_pct"))
+            .collect();
+        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    };
+    let mut parts = Vec::new();
+    for (k, m) in first.measures.iter().enumerate() {
+        if let (Some(p), Some(l), Some(sh)) =
+            (mean(k, "perfect"), mean(k, "lossy"), mean(k, "short"))
+        {
+            parts.push(format!("{} {p:.1} / {l:.1} / {sh:.1}", label(m)));
+        }
+    }
+    format!(
+        "Mean completion (%) over the cells of the perfect / lossy / short radio: {}.\n\n",
+        parts.join("; ")
+    )
+}
 
 /// Per FRTA contender and rival: how many cells are better, worse and indistinguishable on
 /// each headline metric, and the largest significant differences in completion.
@@ -270,7 +302,11 @@ fn cell_table(r: &Row) -> String {
         let _ = write!(s, "| {} |", label(m));
         for (metric, _) in METRICS {
             let digits = match metric {
-                "messages" | "bytes" | "ticks_to_90_allocated" | "makespan" | "travel"
+                "messages"
+                | "bytes"
+                | "ticks_to_90_allocated"
+                | "makespan"
+                | "travel"
                 | "wasted_travel" => 0,
                 "runtime_ms" => 2,
                 _ => 1,
@@ -290,9 +326,8 @@ fn cell_table(r: &Row) -> String {
 
 /// FRTA's paired differences in one cell, on completion, reward and messages.
 fn paired_table(r: &Row, pairs: &[Paired]) -> String {
-    let mut s = String::from(
-        "| FRTA minus | completed % | reward | messages |\n|---|---|---|---|\n",
-    );
+    let mut s =
+        String::from("| FRTA minus | completed % | reward | messages |\n|---|---|---|---|\n");
     for rival in RIVALS {
         let _ = write!(s, "| {rival} |");
         for metric in ["completed_pct", "reward_sum", "messages"] {

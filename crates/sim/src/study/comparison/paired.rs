@@ -133,9 +133,9 @@ pub fn frontier(r: &Row) -> Vec<bool> {
     pts.iter()
         .map(|p| {
             let Some((c, n)) = *p else { return false };
-            !pts.iter().flatten().any(|&(c2, n2)| {
-                (c2 >= c && n2 < n) || (c2 > c && n2 <= n)
-            })
+            !pts.iter()
+                .flatten()
+                .any(|&(c2, n2)| (c2 >= c && n2 < n) || (c2 > c && n2 <= n))
         })
         .collect()
 }
@@ -156,7 +156,10 @@ pub fn frontier_figure(rows: &[&Row], names: &[String]) -> String {
                     Some((k, m.mean("messages")?, m.mean("completed_pct")?, on[k]))
                 })
                 .collect();
-            (format!("{} {} {}", r.scenario, r.condition, r.radio), points)
+            (
+                format!("{} {} {}", r.scenario, r.condition, r.radio),
+                points,
+            )
         })
         .collect();
     crate::chart::scatter_grid(
