@@ -40,7 +40,7 @@ const MAX_OPTIMUM_WORLDS: usize = 10_000;
 /// The most budgets `--budgets` takes.
 const MAX_BUDGETS: usize = 16;
 
-/// Compare FRTA with the auction, CBBA and the optimal assignment.
+/// Compare FRTA with the auction, CBBA, a central planner and the exact optimum.
 #[derive(clap::Parser, Debug)]
 #[command(name = "compare", version)]
 struct Args {

@@ -16,8 +16,10 @@ const TOP: &[&str] = &[
     "affinity_table",
     "robots",
     "tasks",
+    "base_station",
 ];
 const WORLD: &[&str] = &["width", "height"];
+const BASE: &[&str] = &["x", "y"];
 const TABLE: &[&str] = &["rows", "columns", "values"];
 const ROBOT: &[&str] = &["id", "as_combinations", "x", "y", "speed", "fail_at"];
 const TASK: &[&str] = &[
@@ -37,6 +39,9 @@ pub(crate) fn check(v: &Value, name: &str) -> Result<(), SimError> {
     object(v, TOP, "the top level", name)?;
     if let Some(w) = v.get("world") {
         object(w, WORLD, "world", name)?;
+    }
+    if let Some(b) = v.get("base_station") {
+        object(b, BASE, "base_station", name)?;
     }
     if let Some(t) = v.get("affinity_table") {
         object(t, TABLE, "affinity_table", name)?;

@@ -111,6 +111,7 @@ pub fn scenario() -> Result<Scenario, SimError> {
         affinity,
         robots: vec![robot(0, 0, c(0, 0)), robot(1, 1, c(11, 0)), robot(2, 2, c(0, 11))],
         tasks,
+        base_station: None,
     };
     scenario.validate()?;
     Ok(scenario)

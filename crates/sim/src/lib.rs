@@ -54,7 +54,7 @@ pub use regions::{Partition, Region, Regions, region_seed};
 pub use report::{RunReport, TypeCompletion};
 pub use reward::Reward;
 pub use robot::{Arrival, Job, Phase, RobotState, random_heading};
-pub use scenario::{MAX_MISSION_TICKS, RobotSpec, Scenario, TaskSpec, WorldSize};
+pub use scenario::{BaseStation, MAX_MISSION_TICKS, RobotSpec, Scenario, TaskSpec, WorldSize};
 pub use sim::simulate;
 pub use tick::{Advance, PendingVisit, StepOutcome, World};
 

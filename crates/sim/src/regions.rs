@@ -111,6 +111,7 @@ impl Partition {
                         world: scenario.world,
                         mission_ticks: scenario.mission_ticks,
                         affinity: scenario.affinity.clone(),
+                        base_station: scenario.base_station,
                     },
                     robots: rs,
                     tasks: ts,

@@ -108,6 +108,31 @@ pub struct Scenario {
     pub robots: Vec<RobotSpec>,
     /// The tasks, in file order (the token's order).
     pub tasks: Vec<TaskSpec>,
+    /// Where the base station stands (`None`: the world's centre): it issues the token, and
+    /// the market protocols' auctioneer and planner talk to the robots from there.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub base_station: Option<BaseStation>,
+}
+
+/// The base station's place in the world, in pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaseStation {
+    /// Its x.
+    pub x: f64,
+    /// Its y.
+    pub y: f64,
+}
+
+impl Scenario {
+    /// Where the base station stands: the scenario's place, or the world's centre.
+    #[must_use]
+    pub fn base_position(&self) -> frta_alloc::Point {
+        self.base_station.map_or_else(
+            || frta_alloc::Point::new(self.world.width / 2.0, self.world.height / 2.0),
+            |b| frta_alloc::Point::new(b.x, b.y),
+        )
+    }
 }
 
 fn ser_table<S: serde::Serializer>(t: &AffinityTable, s: S) -> Result<S::Ok, S::Error> {
@@ -142,6 +167,8 @@ struct RawScenario {
     affinity_table: RawTable,
     robots: Vec<RawRobot>,
     tasks: Vec<RawTask>,
+    #[serde(default)]
+    base_station: Option<BaseStation>,
 }
 
 #[derive(Deserialize)]
@@ -335,6 +362,7 @@ impl Scenario {
             affinity,
             robots,
             tasks,
+            base_station: raw.base_station,
         };
         scenario.validate()?;
         Ok(scenario)
@@ -353,6 +381,16 @@ impl Scenario {
         };
         if let Some((what, reason)) = self.world_problem() {
             return Err(bad(what.into(), reason));
+        }
+        if let Some(b) = self.base_station
+            && !(b.x.is_finite()
+                && b.y.is_finite()
+                && self.world.contains(frta_alloc::Point::new(b.x, b.y)))
+        {
+            return Err(bad(
+                "base_station".into(),
+                format!("({}, {}) is not a point of the world", b.x, b.y),
+            ));
         }
         let robots = self.robots.iter().map(|r| (r.id, r));
         if let Some((id, reason)) = first_problem(robots, |r| self.robot_problem(r)) {

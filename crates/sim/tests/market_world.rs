@@ -234,6 +234,62 @@ fn a_short_radio_reaches_the_base_station_too() {
     }
 }
 
+/// The base station stands where the scenario puts it: at the world's centre it is the
+/// default, run for run; in a corner, under a short radio, the auction's robots far from it
+/// hear no call, so the run changes. A place outside the world, or a misspelt field in it, is
+/// refused by name.
+#[test]
+fn the_base_station_stands_where_the_scenario_says() {
+    let scenario = Scenario::paper_instance(2).expect("shipped");
+    let frta = frta_alloc::Frta::new();
+    let config = SimConfig {
+        coordination: Coordination::auction(),
+        comm: Comm {
+            range: Some(50.0),
+            base_range: Some(50.0),
+            ..Comm::default()
+        },
+        claims_per_tick: Some(2),
+        measure_runtime: false,
+        ..SimConfig::static_scenario()
+    };
+    let run = |base: Option<(f64, f64)>| {
+        let mut s = scenario.clone();
+        s.base_station = base.map(|(x, y)| frta_sim::BaseStation { x, y });
+        frta_sim::simulate(&s, &frta, &config, 5, 0, &mut frta_sim::NoObserver).expect("runs")
+    };
+    let w = scenario.world;
+    let (default, centre) = (run(None), run(Some((w.width / 2.0, w.height / 2.0))));
+    assert_eq!(
+        (default.completed, default.messages, default.reward_sum),
+        (centre.completed, centre.messages, centre.reward_sum)
+    );
+    let corner = run(Some((0.0, 0.0)));
+    assert_ne!(
+        (default.completed, default.messages),
+        (corner.completed, corner.messages),
+        "the base station's place changed nothing"
+    );
+
+    let mut json: serde_json::Value = serde_json::from_str(&scenario.to_json()).expect("json");
+    json["base_station"] = serde_json::json!({ "x": 10.0, "y": 20.0 });
+    let back = Scenario::from_json(&json.to_string(), "t").expect("reads");
+    assert_eq!(
+        back.base_station,
+        Some(frta_sim::BaseStation { x: 10.0, y: 20.0 })
+    );
+    assert_eq!(
+        Scenario::from_json(&back.to_json(), "t").expect("round trip"),
+        back
+    );
+    json["base_station"] = serde_json::json!({ "x": -1.0, "y": 20.0 });
+    let err = Scenario::from_json(&json.to_string(), "t").expect_err("outside");
+    assert!(err.to_string().contains("base_station"), "{err}");
+    json["base_station"] = serde_json::json!({ "x": 1.0, "why": 20.0 });
+    let err = Scenario::from_json(&json.to_string(), "t").expect_err("misspelt");
+    assert!(err.to_string().contains("why"), "{err}");
+}
+
 /// CBBA's robots, each on its own table, may both go for a task out of each other's
 /// hearing: the clash is counted, with the travel it wasted, and a task is still completed
 /// once at most.

@@ -90,7 +90,7 @@ pub enum Coordination {
     /// its schedule) once its bundle has stayed the same for `agree_rounds` rounds; a commit
     /// the world has already given to another (two robots that could not hear each other)
     /// is refused and the robot learns who holds it. A winner not heard of for `stale_after`
-    /// ticks is forgotten: a lost robot's bids age out and its tasks are bid on again.
+    /// consensus rounds is forgotten: a lost robot's bids age out and its tasks are bid on again.
     Cbba {
         /// Consensus rounds a tick.
         #[serde(default = "one")]
@@ -101,7 +101,7 @@ pub enum Coordination {
         /// Rounds a bundle must stay the same before its robot commits to it.
         #[serde(default = "three")]
         agree_rounds: u32,
-        /// Ticks after which a silent winner is forgotten.
+        /// Consensus rounds after which a silent winner is forgotten.
         #[serde(default = "ten")]
         stale_after: u32,
     },

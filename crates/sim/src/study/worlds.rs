@@ -103,6 +103,7 @@ pub fn like_instance_4(
         affinity: base.affinity,
         robots,
         tasks,
+        base_station: None,
     };
     s.validate()?;
     Ok(s)

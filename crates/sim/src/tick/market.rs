@@ -116,10 +116,9 @@ impl World<'_> {
         }
     }
 
-    /// The base station's place: the world's centre.
+    /// The base station's place ([`crate::Scenario::base_position`]).
     pub(super) fn base_position(&self) -> Point {
-        let w = self.scenario.world;
-        Point::new(w.width / 2.0, w.height / 2.0)
+        self.scenario.base_position()
     }
 
     /// The claims this tick may make under the budget (`None`: no budget): this world's

@@ -234,10 +234,7 @@ impl World<'_> {
         let holder = self.board.token().holder();
         let (from, range) = match holder.and_then(|h| self.robots.iter().find(|r| r.id == h)) {
             Some(r) => (Point::from(r.position), comm.range),
-            None => {
-                let w = self.scenario.world;
-                (Point::new(w.width / 2.0, w.height / 2.0), comm.base_range)
-            }
+            None => (self.base_position(), comm.base_range),
         };
         let unvisited: std::collections::BTreeSet<RobotId> =
             self.board.token().unvisited().collect();

@@ -57,6 +57,7 @@ pub fn scenario(robots: Vec<RobotSpec>, tasks: Vec<TaskSpec>, mission: u32, w: f
         affinity: frta_alloc::AffinityTable::paper(),
         robots,
         tasks,
+        base_station: None,
     }
 }
 

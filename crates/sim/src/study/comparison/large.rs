@@ -89,7 +89,7 @@ fn plans() -> Vec<Plan> {
         },
         market("auction", Coordination::auction()),
         market("CBBA", Coordination::cbba()),
-        market("assignment", Coordination::Assignment),
+        market("planner", Coordination::Assignment),
     ]
 }
 
@@ -236,7 +236,9 @@ pub fn section(entries: &[LargeEntry]) -> String {
     let mut s = format!(
         "\n## The large world: {} robots, {} tasks\n\n\
          One run each, stopped after the time limit when it has not finished. \
-         Wall time includes the whole simulation.\n\n\
+         Wall time includes the whole simulation. These runs take no claims budget (each \
+         protocol's own rounds a tick: the auction one, CBBA one, the token one visit), \
+         unlike the cells above.\n\n\
          | contender | finished | ticks | wall s | completed % | reward | messages | bytes |\n\
          |---|---|---:|---:|---:|---:|---:|---:|\n",
         LARGE.0, LARGE.1
