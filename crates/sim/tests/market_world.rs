@@ -356,6 +356,13 @@ fn the_claims_budget_holds_for_every_protocol() {
                     step.tick
                 );
             }
+            // A budget smaller than a bundle or a visit's picks takes their head, so every
+            // protocol still works under it (CBBA's bundles of two once never committed).
+            let done = w.report().completed;
+            assert!(
+                done >= 20,
+                "{coordination:?}: {done} of 64 tasks with a budget of {budget}"
+            );
         }
     }
 }

@@ -564,12 +564,20 @@ impl Agent {
     /// its own for good ([`COMMITTED_BID`], until [`forget`](Self::forget)); the bundle
     /// starts again empty.
     pub fn commit(&mut self) -> Vec<u32> {
-        let path = std::mem::take(&mut self.bundle);
-        for &t in &path {
+        self.commit_head(self.bundle.len())
+    }
+
+    /// Commits to the first `n` tasks of its path (all of it if `n` is longer): returns
+    /// them and marks each as its own for good, as [`commit`](Self::commit) does; the rest
+    /// of the bundle stays, its bids made from where those leave it.
+    pub fn commit_head(&mut self, n: usize) -> Vec<u32> {
+        let rest = self.bundle.split_off(n.min(self.bundle.len()));
+        let head = std::mem::replace(&mut self.bundle, rest);
+        for &t in &head {
             self.set(t as usize, COMMITTED_BID, self.index);
         }
         self.stable = 0;
-        path
+        head
     }
 
     /// Learns at `now` that robot `winner` holds `task` for good (its claim was seen); a

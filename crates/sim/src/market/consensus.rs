@@ -209,9 +209,18 @@ impl Team {
             {
                 continue;
             }
+            // The path's head that fits in what is left of the budget, as the token's
+            // holder takes the picks that fit (`Visitor::limit_picks`): a bundle longer than
+            // the budget would otherwise never commit.
+            let fits = field
+                .budget_left()
+                .map_or(usize::MAX, |b| b as usize)
+                .min(agent.path().len());
+            if fits == 0 {
+                break;
+            }
             let offer = &self.offers[i];
-            let picks: Option<Vec<usize>> = agent
-                .path()
+            let picks: Option<Vec<usize>> = agent.path()[..fits]
                 .iter()
                 .map(|&t| offer.0.binary_search(&(t as usize)).ok())
                 .collect();
@@ -219,7 +228,7 @@ impl Team {
             match field.take(i, &offer.1, &picks, 0)? {
                 Taken::Yes => {
                     claimed += picks.len();
-                    self.agents[i].commit();
+                    self.agents[i].commit_head(fits);
                 }
                 // Its plan moved on while the bundle agreed: it builds again.
                 Taken::Unaffordable => self.agents[i].drop_unavailable(|_| false),
