@@ -28,8 +28,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use common::rows::Study;
+use frta::lab::study::comparison::{self, FORMAT, PREFIX, large};
 use frta::sim::Shard;
-use frta::sim::study::comparison::{self, FORMAT, PREFIX, large};
 
 /// The most seconds `--limit-s` allows.
 const MAX_LIMIT_S: f64 = 3_600.0;

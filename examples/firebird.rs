@@ -9,7 +9,7 @@ use std::process::ExitCode;
 
 mod common;
 
-use frta::sim::firebird::{self, CELL, ROBOT_NAMES, TASK_NAMES, TICKS_PER_SECOND};
+use frta::lab::firebird::{self, CELL, ROBOT_NAMES, TASK_NAMES, TICKS_PER_SECOND};
 use frta::sim::{Observer, PassEvent, Scenario, SimConfig, WorldView, simulate};
 use frta::token::{RobotId, TaskId};
 

@@ -18,7 +18,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use frta::sim::study::{comparison, robustness, sensitivity};
+use frta::lab::study::{comparison, robustness, sensitivity};
 
 /// Aggregates experiment shards into the unsharded outputs.
 #[derive(Parser, Debug)]

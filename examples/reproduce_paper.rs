@@ -21,7 +21,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Parser;
-use frta::sim::paper;
+use frta::lab::paper;
 use frta::sim::{Reward, Shard};
 
 /// Run the FRTA paper's experiments and check its stated comparisons.

@@ -19,8 +19,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use common::rows::Study;
+use frta::lab::study::robustness::{self, FORMAT, PREFIX};
 use frta::sim::Shard;
-use frta::sim::study::robustness::{self, FORMAT, PREFIX};
 
 /// Measure how the algorithms degrade with loss, range and arriving tasks.
 #[derive(clap::Parser, Debug)]

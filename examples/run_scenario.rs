@@ -53,7 +53,7 @@ struct Args {
     /// Hand-overs (with their visits) allowed in one tick, per token (the paper's: 1).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=i64::from(frta::sim::MAX_HOPS_PER_TICK)))]
     hops_per_tick: u32,
-    /// Also write each run's trace (JSON Lines, `frta_sim::trace`) to this folder, one file
+    /// Also write each run's trace (JSON Lines, `frta_lab::trace`) to this folder, one file
     /// per cell and run: `SCENARIO-CONDITION-ALGORITHM-runI.jsonl` (I from 0).
     #[arg(long, value_name = "DIR", value_parser = common::out_dir, conflicts_with = "shard")]
     trace: Option<PathBuf>,
@@ -169,7 +169,7 @@ fn traces(exp: &Experiment, condition: &str, dir: &std::path::Path) -> Result<us
         for run in 0..exp.runs {
             let alg = cell.algorithm.as_ref();
             let records =
-                frta::sim::trace::traced_run(&cell.scenario, alg, &cell.config, exp.seed, run)
+                frta::lab::trace::traced_run(&cell.scenario, alg, &cell.config, exp.seed, run)
                     .map_err(|e| e.to_string())?;
             let name = format!(
                 "{}-{condition}-{}-run{run}.jsonl",
@@ -179,7 +179,7 @@ fn traces(exp: &Experiment, condition: &str, dir: &std::path::Path) -> Result<us
             let path = dir.join(name);
             let file = std::fs::File::create(&path)
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-            frta::sim::trace::write_jsonl(&records, &mut std::io::BufWriter::new(file))
+            frta::lab::trace::write_jsonl(&records, &mut std::io::BufWriter::new(file))
                 .map_err(|e| e.to_string())?;
             n += 1;
         }

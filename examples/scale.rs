@@ -26,7 +26,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use frta::alloc::{Allocator, Frta};
-use frta::sim::study::scaling::{self, Measured, World};
+use frta::lab::study::scaling::{self, Measured, World};
 use frta::sim::{SimConfig, Tokens};
 
 mod common;

@@ -20,10 +20,10 @@ use std::time::Instant;
 
 use clap::Parser;
 use common::rows::Study;
+use frta::lab::paper;
+use frta::lab::study::sensitivity::{self, ALTERNATIVES};
+use frta::lab::study::sensitivity::{FORMAT, PREFIX, Row};
 use frta::sim::Shard;
-use frta::sim::paper;
-use frta::sim::study::sensitivity::{self, ALTERNATIVES};
-use frta::sim::study::sensitivity::{FORMAT, PREFIX, Row};
 
 /// Measure how the paper's verdict depends on each reconstruction choice.
 #[derive(Parser, Debug)]

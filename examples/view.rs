@@ -13,7 +13,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use frta::sim::trace::{Record, write_jsonl};
+use frta::lab::trace::{Record, write_jsonl};
 use frta::sim::{Scenario, SimConfig};
 
 mod common;
@@ -66,7 +66,7 @@ fn traced(
 ) -> Result<Vec<Record>, String> {
     let alg =
         frta::alloc::by_name(algorithm).ok_or_else(|| format!("unknown algorithm {algorithm}"))?;
-    frta::sim::trace::traced_run(s, alg.as_ref(), cfg, seed, 0).map_err(|e| e.to_string())
+    frta::lab::trace::traced_run(s, alg.as_ref(), cfg, seed, 0).map_err(|e| e.to_string())
 }
 
 fn create(path: &Path) -> Result<std::fs::File, String> {
@@ -95,7 +95,7 @@ fn run(a: &Args) -> Result<(), String> {
         traces.push(traced(&scenario, &cfg, other, a.seed)?);
     }
     let views: Vec<&[Record]> = traces.iter().map(Vec::as_slice).collect();
-    let html = frta::sim::viewer::page(&views).map_err(|e| e.to_string())?;
+    let html = frta::lab::viewer::page(&views).map_err(|e| e.to_string())?;
     std::io::Write::write_all(&mut create(&a.out)?, html.as_bytes())
         .map_err(|e| format!("cannot write {}: {e}", a.out.display()))?;
     println!("{} ({} bytes)", a.out.display(), html.len());
@@ -106,7 +106,7 @@ fn run(a: &Args) -> Result<(), String> {
     }
     if let Some(path) = &a.mcap {
         let file = std::io::BufWriter::new(create(path)?);
-        let c = frta::sim::mcap_export::write(&traces[0], file).map_err(|e| e.to_string())?;
+        let c = frta::lab::mcap_export::write(&traces[0], file).map_err(|e| e.to_string())?;
         println!(
             "{}: /robots {}, /tasks {}, /token {}, /events {}, /figures {} messages",
             path.display(),

@@ -38,6 +38,8 @@ pub use frta_alloc as alloc;
 #[doc(inline)]
 pub use frta_fuzzy as fuzzy;
 #[doc(inline)]
+pub use frta_lab as lab;
+#[doc(inline)]
 pub use frta_sim as sim;
 #[doc(inline)]
 pub use frta_threshold as threshold;

@@ -1,4 +1,4 @@
-//! The shard files and their merge (`frta::sim::study::shards`), on a shortened
+//! The shard files and their merge (`frta::lab::study::shards`), on a shortened
 //! `reproduce_paper`: 1, 2, 3 and 7 shards merge into the unsharded report; missing,
 //! duplicated and foreign shards are refused with errors that name them.
 
@@ -7,8 +7,8 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
+use frta::lab::{paper, study};
 use frta::sim::{Experiment, ExperimentReport, Shard};
-use frta::sim::{paper, study};
 
 fn experiment(seed: u64) -> Experiment {
     paper::experiment(

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use frta::sim::trace::{Record, Tracer};
+use frta::lab::trace::{Record, Tracer};
 use frta::sim::{RunReport, Scenario, SimConfig, simulate};
 
 /// How long one browser run may take.
@@ -155,7 +155,7 @@ fn the_page_replays_the_run_in_headless_chromium() {
             traces.push(traced(&s, &cfg, other, seed).0);
         }
         let views: Vec<&[Record]> = traces.iter().map(Vec::as_slice).collect();
-        let html = frta::sim::viewer::page(&views).expect("page");
+        let html = frta::lab::viewer::page(&views).expect("page");
         let page = dir.join(format!("instance{instance}.html"));
         std::fs::write(&page, html).expect("written");
         let url = format!("file://{}#t=end", page.display());

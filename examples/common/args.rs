@@ -39,12 +39,12 @@ pub fn shard(s: &str) -> Result<Shard, String> {
 
 /// `--algorithms`: one of the paper's algorithm names (case-insensitive), canonical spelling.
 pub fn algorithm(s: &str) -> Result<String, String> {
-    frta::sim::paper::parse_algorithms(s)
+    frta::lab::paper::parse_algorithms(s)
         .map_err(|_| {
             format!(
                 "unknown algorithm '{}' (expected one of {})",
                 cut(s),
-                frta::sim::paper::ALGORITHMS.join(", ")
+                frta::lab::paper::ALGORITHMS.join(", ")
             )
         })
         .map(|mut v| v.remove(0))

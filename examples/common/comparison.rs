@@ -1,10 +1,10 @@
 //! The comparison's files (by `compare`, and by `merge` from its shards, identically): the
-//! library's rows, JSON, CSV, figures and page (`frta::sim::study::comparison`) written out.
+//! library's rows, JSON, CSV, figures and page (`frta::lab::study::comparison`) written out.
 
 use std::path::{Path, PathBuf};
 
-use frta::sim::study::comparison::optimal::OptimumEntry;
-use frta::sim::study::comparison::{self, Extras, Row, large::LargeEntry};
+use frta::lab::study::comparison::optimal::OptimumEntry;
+use frta::lab::study::comparison::{self, Extras, Row, large::LargeEntry};
 
 /// The file in which shard 0 of a sharded `compare` keeps the small worlds' entries.
 pub const OPTIMUM_FILE: &str = "comparison-optimum.json";

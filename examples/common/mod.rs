@@ -11,7 +11,7 @@ pub const MAX_RUNS: u64 = frta::sim::MAX_RUNS;
 
 /// The master seed of every experiment unless `--seed` says otherwise (the paper's DOI
 /// number): the library's, which the Python package uses too.
-pub const DEFAULT_SEED: u64 = frta::sim::paper::DEFAULT_SEED;
+pub const DEFAULT_SEED: u64 = frta::lab::paper::DEFAULT_SEED;
 
 /// The exit status of an example's `run`: success, or its error on one line (`NAME: ...`)
 /// and status 1.

@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
+use frta::lab::paper;
 use frta::sim::ExperimentReport;
-use frta::sim::paper;
 
 use super::write;
 

@@ -1,10 +1,10 @@
 //! The robustness study's files (by `robustness`, and by `merge` from its shards,
-//! identically): the library's rows, CSV, figures and page (`frta::sim::study::robustness`)
+//! identically): the library's rows, CSV, figures and page (`frta::lab::study::robustness`)
 //! written out.
 
 use std::path::Path;
 
-use frta::sim::study::robustness::{self, Row};
+use frta::lab::study::robustness::{self, Row};
 
 /// `robustness.json`, `robustness.csv`, one SVG per sweep, and the page.
 pub fn write(

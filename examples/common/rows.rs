@@ -1,21 +1,21 @@
 //! Studies made of independent rows (`sensitivity`, `robustness`) split into shards: the
-//! library's row files (`frta::sim::study::rows`) with the examples' command line and
+//! library's row files (`frta::lab::study::rows`) with the examples' command line and
 //! messages.
 
 use std::path::{Path, PathBuf};
 
+use frta::lab::study::rows::{self, ShardFile};
 use frta::sim::Shard;
-use frta::sim::study::rows::{self, ShardFile};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-pub use frta::sim::study::rows::Indexed;
+pub use frta::lab::study::rows::Indexed;
 
 /// A merged study: every row, in order, and the first shard's header.
-pub type Merged<R> = frta::sim::study::rows::Merged<R>;
+pub type Merged<R> = frta::lab::study::rows::Merged<R>;
 
 /// Every row of a study in shard files `PREFIX-rows-I-of-N.json` in `dirs`
-/// (`frta::sim::study::rows::merge`).
+/// (`frta::lab::study::rows::merge`).
 pub fn merge<R: DeserializeOwned + Indexed>(
     dirs: &[PathBuf],
     prefix: &str,

@@ -1,10 +1,10 @@
 //! The sensitivity study's files (by `sensitivity` and by `merge` from its shards,
-//! identically): the library's rows and page (`frta::sim::study::sensitivity`) written out.
+//! identically): the library's rows and page (`frta::lab::study::sensitivity`) written out.
 
 use std::path::Path;
 
-use frta::sim::study::sensitivity::Row;
-use frta::sim::study::sensitivity::{json, page};
+use frta::lab::study::sensitivity::Row;
+use frta::lab::study::sensitivity::{json, page};
 
 /// `sensitivity.json` in `out` and the Markdown page `doc`, from every row (in index order).
 pub fn write(

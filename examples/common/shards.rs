@@ -1,9 +1,9 @@
 //! Experiments split over a scheduler's jobs: the library's shard files
-//! (`frta::sim::study::shards`) with the examples' progress and error lines.
+//! (`frta::lab::study::shards`) with the examples' progress and error lines.
 
 use std::path::{Path, PathBuf};
 
-use frta::sim::study::shards::{self, Manifest};
+use frta::lab::study::shards::{self, Manifest};
 use frta::sim::{Experiment, ExperimentReport, Shard};
 
 /// Runs shard `shard` of `exp` into `dir` (a progress bar on a terminal), returns its runs.

@@ -4,13 +4,14 @@
 
 use std::fmt::Write as _;
 
-use crate::Stat;
+use frta_sim::Stat;
 
 /// The colours of a chart's series, in order.
-/// Tableau 10, the order of the paper's figures (FCFS, SAL, LAL, FIA, IFIS, FRTA, ...).
-pub const COLOURS: [&str; 10] = [
+/// Tableau 10, the order of the paper's figures (FCFS, SAL, LAL, FIA, IFIS, FRTA, ...), then
+/// two more so that the comparison's eleven contenders have a colour each.
+pub const COLOURS: [&str; 12] = [
     "#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f", "#edc948", "#b07aa1", "#9c755f",
-    "#ff9da7", "#bab0ac",
+    "#ff9da7", "#bab0ac", "#17becf", "#1a1a1a",
 ];
 
 /// The layout of a figure, in pixels.
@@ -45,7 +46,7 @@ pub type Series = (String, Vec<(f64, f64)>);
 /// first series.
 ///
 /// ```
-/// let svg = frta_sim::chart::log_log(
+/// let svg = frta_lab::chart::log_log(
 ///     "wall time",
 ///     "tasks (log scale)",
 ///     &[("FRTA".to_owned(), vec![(100.0, 0.01), (1_000.0, 0.2), (10_000.0, 4.0)])],
@@ -148,7 +149,7 @@ pub struct LinePanel<'a> {
 /// all (the robustness study's figures).
 ///
 /// ```
-/// use frta_sim::chart::{LinePanel, line_panels};
+/// use frta_lab::chart::{LinePanel, line_panels};
 /// let panel = LinePanel { title: "completed %", lines: vec![vec![Some(90.0), Some(70.0)]] };
 /// let svg = line_panels("against loss", &["0".into(), "0.2".into()], &["FRTA".into()], &[panel]);
 /// assert_eq!(svg.matches("<polyline").count(), 1);
@@ -240,7 +241,7 @@ pub fn line_panels(
 /// ```
 /// use frta_sim::Stat;
 /// let st = |mean| Stat { mean, sd: 0.1, ci95: 0.0 };
-/// let svg = frta_sim::chart::grouped_bars(
+/// let svg = frta_lab::chart::grouped_bars(
 ///     "completion",
 ///     &["static".into()],
 ///     &["instance1".into(), "instance2".into()],
@@ -266,7 +267,7 @@ pub fn grouped_bars(
 /// ```
 /// use frta_sim::Stat;
 /// let st = |mean| Stat { mean, sd: 0.0, ci95: 0.0 };
-/// let svg = frta_sim::chart::grouped_bars_log(
+/// let svg = frta_lab::chart::grouped_bars_log(
 ///     "messages",
 ///     &["static".into()],
 ///     &["instance1".into()],
@@ -466,7 +467,7 @@ pub type ScatterPanel = (String, Vec<(usize, f64, f64, bool)>);
 ///
 /// ```
 /// let panel = ("instance1".to_owned(), vec![(0, 40.0, 80.0, true), (1, 4_000.0, 70.0, false)]);
-/// let svg = frta_sim::chart::scatter_grid(
+/// let svg = frta_lab::chart::scatter_grid(
 ///     "frontier", ("messages", "completed %", 100.0), &["FRTA".into(), "CBBA".into()], &[panel], 4,
 /// );
 /// assert_eq!(svg.matches("<circle").count(), 2 + 2); // points, legend

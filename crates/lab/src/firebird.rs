@@ -18,7 +18,7 @@
 
 use frta_alloc::AffinityTable;
 
-use crate::{RobotSpec, Scenario, SimError, TaskSpec, WorldSize};
+use frta_sim::{RobotSpec, Scenario, SimError, TaskSpec, WorldSize};
 
 /// Ticks per second of the FireBird experiment (1 tick = 0.2 s).
 pub const TICKS_PER_SECOND: u32 = 5;
@@ -105,7 +105,7 @@ pub fn scenario() -> Result<Scenario, SimError> {
             "The FireBird V experiment: 3 robots, 12 tasks in 4 colours on a 12 x 12 grid of 20 cm cells (positions reconstructed)."
                 .into(),
         ),
-        source: Some("Joseph & Ramapackiyam 2023, real-robot experiment; positions reconstructed (see frta_sim::firebird).".into()),
+        source: Some("Joseph & Ramapackiyam 2023, real-robot experiment; positions reconstructed (see crate::firebird).".into()),
         world: WorldSize { width: 12.0 * CELL, height: 12.0 * CELL },
         mission_ticks: 300 * TICKS_PER_SECOND,
         affinity,
@@ -128,14 +128,4 @@ pub fn dynamic_scenario() -> Result<Scenario, SimError> {
         mr3.fail_at = Some(MR3_FAILS_AT);
     }
     Ok(s)
-}
-
-impl Scenario {
-    /// The paper's FireBird V experiment (positions reconstructed; see [`crate::firebird`]).
-    ///
-    /// # Errors
-    /// As [`scenario`].
-    pub fn firebird() -> Result<Self, SimError> {
-        scenario()
-    }
 }

@@ -12,7 +12,8 @@
 //! | `/figures` | `frta.Figures` | one per tick record: `completed`, `messages`, `reward`, `resource_used` |
 //!
 //! ```
-//! use frta_sim::{Scenario, SimConfig, simulate, trace::Tracer, mcap_export};
+//! use frta_lab::{mcap_export, trace::Tracer};
+//! use frta_sim::{Scenario, SimConfig, simulate};
 //! let scenario = Scenario::paper_instance(1)?;
 //! let config = SimConfig::default();
 //! let mut tracer = Tracer::new(&scenario, &config, "FRTA", 1, 0);
@@ -28,8 +29,8 @@ use std::io::{Seek, Write};
 
 use serde_json::json;
 
-use crate::SimError;
 use crate::trace::Record;
+use frta_sim::SimError;
 
 /// Nanoseconds of log time per tick.
 pub const NS_PER_TICK: u64 = 1_000_000_000;
@@ -170,13 +171,13 @@ type Change = (u32, &'static str, Option<u32>);
 fn tasks_and_events<W: Write + Seek>(
     o: &mut Out<W>,
     records: &[Record],
-    s: &crate::Scenario,
+    s: &frta_sim::Scenario,
 ) -> Result<(), SimError> {
     let task_json = |tick: u32, k: usize, state: &str, robot: Option<u32>| {
         let t = &s.tasks[k];
         json!({"tick": tick, "task": t.id, "x": t.x, "y": t.y, "target_type": t.target_type, "state": state, "robot": robot})
     };
-    let index = crate::ids::IdIndex::new(s.tasks.iter().map(|t| t.id));
+    let index = frta_sim::ids::IdIndex::new(s.tasks.iter().map(|t| t.id));
     let at = |id: u32| index.get(id);
     for (k, t) in s.tasks.iter().enumerate() {
         let state = if t.arrival_tick.is_some_and(|a| a > 0) {
@@ -270,7 +271,7 @@ fn poses<W: Write + Seek>(o: &mut Out<W>, records: &[Record]) -> Result<(), SimE
         Some(Record::End(r)) => r.ticks,
         _ => 0,
     };
-    let index = crate::ids::IdIndex::new(s.robots.iter().map(|r| r.id));
+    let index = frta_sim::ids::IdIndex::new(s.robots.iter().map(|r| r.id));
     let segs = crate::trace::motions(records, s);
     let mut failed = vec![u32::MAX; s.robots.len()];
     for r in records {

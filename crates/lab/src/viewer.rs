@@ -17,7 +17,7 @@
 use serde::Serialize;
 
 use crate::trace::Record;
-use crate::{RunReport, Scenario, SimError};
+use frta_sim::{RunReport, Scenario, SimError};
 
 /// The most robots a page shows: beyond, the trace's motion alone passes tens of megabytes
 /// and a browser tab slows to a crawl, so [`page`] refuses (docs/viewer.md).
@@ -89,7 +89,7 @@ fn flatten<'a>(records: &'a [Record]) -> Result<Run<'a>, SimError> {
         return Err(SimError::InvalidParameter {
             name: "view",
             reason: format!(
-                "{} robots and {} tasks: a page shows at most {MAX_VIEW_ROBOTS} robots and {MAX_VIEW_TASKS} tasks (frta_sim::viewer::MAX_VIEW_ROBOTS, MAX_VIEW_TASKS); write the trace (run_scenario --trace) or MCAP instead",
+                "{} robots and {} tasks: a page shows at most {MAX_VIEW_ROBOTS} robots and {MAX_VIEW_TASKS} tasks (frta_lab::viewer::MAX_VIEW_ROBOTS, MAX_VIEW_TASKS); write the trace (run_scenario --trace) or MCAP instead",
                 s.robots.len(),
                 s.tasks.len()
             ),

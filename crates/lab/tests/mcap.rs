@@ -4,8 +4,8 @@
 
 use std::collections::BTreeMap;
 
-use frta_sim::mcap_export::{self, CHANNELS, NS_PER_TICK};
-use frta_sim::trace::{Record, Tracer};
+use frta_lab::mcap_export::{self, CHANNELS, NS_PER_TICK};
+use frta_lab::trace::{Record, Tracer};
 use frta_sim::{Scenario, SimConfig, simulate};
 
 fn export(instance: u32, cfg: &SimConfig) -> (Vec<Record>, Vec<u8>, mcap_export::Counts) {

@@ -5,7 +5,7 @@
 
 use std::sync::Arc;
 
-use frta_sim::study::optimum::{self, Optimum};
+use frta_lab::study::optimum::{self, Optimum};
 use frta_sim::{Coordination, SimConfig, World};
 
 #[test]

@@ -1,6 +1,6 @@
 //! The paper module: experiment plan, tables, claim judging, figures.
 
-use frta_sim::paper::{self, Claim, ClaimKind};
+use frta_lab::paper::{self, Claim, ClaimKind};
 
 fn small() -> frta_sim::ExperimentReport {
     paper::experiment(

@@ -3,7 +3,7 @@
 //! round-trip; instance 4's dynamic trace stays under its size budget.
 
 use frta_alloc::paper_algorithms;
-use frta_sim::trace::{Ended, Record, Tracer, read_jsonl, replay, write_jsonl};
+use frta_lab::trace::{Ended, Record, Tracer, read_jsonl, replay, write_jsonl};
 use frta_sim::{
     Observer, PassEvent, Scenario, SimConfig, TaskStatus, Tokens, World, WorldView, simulate,
 };
@@ -211,7 +211,7 @@ fn seeds_are_written_whole() {
         &first[..200.min(first.len())]
     );
     assert!(first.contains(r#""master_seed":"3""#));
-    let back = frta_sim::trace::read_jsonl(&mut text.as_bytes(), "t").expect("reads");
+    let back = frta_lab::trace::read_jsonl(&mut text.as_bytes(), "t").expect("reads");
     let Some(Record::Header(h)) = back.first() else {
         panic!("no header")
     };
@@ -222,12 +222,12 @@ fn seeds_are_written_whole() {
         .replace(r#","master_seed":"3""#, "");
     let rest: String = text.lines().skip(1).map(|l| format!("{l}\n")).collect();
     let old_trace = format!("{old}\n{rest}");
-    let back = frta_sim::trace::read_jsonl(&mut old_trace.as_bytes(), "old").expect("reads");
+    let back = frta_lab::trace::read_jsonl(&mut old_trace.as_bytes(), "old").expect("reads");
     let Some(Record::Header(h)) = back.first() else {
         panic!("no header")
     };
     assert_eq!((h.seed, h.master_seed), (42, None));
-    let page = frta_sim::viewer::page(&[&records]).expect("a page");
+    let page = frta_lab::viewer::page(&[&records]).expect("a page");
     assert!(page.contains(&format!(r#""seed":"{seed}""#)));
     assert!(page.contains(r#""master_seed":"3""#));
 }

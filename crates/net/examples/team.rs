@@ -160,7 +160,7 @@ fn lead(args: &Args) -> Result<(), NetError> {
     let scenario = match (&args.scenario, args.instance, args.robots, args.tasks) {
         (Some(path), ..) => Scenario::from_path(path)?,
         (None, Some(n), ..) => Scenario::paper_instance(n)?,
-        (None, None, Some(robots), Some(tasks)) => frta_sim::study::worlds::like_instance_4(
+        (None, None, Some(robots), Some(tasks)) => frta_lab::study::worlds::like_instance_4(
             robots,
             tasks,
             500,

@@ -29,10 +29,6 @@ pub struct HeldToken {
     pub draws: Draws,
 }
 
-/// Formerly [`HeldToken`].
-#[deprecated(since = "0.1.0", note = "use `HeldToken`")]
-pub type Held = HeldToken;
-
 /// What a visit did.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Visit {

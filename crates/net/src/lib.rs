@@ -30,9 +30,9 @@
 //! ## The computation without the network
 //!
 //! The protocol's arithmetic is the simulator's: a base station and one brain per robot,
-//! passing the token by value, compute [`frta_sim::simulate`]'s run (the crate's
-//! `in_process` test does this for every allocator; the `team` test does it across
-//! processes).
+//! passing the token by value, compute [`frta_sim::simulate`]'s run (the crate's `dst` test
+//! checks it for every allocator, static, dynamic and FireBird, over its simulated network;
+//! the `team` test does it across real processes).
 //!
 //! ```
 //! use std::sync::Arc;

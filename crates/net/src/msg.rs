@@ -43,14 +43,6 @@ impl Control {
 /// What the token does in a lockstep tick's visit phase (the simulator's own).
 pub use frta_sim::station::Action;
 
-/// Formerly the wire's copy of [`Action`], now [`Action`] itself.
-#[deprecated(since = "0.1.0", note = "use `Action`")]
-pub type Act = Action;
-
-/// Formerly [`MotionReport`].
-#[deprecated(since = "0.1.0", note = "use `MotionReport`")]
-pub type WireMotion = MotionReport;
-
 /// A robot's body after a tick, and whether it worked in it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MotionReport {

@@ -194,9 +194,9 @@ fn cases() -> Vec<Case> {
             )
         }),
         ("lockstep_firebird_is_the_simulators_run", || {
-            let s = Scenario::firebird().map_err(|e| e.to_string())?;
+            let s = frta_lab::firebird::scenario().map_err(|e| e.to_string())?;
             lockstep("firebird", &s, SimConfig::static_scenario(), vec![])?;
-            let d = frta_sim::firebird::dynamic_scenario().map_err(|e| e.to_string())?;
+            let d = frta_lab::firebird::dynamic_scenario().map_err(|e| e.to_string())?;
             lockstep("firebird-dynamic", &d, SimConfig::static_scenario(), vec![])
         }),
         (

@@ -293,7 +293,7 @@ pub(crate) fn status_name(s: &TaskStatus) -> &'static str {
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ALGORITHMS", ALGORITHM_NAMES.to_vec())?;
-    m.add("PAPER_SEED", frta_sim::paper::DEFAULT_SEED)?;
+    m.add("PAPER_SEED", frta_lab::paper::DEFAULT_SEED)?;
     m.add_function(wrap_pyfunction!(run_seed, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_class::<World>()?;

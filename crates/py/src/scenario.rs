@@ -39,7 +39,7 @@ impl Scenario {
     /// The firebird team (the paper's § 6 mission).
     #[staticmethod]
     fn firebird(py: Python<'_>) -> PyResult<Self> {
-        RustScenario::firebird()
+        frta_lab::firebird::scenario()
             .map(Self::of)
             .map_err(|e| errors::sim(py, &e))
     }

@@ -39,7 +39,7 @@ pub const MAX_RELAY_HOPS: u32 = 16;
 ///
 /// **One rule of time for every protocol**: a message sent to one receiver that needs `k`
 /// sends to arrive reaches it `(k - 1) * ack_timeout + latency` ticks after the first send
-/// ([`Comm::send`]'s delay), and its receiver acts on it only then, whether it carries the
+/// (the delay of every send this `Comm` makes), and its receiver acts on it only then, whether it carries the
 /// token or a market protocol's bid, award or report ([`crate::market`]).
 ///
 /// Every transmission counts as a message, retransmissions included; retransmissions are also

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use std::str::FromStr;
 
-use crate::market::{Coordination, Valuation};
+use crate::coordination::{Coordination, Valuation};
 use crate::reward::Reward;
 use crate::{Arrival, Arrivals, Comm, FailureModel, FailureScope, SimError};
 

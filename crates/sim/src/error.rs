@@ -8,7 +8,7 @@ use thiserror::Error;
 pub const MAX_QUOTED_CHARS: usize = 80;
 
 /// `s` cut to [`MAX_QUOTED_CHARS`] characters with an ellipsis.
-pub(crate) fn short(s: &str) -> String {
+pub fn short(s: &str) -> String {
     match s.char_indices().nth(MAX_QUOTED_CHARS) {
         None => s.to_owned(),
         Some((at, _)) => format!("{}…", &s[..at]),

@@ -3,24 +3,19 @@
 #![warn(missing_docs)]
 
 mod arrivals;
-pub mod chart;
 mod comm;
 mod config;
+mod coordination;
 mod error;
 mod experiment;
 mod failure;
 mod fields;
-pub mod firebird;
 pub mod grid;
-mod ids;
+pub mod ids;
 mod instances;
 mod ledger;
 pub mod market;
-#[cfg(feature = "mcap")]
-#[cfg_attr(docsrs, doc(cfg(feature = "mcap")))]
-pub mod mcap_export;
 mod observer;
-pub mod paper;
 mod regions;
 mod report;
 pub mod reward;
@@ -29,10 +24,7 @@ mod robot;
 mod scenario;
 mod sim;
 pub mod station;
-pub mod study;
 mod tick;
-pub mod trace;
-pub mod viewer;
 pub mod visit;
 
 pub use arrivals::Arrivals;
@@ -41,14 +33,14 @@ pub use config::{
     AUTO_ROBOTS_PER_TOKEN, INDEX_MIN_TASKS, MAX_CLAIMS_PER_TICK, MAX_TOKENS, PartialWork,
     PassTiming, Release, SimConfig, TaskIndexing, Tokens, Utilization,
 };
-pub use error::{MAX_QUOTED_CHARS, SimError};
+pub use coordination::{Coordination, Valuation};
+pub use error::{MAX_QUOTED_CHARS, SimError, short as quoted};
 pub use experiment::{
     Accumulator, Aggregates, Cell, CellResult, CellRun, Experiment, ExperimentReport, Fingerprint,
     MAX_RUNS, MAX_SHARDS, MAX_THREADS, Metrics, MetricsAccumulator, Shard, Stat,
 };
 pub use failure::{DEFAULT_H, FailureModel, FailureScope};
 pub use ledger::TaskStatus;
-pub use market::{Coordination, Valuation};
 pub use observer::{NoObserver, Observer, PassEvent, WorldView};
 pub use regions::{Partition, Region, Regions, region_seed};
 pub use report::{RunReport, TypeCompletion};
@@ -57,7 +49,3 @@ pub use robot::{Arrival, Job, Phase, RobotState, random_heading};
 pub use scenario::{BaseStation, MAX_MISSION_TICKS, RobotSpec, Scenario, TaskSpec, WorldSize};
 pub use sim::simulate;
 pub use tick::{Advance, PendingVisit, StepOutcome, World};
-
-/// The former name of [`Aggregates`] ("merge" named four different things).
-#[deprecated(since = "0.1.0", note = "renamed `Aggregates`")]
-pub type Merge = Aggregates;

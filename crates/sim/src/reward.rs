@@ -79,11 +79,6 @@ pub enum Reward {
 }
 
 impl Reward {
-    /// The common yardstick's earlier name.
-    #[deprecated(since = "0.1.0", note = "renamed `Reward::Common` (now the default)")]
-    #[allow(non_upper_case_globals)]
-    pub const FrtaCapability: Reward = Reward::Common;
-
     /// Its name on the command line and in JSON: `common` or `own`.
     #[must_use]
     pub fn name(self) -> &'static str {
@@ -202,7 +197,7 @@ fn common_capability(
 /// yardstick's normalisation: the reward meter and the market protocols' valuations
 /// ([`crate::market`]) read it.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Normalised {
+pub struct Normalised {
     at: Point,
     busy: bool,
     dmax: f64,

@@ -73,3 +73,51 @@ fn simulate_regions(
     }
     Ok(regions.report())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::simulate;
+    use crate::market::Coordination;
+    use crate::{Comm, NoObserver, Scenario, SimConfig};
+
+    /// The candidates' consensus is the whole table's, run for run, on every radio.
+    #[test]
+    fn the_candidates_give_the_whole_tables_result() {
+        let scenario = Scenario::paper_instance(2).expect("shipped");
+        let frta = frta_alloc::Frta::new();
+        for comm in [
+            Comm::default(),
+            Comm {
+                loss: 0.3,
+                ..Comm::default()
+            },
+            Comm {
+                range: Some(60.0),
+                base_range: Some(60.0),
+                ..Comm::default()
+            },
+        ] {
+            for dynamic in [false, true] {
+                let config = SimConfig {
+                    coordination: Coordination::cbba(),
+                    comm,
+                    claims_per_tick: Some(2),
+                    measure_runtime: false,
+                    count_bytes: true,
+                    ..if dynamic {
+                        SimConfig::dynamic_scenario()
+                    } else {
+                        SimConfig::static_scenario()
+                    }
+                };
+                let run = |whole: bool| {
+                    crate::market::consensus::WHOLE.with(|w| w.set(whole));
+                    simulate(&scenario, &frta, &config, 9, 0, &mut NoObserver).expect("runs")
+                };
+                let (fast, whole) = (run(false), run(true));
+                crate::market::consensus::WHOLE.with(|w| w.set(false));
+                assert_eq!(fast, whole, "{comm:?} dynamic {dynamic}");
+            }
+        }
+    }
+}

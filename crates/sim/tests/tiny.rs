@@ -277,7 +277,7 @@ fn bad_scenarios_are_refused_with_the_reason() {
 }
 
 #[test]
-fn paper_instances_and_firebird_load() {
+fn paper_instances_load() {
     for (n, robots, tasks, mission) in [
         (1, 6, 64, 300),
         (2, 9, 96, 300),
@@ -293,13 +293,6 @@ fn paper_instances_and_firebird_load() {
         assert_eq!(back, s);
     }
     assert!(Scenario::paper_instance(5).is_err());
-    let f = Scenario::firebird().expect("built-in data is valid");
-    assert_eq!(
-        (f.robots.len(), f.tasks.len(), f.mission_ticks),
-        (3, 12, 1500)
-    );
-    let back = Scenario::from_json(&f.to_json(), "x").expect("round trip");
-    assert_eq!(back, f);
 }
 
 #[test]

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 
 use super::{ALGORITHMS, Check, Claim, ClaimKind, ClaimResult, metric};
-use crate::{ExperimentReport, Scenario};
+use frta_sim::{ExperimentReport, Scenario};
 
 /// How a stated completion difference is read (spec Q4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

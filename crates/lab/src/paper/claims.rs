@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::SimError;
+use frta_sim::SimError;
 
 /// One comparison the paper states (an entry of `data/paper-claims.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -13,7 +13,7 @@ pub struct Claim {
     /// kinds). Named `scenario` in the data file, as in the paper.
     #[serde(rename = "scenario")]
     pub condition: String,
-    /// The metric key (a [`crate::Metrics`] field name).
+    /// The metric key (a [`frta_sim::Metrics`] field name).
     pub metric: String,
     /// The kind of comparison, with what it needs.
     #[serde(flatten)]

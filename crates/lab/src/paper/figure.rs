@@ -1,8 +1,8 @@
 //! Figures 4-7 as SVG ([`crate::chart::grouped_bars`] over an experiment's report).
 
 use super::metric;
-use crate::ExperimentReport;
 use crate::chart::grouped_bars;
+use frta_sim::ExperimentReport;
 
 /// A figure in the layout of the paper's Figures 4-7: one panel per condition, grouped bars per
 /// scenario (one bar per algorithm), error bars of one standard deviation. SVG text.

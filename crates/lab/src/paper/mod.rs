@@ -13,7 +13,7 @@ use std::sync::Arc;
 
 use frta_alloc::{Allocator, by_name};
 
-use crate::{Cell, Experiment, Scenario, SimConfig, SimError};
+use frta_sim::{Cell, Experiment, Scenario, SimConfig, SimError};
 
 mod check;
 mod claims;
@@ -126,7 +126,7 @@ pub fn experiment(
     })
 }
 
-pub(crate) fn metric(c: &crate::CellResult, key: &str) -> Option<crate::Stat> {
+pub(crate) fn metric(c: &frta_sim::CellResult, key: &str) -> Option<frta_sim::Stat> {
     c.metrics
         .named()
         .into_iter()

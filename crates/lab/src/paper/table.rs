@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 
 use super::{TABLE_METRICS, metric};
-use crate::ExperimentReport;
+use frta_sim::ExperimentReport;
 
 /// The table of one condition ("static" is the paper's Table 3, "dynamic" its Table 4): per
 /// instance and algorithm, mean ± standard deviation of the six metrics.
@@ -23,7 +23,7 @@ pub fn table(report: &ExperimentReport, condition: &str) -> String {
         last.clone_from(&c.scenario);
         let _ = write!(out, "{:<11} {:<6}", c.scenario, c.algorithm);
         for (key, _) in TABLE_METRICS {
-            let s = metric(c, key).unwrap_or(crate::Stat {
+            let s = metric(c, key).unwrap_or(frta_sim::Stat {
                 mean: 0.0,
                 sd: 0.0,
                 ci95: 0.0,

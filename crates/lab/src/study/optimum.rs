@@ -24,7 +24,7 @@
 //! checks the solver on the smallest worlds.
 //!
 //! ```
-//! use frta_sim::study::optimum;
+//! use frta_lab::study::optimum;
 //! let world = optimum::small_world(3, 8, 1)?;
 //! let best = optimum::solve(&world)?;
 //! assert!(best.completed as usize <= world.tasks.len());
@@ -36,9 +36,9 @@
 use frta_alloc::{Point, RobotId, RobotView};
 use serde::{Deserialize, Serialize};
 
-use crate::market::Valuation;
-use crate::market::value::{OpenTasks, Valuer};
-use crate::{Scenario, SimError, TaskStatus};
+use frta_sim::market::Valuation;
+use frta_sim::market::value::{OpenTasks, Valuer};
+use frta_sim::{Scenario, SimError, TaskStatus};
 
 /// The most tasks a world may have for [`solve`] (its tables grow as `3^tasks`).
 pub const MAX_TASKS: usize = 14;
@@ -124,7 +124,7 @@ impl Tables {
     fn of(world: &Scenario) -> Result<Tables, SimError> {
         check_size(world)?;
         let m = world.tasks.len();
-        let views: Vec<_> = world.tasks.iter().map(crate::TaskSpec::view).collect();
+        let views: Vec<_> = world.tasks.iter().map(frta_sim::TaskSpec::view).collect();
         let all = OpenTasks::new(&views, (0..m).collect(), world.affinity.target_types());
         let valuer = Valuer::new(Valuation::Common, frta_alloc::CostModel::default());
         let (mut ticks, mut value) = (Vec::new(), Vec::new());

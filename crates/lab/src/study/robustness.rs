@@ -3,7 +3,7 @@
 //! latency against the loss of transmissions, the hand-over range and Poisson arrival rates.
 //!
 //! ```
-//! use frta_sim::study::robustness;
+//! use frta_lab::study::robustness;
 //! let points = robustness::points();
 //! assert_eq!(points[0].label, "0");
 //! let row = robustness::row((1, 7, Some(1)), 0, &points[0], &|_, _| {})?;
@@ -18,7 +18,8 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 
 use crate::chart::{LinePanel, line_panels};
-use crate::{Arrivals, Comm, SimConfig, SimError, paper};
+use crate::paper;
+use frta_sim::{Arrivals, Comm, SimConfig, SimError};
 
 /// The format of a robustness shard file.
 pub const FORMAT: &str = "frta-robustness/1";
@@ -131,7 +132,7 @@ pub fn points() -> Vec<Point> {
 /// The measures of one sweep point.
 ///
 /// # Errors
-/// As [`paper::experiment`] and [`crate::Experiment::run`].
+/// As [`paper::experiment`] and [`frta_sim::Experiment::run`].
 pub fn row(
     (runs, seed, threads): (u64, u64, Option<usize>),
     index: usize,

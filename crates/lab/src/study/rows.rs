@@ -5,7 +5,7 @@
 //!
 //! ```
 //! use frta_sim::Shard;
-//! use frta_sim::study::rows::{self, Indexed, ShardFile};
+//! use frta_lab::study::rows::{self, Indexed, ShardFile};
 //!
 //! #[derive(serde::Serialize, serde::Deserialize)]
 //! struct Row { index: usize, value: f64 }
@@ -33,7 +33,7 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use super::shards::{ShardError, all_there, files_named};
-use crate::{Fingerprint, Shard};
+use frta_sim::{Fingerprint, Shard};
 
 /// A row of a study: it knows its place.
 pub trait Indexed {

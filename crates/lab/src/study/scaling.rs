@@ -4,7 +4,7 @@
 //! token per region), and the growth exponents fitted to them.
 //!
 //! ```
-//! use frta_sim::study::scaling::{self, World};
+//! use frta_lab::study::scaling::{self, World};
 //! use frta_sim::{SimConfig, Tokens};
 //! let world = World { robots: 20, tasks: 200, ticks: 200, density: 500.0 / (750.0 * 750.0), seed: 1 };
 //! let frta = frta_alloc::Frta::new();
@@ -20,7 +20,7 @@ use std::time::Instant;
 use frta_alloc::Allocator;
 
 use super::worlds::{like_instance_4, scaling_exponent};
-use crate::{NoObserver, Partition, RunReport, SimConfig, SimError, Tokens, simulate};
+use frta_sim::{NoObserver, Partition, RunReport, SimConfig, SimError, Tokens, simulate};
 
 /// The world of one scaling run (see [`like_instance_4`]).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -4,8 +4,8 @@
 //! changes the world only the conditions it affects.
 //!
 //! ```
-//! use frta_sim::paper;
-//! use frta_sim::study::sensitivity::{self, ALTERNATIVES};
+//! use frta_lab::paper;
+//! use frta_lab::study::sensitivity::{self, ALTERNATIVES};
 //!
 //! // The defaults, then the alternative that fixes FRTA's stimulus at 1.0, on a small run.
 //! let base = paper::experiment(&[1], &["static"], &paper::ALGORITHMS, 2, 7, Some(1))?;
@@ -29,7 +29,7 @@ use frta_fuzzy::intuitionistic::IntuitionisticEngine;
 use frta_fuzzy::presets::{self, Calibration};
 
 use crate::paper::{ClaimResult, CompletionReading};
-use crate::{
+use frta_sim::{
     Cell, DEFAULT_H, Experiment, ExperimentReport, FailureModel, FailureScope, PartialWork,
     PassTiming, Release, Reward, SimConfig, SimError, Utilization,
 };

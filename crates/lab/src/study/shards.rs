@@ -3,8 +3,8 @@
 //! its files are merged back into the unsharded experiment's report, bit for bit.
 //!
 //! ```
-//! use frta_sim::paper;
-//! use frta_sim::study::shards::{merge, run_shard};
+//! use frta_lab::paper;
+//! use frta_lab::study::shards::{merge, run_shard};
 //! use frta_sim::Shard;
 //!
 //! let exp = paper::experiment(&[1], &["static"], &paper::ALGORITHMS, 3, 7, Some(1))?;
@@ -30,7 +30,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::{
+use frta_sim::{
     Aggregates, CellResult, CellRun, Experiment, ExperimentReport, RunReport, Shard, SimError,
 };
 

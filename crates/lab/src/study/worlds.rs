@@ -3,7 +3,7 @@
 //! density (the scaling study).
 //!
 //! ```
-//! use frta_sim::study::worlds;
+//! use frta_lab::study::worlds;
 //! let world = worlds::like_instance_4(200, 1_000, 1_000, 500.0 / (750.0 * 750.0), 7)?;
 //! assert_eq!((world.robots.len(), world.tasks.len()), (200, 1_000));
 //! assert_eq!(world, worlds::like_instance_4(200, 1_000, 1_000, 500.0 / (750.0 * 750.0), 7)?);
@@ -13,7 +13,7 @@
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
-use crate::{RobotSpec, Scenario, SimError, TaskSpec, WorldSize};
+use frta_sim::{RobotSpec, Scenario, SimError, TaskSpec, WorldSize};
 
 /// Instance 3 with a seeded random 50 of instance 4's 100 robots (the source's 100-robot
 /// list; the paper's instance 3 takes its first 50), seed 3, in list order.
@@ -114,9 +114,9 @@ pub fn like_instance_4(
 ///
 /// ```
 /// let cubic: Vec<(f64, f64)> = (1..6).map(|x| (f64::from(x), f64::from(x).powi(3))).collect();
-/// let k = frta_sim::study::worlds::scaling_exponent(&cubic).unwrap();
+/// let k = frta_lab::study::worlds::scaling_exponent(&cubic).unwrap();
 /// assert!((k - 3.0).abs() < 1e-9);
-/// assert_eq!(frta_sim::study::worlds::scaling_exponent(&[(2.0, 1.0)]), None);
+/// assert_eq!(frta_lab::study::worlds::scaling_exponent(&[(2.0, 1.0)]), None);
 /// ```
 #[must_use]
 pub fn scaling_exponent(points: &[(f64, f64)]) -> Option<f64> {

@@ -3,7 +3,7 @@
 use std::io::{BufRead, Write};
 
 use super::record::{MAX_TRACE_LINE, MAX_TRACE_RECORDS, Record};
-use crate::SimError;
+use frta_sim::SimError;
 
 /// Writes `records` as JSON Lines.
 ///
@@ -45,7 +45,7 @@ pub fn read_jsonl(input: &mut dyn BufRead, name: &str) -> Result<Vec<Record>, Si
             return Err(SimError::Io {
                 path: name.into(),
                 reason: format!(
-                    "line {n}: over the limits (frta_sim::trace::MAX_TRACE_LINE bytes a line, MAX_TRACE_RECORDS lines)"
+                    "line {n}: over the limits (frta_lab::trace::MAX_TRACE_LINE bytes a line, MAX_TRACE_RECORDS lines)"
                 ),
             });
         }

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{RunReport, Scenario, SimConfig};
+use frta_sim::{RunReport, Scenario, SimConfig};
 
 /// The trace format's name and version, the header's `format`.
 pub const TRACE_FORMAT: &str = "frta-trace/2";
@@ -61,7 +61,7 @@ mod decimal {
                 Either::Text(t) => t.parse().map_err(|_| {
                     E::custom(format!(
                         "'{}' is not a seed (a decimal u64)",
-                        crate::error::short(&t)
+                        frta_sim::quoted(&t)
                     ))
                 }),
             }

@@ -3,8 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::record::Record;
-use crate::ids::IdIndex;
-use crate::{Scenario, SimError};
+use frta_sim::ids::IdIndex;
+use frta_sim::{Scenario, SimError};
 
 /// A motion segment of a trace: start tick, end tick, from, to.
 pub(crate) type Motion = (u32, u32, [f64; 2], [f64; 2]);

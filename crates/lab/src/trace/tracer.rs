@@ -3,9 +3,9 @@
 use frta_token::RobotId;
 
 use super::record::{Claimed, Header, Record, TRACE_FORMAT};
-use crate::ids::IdIndex;
-use crate::observer::{Observer, PassEvent, WorldView};
-use crate::{RunReport, Scenario, SimConfig, TaskStatus};
+use frta_sim::ids::IdIndex;
+use frta_sim::{Observer, PassEvent, WorldView};
+use frta_sim::{RunReport, Scenario, SimConfig, TaskStatus};
 
 /// A robot's current segment of constant velocity.
 #[derive(Debug, Clone, Copy)]
@@ -20,7 +20,8 @@ struct Segment {
 /// The [`Observer`] that records a trace.
 ///
 /// ```
-/// use frta_sim::{Scenario, SimConfig, simulate, trace::{Tracer, replay}};
+/// use frta_lab::trace::{Tracer, replay};
+/// use frta_sim::{Scenario, SimConfig, simulate};
 /// let scenario = Scenario::paper_instance(1)?;
 /// let frta = frta_alloc::Frta::new();
 /// let config = SimConfig::dynamic_scenario();
@@ -261,7 +262,7 @@ impl Observer for Tracer {
             }
             self.resource[i] = u64::from(self.mission_ticks().saturating_sub(r.resource));
             let doing = match r.current {
-                Some((job, crate::Phase::Executing(_))) => Some(world.tasks[job.task].id),
+                Some((job, frta_sim::Phase::Executing(_))) => Some(world.tasks[job.task].id),
                 _ => None,
             };
             if doing.is_some() && doing != self.executing[i] {

@@ -327,7 +327,7 @@ fn lockstep_teams_are_the_simulators_dynamic() {
 #[test]
 fn lockstep_teams_are_the_simulators_firebird() {
     every_allocator_is_the_simulators(
-        &frta_sim::firebird::dynamic_scenario().expect("firebird"),
+        &frta_lab::firebird::dynamic_scenario().expect("firebird"),
         &frta_sim::SimConfig::static_scenario(),
     );
 }

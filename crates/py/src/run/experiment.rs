@@ -9,7 +9,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::RecvTimeoutError;
 use std::time::Duration;
 
-use frta_sim::{Cell, Experiment, ExperimentReport, MAX_RUNS, SimError, paper};
+use frta_lab::paper;
+use frta_sim::{Cell, Experiment, ExperimentReport, MAX_RUNS, SimError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 

@@ -162,7 +162,7 @@ impl Team {
             field.timed(|_| {
                 for &k in &heard {
                     #[cfg(test)]
-                    if tests::WHOLE.with(std::cell::Cell::get) {
+                    if WHOLE.with(std::cell::Cell::get) {
                         agent.receive(&inbox[k], now);
                         scratch.touched(&reference, agent);
                         continue;
@@ -346,54 +346,9 @@ impl Scratch {
     }
 }
 
+// Whether receivers apply the whole table (the definition) instead of the candidates: a
+// switch for the test that holds the two equal (`sim.rs`'s tests).
 #[cfg(test)]
-mod tests {
-    use crate::market::Coordination;
-    use crate::{Comm, NoObserver, Scenario, SimConfig, simulate};
-
-    thread_local! {
-        /// Whether receivers apply the whole table (the definition) instead of the candidates.
-        pub(super) static WHOLE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-    }
-
-    /// The candidates' consensus is the whole table's, run for run, on every radio.
-    #[test]
-    fn the_candidates_give_the_whole_tables_result() {
-        let scenario = Scenario::paper_instance(2).expect("shipped");
-        let frta = frta_alloc::Frta::new();
-        for comm in [
-            Comm::default(),
-            Comm {
-                loss: 0.3,
-                ..Comm::default()
-            },
-            Comm {
-                range: Some(60.0),
-                base_range: Some(60.0),
-                ..Comm::default()
-            },
-        ] {
-            for dynamic in [false, true] {
-                let config = SimConfig {
-                    coordination: Coordination::cbba(),
-                    comm,
-                    claims_per_tick: Some(2),
-                    measure_runtime: false,
-                    count_bytes: true,
-                    ..if dynamic {
-                        SimConfig::dynamic_scenario()
-                    } else {
-                        SimConfig::static_scenario()
-                    }
-                };
-                let run = |whole: bool| {
-                    WHOLE.with(|w| w.set(whole));
-                    simulate(&scenario, &frta, &config, 9, 0, &mut NoObserver).expect("runs")
-                };
-                let (fast, whole) = (run(false), run(true));
-                WHOLE.with(|w| w.set(false));
-                assert_eq!(fast, whole, "{comm:?} dynamic {dynamic}");
-            }
-        }
-    }
+thread_local! {
+    pub(crate) static WHOLE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
 }

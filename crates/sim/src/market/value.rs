@@ -69,8 +69,9 @@ impl OpenTasks {
     }
 
     /// Eq. (9)'s normalisation for `robot` starting at `start`, over the open tasks less
-    /// the positions `skip` (into [`views`](Self::views)): as [`Normalised::new`] computes it.
-    pub(crate) fn normalised(
+    /// the positions `skip` (into [`views`](Self::views)): as the reward's [`Normalised`] computes it.
+    #[must_use]
+    pub fn normalised(
         &self,
         cost: &CostModel,
         robot: &RobotView<'_>,
@@ -179,7 +180,10 @@ impl Valuer {
 
     /// The value of open task `p` (a position into `open`'s views) to `robot` with the
     /// normalisation `eq9` (from [`OpenTasks::normalised`]).
-    pub(crate) fn value(
+    ///
+    /// # Errors
+    /// The capability's evaluation error, or a normalisation input out of range.
+    pub fn value(
         &self,
         open: &OpenTasks,
         robot: &RobotView<'_>,

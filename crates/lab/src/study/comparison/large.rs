@@ -11,9 +11,9 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::market::Coordination;
 use crate::study::worlds::like_instance_4;
-use crate::{NoObserver, Scenario, SimConfig, SimError, Tokens, World, simulate};
+use frta_sim::market::Coordination;
+use frta_sim::{NoObserver, Scenario, SimConfig, SimError, Tokens, World, simulate};
 
 /// The large world's robots and tasks.
 pub const LARGE: (u32, u32) = (1_000, 10_000);
@@ -179,7 +179,7 @@ fn timed_run(
     seed: u64,
     limit_s: f64,
     stop: &Arc<AtomicBool>,
-) -> Result<(bool, crate::RunReport), SimError> {
+) -> Result<(bool, frta_sim::RunReport), SimError> {
     let mut w = World::new(world, alloc, config, seed, 0)?;
     w.stop_when(stop.clone());
     let watchdog = {

@@ -1,5 +1,5 @@
 //! FRTA against the methods the field uses most: a sequential single-item auction, CBBA and
-//! a central planner ([`crate::market`]), beside the paper's five token algorithms and two of
+//! a central planner ([`frta_sim::market`]), beside the paper's five token algorithms and two of
 //! FRTA's answers to a short radio (a token per region, a relayed token), on the paper's
 //! instances 1 to 4, static and dynamic, over three radios: perfect, lossy (loss 0.2) and
 //! short (range 50 px between robots and to the base station). Every contender runs at the
@@ -9,7 +9,7 @@
 //! ([`optimal`]).
 //!
 //! ```
-//! use frta_sim::study::comparison;
+//! use frta_lab::study::comparison;
 //! let points = comparison::points();
 //! assert_eq!(points.len(), 24); // 4 instances x 2 conditions x 3 radios
 //! let row = comparison::row((2, 7, Some(1)), 0, &points[0], &|_, _| {})?;
@@ -34,9 +34,10 @@ use std::sync::Arc;
 use frta_alloc::Allocator;
 use serde::{Deserialize, Serialize};
 
-use crate::experiment::{Accumulator, Cell, Experiment};
-use crate::market::Coordination;
-use crate::{Comm, RunReport, Scenario, SimConfig, SimError, Stat, paper};
+use crate::paper;
+use frta_sim::market::Coordination;
+use frta_sim::{Accumulator, Cell, Experiment};
+use frta_sim::{Comm, RunReport, Scenario, SimConfig, SimError, Stat};
 
 /// The format of a comparison shard file.
 pub const FORMAT: &str = "frta-comparison/2";
@@ -75,7 +76,7 @@ pub const SHORT_RANGE: f64 = 50.0;
 /// tick, two picks).
 pub const DEFAULT_BUDGET: u32 = 2;
 
-/// The robots `FRTA-relay` may hand the token on through ([`crate::Comm::relay_hops`]).
+/// The robots `FRTA-relay` may hand the token on through ([`frta_sim::Comm::relay_hops`]).
 pub const RELAY_HOPS: u32 = 8;
 
 /// How a token contender departs from the paper's single token.
@@ -83,7 +84,7 @@ pub const RELAY_HOPS: u32 = 8;
 pub enum Variant {
     /// The paper's: one token, handed to a robot in reach.
     Paper,
-    /// The scale-out mode: a token per region ([`crate::Tokens::Auto`]).
+    /// The scale-out mode: a token per region ([`frta_sim::Tokens::Auto`]).
     Regions,
     /// The token handed on through robots in range when nobody unvisited is in reach.
     Relay,
@@ -113,7 +114,7 @@ impl Contender {
         };
         match self.variant {
             Variant::Paper => {}
-            Variant::Regions => c.tokens = crate::Tokens::Auto,
+            Variant::Regions => c.tokens = frta_sim::Tokens::Auto,
             Variant::Relay => c.comm.relay_hops = RELAY_HOPS,
         }
         c
@@ -139,7 +140,7 @@ pub fn contenders() -> Vec<Contender> {
     v.push(token("FRTA-relay", "FRTA", Variant::Relay));
     for protocol in [
         Coordination::Auction {
-            rounds_per_tick: crate::market::MAX_ROUNDS_PER_TICK,
+            rounds_per_tick: frta_sim::market::MAX_ROUNDS_PER_TICK,
         },
         Coordination::cbba(),
         Coordination::Assignment,

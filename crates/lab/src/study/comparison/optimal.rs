@@ -5,11 +5,11 @@
 //! `(optimum - value) / optimum` (0: optimal).
 //!
 //! ```
-//! use frta_sim::study::comparison::optimal;
+//! use frta_lab::study::comparison::optimal;
 //! let entries = optimal::entries(3, 7)?;
 //! assert!(entries.iter().all(|e| e.value <= e.optimum + 1e-9 && e.gap >= -1e-12));
 //! let gaps = optimal::gaps(&entries);
-//! assert_eq!(gaps.len(), 2 * frta_sim::study::comparison::contenders().len());
+//! assert_eq!(gaps.len(), 2 * frta_lab::study::comparison::contenders().len());
 //! # Ok::<(), frta_sim::SimError>(())
 //! ```
 
@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Contender, DEFAULT_BUDGET, contenders, label_of};
 use crate::study::optimum::{self, Optimum};
-use crate::{Scenario, SimConfig, SimError, Stat, World};
+use frta_sim::{Scenario, SimConfig, SimError, Stat, World};
 
 /// The small worlds of the default study.
 pub const WORLDS: usize = 50;
@@ -74,10 +74,10 @@ fn achieved(world: &Scenario, c: &Contender, seed: u64) -> Result<Optimum, SimEr
         reason: format!("unknown algorithm {}", c.allocator),
     })?;
     // As `simulate` runs it: a partition of one region is the one-token run itself.
-    if config.tokens != crate::Tokens::One {
-        let part = crate::Partition::new(world, config.tokens)?;
+    if config.tokens != frta_sim::Tokens::One {
+        let part = frta_sim::Partition::new(world, config.tokens)?;
         if part.len() > 1 {
-            let mut run = crate::Regions::new(world, &part, alloc.as_ref(), &config, seed, 0)?;
+            let mut run = frta_sim::Regions::new(world, &part, alloc.as_ref(), &config, seed, 0)?;
             run.run()?;
             return optimum::achieved(world, &run.task_status());
         }
@@ -102,7 +102,7 @@ pub fn entries(count: usize, seed: u64) -> Result<Vec<OptimumEntry>, SimError> {
         .enumerate()
         .map(|(k, world)| {
             let best = optimum::solve(world)?;
-            let run_seed = crate::rng::run_seed(seed, k as u64);
+            let run_seed = frta_sim::rng::run_seed(seed, k as u64);
             let mut out = Vec::new();
             for c in &all {
                 let got = achieved(world, c, run_seed)?;
@@ -175,7 +175,7 @@ pub fn section(entries: &[OptimumEntry]) -> String {
          {worlds} small worlds from the paper's generator (instance 4's robots, tasks and \
          density; 3 or 4 robots, 8 to 12 tasks, a {}-tick mission), static, every task known, \
          no failure, the perfect radio, each contender at the study's budget, one run each. \
-         The optimum is solved exactly (`frta_sim::study::optimum`: every split of the tasks \
+         The optimum is solved exactly (`frta_lab::study::optimum`: every split of the tasks \
          among the robots and every order of each robot's tasks, as the simulator moves \
          robots; brute force checks the solver): the most tasks completed, and, separately, \
          the largest reward on a static yardstick (FRTA's `C` on Eq. 9's inputs normalised \

@@ -7,7 +7,7 @@
 //! against messages, and completion against the claims budget.
 //!
 //! ```
-//! use frta_sim::study::comparison::paired::verdict;
+//! use frta_lab::study::comparison::paired::verdict;
 //! use frta_sim::Stat;
 //! let ci = |mean, ci95| Stat { mean, sd: 0.0, ci95 };
 //! assert_eq!(verdict("completed_pct", ci(2.0, 1.0)), "better");
@@ -18,7 +18,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{METRICS, Measure, Row, budget_name, higher_is_better, label};
-use crate::Stat;
+use frta_sim::Stat;
 
 /// FRTA's contenders on the page: the paper's token, a token per region, a relayed token.
 pub const FRTA_CONTENDERS: [&str; 3] = ["FRTA", "FRTA-regions", "FRTA-relay"];
