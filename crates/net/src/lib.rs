@@ -16,7 +16,7 @@
 //!   Algorithm 2 and a lost token into a re-issue with the epoch raised, counts completions;
 //! - two **clocks** ([`plan::Clock`]): *lockstep*, in which the base station drives the
 //!   ticks and a networked run is exactly [`frta_sim::simulate`]'s computation with the same
-//!   seed (built on [`frta_sim::station::Station`]), and *free-running* in real time;
+//!   seed (built on [`frta_sim::remote::RemoteWorld`]), and *free-running* in real time;
 //! - a **launcher** ([`team`]) that starts one process per robot and one for the base
 //!   station on loopback, injects faults as real signals and reaps every child;
 //! - **belonging**: every envelope and control message in a versioned frame
@@ -38,13 +38,13 @@
 //! use std::sync::Arc;
 //! use frta_net::body::{Body, SimBody};
 //! use frta_net::brain::{Brain, HeldToken};
-//! use frta_sim::station::{Action, Station};
+//! use frta_sim::remote::{Action, RemoteWorld};
 //! use frta_sim::{RobotState, Scenario, SimConfig};
 //!
 //! let scenario = Scenario::paper_instance(1)?;
 //! let config = SimConfig::static_scenario();
 //! let frta = frta_alloc::Frta::new();
-//! let mut station = Station::new(&scenario, &frta, &config, 7, 0)?;
+//! let mut station = RemoteWorld::new(&scenario, &frta, &config, 7, 0)?;
 //! let tasks: Arc<[frta_alloc::TaskView]> = scenario.tasks.iter().map(|t| t.view()).collect();
 //! // Tick 1: the base station issues the token; the robot it chose visits on its own view.
 //! let start = station.begin_tick()?;
@@ -91,6 +91,7 @@
 pub mod base;
 pub mod body;
 pub mod brain;
+pub mod consensus;
 mod error;
 pub mod intruder;
 pub mod keys;
@@ -99,10 +100,9 @@ pub mod nemesis;
 pub mod netns;
 pub mod plan;
 pub mod proto;
+pub mod replica;
 pub mod report;
 pub mod robot;
-pub mod station;
-pub mod stations;
 pub mod team;
 pub mod transport;
 

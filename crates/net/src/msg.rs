@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-pub use frta_sim::station::{Claim, Motion};
+pub use frta_sim::remote::{Claim, Motion};
 use frta_token::wire::{Key, MissionId, WireError, open, seal};
 use frta_token::{RobotId, TaskId};
 use serde::{Deserialize, Serialize};
@@ -41,7 +41,7 @@ impl Control {
 }
 
 /// What the token does in a lockstep tick's visit phase (the simulator's own).
-pub use frta_sim::station::Action;
+pub use frta_sim::remote::Action;
 
 /// A robot's body after a tick, and whether it worked in it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

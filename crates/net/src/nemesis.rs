@@ -18,7 +18,7 @@ const POLL_MS: u64 = 2;
 
 /// A partition as it was carried out.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Applied {
+pub struct AppliedPartition {
     /// The group cut off.
     pub group: Vec<Member>,
     /// When its links went down, ms after the mission started (as the launcher saw it).
@@ -47,10 +47,10 @@ pub fn run(
     tick_ms: u64,
     started: &Path,
     stop: &AtomicBool,
-) -> Result<Vec<Applied>, NetError> {
-    let mut applied: Vec<Applied> = partitions
+) -> Result<Vec<AppliedPartition>, NetError> {
+    let mut applied: Vec<AppliedPartition> = partitions
         .iter()
-        .map(|p| Applied {
+        .map(|p| AppliedPartition {
             group: p.group.clone(),
             from_ms: f64::NAN,
             to_ms: None,
@@ -105,7 +105,7 @@ pub fn run(
     Ok(done(applied))
 }
 
-fn done(applied: Vec<Applied>) -> Vec<Applied> {
+fn done(applied: Vec<AppliedPartition>) -> Vec<AppliedPartition> {
     applied
         .into_iter()
         .filter(|a| !a.from_ms.is_nan())

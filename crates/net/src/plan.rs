@@ -610,7 +610,7 @@ impl Plan {
     /// [`NetError::InvalidParameter`] naming the first setting out of range.
     pub fn validate(&self) -> Result<Scenario, NetError> {
         let s = self.scenario()?;
-        frta_sim::station::Station::supports(&self.config)?;
+        frta_sim::remote::RemoteWorld::supports(&self.config)?;
         let bad = |name, reason: String| Err(NetError::InvalidParameter { name, reason });
         if s.robots.len() > MAX_TEAM {
             return bad(
@@ -703,15 +703,15 @@ impl Plan {
         Ok(())
     }
 
-    /// 1 to [`MAX_STATIONS`](crate::stations::MAX_STATIONS) stations, an endpoint for each
+    /// 1 to [`MAX_STATIONS`](crate::consensus::MAX_STATIONS) stations, an endpoint for each
     /// beyond the first, faults naming stations there are.
     fn validate_stations(&self) -> Result<(), NetError> {
         let bad = |name, reason: String| Err(NetError::InvalidParameter { name, reason });
         let n = self.stations;
-        if !(1..=crate::stations::MAX_STATIONS).contains(&n) {
+        if !(1..=crate::consensus::MAX_STATIONS).contains(&n) {
             return bad(
                 "stations",
-                format!("{n} is outside 1..={}", crate::stations::MAX_STATIONS),
+                format!("{n} is outside 1..={}", crate::consensus::MAX_STATIONS),
             );
         }
         if self.station_endpoints.len() + 1 != n as usize {

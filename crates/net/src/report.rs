@@ -98,7 +98,7 @@ pub struct NetSection {
     pub failovers_ms: Vec<f64>,
     /// The partitions the launcher carried out (it adds them after the run).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub partitions: Vec<crate::nemesis::Applied>,
+    pub partitions: Vec<crate::nemesis::AppliedPartition>,
 }
 
 /// A station that led the mission.

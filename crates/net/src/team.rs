@@ -14,7 +14,7 @@ use frta_token::RobotId;
 
 use crate::NetError;
 use crate::base::{LEADER_FILE, STATION_PIDS_FILE};
-use crate::nemesis::Applied;
+use crate::nemesis::AppliedPartition;
 use crate::netns::Namespaces;
 use crate::plan::{Clock, Member, Plan, Topology};
 use crate::report::TeamReport;
@@ -377,7 +377,7 @@ fn finish(
     plan: &Plan,
     status: Option<(ExitStatus, String)>,
     limit: Duration,
-    applied: Vec<Applied>,
+    applied: Vec<AppliedPartition>,
     killed_at_end: usize,
 ) -> Result<Outcome, NetError> {
     let Some((status, name)) = status else {
@@ -490,7 +490,11 @@ fn placed(plan: &Plan) -> Plan {
 }
 
 /// The plan's partitions carried out over `ns` (free-running only: the plan says so).
-fn partitions(ns: &Namespaces, plan: &Plan, stop: &AtomicBool) -> Result<Vec<Applied>, NetError> {
+fn partitions(
+    ns: &Namespaces,
+    plan: &Plan,
+    stop: &AtomicBool,
+) -> Result<Vec<AppliedPartition>, NetError> {
     let Clock::FreeRunning { tick_ms } = plan.clock else {
         return Ok(Vec::new());
     };
@@ -619,7 +623,7 @@ fn role(args: &[String]) -> Result<String, NetError> {
                 own: k,
                 stations_file: Some(plan.out.join(STATION_PIDS_FILE)),
             };
-            let r = crate::station::run_station(&plan, k, &pids)?;
+            let r = crate::replica::run_station(&plan, k, &pids)?;
             Ok(summary(&format!("station {k}"), &r))
         }
         Some("robots") => run_robots(&plan, flag_number(args, "--process", "process")?),

@@ -11,7 +11,7 @@ use zenoh::qos::CongestionControl;
 use zenoh::sample::SampleKind;
 
 use crate::NetError;
-use crate::keys::Keys;
+use crate::keys::{Keys, Kind};
 
 /// The shortest zenoh lease the team accepts, ms (keep-alives go out four times a lease).
 pub const MIN_LEASE_MS: u64 = 100;
@@ -273,10 +273,10 @@ impl Link {
         let keys = self.keys.clone();
         self.session
             .liveliness()
-            .declare_subscriber(keys.all("alive"))
+            .declare_subscriber(keys.all(Kind::Alive))
             .history(true)
             .callback(move |sample| {
-                if let Some(robot) = keys.robot_of("alive", sample.key_expr().as_str()) {
+                if let Some(robot) = keys.robot_of(Kind::Alive, sample.key_expr().as_str()) {
                     let _ = tx.send(Event::Alive {
                         robot,
                         present: sample.kind() == SampleKind::Put,
@@ -301,14 +301,14 @@ impl Link {
         let replies = self
             .session
             .liveliness()
-            .get(self.keys.all("alive"))
+            .get(self.keys.all(Kind::Alive))
             .timeout(timeout)
             .wait()
             .map_err(NetError::zenoh)?;
         let mut present = std::collections::BTreeSet::new();
         while let Ok(reply) = replies.recv() {
             if let Ok(sample) = reply.result()
-                && let Some(r) = self.keys.robot_of("alive", sample.key_expr().as_str())
+                && let Some(r) = self.keys.robot_of(Kind::Alive, sample.key_expr().as_str())
             {
                 present.insert(r);
             }

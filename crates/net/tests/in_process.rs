@@ -7,7 +7,7 @@ use std::sync::Arc;
 use frta_alloc::TaskView;
 use frta_net::body::SimBody;
 use frta_net::brain::{Brain, HeldToken};
-use frta_sim::station::Station;
+use frta_sim::remote::RemoteWorld;
 use frta_sim::{Scenario, SimConfig};
 
 #[test]
@@ -34,7 +34,7 @@ fn a_brain_refuses_to_visit_a_token_it_does_not_hold() {
     )
     .expect("brain");
     let frta = frta_alloc::Frta::new();
-    let station = Station::new(&scenario, &frta, &config, 7, 0).expect("station");
+    let station = RemoteWorld::new(&scenario, &frta, &config, 7, 0).expect("station");
     let mut token = station.world().token().clone();
     token
         .issue(frta_token::RobotId(scenario.robots[1].id))

@@ -5,7 +5,7 @@
 
 use std::time::{Duration, Instant};
 
-use frta_net::stations::Replica;
+use frta_net::consensus::Replica;
 use frta_net::transport::{Endpoints, Mode, free_ports, zenoh_config};
 use frta_token::wire::{Key, MissionId};
 use zenoh::Wait;

@@ -499,7 +499,7 @@ fn partitioned(run: Result<TeamReport, String>) -> Result<Option<TeamReport>, St
 /// as the launcher saw it, to its end).
 fn nothing_counted_while_cut_off(
     r: &TeamReport,
-    applied: &frta_net::nemesis::Applied,
+    applied: &frta_net::nemesis::AppliedPartition,
     robots: &[u32],
 ) -> Result<(), String> {
     let to = applied.to_ms.ok_or("a partition never healed")?;

@@ -17,13 +17,13 @@ mod ledger;
 pub mod market;
 mod observer;
 mod regions;
+pub mod remote;
 mod report;
 pub mod reward;
 pub mod rng;
 mod robot;
 mod scenario;
 mod sim;
-pub mod station;
 mod tick;
 pub mod visit;
 

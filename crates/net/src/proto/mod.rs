@@ -137,7 +137,7 @@ mod tests {
             ("robot.rs", include_str!("robot.rs")),
             ("timers.rs", include_str!("timers.rs")),
             ("base/mod.rs", include_str!("base/mod.rs")),
-            ("base/free.rs", include_str!("base/free.rs")),
+            ("base/free_running.rs", include_str!("base/free_running.rs")),
             ("base/lockstep.rs", include_str!("base/lockstep.rs")),
             ("base/members.rs", include_str!("base/members.rs")),
             ("base/report.rs", include_str!("base/report.rs")),

@@ -25,7 +25,7 @@ use super::{Broken, EPOCH_EVERY_MS, Transmit};
 use crate::NetError;
 use crate::body::Body;
 use crate::brain::{Brain, HeldToken};
-use crate::keys::Keys;
+use crate::keys::{Keys, Kind};
 use crate::msg::{Action, Message, Motion, MotionReport, NodeStats, VisitReport};
 use crate::plan::{CheckedPlan, Clock};
 
@@ -259,7 +259,7 @@ impl<B: Body> RobotMachine<B> {
     pub fn subscriptions(&self) -> [String; 4] {
         [
             self.keys.token(self.id),
-            self.keys.all("ack"),
+            self.keys.all(Kind::Ack),
             self.keys.tick(),
             self.keys.epoch(),
         ]
@@ -453,7 +453,7 @@ impl<B: Body> RobotMachine<B> {
             }
         };
         if let Message::Ack { robot, seq } = control.message {
-            if self.keys.robot_of("ack", key) == Some(robot) {
+            if self.keys.robot_of(Kind::Ack, key) == Some(robot) {
                 self.on_ack(robot, seq);
             }
             return Ok(());

@@ -172,7 +172,7 @@ impl Checks {
     /// No task completed twice, and every completion counted is one the base station's
     /// model recorded (from a robot it had not declared failed, which held the claim).
     fn completed_at_most_once(&mut self, base: &BaseMachine<'_>) -> Option<String> {
-        let world = base.station().world();
+        let world = base.model().world();
         if self.task_index.is_empty() {
             self.task_index = world
                 .tasks()

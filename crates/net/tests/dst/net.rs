@@ -324,7 +324,7 @@ impl<'a> Team<'a> {
         };
         team.stations.followers = (1..schedule.stations).map(|_| team.base.clone()).collect();
         if schedule.stations > 1 {
-            // The first leader's first input, as a station's (`frta_net::station`).
+            // The first leader's first input, as a station's (`frta_net::replica`).
             let first = Input::Leader {
                 at_ns: 0,
                 station: 0,

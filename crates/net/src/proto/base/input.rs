@@ -130,7 +130,7 @@ impl BaseMachine<'_> {
                 .push(at.saturating_sub(last).as_secs_f64() * 1e3);
         }
         self.leaders.push(Leader {
-            tick: self.station.world().tick(),
+            tick: self.model.world().tick(),
             station,
             term,
         });

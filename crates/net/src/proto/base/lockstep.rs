@@ -2,7 +2,7 @@
 //! the robots the tick failed, the token's visit, every robot's motion), and the run is
 //! exactly the simulator's.
 
-use frta_sim::station::Action;
+use frta_sim::remote::Action;
 use frta_token::wire::decode;
 use frta_token::{RobotId, TaskId};
 
@@ -18,9 +18,9 @@ impl BaseMachine<'_> {
         completed: Vec<TaskId>,
         headings: Vec<(RobotId, f64)>,
     ) -> Result<(), NetError> {
-        let tick = self.station.world().tick() + 1;
+        let tick = self.model.world().tick() + 1;
         self.inject(tick)?;
-        let start = self.station.begin_tick()?;
+        let start = self.model.begin_tick()?;
         for f in &start.failures {
             self.kill(f.robot);
         }
@@ -74,7 +74,7 @@ impl BaseMachine<'_> {
     fn announce_tick(
         &mut self,
         tick: u32,
-        start: &frta_sim::station::TickStart,
+        start: &frta_sim::remote::TickStart,
         completed: Vec<TaskId>,
         headings: Vec<(RobotId, f64)>,
     ) -> Result<(), NetError> {
@@ -127,7 +127,7 @@ impl BaseMachine<'_> {
             self.stop_resending();
             let env = decode(&visit.frame, self.key.as_ref())?;
             self.copy_version = (env.epoch, env.seq);
-            self.station.apply_visit(
+            self.model.apply_visit(
                 robot,
                 env.token,
                 env.draws,
@@ -142,7 +142,7 @@ impl BaseMachine<'_> {
     fn begin_motion(&mut self, tick: u32) -> Result<(), NetError> {
         self.send_control(self.keys.tick(), Message::Move { tick })?;
         let alive = self
-            .station
+            .model
             .world()
             .robots()
             .iter()
@@ -164,7 +164,7 @@ impl BaseMachine<'_> {
             if !m.worked {
                 continue;
             }
-            self.station.apply_motion(r, &m.motion)?;
+            self.model.apply_motion(r, &m.motion)?;
             if let Some(task) = m.motion.completed {
                 self.count(task, r);
                 completed.push(task);
@@ -178,7 +178,7 @@ impl BaseMachine<'_> {
             .filter(|r| self.moved.get(r).is_some_and(|m| m.motion.wants_heading))
             .collect();
         self.moved.clear();
-        let (done, headings) = self.station.end_tick(&wants)?;
+        let (done, headings) = self.model.end_tick(&wants)?;
         self.compare(tick)?;
         // After the simulator's tick alongside: there too they fail at the next one.
         self.fail_the_lost()?;
@@ -192,7 +192,7 @@ impl BaseMachine<'_> {
     /// the next tick's start, here and in the simulator alongside.
     fn fail_the_lost(&mut self) -> Result<(), NetError> {
         for r in self.members.lost_not_failed() {
-            self.station.fail_next_tick(r)?;
+            self.model.fail_next_tick(r)?;
             if let Some(sim) = self.sim.as_mut() {
                 sim.fail_next_tick(r)?;
             }
@@ -206,7 +206,7 @@ impl BaseMachine<'_> {
             return Ok(());
         };
         sim.step()?;
-        let net = self.station.world();
+        let net = self.model.world();
         for (k, (a, b)) in net.task_status().iter().zip(sim.task_status()).enumerate() {
             if a != b {
                 let id = self.scenario.tasks[k].id;

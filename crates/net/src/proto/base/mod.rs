@@ -9,7 +9,7 @@
 //! [`BaseMachine::poll_signal`], [`BaseMachine::poll_timeout`], and once
 //! [`BaseMachine::is_done`], [`BaseMachine::take_result`] and [`BaseMachine::report`].
 
-mod free;
+mod free_running;
 mod input;
 mod lockstep;
 mod members;
@@ -18,7 +18,7 @@ mod report;
 use std::collections::{BTreeMap, VecDeque};
 use std::time::Duration;
 
-use frta_sim::station::{Station, TickStart};
+use frta_sim::remote::{RemoteWorld, TickStart};
 use frta_sim::{Scenario, World};
 use frta_token::wire::{Envelope, Key, MissionId, Sender, decode, encode};
 use frta_token::{RobotId, TaskId};
@@ -31,7 +31,7 @@ use super::reliable::Outstanding;
 use super::timers::Timers;
 use super::{Broken, EPOCH_EVERY_MS, Transmit};
 use crate::NetError;
-use crate::keys::Keys;
+use crate::keys::{Keys, Kind, Topic};
 use crate::msg::{Action, Message, MotionReport, NodeStats, VisitReport};
 use crate::plan::{Clock, Fault, Plan, Target};
 use crate::report::{Counted, Leader, Reissue, TeamReport};
@@ -171,7 +171,7 @@ pub struct BaseMachine<'a> {
     keys: Keys,
     key: Option<Key>,
     mission: MissionId,
-    station: Station<'a>,
+    model: RemoteWorld<'a>,
     sim: Option<World<'a>>,
     members: Members,
     epoch: u32,
@@ -256,7 +256,7 @@ impl<'a> BaseMachine<'a> {
         now: Duration,
     ) -> Result<Self, NetError> {
         let seed = plan.run_seed();
-        let station = Station::new(scenario, allocator, &plan.config, seed, plan.run)?;
+        let model = RemoteWorld::new(scenario, allocator, &plan.config, seed, plan.run)?;
         let sim = match (plan.compare_sim, plan.clock) {
             (true, Clock::Lockstep) => Some(World::new(
                 scenario,
@@ -283,7 +283,7 @@ impl<'a> BaseMachine<'a> {
             channel: ControlChannel::new(plan.mission, key.clone()),
             key,
             mission: plan.mission,
-            station,
+            model,
             sim,
             members: Members::new(team),
             epoch: 0,
@@ -328,7 +328,7 @@ impl<'a> BaseMachine<'a> {
     /// [`Keys::alive`]).
     #[must_use]
     pub fn subscriptions(&self) -> [String; 4] {
-        ["tick-done", "report", "ack", "token"].map(|w| self.keys.all(w))
+        [Kind::TickDone, Kind::Report, Kind::Ack, Kind::Token].map(|k| self.keys.all(k))
     }
 
     /// Switches on deliberately broken behaviour (for the simulation test's teeth).
@@ -415,8 +415,8 @@ impl<'a> BaseMachine<'a> {
     /// The base station's model of the mission (its copy of the token, the robots, the
     /// tasks).
     #[must_use]
-    pub fn station(&self) -> &Station<'a> {
-        &self.station
+    pub fn model(&self) -> &RemoteWorld<'a> {
+        &self.model
     }
 
     /// A digest of the protocol's state (not of the counts): equal before and after a
@@ -431,9 +431,9 @@ impl<'a> BaseMachine<'a> {
                 self.phase,
                 self.reissue,
                 self.visited,
-                self.station.world().token(),
+                self.model.world().token(),
                 self.timers,
-                self.station.world().tick(),
+                self.model.world().tick(),
             ),
             (
                 self.epoch,
@@ -512,15 +512,13 @@ impl<'a> BaseMachine<'a> {
             // The mission has ended: nothing is applied, re-issued or announced any more.
             return Ok(());
         }
-        if let Some(r) = self.keys.robot_of("token", key) {
-            self.observe_token(r, frame)?;
-            return self.progress();
-        }
-        let Some((what, r)) = ["tick-done", "report", "ack"]
-            .iter()
-            .find_map(|w| self.keys.robot_of(w, key).map(|r| (*w, r)))
-        else {
-            return Ok(());
+        let (what, r) = match self.keys.parse(key) {
+            Some(Topic::Robot(Kind::Token, r)) => {
+                self.observe_token(r, frame)?;
+                return self.progress();
+            }
+            Some(Topic::Robot(kind @ (Kind::TickDone | Kind::Report | Kind::Ack), r)) => (kind, r),
+            _ => return Ok(()),
         };
         let control = match self.channel.open(key, frame) {
             Ok(c) => c,
@@ -620,18 +618,18 @@ impl<'a> BaseMachine<'a> {
             .team()
             .iter()
             .copied()
-            .zip(self.station.initial_headings())
+            .zip(self.model.initial_headings())
             .collect()
     }
 
-    fn on_control(&mut self, what: &str, r: RobotId, m: Message) -> Result<(), NetError> {
+    fn on_control(&mut self, what: Kind, r: RobotId, m: Message) -> Result<(), NetError> {
         match (what, m) {
-            ("ack", Message::Ack { robot, seq }) if robot == r => self.on_ack(robot, seq),
-            ("tick-done", Message::Visited { robot, visit, .. }) if robot == r => {
+            (Kind::Ack, Message::Ack { robot, seq }) if robot == r => self.on_ack(robot, seq),
+            (Kind::TickDone, Message::Visited { robot, visit, .. }) if robot == r => {
                 self.visited = Some((robot, visit));
             }
             (
-                "tick-done",
+                Kind::TickDone,
                 Message::Moved {
                     robot,
                     motion,
@@ -642,7 +640,7 @@ impl<'a> BaseMachine<'a> {
                 self.take_stats(robot, stats);
                 self.moved.insert(robot, motion);
             }
-            ("report", m @ Message::Report { robot, .. }) if robot == r => {
+            (Kind::Report, m @ Message::Report { robot, .. }) if robot == r => {
                 self.reports.push((robot, m));
             }
             _ => self.refused("message"),
@@ -719,7 +717,7 @@ impl<'a> BaseMachine<'a> {
         if self.is_failed(to) {
             return self.reissue_lost(env, version);
         }
-        if self.station.observe_token(env.token, env.draws).is_ok() {
+        if self.model.observe_token(env.token, env.draws).is_ok() {
             self.copy_version = version;
         }
         Ok(())
@@ -730,16 +728,16 @@ impl<'a> BaseMachine<'a> {
     /// is re-issued from this envelope under a new epoch, which supersedes any copy the
     /// receiver passed on meanwhile.
     fn reissue_lost(&mut self, env: Envelope, version: (u32, u64)) -> Result<(), NetError> {
-        let Ok(Some(_)) = self.station.reissue_lost(env.token, env.draws) else {
+        let Ok(Some(_)) = self.model.reissue_lost(env.token, env.draws) else {
             self.refused("token");
             return Ok(());
         };
         self.copy_version = version;
         self.epoch += 1;
         self.last_reissue = self.epoch;
-        self.reissued_to = self.station.world().token().holder();
+        self.reissued_to = self.model.world().token().holder();
         self.reissues.push(Reissue {
-            tick: self.station.world().tick(),
+            tick: self.model.world().tick(),
             epoch: self.epoch,
         });
         self.announce_epoch()?;
@@ -800,7 +798,7 @@ impl<'a> BaseMachine<'a> {
 
     fn announce_epoch(&mut self) -> Result<(), NetError> {
         let failed = self.members.failed().collect();
-        let world = self.station.world();
+        let world = self.model.world();
         let completed = world
             .task_status()
             .iter()
@@ -831,7 +829,7 @@ impl<'a> BaseMachine<'a> {
 
     /// Sends the base station's token to its holder (an issue or a re-issue).
     fn send_token(&mut self) -> Result<(), NetError> {
-        let token = self.station.world().token().clone();
+        let token = self.model.world().token().clone();
         let Some(to) = token.holder() else {
             return Ok(());
         };
@@ -842,7 +840,7 @@ impl<'a> BaseMachine<'a> {
             seq: self.seq,
             sender: Sender::BaseStation,
             token,
-            draws: self.station.draws(),
+            draws: self.model.draws(),
         };
         let frame = encode(&env, self.key.as_ref())?;
         self.copy_version = (self.epoch, self.seq);
@@ -872,7 +870,7 @@ impl<'a> BaseMachine<'a> {
             self.kill(r);
         }
         if !failed.is_empty() {
-            self.reissued_to = self.station.world().token().holder().filter(|_| reissued);
+            self.reissued_to = self.model.world().token().holder().filter(|_| reissued);
             for &r in &failed {
                 self.members.declare_failed(r);
             }
@@ -895,7 +893,7 @@ impl<'a> BaseMachine<'a> {
     fn resolve(&self, target: Target) -> Option<RobotId> {
         match target {
             Target::Robot(r) => Some(r),
-            Target::Holder => self.station.world().token().holder(),
+            Target::Holder => self.model.world().token().holder(),
             Target::Base | Target::Station(_) => None,
         }
     }
@@ -944,7 +942,7 @@ impl<'a> BaseMachine<'a> {
                     };
                     match clock {
                         Clock::Lockstep => {
-                            self.station.fail_next_tick(r)?;
+                            self.model.fail_next_tick(r)?;
                             if let Some(sim) = self.sim.as_mut() {
                                 sim.fail_next_tick(r)?;
                             }
@@ -1049,12 +1047,10 @@ impl<'a> BaseMachine<'a> {
         let result = match self.failure.take() {
             Some(e) => Err(e),
             None => match &self.sim {
-                Some(sim) => {
-                    match report::first_difference(&self.station.report(), &sim.report()) {
-                        Some(d) => Err(Kept(NetError::Differs(d))),
-                        None => Ok(()),
-                    }
-                }
+                Some(sim) => match report::first_difference(&self.model.report(), &sim.report()) {
+                    Some(d) => Err(Kept(NetError::Differs(d))),
+                    None => Ok(()),
+                },
                 None => Ok(()),
             },
         };

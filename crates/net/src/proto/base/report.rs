@@ -51,10 +51,10 @@ pub(super) fn build(base: &BaseMachine<'_>) -> TeamReport {
             *net.refused.entry(k.clone()).or_default() += v;
         }
     }
-    let token = base.station.world().token().clone();
+    let token = base.model.world().token().clone();
     let tasks: Vec<TaskId> = token.tasks().to_vec();
     TeamReport {
-        run: base.station.report(),
+        run: base.model.report(),
         completions: TeamReport::completions_of(&tasks, &base.counts),
         final_token: token,
         net,

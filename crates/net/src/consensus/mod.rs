@@ -68,14 +68,14 @@ impl std::fmt::Display for Proposal {
 
 /// What applying a proposal gives: its index in the log.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Applied(pub u64);
+pub struct CommittedIndex(pub u64);
 
 openraft::declare_raft_types!(
     /// The stations' Raft types: node ids are station indices, nodes need no address (the
     /// keys name them), entries carry a [`Proposal`].
     pub TypeConfig:
         D = Proposal,
-        R = Applied,
+        R = CommittedIndex,
         NodeId = NodeId,
         Node = openraft::EmptyNode,
         SnapshotData = Cursor<Vec<u8>>,

@@ -13,11 +13,11 @@ use std::time::{Duration, Instant};
 
 use crate::NetError;
 use crate::base::{Pids, STARTED_FILE, signal};
+use crate::consensus::Replica;
 use crate::keys::Keys;
 use crate::plan::Plan;
 use crate::proto::base::{BaseMachine, Input, nanos};
 use crate::report::TeamReport;
-use crate::stations::Replica;
 use crate::transport::{Event, Link};
 
 /// The longest a station's loop waits for a frame before it proposes what it has, ms (the

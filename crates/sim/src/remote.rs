@@ -2,7 +2,7 @@
 //! machines): the simulator's tick with the token visit and the robots' motion done by the
 //! robots and reported back.
 //!
-//! A [`Station`] is a [`World`] that owns the failure stream, the wander stream, the
+//! A [`RemoteWorld`] is a [`World`] that owns the failure stream, the wander stream, the
 //! ledger and the base station's copy of the token, and leaves two phases to the robots: the
 //! visit (the robot that holds the token runs its allocator on its own view) and motion (each
 //! robot steps its body). What the robots report is applied in the simulator's order, so a
@@ -12,7 +12,7 @@
 //! The random streams keep their draw order: failures (Eq. 8) and the idle robots' wander
 //! headings are drawn here, in robot order; the token stream (the next holder, re-issues) and
 //! the allocation stream travel with the token as ChaCha word positions
-//! ([`Station::draws`]), so whoever holds the token seeks to them.
+//! ([`RemoteWorld::draws`]), so whoever holds the token seeks to them.
 
 use frta_alloc::{Allocator, Pick};
 use frta_token::{MissionToken, RobotId, TaskId};
@@ -99,32 +99,32 @@ impl Observer for Failures {
 /// [`end_tick`](Self::end_tick) (the termination test, the wander headings drawn).
 ///
 /// ```
-/// use frta_sim::station::{Action, Station};
+/// use frta_sim::remote::{Action, RemoteWorld};
 /// use frta_sim::{Scenario, SimConfig};
 /// let scenario = Scenario::paper_instance(1)?;
 /// let frta = frta_alloc::Frta::new();
 /// let config = SimConfig::static_scenario();
-/// let mut station = Station::new(&scenario, &frta, &config, 7, 0)?;
+/// let mut station = RemoteWorld::new(&scenario, &frta, &config, 7, 0)?;
 /// let start = station.begin_tick()?;
 /// // Tick 1: the base station issues the token to a random robot, which visits.
 /// assert!(start.issued && matches!(start.action, Action::Visit(_)));
 /// # Ok::<(), frta_sim::SimError>(())
 /// ```
 #[derive(Debug, Clone)]
-pub struct Station<'a> {
+pub struct RemoteWorld<'a> {
     world: World<'a>,
     /// Allocator evaluations and wall time reported by the robots.
     evaluations: u64,
     runtime_ns: u128,
 }
 
-impl<'a> Station<'a> {
+impl<'a> RemoteWorld<'a> {
     /// The base station of a run of `scenario` under `config`, its streams derived from
     /// `run_seed`, as [`World::new`]; `allocator` names the run in its report.
     ///
     /// # Errors
     /// As [`World::new`]; [`SimError::InvalidParameter`] for a setting only the simulator
-    /// can run (see [`Station::supports`]).
+    /// can run (see [`RemoteWorld::supports`]).
     pub fn new(
         scenario: &'a Scenario,
         allocator: &'a dyn Allocator,
@@ -135,7 +135,7 @@ impl<'a> Station<'a> {
         Self::supports(config)?;
         let mut world = World::new(scenario, allocator, config, run_seed, run)?;
         world.ledger_from_reports();
-        Ok(Station {
+        Ok(RemoteWorld {
             world,
             evaluations: 0,
             runtime_ns: 0,

@@ -16,7 +16,7 @@ use openraft::{
 };
 use serde::{Deserialize, Serialize};
 
-use super::{Applied, NodeId, Proposal, TypeConfig};
+use super::{CommittedIndex, NodeId, Proposal, TypeConfig};
 
 /// What has been applied: where it stands in the log, and the proposals not yet taken.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -181,7 +181,7 @@ impl RaftStorage<TypeConfig> for Store {
     async fn apply_to_state_machine(
         &mut self,
         entries: &[Entry<TypeConfig>],
-    ) -> Result<Vec<Applied>, StorageError<NodeId>> {
+    ) -> Result<Vec<CommittedIndex>, StorageError<NodeId>> {
         Ok(self.with(|i| {
             entries
                 .iter()
@@ -196,7 +196,7 @@ impl RaftStorage<TypeConfig> for Store {
                             i.machine.membership = StoredMembership::new(Some(e.log_id), m.clone());
                         }
                     }
-                    Applied(e.log_id.index)
+                    CommittedIndex(e.log_id.index)
                 })
                 .collect()
         }))

@@ -18,12 +18,12 @@ impl BaseMachine<'_> {
         let Clock::FreeRunning { tick_ms } = self.plan.clock else {
             return Ok(());
         };
-        let tick = self.station.world().tick() + 1;
+        let tick = self.model.world().tick() + 1;
         self.inject(tick)?;
         for r in self.members.lost_not_failed() {
-            self.station.fail_next_tick(r)?;
+            self.model.fail_next_tick(r)?;
         }
-        let start = self.station.begin_tick()?;
+        let start = self.model.begin_tick()?;
         if self.after_failures(tick, &start)?.1 {
             self.send_token()?;
         }
@@ -40,7 +40,7 @@ impl BaseMachine<'_> {
             return Ok(());
         };
         self.apply_reports();
-        let (done, _) = self.station.end_tick(&[])?;
+        let (done, _) = self.model.end_tick(&[])?;
         if done {
             return self.begin_ending();
         }
@@ -78,7 +78,7 @@ impl BaseMachine<'_> {
                 self.refused("visit");
             }
             for c in &claims {
-                if self.station.record_claim(robot, c).is_err() {
+                if self.model.record_claim(robot, c).is_err() {
                     self.refused("claim");
                 }
             }
@@ -104,18 +104,18 @@ impl BaseMachine<'_> {
                 self.count(task, robot);
                 continue;
             }
-            let token = self.station.world().token();
+            let token = self.model.world().token();
             let holds = token.claimant(task).ok().flatten() == Some(robot)
                 && !token.is_completed(task).unwrap_or(true);
             if !holds {
                 self.refused("completion");
                 continue;
             }
-            self.station
+            self.model
                 .apply_motion(robot, &motion_of(motion, Some(task)))?;
             self.count(task, robot);
         }
-        self.station.apply_motion(robot, &motion_of(motion, None))?;
+        self.model.apply_motion(robot, &motion_of(motion, None))?;
         Ok(())
     }
 
@@ -126,8 +126,8 @@ impl BaseMachine<'_> {
         }
         let at = (env.epoch, env.seq);
         let keep = (at < self.copy_version)
-            .then(|| (self.station.world().token().clone(), self.station.draws()));
-        self.station.apply_visit(
+            .then(|| (self.model.world().token().clone(), self.model.draws()));
+        self.model.apply_visit(
             robot,
             env.token,
             env.draws,
@@ -137,7 +137,7 @@ impl BaseMachine<'_> {
         )?;
         match keep {
             // An older visit: its claims recorded, the newer copy kept.
-            Some((token, d)) => self.station.observe_token(token, d)?,
+            Some((token, d)) => self.model.observe_token(token, d)?,
             None => self.copy_version = at,
         }
         Ok(())
