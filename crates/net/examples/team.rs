@@ -19,7 +19,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use frta_net::NetError;
-use frta_net::plan::{Clock, Fault, Partition, Plan, Topology};
+use frta_net::plan::{Clock, Fault, Mission, Partition, Plan};
 use frta_net::team::launch;
 use frta_sim::{Reward, Scenario, SimConfig};
 
@@ -145,8 +145,8 @@ fn main() -> ExitCode {
     let result = lead(&args);
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(NetError::Differs(d)) => {
-            eprintln!("team: {d}");
+        Err(e) if e.difference().is_some() => {
+            eprintln!("team: {}", e.difference().unwrap_or_default());
             ExitCode::from(1)
         }
         Err(e) => {
@@ -156,24 +156,31 @@ fn main() -> ExitCode {
     }
 }
 
-fn lead(args: &Args) -> Result<(), NetError> {
-    let scenario = match (&args.scenario, args.instance, args.robots, args.tasks) {
-        (Some(path), ..) => Scenario::from_path(path)?,
-        (None, Some(n), ..) => Scenario::paper_instance(n)?,
-        (None, None, Some(robots), Some(tasks)) => frta_lab::study::worlds::like_instance_4(
-            robots,
-            tasks,
-            500,
-            INSTANCE_4_DENSITY,
-            args.seed,
-        )?,
-        _ => {
-            return Err(NetError::InvalidParameter {
-                name: "scenario",
-                reason: "give --instance N, --scenario FILE or --robots N --tasks M".into(),
-            });
-        }
-    };
+/// The scenario the arguments name.
+fn scenario_of(args: &Args) -> Result<Scenario, NetError> {
+    Ok(
+        match (&args.scenario, args.instance, args.robots, args.tasks) {
+            (Some(path), ..) => Scenario::from_path(path)?,
+            (None, Some(n), ..) => Scenario::paper_instance(n)?,
+            (None, None, Some(robots), Some(tasks)) => frta_lab::study::worlds::like_instance_4(
+                robots,
+                tasks,
+                500,
+                INSTANCE_4_DENSITY,
+                args.seed,
+            )?,
+            _ => {
+                return Err(NetError::InvalidParameter {
+                    name: "scenario",
+                    reason: "give --instance N, --scenario FILE or --robots N --tasks M".into(),
+                });
+            }
+        },
+    )
+}
+
+/// The plan the arguments ask for, on loopback.
+fn plan_of(args: &Args, scenario: &Scenario) -> Result<Plan, NetError> {
     let config = SimConfig {
         reward: args.reward,
         ..if args.dynamic {
@@ -192,41 +199,36 @@ fn lead(args: &Args) -> Result<(), NetError> {
         None => None,
     };
     let out = std::path::absolute(&args.out).unwrap_or_else(|_| args.out.clone());
-    let local = Plan::local(&scenario, config, &args.algorithm, args.seed, args.run, out)?;
-    let topology = match (args.topology.as_str(), &local.topology) {
-        ("mesh", _) => Topology::Mesh,
-        ("router", Topology::Mesh) => Topology::Router {
-            endpoint: format!("tcp/127.0.0.1:{}", frta_net::transport::free_ports(1)?[0]),
+    let mut plan = Plan::local(scenario, config, &args.algorithm, args.seed, args.run, out)?;
+    plan.set_topology(&args.topology)?;
+    plan.set_local_stations(args.stations)?;
+    Ok(Plan {
+        mission: Mission {
+            clock: args
+                .tick_ms
+                .map_or(Clock::Lockstep, |tick_ms| Clock::FreeRunning { tick_ms }),
+            ack_timeout_ms: args.ack_timeout_ms,
+            drop: args.drop,
+            lease_ms: args.lease_ms,
+            faults: args.kill.iter().chain(&args.pause).copied().collect(),
+            compare_sim: args.compare_sim,
+            ..plan.mission
         },
-        (_, auto) => auto.clone(),
-    };
-    let station_ports = frta_net::transport::free_ports(args.stations as usize - 1)?;
-    let plan = Plan {
-        stations: args.stations,
-        station_endpoints: station_ports
-            .iter()
-            .map(|p| format!("tcp/127.0.0.1:{p}"))
-            .collect(),
-        topology,
         robots_per_process: args.robots_per_process,
-        clock: args
-            .tick_ms
-            .map_or(Clock::Lockstep, |tick_ms| Clock::FreeRunning { tick_ms }),
-        ack_timeout_ms: args.ack_timeout_ms,
-        drop: args.drop,
         key_file: args
             .key
             .as_ref()
             .map(|k| std::path::absolute(k).unwrap_or_else(|_| k.clone())),
-        lease_ms: args.lease_ms,
         zenoh_json5,
-        faults: args.kill.iter().chain(&args.pause).copied().collect(),
-        compare_sim: args.compare_sim,
         intruder_every_ms: args.intruder,
         partitions: args.partition.clone(),
         insecure: args.insecure,
-        ..local
-    };
+        ..plan
+    })
+}
+
+fn lead(args: &Args) -> Result<(), NetError> {
+    let plan = plan_of(args, &scenario_of(args)?)?;
     let started = std::time::Instant::now();
     let exe = std::env::current_exe().map_err(|e| NetError::Io {
         what: "finding this program".into(),

@@ -17,12 +17,20 @@ use crate::transport::{Event, Link};
 /// The longest the loop waits for a frame before it looks at the machine's timers again, ms.
 const MAX_WAIT_MS: u64 = 20;
 
+/// The machine's report with what only the deployment knows (its robot processes).
+pub(crate) fn report_of(base: &BaseMachine<'_>, plan: &Plan) -> TeamReport {
+    let mut report = base.report();
+    report.net.processes = plan.processes();
+    report
+}
+
 /// Runs the base station of `plan`; `pids` are the robot processes (for the faults).
 /// Returns the report it wrote to `plan.out`/`report.json`.
 ///
 /// # Errors
-/// [`NetError::Differs`] when `compare_sim` finds a difference (the report is written
-/// first); [`NetError::Timeout`] when robots do not show up or a lockstep phase stalls;
+/// [`NetError::Proto`] holding [`frta_proto::ProtoError::Differs`] when `compare_sim` finds a
+/// difference (the report is written first; [`NetError::difference`]) or a
+/// [`frta_proto::ProtoError::Timeout`] when robots do not show up or a lockstep phase stalls;
 /// any other [`NetError`] from the session, the plan or the model.
 pub fn run_base(plan: &Plan, pids: &BTreeMap<RobotId, u32>) -> Result<TeamReport, NetError> {
     let pids = Pids {
@@ -31,10 +39,13 @@ pub fn run_base(plan: &Plan, pids: &BTreeMap<RobotId, u32>) -> Result<TeamReport
     };
     let checked = plan.check()?;
     let origin = Instant::now();
-    let link = Link::open(&plan.base_endpoints(), crate::keys::Keys::new(plan.mission))?;
+    let link = Link::open(
+        &plan.base_endpoints(),
+        crate::keys::Keys::new(plan.mission.id),
+    )?;
     let key = checked.key().cloned();
     let mut base = BaseMachine::new(
-        plan,
+        &plan.mission,
         checked.scenario(),
         checked.allocator(),
         key,
@@ -55,11 +66,11 @@ pub fn run_base(plan: &Plan, pids: &BTreeMap<RobotId, u32>) -> Result<TeamReport
     driven?;
     let result = base.take_result().unwrap_or(Ok(()));
     if !base.mission_started() {
-        return result.map(|()| base.report());
+        return Ok(result.map(|()| report_of(&base, plan))?);
     }
-    let report = base.report();
+    let report = report_of(&base, plan);
     write_report(plan, &report)?;
-    result.map(|()| report)
+    Ok(result.map(|()| report)?)
 }
 
 /// The file the base station writes in the plan's `out` when the mission starts: the

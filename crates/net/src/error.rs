@@ -6,6 +6,11 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum NetError {
+    /// The protocol refused something or found it wrong (a setting of the mission, a peer's
+    /// message, a run that differs from the simulator's, a bound passed). Boxed: it is
+    /// large, and a `Result` with this error is returned everywhere.
+    #[error(transparent)]
+    Proto(Box<frta_proto::ProtoError>),
     /// The simulator's model refused something (scenario, configuration, a report).
     #[error(transparent)]
     Sim(#[from] frta_sim::SimError),
@@ -59,7 +64,28 @@ pub enum NetError {
     Protocol(String),
 }
 
+impl From<frta_proto::ProtoError> for NetError {
+    fn from(e: frta_proto::ProtoError) -> Self {
+        NetError::Proto(Box::new(e))
+    }
+}
+
 impl NetError {
+    /// The difference from the simulator this error reports (`compare_sim`), whether the
+    /// launcher found it ([`NetError::Differs`]) or the base station's machine did
+    /// ([`frta_proto::ProtoError::Differs`] inside [`NetError::Proto`]).
+    #[must_use]
+    pub fn difference(&self) -> Option<&str> {
+        match self {
+            NetError::Differs(d) => Some(d),
+            NetError::Proto(p) => match p.as_ref() {
+                frta_proto::ProtoError::Differs(d) => Some(d),
+                _ => None,
+            },
+            _ => None,
+        }
+    }
+
     /// A zenoh error, as text (zenoh's errors are boxed trait objects).
     pub(crate) fn zenoh(e: impl std::fmt::Display) -> Self {
         NetError::Zenoh(e.to_string())

@@ -44,13 +44,13 @@ pub struct Attacks {
 /// [`NetError`] when its session cannot open.
 pub fn run_intruder(plan: &Plan, every: Duration) -> Result<Attacks, NetError> {
     let scenario = plan.scenario()?;
-    let keys = Keys::new(plan.mission);
+    let keys = Keys::new(plan.mission.id);
     let link = Link::open(&plan.observer_endpoints(), keys.clone())?;
     link.subscribe(&format!("{}/**", keys.prefix()))?;
     let robots: Vec<RobotId> = scenario.robots.iter().map(|r| RobotId(r.id)).collect();
     let tasks: Vec<TaskId> = scenario.tasks.iter().map(|t| TaskId(t.id)).collect();
-    let mut rng = ChaCha8Rng::seed_from_u64(plan.run_seed() ^ 0x001A_7DE5);
-    let own_key = Key::for_mission(b"not the mission's secret at all", plan.mission)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(plan.mission.run_seed() ^ 0x001A_7DE5);
+    let own_key = Key::for_mission(b"not the mission's secret at all", plan.mission.id)?;
     let mut captured: Vec<(String, Vec<u8>)> = Vec::new();
     let mut attacks = Attacks::default();
     let mut heard = Instant::now();
@@ -112,7 +112,7 @@ pub fn run_intruder(plan: &Plan, every: Duration) -> Result<Attacks, NetError> {
             }
             _ => {
                 attacks.forged += 1;
-                let frame = forged(&robots, &tasks, target, plan.mission, Some(&own_key))?;
+                let frame = forged(&robots, &tasks, target, plan.mission.id, Some(&own_key))?;
                 (keys.token(target), frame)
             }
         };

@@ -5,10 +5,11 @@
 //! network transport ([zenoh](https://zenoh.io) 1.x, pure Rust), detect failed robots,
 //! recover a token lost with its holder, and refuse what does not belong to the mission.
 //!
-//! - the **protocol** ([`proto`]): the base station's and the robot's state machines,
-//!   without I/O (no socket, no clock read, no thread), checked by a deterministic
-//!   simulation test under seeded fault schedules and by an exhaustive search of a small
-//!   team; the processes below are loops that move frames between a machine and zenoh;
+//! - the **protocol** ([`proto`], the crate `frta-proto`): the base station's and the
+//!   robot's state machines, without I/O (no socket, no clock read, no thread), checked by a
+//!   deterministic simulation test under seeded fault schedules and by an exhaustive search
+//!   of a small team; the processes below are loops that move frames between a machine and
+//!   zenoh;
 //! - a **robot node** ([`robot`]) receives the token, runs any [`frta_alloc::Allocator`] on
 //!   its own view ([`brain::Brain`]), hands over by Algorithm 1 and drives a [`body::Body`]
 //!   (a real robot's, or the simulator's [`body::SimBody`]);
@@ -30,7 +31,7 @@
 //! ## The computation without the network
 //!
 //! The protocol's arithmetic is the simulator's: a base station and one brain per robot,
-//! passing the token by value, compute [`frta_sim::simulate`]'s run (the crate's `dst` test
+//! passing the token by value, compute [`frta_sim::simulate`]'s run (`frta-proto`'s `dst` test
 //! checks it for every allocator, static, dynamic and FireBird, over its simulated network;
 //! the `team` test does it across real processes).
 //!
@@ -78,33 +79,30 @@
 //! // A program that is its own team: the launcher starts it again in each role.
 //! frta_net::team::exit_if_role();
 //! let scenario = Scenario::paper_instance(1)?;
-//! let plan = Plan {
-//!     clock: Clock::FreeRunning { tick_ms: 10 },
-//!     faults: vec![Fault::Kill { target: Target::Holder, tick: 40 }],
-//!     ..Plan::local(&scenario, SimConfig::static_scenario(), "FRTA", 1, 0, "target/team".into())?
-//! };
+//! let config = SimConfig::static_scenario();
+//! let mut plan = Plan::local(&scenario, config, "FRTA", 1, 0, "target/team".into())?;
+//! plan.mission.clock = Clock::FreeRunning { tick_ms: 10 };
+//! plan.mission.faults = vec![Fault::Kill { target: Target::Holder, tick: 40 }];
 //! let outcome = frta_net::team::launch(&plan, &std::env::current_exe()?)?;
 //! println!("{} of {} tasks", outcome.report.run.completed, outcome.report.run.tasks);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 pub mod base;
-pub mod body;
-pub mod brain;
 pub mod consensus;
 mod error;
 pub mod intruder;
-pub mod keys;
-pub mod msg;
 pub mod nemesis;
 pub mod netns;
 pub mod plan;
-pub mod proto;
 pub mod replica;
-pub mod report;
 pub mod robot;
 pub mod team;
 pub mod transport;
+
+/// The protocol without I/O ([`frta_proto`]): the machines this crate drives.
+pub use frta_proto as proto;
+pub use frta_proto::{body, brain, keys, msg, report};
 
 pub use error::NetError;
 /// The zenoh this crate is built on (its sessions, configuration and key expressions).

@@ -7,25 +7,13 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use serde::{Deserialize, Serialize};
-
 use crate::NetError;
 use crate::netns::Namespaces;
 use crate::plan::{Member, Partition};
+pub use frta_proto::report::AppliedPartition;
 
 /// How often the nemesis looks at the clock and the stop flag, ms.
 const POLL_MS: u64 = 2;
-
-/// A partition as it was carried out.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct AppliedPartition {
-    /// The group cut off.
-    pub group: Vec<Member>,
-    /// When its links went down, ms after the mission started (as the launcher saw it).
-    pub from_ms: f64,
-    /// When they came back, ms after the mission started; `None` if the run ended first.
-    pub to_ms: Option<f64>,
-}
 
 /// One link change at a time after the start.
 struct Change {

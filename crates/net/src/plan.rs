@@ -1,5 +1,7 @@
-//! What every process of a team knows: the mission, the scenario, the clock, the endpoints,
-//! the faults to inject. The launcher writes it once (`plan.json`); each process reads it.
+//! What every process of a team knows: the mission ([`Mission`]: the scenario, the clock,
+//! the faults to inject) and where each part of the team runs (the endpoints, the topology,
+//! the processes, the stations, the key file, the partitions). The launcher writes it once
+//! (`plan.json`, the mission's fields at its top level); each process reads it.
 
 use std::path::{Path, PathBuf};
 
@@ -10,9 +12,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::NetError;
 use crate::transport::{Endpoints, Mode};
-
-/// The largest team a plan may hold, robots.
-pub const MAX_TEAM: usize = 2_000;
+use frta_proto::mission::{CheckedMission, parse_tick};
+pub use frta_proto::mission::{Clock, Fault, MAX_PAUSE_MS, MAX_TEAM, Member, Mission, Target};
 
 /// The most robot processes a full mesh of peers may have (each pair one link).
 pub const MAX_MESH_PROCESSES: usize = 64;
@@ -44,164 +45,12 @@ pub const MAX_KEY_FILE_BYTES: u64 = 4096;
 /// The largest plan file read, bytes.
 pub const MAX_PLAN_BYTES: u64 = 64 << 20;
 
-/// Who drives the ticks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Clock {
-    /// The base station, tick by tick: every robot steps and reports before the next tick,
-    /// so a run is [`frta_sim::simulate`]'s computation.
-    Lockstep,
-    /// Each robot at its own clock, one tick every `tick_ms` ms of real time.
-    FreeRunning {
-        /// Real milliseconds per tick.
-        tick_ms: u64,
-    },
-}
-
-/// Whom a fault strikes: a robot, given by id or as whoever holds the token (or is
-/// receiving it) at that tick, or a station.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Target {
-    /// This robot.
-    Robot(RobotId),
-    /// The token's holder.
-    Holder,
-    /// Whichever station leads at that tick (`base`; with one station, the base station).
-    Base,
-    /// Station `k` (`station:K`).
-    Station(u32),
-}
-
-/// A fault the base station injects with a real signal.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Fault {
-    /// SIGKILL at the tick.
-    Kill {
-        /// Whom.
-        target: Target,
-        /// When.
-        tick: u32,
-    },
-    /// SIGSTOP at the tick, SIGCONT `ms` later.
-    Pause {
-        /// Whom.
-        target: Target,
-        /// When.
-        tick: u32,
-        /// For how long, ms.
-        ms: u64,
-    },
-}
-
-/// The longest pause a plan may ask for, ms.
-pub const MAX_PAUSE_MS: u64 = 600_000;
-
-impl std::str::FromStr for Target {
-    type Err = NetError;
-
-    /// A robot id, `holder`, `base` or `station:K`.
-    fn from_str(s: &str) -> Result<Self, NetError> {
-        match s {
-            "holder" => return Ok(Target::Holder),
-            "base" => return Ok(Target::Base),
-            _ => {}
-        }
-        if let Some(k) = s.strip_prefix("station:") {
-            return k
-                .parse()
-                .map(Target::Station)
-                .map_err(|_| fault_syntax(format!("{k:?} is not a station's index")));
-        }
-        s.parse().map(|id| Target::Robot(RobotId(id))).map_err(|_| {
-            fault_syntax(format!(
-                "{s:?} is neither a robot id, `holder`, `base` nor `station:K`"
-            ))
-        })
-    }
-}
-
+/// A partition not written as `team --partition` takes it.
 fn fault_syntax(reason: String) -> NetError {
     NetError::InvalidParameter {
         name: "fault",
         reason,
     }
-}
-
-/// A tick of a fault: 1 or more.
-fn fault_tick(s: &str) -> Result<u32, NetError> {
-    match s.parse::<u32>() {
-        Ok(t) if t >= 1 => Ok(t),
-        _ => Err(fault_syntax(format!("{s:?} is not a tick (1 or more)"))),
-    }
-}
-
-impl Fault {
-    /// The tick it strikes at.
-    #[must_use]
-    pub fn tick(&self) -> u32 {
-        match *self {
-            Fault::Kill { tick, .. } | Fault::Pause { tick, .. } => tick,
-        }
-    }
-
-    /// Whom it strikes.
-    #[must_use]
-    pub fn target(&self) -> Target {
-        match *self {
-            Fault::Kill { target, .. } | Fault::Pause { target, .. } => target,
-        }
-    }
-
-    /// A kill written `ROBOT@TICK` (`ROBOT` an id or `holder`), as `team --kill` takes it.
-    ///
-    /// ```
-    /// use frta_net::plan::{Fault, Target};
-    /// assert_eq!(Fault::parse_kill("holder@40")?, Fault::Kill { target: Target::Holder, tick: 40 });
-    /// assert!(Fault::parse_kill("3@0").is_err());
-    /// # Ok::<(), frta_net::NetError>(())
-    /// ```
-    ///
-    /// # Errors
-    /// [`NetError::InvalidParameter`] naming what is not of that form.
-    pub fn parse_kill(s: &str) -> Result<Fault, NetError> {
-        let (r, t) = s
-            .split_once('@')
-            .ok_or_else(|| fault_syntax(format!("{s:?} is not ROBOT@TICK")))?;
-        Ok(Fault::Kill {
-            target: r.parse()?,
-            tick: fault_tick(t)?,
-        })
-    }
-
-    /// A pause written `ROBOT@TICK:MS` (1 to [`MAX_PAUSE_MS`] ms), as `team --pause` takes it.
-    ///
-    /// # Errors
-    /// [`NetError::InvalidParameter`] naming what is not of that form.
-    pub fn parse_pause(s: &str) -> Result<Fault, NetError> {
-        let form = || fault_syntax(format!("{s:?} is not ROBOT@TICK:MS"));
-        let (r, rest) = s.split_once('@').ok_or_else(form)?;
-        let (t, ms) = rest.split_once(':').ok_or_else(form)?;
-        let ms = ms
-            .parse::<u64>()
-            .ok()
-            .filter(|m| (1..=MAX_PAUSE_MS).contains(m))
-            .ok_or_else(|| fault_syntax(format!("{ms:?} is not 1..={MAX_PAUSE_MS} ms")))?;
-        Ok(Fault::Pause {
-            target: r.parse()?,
-            tick: fault_tick(t)?,
-            ms,
-        })
-    }
-}
-
-/// A process a partition cuts off: a robot's, a station's, or the base station's.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
-pub enum Member {
-    /// Robot `id`'s process.
-    Robot(RobotId),
-    /// Station `k`'s process (`station:K`; with one station, station 0 is the base station).
-    Station(u32),
-    /// Whichever station leads when the partition starts (`base`).
-    Base,
 }
 
 /// The longest partition a plan may ask for, ms.
@@ -217,22 +66,6 @@ pub struct Partition {
     pub tick: u32,
     /// For how long, ms.
     pub ms: u64,
-}
-
-impl std::str::FromStr for Member {
-    type Err = NetError;
-
-    /// A robot id, `station:K` or `base` (a [`Target`] that names a process).
-    fn from_str(s: &str) -> Result<Self, NetError> {
-        match s.parse::<Target>()? {
-            Target::Robot(r) => Ok(Member::Robot(r)),
-            Target::Station(k) => Ok(Member::Station(k)),
-            Target::Base => Ok(Member::Base),
-            Target::Holder => Err(fault_syntax(
-                "`holder` is no process to cut off: name a robot, `station:K` or `base`".into(),
-            )),
-        }
-    }
 }
 
 impl Partition {
@@ -274,27 +107,18 @@ impl Partition {
             .ok_or_else(|| fault_syntax(format!("{ms:?} is not 1..={MAX_PARTITION_MS} ms")))?;
         Ok(Partition {
             group,
-            tick: fault_tick(t)?,
+            tick: parse_tick(t)?,
             ms,
         })
     }
 }
 
-/// A plan checked once ([`Plan::check`]): the plan, its parsed scenario and its allocator.
+/// A plan checked once ([`Plan::check`]): the plan and its checked mission (its scenario
+/// parsed, its allocator made, its key read once from the key file).
+#[derive(Debug)]
 pub struct CheckedPlan<'p> {
     plan: &'p Plan,
-    scenario: Scenario,
-    allocator: Box<dyn frta_alloc::Allocator>,
-    key: Option<Key>,
-}
-
-impl std::fmt::Debug for CheckedPlan<'_> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("CheckedPlan")
-            .field("scenario", &self.scenario.name)
-            .field("algorithm", &self.allocator.name())
-            .finish_non_exhaustive()
-    }
+    mission: CheckedMission<'p>,
 }
 
 impl<'p> CheckedPlan<'p> {
@@ -304,52 +128,43 @@ impl<'p> CheckedPlan<'p> {
         self.plan
     }
 
+    /// The checked mission: what the machines start from.
+    #[must_use]
+    pub fn mission(&self) -> &CheckedMission<'p> {
+        &self.mission
+    }
+
+    /// The checked mission, taken.
+    #[must_use]
+    pub fn into_mission(self) -> CheckedMission<'p> {
+        self.mission
+    }
+
     /// The scenario.
     #[must_use]
     pub fn scenario(&self) -> &Scenario {
-        &self.scenario
+        self.mission.scenario()
     }
 
     /// The allocator.
     #[must_use]
     pub fn allocator(&self) -> &dyn frta_alloc::Allocator {
-        self.allocator.as_ref()
+        self.mission.allocator()
     }
 
-    /// The mission's key, read once from the plan's key file.
+    /// The mission's key.
     #[must_use]
     pub fn key(&self) -> Option<&Key> {
-        self.key.as_ref()
-    }
-
-    /// The plan, the scenario and the allocator, owned.
-    #[must_use]
-    pub fn into_parts(self) -> (&'p Plan, Scenario, Box<dyn frta_alloc::Allocator>) {
-        (self.plan, self.scenario, self.allocator)
+        self.mission.key()
     }
 }
 
 /// A team's plan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Plan {
-    /// The scenario, as its JSON.
-    pub scenario_json: String,
-    /// The simulator's settings (failure model, cost, arrival rule).
-    pub config: SimConfig,
-    /// The allocator's name ([`frta_alloc::by_name`]).
-    pub algorithm: String,
-    /// The master seed.
-    pub seed: u64,
-    /// The run index: the run's streams are `frta_sim::rng::run_seed(seed, run)`'s.
-    pub run: u64,
-    /// The mission's id.
-    pub mission: MissionId,
-    /// Who drives the ticks.
-    pub clock: Clock,
-    /// How long a hand-over waits for its acknowledgement before it is sent again, ms.
-    pub ack_timeout_ms: u64,
-    /// The fraction of token transmissions the sender drops on purpose (seeded).
-    pub drop: f64,
+    /// What the machines compute from (its fields at the top level of `plan.json`).
+    #[serde(flatten)]
+    pub mission: Mission,
     /// A file holding the mission's secret (every envelope and message authenticated). The
     /// launcher makes one (`DIR/mission.key`) when there is none, unless `insecure`.
     pub key_file: Option<PathBuf>,
@@ -357,14 +172,8 @@ pub struct Plan {
     pub base_endpoint: String,
     /// Each robot's listening endpoint, in scenario order.
     pub robot_endpoints: Vec<String>,
-    /// The zenoh link lease, ms.
-    pub lease_ms: u64,
     /// A zenoh configuration (JSON5) every session starts from (TLS and the like).
     pub zenoh_json5: Option<String>,
-    /// Faults to inject.
-    pub faults: Vec<Fault>,
-    /// Whether the base station runs the simulator alongside and compares (lockstep).
-    pub compare_sim: bool,
     /// Where the base station writes `report.json`.
     pub out: PathBuf,
     /// An intruder process publishing forged and replayed frames every this many ms, for
@@ -423,25 +232,14 @@ impl Plan {
             Topology::Mesh
         };
         Ok(Plan {
-            scenario_json: scenario.to_json(),
-            config,
-            algorithm: algorithm.to_owned(),
-            seed,
-            run,
-            mission: fresh_mission(),
-            clock: Clock::Lockstep,
-            ack_timeout_ms: 200,
-            drop: 0.0,
+            mission: Mission::new(scenario, config, algorithm, seed, run, fresh_mission()),
             key_file: None,
             base_endpoint: endpoint(&ports[0]),
             robot_endpoints: ports[1..=scenario.robots.len()]
                 .iter()
                 .map(endpoint)
                 .collect(),
-            lease_ms: 2_000,
             zenoh_json5: None,
-            faults: Vec::new(),
-            compare_sim: false,
             out,
             intruder_every_ms: None,
             partitions: Vec::new(),
@@ -453,18 +251,51 @@ impl Plan {
         })
     }
 
-    /// The scenario.
+    /// The topology by its name, as `team --topology` takes it: `mesh` (a full mesh),
+    /// `router` (a zenoh router on a free loopback port, unless the plan already has one) or
+    /// `auto` (what [`Plan::local`] chose: a mesh up to [`AUTO_MESH_MAX`] robots).
     ///
     /// # Errors
-    /// [`NetError::Sim`] for a scenario the simulator refuses.
-    pub fn scenario(&self) -> Result<Scenario, NetError> {
-        Ok(Scenario::from_json(&self.scenario_json, "team")?)
+    /// [`NetError::InvalidParameter`] for another name; [`NetError::Io`] if no port can be
+    /// had.
+    pub fn set_topology(&mut self, name: &str) -> Result<(), NetError> {
+        self.topology = match (name, &self.topology) {
+            ("mesh", _) => Topology::Mesh,
+            ("router", Topology::Mesh) => {
+                let port = crate::transport::free_ports(1)?[0];
+                Topology::Router {
+                    endpoint: format!("tcp/127.0.0.1:{port}"),
+                }
+            }
+            ("router" | "auto", chosen) => chosen.clone(),
+            (other, _) => {
+                return Err(NetError::InvalidParameter {
+                    name: "topology",
+                    reason: format!("{other:?} is none of auto, mesh, router"),
+                });
+            }
+        };
+        Ok(())
     }
 
-    /// The run's seed.
-    #[must_use]
-    pub fn run_seed(&self) -> u64 {
-        frta_sim::rng::run_seed(self.seed, self.run)
+    /// `n` stations replicating the base station, stations 1 to `n - 1` on free loopback
+    /// ports (station 0 keeps the base station's endpoint).
+    ///
+    /// # Errors
+    /// [`NetError::Io`] if no port can be had (the count is checked by [`Plan::validate`]).
+    pub fn set_local_stations(&mut self, n: u32) -> Result<(), NetError> {
+        let ports = crate::transport::free_ports((n as usize).saturating_sub(1))?;
+        self.stations = n;
+        self.station_endpoints = ports.iter().map(|p| format!("tcp/127.0.0.1:{p}")).collect();
+        Ok(())
+    }
+
+    /// The scenario ([`Mission::scenario`]).
+    ///
+    /// # Errors
+    /// [`NetError::Proto`] for a scenario the simulator refuses.
+    pub fn scenario(&self) -> Result<Scenario, NetError> {
+        Ok(self.mission.scenario()?)
     }
 
     /// The mission's key, when the plan names a key file.
@@ -477,7 +308,7 @@ impl Plan {
             return Ok(None);
         };
         let secret = read_bounded(path, MAX_KEY_FILE_BYTES, "key file")?;
-        Ok(Some(Key::for_mission(&secret, self.mission)?))
+        Ok(Some(Key::for_mission(&secret, self.mission.id)?))
     }
 
     /// The endpoints of robot `index`: in a mesh it listens on its own and connects to the
@@ -506,7 +337,7 @@ impl Plan {
             mode: Mode::Peer,
             listen: vec![listen.clone()],
             connect,
-            lease_ms: self.lease_ms,
+            lease_ms: self.mission.lease_ms,
             zenoh_json5: self.zenoh_json5.clone(),
         })
     }
@@ -522,7 +353,7 @@ impl Plan {
             mode: Mode::Peer,
             listen: vec![self.base_endpoint.clone()],
             connect: Vec::new(),
-            lease_ms: self.lease_ms,
+            lease_ms: self.mission.lease_ms,
             zenoh_json5: self.zenoh_json5.clone(),
         }
     }
@@ -540,7 +371,7 @@ impl Plan {
             mode: Mode::Peer,
             listen: Vec::new(),
             connect,
-            lease_ms: self.lease_ms,
+            lease_ms: self.mission.lease_ms,
             zenoh_json5: self.zenoh_json5.clone(),
         }
     }
@@ -555,7 +386,7 @@ impl Plan {
             mode: Mode::Router,
             listen: vec![endpoint.clone()],
             connect: Vec::new(),
-            lease_ms: self.lease_ms,
+            lease_ms: self.mission.lease_ms,
             zenoh_json5: self.zenoh_json5.clone(),
         })
     }
@@ -565,7 +396,7 @@ impl Plan {
             mode: Mode::Client,
             listen: Vec::new(),
             connect: vec![router.to_owned()],
-            lease_ms: self.lease_ms,
+            lease_ms: self.mission.lease_ms,
             zenoh_json5: self.zenoh_json5.clone(),
         }
     }
@@ -590,80 +421,36 @@ impl Plan {
     /// # Errors
     /// As [`validate`](Self::validate).
     pub fn check(&self) -> Result<CheckedPlan<'_>, NetError> {
-        let scenario = self.validate()?;
-        let allocator =
-            frta_alloc::by_name(&self.algorithm).ok_or_else(|| NetError::InvalidParameter {
-                name: "algorithm",
-                reason: format!("{:?} is not an allocator's name", self.algorithm),
-            })?;
+        self.validate_deployment()?;
         Ok(CheckedPlan {
             plan: self,
-            scenario,
-            allocator,
-            key: self.key()?,
+            mission: self.mission.check(self.key()?)?,
         })
     }
 
-    /// Checks the plan against its scenario.
+    /// Checks the plan: its mission ([`Mission::validate`]), then the deployment against
+    /// the mission's scenario.
     ///
     /// # Errors
-    /// [`NetError::InvalidParameter`] naming the first setting out of range.
+    /// [`NetError::Proto`] for the mission; [`NetError::InvalidParameter`] naming the first
+    /// deployment setting out of range.
     pub fn validate(&self) -> Result<Scenario, NetError> {
-        let s = self.scenario()?;
-        frta_sim::remote::RemoteWorld::supports(&self.config)?;
-        let bad = |name, reason: String| Err(NetError::InvalidParameter { name, reason });
-        if s.robots.len() > MAX_TEAM {
-            return bad(
-                "scenario",
-                format!("{} robots: at most {MAX_TEAM}", s.robots.len()),
-            );
-        }
+        self.validate_deployment()
+    }
+
+    /// The mission, then the processes, the stations, the endpoints and the partitions.
+    fn validate_deployment(&self) -> Result<Scenario, NetError> {
+        let s = self.mission.validate()?;
         self.validate_processes()?;
         self.validate_stations()?;
         if self.robot_endpoints.len() != s.robots.len() {
-            return bad(
-                "robot_endpoints",
-                format!(
-                    "{} for {} robots",
-                    self.robot_endpoints.len(),
-                    s.robots.len()
-                ),
-            );
-        }
-        if frta_alloc::by_name(&self.algorithm).is_none() {
-            return bad(
-                "algorithm",
-                format!("{:?} is not an allocator's name", self.algorithm),
-            );
-        }
-        if !(0.0..1.0).contains(&self.drop) {
-            return bad("drop", format!("{} is outside [0, 1)", self.drop));
-        }
-        if !(1..=60_000).contains(&self.ack_timeout_ms) {
-            return bad(
-                "ack_timeout_ms",
-                format!("{} is outside 1..=60000", self.ack_timeout_ms),
-            );
-        }
-        if let Clock::FreeRunning { tick_ms } = self.clock {
-            if !(1..=10_000).contains(&tick_ms) {
-                return bad("tick_ms", format!("{tick_ms} is outside 1..=10000"));
-            }
-            if self.compare_sim {
-                return bad(
-                    "compare_sim",
-                    "only a lockstep run is the simulator's computation".into(),
-                );
-            }
+            let (n, r) = (self.robot_endpoints.len(), s.robots.len());
+            return Err(NetError::InvalidParameter {
+                name: "robot_endpoints",
+                reason: format!("{n} for {r} robots"),
+            });
         }
         self.validate_partitions(&s)?;
-        for f in &self.faults {
-            if let Target::Robot(r) = f.target()
-                && !s.robots.iter().any(|x| x.id == r.0)
-            {
-                return bad("fault", format!("{r} is not in the scenario"));
-            }
-        }
         Ok(s)
     }
 
@@ -688,13 +475,13 @@ impl Plan {
                 ),
             );
         }
-        if k > 1 && !self.faults.is_empty() {
+        if k > 1 && !self.mission.faults.is_empty() {
             return bad(
                 "fault",
                 "faults by signal strike a whole process: they need --robots-per-process 1".into(),
             );
         }
-        if k > 1 && self.config.failures != frta_sim::FailureModel::None {
+        if k > 1 && self.mission.config.failures != frta_sim::FailureModel::None {
             return bad(
                 "robots_per_process",
                 "the dynamic scenario's failures are kills of a robot's process: they need --robots-per-process 1".into(),
@@ -720,7 +507,7 @@ impl Plan {
                 format!("{} for {n} stations", self.station_endpoints.len()),
             );
         }
-        for f in &self.faults {
+        for f in &self.mission.faults {
             if let Target::Station(k) = f.target()
                 && k >= n
             {
@@ -769,7 +556,7 @@ impl Plan {
             mode: Mode::Peer,
             listen: vec![listen.to_owned()],
             connect: self.all_station_endpoints()[..k as usize].to_vec(),
-            lease_ms: self.lease_ms,
+            lease_ms: self.mission.lease_ms,
             zenoh_json5: self.zenoh_json5.clone(),
         })
     }
@@ -783,7 +570,7 @@ impl Plan {
                 reason,
             })
         };
-        if !self.partitions.is_empty() && self.clock == Clock::Lockstep {
+        if !self.partitions.is_empty() && self.mission.clock == Clock::Lockstep {
             return bad("a partition needs a free-running clock (--tick-ms)".into());
         }
         for p in &self.partitions {
@@ -907,11 +694,19 @@ mod tests {
     }
 
     fn refused(p: Plan) -> String {
+        use frta_proto::ProtoError;
         match p.validate() {
             Err(
                 NetError::InvalidParameter { name, .. }
                 | NetError::Sim(frta_sim::SimError::InvalidParameter { name, .. }),
             ) => name.to_owned(),
+            Err(NetError::Proto(e)) => match *e {
+                ProtoError::InvalidParameter { name, .. }
+                | ProtoError::Sim(frta_sim::SimError::InvalidParameter { name, .. }) => {
+                    name.to_owned()
+                }
+                e => format!("{e}"),
+            },
             Err(e) => format!("{e}"),
             Ok(_) => "accepted".into(),
         }
@@ -921,37 +716,67 @@ mod tests {
     fn a_plan_out_of_range_is_refused_by_name() {
         assert!(plan().validate().is_ok());
         assert_eq!(
-            refused(Plan {
-                drop: 1.0,
-                ..plan()
+            refused({
+                let base = plan();
+                Plan {
+                    mission: Mission {
+                        drop: 1.0,
+                        ..base.mission
+                    },
+                    ..base
+                }
             }),
             "drop"
         );
         assert_eq!(
-            refused(Plan {
-                drop: f64::NAN,
-                ..plan()
+            refused({
+                let base = plan();
+                Plan {
+                    mission: Mission {
+                        drop: f64::NAN,
+                        ..base.mission
+                    },
+                    ..base
+                }
             }),
             "drop"
         );
         assert_eq!(
-            refused(Plan {
-                algorithm: "nope".into(),
-                ..plan()
+            refused({
+                let base = plan();
+                Plan {
+                    mission: Mission {
+                        algorithm: "nope".into(),
+                        ..base.mission
+                    },
+                    ..base
+                }
             }),
             "algorithm"
         );
         assert_eq!(
-            refused(Plan {
-                ack_timeout_ms: 0,
-                ..plan()
+            refused({
+                let base = plan();
+                Plan {
+                    mission: Mission {
+                        ack_timeout_ms: 0,
+                        ..base.mission
+                    },
+                    ..base
+                }
             }),
             "ack_timeout_ms"
         );
         assert_eq!(
-            refused(Plan {
-                clock: Clock::FreeRunning { tick_ms: 0 },
-                ..plan()
+            refused({
+                let base = plan();
+                Plan {
+                    mission: Mission {
+                        clock: Clock::FreeRunning { tick_ms: 0 },
+                        ..base.mission
+                    },
+                    ..base
+                }
             }),
             "tick_ms"
         );
@@ -963,9 +788,15 @@ mod tests {
             tick: 3,
         };
         assert_eq!(
-            refused(Plan {
-                faults: vec![ghost],
-                ..plan()
+            refused({
+                let base = plan();
+                Plan {
+                    mission: Mission {
+                        faults: vec![ghost],
+                        ..base.mission
+                    },
+                    ..base
+                }
             }),
             "fault"
         );
@@ -977,9 +808,15 @@ mod tests {
             ..SimConfig::default()
         };
         assert_eq!(
-            refused(Plan {
-                config: radio,
-                ..plan()
+            refused({
+                let base = plan();
+                Plan {
+                    mission: Mission {
+                        config: radio,
+                        ..base.mission
+                    },
+                    ..base
+                }
             }),
             "comm"
         );
@@ -997,24 +834,39 @@ mod tests {
         assert!(three().validate().is_ok());
         assert_eq!(three().processes(), 2);
         assert_eq!(
-            refused(Plan {
-                faults: vec![Fault::Kill {
-                    target: Target::Holder,
-                    tick: 4
-                }],
-                ..three()
+            refused({
+                let base = three();
+                Plan {
+                    mission: Mission {
+                        faults: vec![Fault::Kill {
+                            target: Target::Holder,
+                            tick: 4,
+                        }],
+                        ..base.mission
+                    },
+                    ..base
+                }
             }),
             "fault"
         );
         assert_eq!(
-            refused(Plan {
-                config: SimConfig::dynamic_scenario(),
-                ..three()
+            refused({
+                let base = three();
+                Plan {
+                    mission: Mission {
+                        config: SimConfig::dynamic_scenario(),
+                        ..base.mission
+                    },
+                    ..base
+                }
             }),
             "robots_per_process"
         );
         let free = |p: Plan| Plan {
-            clock: Clock::FreeRunning { tick_ms: 10 },
+            mission: Mission {
+                clock: Clock::FreeRunning { tick_ms: 10 },
+                ..p.mission
+            },
             ..p
         };
         let split = Partition::parse("0,1@5:100").expect("a partition");

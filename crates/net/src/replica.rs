@@ -1,7 +1,7 @@
 //! A station of a replicated base station (`--stations N`, N > 1): the base station's
 //! machine replicated by its inputs. The leader turns what it hears (frames, liveliness,
 //! the time) into [`Input`]s and commits them in batches through the stations' consensus
-//! ([`crate::stations`]); every station applies every committed batch, in log order, to its
+//! ([`crate::consensus`]); every station applies every committed batch, in log order, to its
 //! own copy of the machine, so every copy is the same machine. Only the station that
 //! proposed a batch, while it leads, sends the frames and signals applying it produced: a
 //! station that cannot commit (cut off from the majority, or deposed) sends nothing.
@@ -64,11 +64,11 @@ impl Continued {
 pub fn run_station(plan: &Plan, k: u32, pids: &Pids) -> Result<TeamReport, NetError> {
     let checked = plan.check()?;
     let origin = Instant::now();
-    let keys = Keys::new(plan.mission);
+    let keys = Keys::new(plan.mission.id);
     let link = Link::open(&plan.station_endpoints_of(k)?, keys.clone())?;
     let key = checked.key().cloned();
     let mut base = BaseMachine::new(
-        plan,
+        &plan.mission,
         checked.scenario(),
         checked.allocator(),
         key.clone(),
@@ -98,11 +98,11 @@ pub fn run_station(plan: &Plan, k: u32, pids: &Pids) -> Result<TeamReport, NetEr
     link.close();
     driven?;
     let result = base.take_result().unwrap_or(Ok(()));
-    let report = base.report();
+    let report = crate::base::report_of(&base, plan);
     if base.mission_started() {
         write_report_atomically(plan, k, &report)?;
     }
-    result.map(|()| report)
+    Ok(result.map(|()| report)?)
 }
 
 /// The loop: the leader's inputs proposed, every committed batch applied.

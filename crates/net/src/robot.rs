@@ -8,7 +8,7 @@ use frta_alloc::TaskView;
 use frta_token::RobotId;
 
 use crate::NetError;
-use crate::body::{Body, SimBody};
+use crate::body::{Body, sim_body};
 use crate::keys::Keys;
 use crate::plan::{CheckedPlan, Plan};
 use crate::proto::robot::RobotMachine;
@@ -50,35 +50,9 @@ pub fn run_sim_robot(plan: &Plan, id: RobotId) -> Result<RobotEnd, NetError> {
             name: "robot",
             reason: format!("{id} is not in the scenario"),
         })?;
-    let body = sim_body(&checked, index)?;
+    let body = sim_body(checked.mission(), index)?;
     let tasks: Arc<[TaskView]> = scenario.tasks.iter().map(|t| t.view()).collect();
     RobotNode::new(checked, id, index, body, tasks)?.run()
-}
-
-/// The simulator's body of the robot at `index` of a checked plan's scenario. Its first
-/// heading comes from the base station with tick 1 (lockstep) or from the robot's own
-/// stream (free-running).
-///
-/// # Errors
-/// [`NetError::Sim`] for affinities the scenario cannot give.
-pub fn sim_body(checked: &CheckedPlan<'_>, index: usize) -> Result<SimBody, NetError> {
-    let scenario = checked.scenario();
-    let spec = scenario
-        .robots
-        .get(index)
-        .ok_or_else(|| NetError::InvalidParameter {
-            name: "robot",
-            reason: format!("no robot at index {index}"),
-        })?;
-    let affinity = scenario.affinity.robot_affinity(&spec.as_combinations)?;
-    let tasks: Arc<[TaskView]> = scenario.tasks.iter().map(|t| t.view()).collect();
-    let state = frta_sim::RobotState::starting(spec, affinity, scenario.mission_ticks, 0.0);
-    Ok(SimBody::new(
-        state,
-        tasks,
-        scenario.world,
-        checked.plan().config.arrival,
-    ))
 }
 
 impl<B: Body> RobotNode<B> {
@@ -95,9 +69,9 @@ impl<B: Body> RobotNode<B> {
         tasks: Arc<[TaskView]>,
     ) -> Result<Self, NetError> {
         let plan = checked.plan();
-        let mut link = Link::open(&plan.robot_endpoints(index)?, Keys::new(plan.mission))?;
+        let mut link = Link::open(&plan.robot_endpoints(index)?, Keys::new(plan.mission.id))?;
         let origin = Instant::now();
-        let machine = RobotMachine::new(checked, id, body, tasks, Duration::ZERO)?;
+        let machine = RobotMachine::new(checked.into_mission(), id, body, tasks, Duration::ZERO)?;
         for k in machine.subscriptions() {
             link.subscribe(&k)?;
         }

@@ -172,7 +172,7 @@ pub fn launch(plan: &Plan, exe: &Path) -> Result<Outcome, NetError> {
     let mut guard = Guard::default();
     start_team(&plan, &scenario, &plan_path, &spawner, &mut guard)?;
     let limit = Duration::from_millis(mission_limit_ms(
-        plan.clock,
+        plan.mission.clock,
         u64::from(scenario.mission_ticks),
     ));
     let (status, applied) = std::thread::scope(|scope| {
@@ -495,7 +495,7 @@ fn partitions(
     plan: &Plan,
     stop: &AtomicBool,
 ) -> Result<Vec<AppliedPartition>, NetError> {
-    let Clock::FreeRunning { tick_ms } = plan.clock else {
+    let Clock::FreeRunning { tick_ms } = plan.mission.clock else {
         return Ok(Vec::new());
     };
     let scenario = plan.scenario()?;
@@ -727,7 +727,7 @@ fn run_robots(plan: &Plan, p: usize) -> Result<String, NetError> {
 fn router_bound(plan: &Plan) -> Result<Duration, NetError> {
     let ticks = u64::from(plan.scenario()?.mission_ticks);
     Ok(Duration::from_millis(
-        mission_limit_ms(plan.clock, ticks) + EXIT_GRACE_MS,
+        mission_limit_ms(plan.mission.clock, ticks) + EXIT_GRACE_MS,
     ))
 }
 
@@ -749,8 +749,8 @@ pub fn exit_if_role() {
                 println!("{line}");
                 0
             }
-            Err(NetError::Differs(d)) => {
-                eprintln!("team: {d}");
+            Err(e) if e.difference().is_some() => {
+                eprintln!("team: {}", e.difference().unwrap_or_default());
                 EXIT_DIFFERS
             }
             Err(e) => {

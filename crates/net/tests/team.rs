@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use frta_net::plan::{Clock, Fault, Plan, Target};
+use frta_net::plan::{Clock, Fault, Mission, Plan, Target};
 use frta_net::report::TeamReport;
 use frta_net::team::{Outcome, launch};
 use frta_sim::{Scenario, SimConfig};
@@ -46,10 +46,16 @@ fn lockstep(
     config: SimConfig,
     faults: Vec<Fault>,
 ) -> Result<(), String> {
-    let p = Plan {
-        compare_sim: true,
-        faults,
-        ..plan(name, scenario, config)
+    let p = {
+        let base = plan(name, scenario, config);
+        Plan {
+            mission: Mission {
+                compare_sim: true,
+                faults,
+                ..base.mission
+            },
+            ..base
+        }
     };
     let o = launch(&p, &exe()).map_err(|e| e.to_string())?;
     all_reaped(&o)?;
@@ -148,11 +154,17 @@ fn free(
     faults: Vec<Fault>,
     tweak: impl FnOnce(Plan) -> Plan,
 ) -> Result<TeamReport, String> {
-    let p = tweak(Plan {
-        clock: Clock::FreeRunning { tick_ms: 10 },
-        lease_ms: LEASE_MS,
-        faults,
-        ..plan(name, &instance1(), SimConfig::static_scenario())
+    let p = tweak({
+        let base = plan(name, &instance1(), SimConfig::static_scenario());
+        Plan {
+            mission: Mission {
+                clock: Clock::FreeRunning { tick_ms: 10 },
+                lease_ms: LEASE_MS,
+                faults,
+                ..base.mission
+            },
+            ..base
+        }
     });
     let o = launch(&p, &exe()).map_err(|e| e.to_string())?;
     all_reaped(&o)?;
@@ -220,11 +232,17 @@ fn cases() -> Vec<Case> {
                     "tcp/127.0.0.1:{}",
                     frta_net::transport::free_ports(1).map_err(|e| e.to_string())?[0]
                 );
-                let p = Plan {
-                    compare_sim: true,
-                    robots_per_process: 3,
-                    topology: frta_net::plan::Topology::Router { endpoint },
-                    ..plan("three-a-process", &s, SimConfig::static_scenario())
+                let p = {
+                    let base = plan("three-a-process", &s, SimConfig::static_scenario());
+                    Plan {
+                        mission: Mission {
+                            compare_sim: true,
+                            ..base.mission
+                        },
+                        robots_per_process: 3,
+                        topology: frta_net::plan::Topology::Router { endpoint },
+                        ..base
+                    }
                 };
                 let o = launch(&p, &exe()).map_err(|e| e.to_string())?;
                 all_reaped(&o)?;
@@ -263,15 +281,21 @@ fn cases() -> Vec<Case> {
                 std::fs::create_dir_all(out("")).map_err(|e| e.to_string())?;
                 std::fs::write(&key, b"another mission secret, 32 bytes")
                     .map_err(|e| e.to_string())?;
-                let p = Plan {
-                    compare_sim: true,
-                    key_file: Some(key),
-                    intruder_every_ms: Some(5),
-                    ..plan(
+                let p = {
+                    let base = plan(
                         "lockstep-intruder",
                         &instance1(),
                         SimConfig::dynamic_scenario(),
-                    )
+                    );
+                    Plan {
+                        mission: Mission {
+                            compare_sim: true,
+                            ..base.mission
+                        },
+                        key_file: Some(key),
+                        intruder_every_ms: Some(5),
+                        ..base
+                    }
                 };
                 let o = launch(&p, &exe()).map_err(|e| e.to_string())?;
                 all_reaped(&o)?;
@@ -315,8 +339,11 @@ fn cases() -> Vec<Case> {
         }),
         ("free_twenty_percent_of_hand_overs_dropped", || {
             let r = free("free-drop", vec![], |p| Plan {
-                drop: 0.2,
-                seed: SEED + 1,
+                mission: Mission {
+                    drop: 0.2,
+                    seed: SEED + 1,
+                    ..p.mission
+                },
                 ..p
             })?;
             if r.net.dropped == 0 || r.net.retransmissions < r.net.dropped {
@@ -408,7 +435,10 @@ fn tls_team() -> Result<(), String> {
     let json5 = tls::authority(&out("tls-certs"), "team")?.peer();
     let to_tls = |e: &String| e.replacen("tcp/", "tls/", 1);
     let r = free("free-tls", vec![], |p| Plan {
-        lease_ms: 3 * LEASE_MS,
+        mission: Mission {
+            lease_ms: 3 * LEASE_MS,
+            ..p.mission
+        },
         base_endpoint: to_tls(&p.base_endpoint),
         robot_endpoints: p.robot_endpoints.iter().map(to_tls).collect(),
         zenoh_json5: Some(json5),
@@ -524,7 +554,10 @@ fn three_stations_partition() -> Result<(), String> {
     let cut = frta_net::plan::Partition::parse("0,1,base@40:2000").map_err(|e| e.to_string())?;
     let Some(r) = partitioned(free("free-stations-partition", vec![], |p| {
         three_stations(Plan {
-            clock: Clock::FreeRunning { tick_ms: 20 },
+            mission: Mission {
+                clock: Clock::FreeRunning { tick_ms: 20 },
+                ..p.mission
+            },
             partitions: vec![cut],
             ..p
         })
@@ -554,7 +587,10 @@ fn three_stations_nemesis() -> Result<(), String> {
         .collect::<Result<Vec<_>, _>>()?;
     let Some(r) = partitioned(free("free-stations-nemesis", vec![], |p| {
         three_stations(Plan {
-            clock: Clock::FreeRunning { tick_ms: 20 },
+            mission: Mission {
+                clock: Clock::FreeRunning { tick_ms: 20 },
+                ..p.mission
+            },
             partitions: cuts,
             ..p
         })
@@ -608,7 +644,10 @@ fn partition_of_two_robots() -> Result<(), String> {
     // on close would silence the base station's side for longer than its robots wait.
     let cut = frta_net::plan::Partition::parse("0,1@40:3000").map_err(|e| e.to_string())?;
     let Some(r) = partitioned(free("free-partition", vec![], |p| Plan {
-        clock: Clock::FreeRunning { tick_ms: 20 },
+        mission: Mission {
+            clock: Clock::FreeRunning { tick_ms: 20 },
+            ..p.mission
+        },
         partitions: vec![cut],
         ..p
     }))?

@@ -7,6 +7,8 @@ use frta_alloc::{RobotView, TaskView};
 use frta_sim::{Arrival, Job, RobotState, WorldSize};
 use frta_token::TaskId;
 
+use crate::ProtoError;
+use crate::mission::CheckedMission;
 use crate::msg::Motion;
 
 /// What one tick (one control period) of a body did.
@@ -136,4 +138,31 @@ impl Body for SimBody {
     fn stop(&mut self) {
         self.state.fail();
     }
+}
+
+/// The simulator's body of the robot at `index` of a checked mission's scenario. Its first
+/// heading comes from the base station with tick 1 (lockstep) or from the robot's own
+/// stream (free-running).
+///
+/// # Errors
+/// [`ProtoError::InvalidParameter`] for an index outside the team; [`ProtoError::Sim`] for
+/// affinities the scenario cannot give.
+pub fn sim_body(checked: &CheckedMission<'_>, index: usize) -> Result<SimBody, ProtoError> {
+    let scenario = checked.scenario();
+    let spec = scenario
+        .robots
+        .get(index)
+        .ok_or_else(|| ProtoError::InvalidParameter {
+            name: "robot",
+            reason: format!("no robot at index {index}"),
+        })?;
+    let affinity = scenario.affinity.robot_affinity(&spec.as_combinations)?;
+    let tasks: Arc<[TaskView]> = scenario.tasks.iter().map(|t| t.view()).collect();
+    let state = frta_sim::RobotState::starting(spec, affinity, scenario.mission_ticks, 0.0);
+    Ok(SimBody::new(
+        state,
+        tasks,
+        scenario.world,
+        checked.mission().config.arrival,
+    ))
 }

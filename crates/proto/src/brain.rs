@@ -12,7 +12,7 @@ use frta_token::wire::Draws;
 use frta_token::{MissionToken, RobotId, RobotStatus, TaskId};
 use rand_chacha::ChaCha8Rng;
 
-use crate::NetError;
+use crate::ProtoError;
 use crate::body::Body;
 use crate::msg::Claim;
 
@@ -94,7 +94,7 @@ impl<B: Body> Brain<B> {
     /// that travel with the token are those of `run_seed`.
     ///
     /// # Errors
-    /// [`NetError::Sim`] for a world the task index refuses.
+    /// [`ProtoError::Sim`] for a world the task index refuses.
     pub fn new(
         id: RobotId,
         body: B,
@@ -103,7 +103,7 @@ impl<B: Body> Brain<B> {
         world: WorldSize,
         tasks: Arc<[TaskView]>,
         run_seed: u64,
-    ) -> Result<Self, NetError> {
+    ) -> Result<Self, ProtoError> {
         let mut visitor = Visitor::new(config);
         visitor.reserve(tasks.len());
         Ok(Brain {
@@ -143,10 +143,10 @@ impl<B: Body> Brain<B> {
     /// more.
     ///
     /// # Errors
-    /// [`NetError::Protocol`] unless this robot holds the token with its visit open, or for
-    /// a token whose tasks are not the mission's; [`NetError::Token`] for picks the token
-    /// refuses; [`NetError::Alloc`] if the allocator fails.
-    pub fn visit(&mut self, held: &mut HeldToken) -> Result<Visit, NetError> {
+    /// [`ProtoError::Protocol`] unless this robot holds the token with its visit open, or for
+    /// a token whose tasks are not the mission's; [`ProtoError::Token`] for picks the token
+    /// refuses; [`ProtoError::Alloc`] if the allocator fails.
+    pub fn visit(&mut self, held: &mut HeldToken) -> Result<Visit, ProtoError> {
         let token = &mut held.token;
         // The token came from elsewhere: its unallocated tasks are read afresh.
         self.candidates.invalidate();
@@ -166,10 +166,10 @@ impl<B: Body> Brain<B> {
                 &mut self.alloc_rng,
             )
             .map_err(|e| match e {
-                SimError::Token(e) => NetError::Token(e),
-                SimError::Alloc(e) => NetError::Alloc(e),
-                SimError::InvalidParameter { reason, .. } => NetError::Protocol(reason),
-                e => NetError::Sim(e),
+                SimError::Token(e) => ProtoError::Token(e),
+                SimError::Alloc(e) => ProtoError::Alloc(e),
+                SimError::InvalidParameter { reason, .. } => ProtoError::Protocol(reason),
+                e => ProtoError::Sim(e),
             })?;
         held.draws.allocation = self.alloc_rng.get_word_pos();
         let claims = self
@@ -196,8 +196,8 @@ impl<B: Body> Brain<B> {
     /// with the token stream at the envelope's position; the token now names it.
     ///
     /// # Errors
-    /// [`NetError::Token`] if no robot is left to visit.
-    pub fn hand_over(&mut self, held: &mut HeldToken) -> Result<RobotId, NetError> {
+    /// [`ProtoError::Token`] if no robot is left to visit.
+    pub fn hand_over(&mut self, held: &mut HeldToken) -> Result<RobotId, ProtoError> {
         self.token_rng.set_word_pos(held.draws.token);
         let next = held.token.hand_over_random(&mut self.token_rng)?;
         held.draws.token = self.token_rng.get_word_pos();
@@ -209,13 +209,13 @@ impl<B: Body> Brain<B> {
     /// reset). The holder is never among the failed (it would not be told).
     ///
     /// # Errors
-    /// [`NetError::Token`] for a task or robot the token does not know.
+    /// [`ProtoError::Token`] for a task or robot the token does not know.
     pub fn record(
         &mut self,
         held: &mut HeldToken,
         completed: &[TaskId],
         failed: &[RobotId],
-    ) -> Result<(), NetError> {
+    ) -> Result<(), ProtoError> {
         let token = &mut held.token;
         for &t in completed {
             if token.claimant(t)?.is_some() && !token.is_completed(t)? {

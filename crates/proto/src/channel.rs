@@ -6,8 +6,8 @@
 //! reason).
 //!
 //! ```
-//! use frta_net::msg::Message;
-//! use frta_net::proto::channel::{ControlChannel, Refused};
+//! use frta_proto::msg::Message;
+//! use frta_proto::channel::{ControlChannel, Refused};
 //! use frta_token::wire::MissionId;
 //!
 //! let mission = MissionId([7; 16]);

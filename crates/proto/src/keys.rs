@@ -88,7 +88,7 @@ impl Keys {
     /// protocol does not use.
     ///
     /// ```
-    /// use frta_net::keys::{Keys, Kind, Topic};
+    /// use frta_proto::keys::{Keys, Kind, Topic};
     /// use frta_token::{RobotId, wire::MissionId};
     ///
     /// let keys = Keys::new(MissionId([1; 16]));

@@ -1,20 +1,20 @@
-//! The protocol without I/O: the base station's and the robot's state machines, and the
-//! parts they share. Nothing here opens a socket, reads a clock, starts a thread or a
-//! process: the protocol is fully deterministic, a function of the frames it is given and
-//! the times it is told.
+//! # frta-proto: the FRTA team's protocol, without I/O
 //!
-//! - [`robot::RobotMachine`] and [`base::BaseMachine`]: input through `handle_*` (a frame on
-//!   a key, a liveliness change, the time now), output through `poll_*` (frames to publish
-//!   on keys, a request to signal a process, the next deadline) and, at the end, the
-//!   mission's report;
-//! - [`channel`]: every control message sealed and opened (mission, authenticity, replay);
-//! - [`reliable`]: a token frame resent until its receiver acknowledges it or holds
-//!   something newer;
-//! - [`timers`]: each machine's timer table.
+//! The state machines of a team that passes the FRTA mission token: the base station's
+//! ([`base::BaseMachine`]) and the robot's ([`robot::RobotMachine`]), with what they share:
+//! the mission ([`mission::Mission`]), the messages ([`msg`]), the key expressions
+//! ([`keys`]), the robot's allocator on its own view ([`brain`]) and body ([`body`]), the
+//! sealed control channel ([`channel`]), the resent hand-over ([`reliable`]), the timers
+//! ([`timers`]) and the report ([`report`]).
 //!
-//! The process drivers ([`crate::base`], [`crate::robot`]) move bytes between these machines
-//! and a zenoh link; the crate's `dst` test moves them through a simulated network and clock
-//! instead, under seeded fault schedules.
+//! This crate contains no networking code, and takes no timestamps from the operating
+//! system: input by `handle_*` (a frame on a key, a liveliness change, the time now), output
+//! by `poll_*` (frames to publish on keys, a request to signal a process, the next deadline)
+//! and, at the end, the mission's report. It starts no thread and no process and reads no
+//! file; its dependencies hold no socket, runtime, signal or operating-system randomness
+//! crate (its `dependencies` test reads `cargo metadata` and fails naming any). The same
+//! inputs give the same outputs, bit for bit: `frta-net` drives these machines over zenoh,
+//! its `dst` test through a simulated network and clock under seeded fault schedules.
 //!
 //! Time is a [`std::time::Duration`] since an origin of the caller's choosing (the driver's
 //! start; the simulation's clock).
@@ -26,26 +26,25 @@
 //! ```
 //! use std::sync::Arc;
 //! use std::time::Duration;
-//! use frta_net::plan::Plan;
-//! use frta_net::proto::{Transmit, base::BaseMachine, robot::RobotMachine};
+//! use frta_proto::mission::Mission;
+//! use frta_proto::{Transmit, base::BaseMachine, body::sim_body, robot::RobotMachine};
 //! use frta_sim::{Scenario, SimConfig};
-//! use frta_token::RobotId;
+//! use frta_token::{RobotId, wire::MissionId};
 //!
 //! let mut scenario = Scenario::paper_instance(1)?;
 //! scenario.robots.truncate(3);
 //! scenario.tasks.truncate(8);
 //! let config = SimConfig::static_scenario();
-//! let out = std::env::temp_dir();
-//! // Its endpoints are never opened.
-//! let plan = Plan { compare_sim: true, ..Plan::local(&scenario, config, "FRTA", 7, 0, out)? };
-//! let checked = plan.check()?;
+//! let id = MissionId([7; 16]);
+//! let mission = Mission { compare_sim: true, ..Mission::new(&scenario, config, "FRTA", 7, 0, id) };
+//! let checked = mission.check(None)?;
 //! let (scenario, zero) = (checked.scenario(), Duration::ZERO);
-//! let mut base = BaseMachine::new(&plan, scenario, checked.allocator(), None, zero)?;
+//! let mut base = BaseMachine::new(&mission, scenario, checked.allocator(), None, zero)?;
 //! let tasks: Arc<[_]> = scenario.tasks.iter().map(|t| t.view()).collect();
 //! let mut robots = Vec::new();
 //! for (i, spec) in scenario.robots.iter().enumerate() {
-//!     let own = plan.check()?;
-//!     let body = frta_net::robot::sim_body(&own, i)?;
+//!     let own = mission.check(None)?;
+//!     let body = sim_body(&own, i)?;
 //!     let id = RobotId(spec.id);
 //!     robots.push(RobotMachine::new(own, id, body, tasks.clone(), zero)?);
 //!     base.handle_alive(zero, id, true)?;
@@ -82,10 +81,19 @@
 //! ```
 
 pub mod base;
+pub mod body;
+pub mod brain;
 pub mod channel;
+mod error;
+pub mod keys;
+pub mod mission;
+pub mod msg;
 pub mod reliable;
+pub mod report;
 pub mod robot;
 pub mod timers;
+
+pub use error::ProtoError;
 
 /// How often the base station announces its epoch (its heartbeat), ms; a robot that hears
 /// nothing for its lease and two of these fences itself.
@@ -116,47 +124,11 @@ pub struct Broken {
     pub skip_reconcile: bool,
 }
 
-/// A digest of `value` (SipHash with fixed keys: the same on every run and machine).
+/// A digest of `value` (the project's [`frta_sim::Fingerprint`], whose algorithm is fixed:
+/// the same on every run, machine of one byte order and Rust release).
 fn digest(value: &impl std::hash::Hash) -> u64 {
-    use std::hash::{DefaultHasher, Hasher};
-    let mut h = DefaultHasher::new();
+    use std::hash::Hasher;
+    let mut h = frta_sim::Fingerprint::default();
     value.hash(&mut h);
     h.finish()
-}
-
-#[cfg(test)]
-mod tests {
-    /// This module's promise, checked on its sources: no networking, no clock, no threads,
-    /// no processes, no files.
-    #[test]
-    fn the_protocol_does_no_io() {
-        let sources = [
-            ("mod.rs", include_str!("mod.rs")),
-            ("channel.rs", include_str!("channel.rs")),
-            ("reliable.rs", include_str!("reliable.rs")),
-            ("robot.rs", include_str!("robot.rs")),
-            ("timers.rs", include_str!("timers.rs")),
-            ("base/mod.rs", include_str!("base/mod.rs")),
-            ("base/free_running.rs", include_str!("base/free_running.rs")),
-            ("base/lockstep.rs", include_str!("base/lockstep.rs")),
-            ("base/members.rs", include_str!("base/members.rs")),
-            ("base/report.rs", include_str!("base/report.rs")),
-        ];
-        // Spelled in halves, so that this test does not find itself.
-        let banned = [
-            ("Inst", "ant"),
-            ("System", "Time"),
-            ("std::", "thread"),
-            ("std::", "process"),
-            ("std::", "net"),
-            ("std::", "fs"),
-            ("zenoh", "::"),
-        ]
-        .map(|(a, b)| format!("{a}{b}"));
-        for (file, text) in sources {
-            for b in &banned {
-                assert!(!text.contains(b.as_str()), "proto/{file} names {b}");
-            }
-        }
-    }
 }

@@ -5,7 +5,7 @@
 //!
 //! ```
 //! use std::time::Duration;
-//! use frta_net::proto::reliable::Outstanding;
+//! use frta_proto::reliable::Outstanding;
 //! use frta_token::RobotId;
 //!
 //! let ms = Duration::from_millis;

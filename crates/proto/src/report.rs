@@ -7,6 +7,8 @@ use frta_sim::RunReport;
 use frta_token::{MissionToken, TaskId};
 use serde::{Deserialize, Serialize};
 
+use crate::mission::Member;
+
 /// A re-issue of the token by the base station.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Reissue {
@@ -75,7 +77,8 @@ pub struct NetSection {
     pub hops: usize,
     /// Bytes of the first token frame on the wire.
     pub token_frame_bytes: usize,
-    /// Robot processes.
+    /// Robot processes (the launcher's count, which it writes in; 0 where no launcher ran,
+    /// as in a simulation of the protocol).
     pub processes: usize,
     /// "lockstep" or "free-running".
     pub clock: String,
@@ -98,7 +101,18 @@ pub struct NetSection {
     pub failovers_ms: Vec<f64>,
     /// The partitions the launcher carried out (it adds them after the run).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub partitions: Vec<crate::nemesis::AppliedPartition>,
+    pub partitions: Vec<AppliedPartition>,
+}
+
+/// A partition as it was carried out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AppliedPartition {
+    /// The group cut off.
+    pub group: Vec<Member>,
+    /// When its links went down, ms after the mission started (as the launcher saw it).
+    pub from_ms: f64,
+    /// When they came back, ms after the mission started; `None` if the run ended first.
+    pub to_ms: Option<f64>,
 }
 
 /// A station that led the mission.

@@ -18,24 +18,24 @@ use frta_token::wire::{Acceptor, Envelope, Key, MissionId, Refusal, Sender, deco
 use frta_token::{RobotId, TaskId};
 use rand_chacha::ChaCha8Rng;
 
-use super::channel::ControlChannel;
-use super::reliable::Outstanding;
-use super::timers::Timers;
-use super::{Broken, EPOCH_EVERY_MS, Transmit};
-use crate::NetError;
+use crate::ProtoError;
 use crate::body::Body;
 use crate::brain::{Brain, HeldToken};
+use crate::channel::ControlChannel;
 use crate::keys::{Keys, Kind};
+use crate::mission::{CheckedMission, Clock};
 use crate::msg::{Action, Message, Motion, MotionReport, NodeStats, VisitReport};
-use crate::plan::{CheckedPlan, Clock};
+use crate::reliable::Outstanding;
+use crate::timers::Timers;
+use crate::{Broken, EPOCH_EVERY_MS, Transmit};
 
 /// How long a robot waits for the base station's first word before it gives up, ms (added
 /// to the lease); once heard, a silence of the lease and two heartbeats fences it. At least
 /// as long as the base station waits for the whole team to announce itself
-/// ([`START_TIMEOUT_MS`](crate::proto::base::START_TIMEOUT_MS)) and 10 s more: a robot that
+/// ([`START_TIMEOUT_MS`](crate::base::START_TIMEOUT_MS)) and 10 s more: a robot that
 /// started first must not give up on a team that is still gathering (with 30 s, 410 of a
 /// 1 000-robot team gave up while the last ones were connecting).
-pub const BASE_SILENCE_MS: u64 = crate::proto::base::START_TIMEOUT_MS + 10_000;
+pub const BASE_SILENCE_MS: u64 = crate::base::START_TIMEOUT_MS + 10_000;
 
 /// The purpose of the stream that drops transmissions on purpose (`--drop`), mixed with
 /// the robot's id: a stream of its own, so dropping shifts no other draw.
@@ -161,34 +161,34 @@ impl<B: Body> std::fmt::Debug for RobotMachine<B> {
 }
 
 impl<B: Body> RobotMachine<B> {
-    /// Robot `id` of the checked plan, driving `body` over the mission's `tasks` (by
+    /// Robot `id` of the checked mission, driving `body` over the mission's `tasks` (by
     /// scenario index), started at `now`. Free-running, the first wander heading comes from
     /// the robot's own stream (lockstep: from the base station with tick 1).
     ///
     /// # Errors
-    /// [`NetError::InvalidParameter`] for a robot not in the scenario; [`NetError::Sim`]
+    /// [`ProtoError::InvalidParameter`] for a robot not in the scenario; [`ProtoError::Sim`]
     /// for a world the task index refuses.
     pub fn new(
-        checked: CheckedPlan<'_>,
+        checked: CheckedMission<'_>,
         id: RobotId,
         body: B,
         tasks: Arc<[TaskView]>,
         now: Duration,
-    ) -> Result<Self, NetError> {
+    ) -> Result<Self, ProtoError> {
         let key = checked.key().cloned();
-        let (plan, scenario, allocator) = checked.into_parts();
+        let (spec, scenario, allocator) = checked.into_parts();
         if !scenario.robots.iter().any(|r| r.id == id.0) {
-            return Err(NetError::InvalidParameter {
+            return Err(ProtoError::InvalidParameter {
                 name: "robot",
                 reason: format!("{id} is not in the scenario"),
             });
         }
-        let run_seed = plan.run_seed();
+        let run_seed = spec.run_seed();
         let brain = Brain::new(
             id,
             body,
             allocator,
-            &plan.config,
+            &spec.config,
             scenario.world,
             tasks.clone(),
             run_seed,
@@ -197,19 +197,19 @@ impl<B: Body> RobotMachine<B> {
             frta_rng::splitmix64(run_seed ^ frta_rng::splitmix64(purpose ^ u64::from(id.0) << 20))
         };
         let mut timers = Timers::default();
-        let first_word = Duration::from_millis(BASE_SILENCE_MS + plan.lease_ms);
+        let first_word = Duration::from_millis(BASE_SILENCE_MS + spec.lease_ms);
         timers.set(Timer::Silence, now + first_word);
         let mut machine = RobotMachine {
             id,
             brain,
-            keys: Keys::new(plan.mission),
-            acceptor: Acceptor::new(plan.mission, key.clone()),
-            channel: ControlChannel::new(plan.mission, key.clone()),
+            keys: Keys::new(spec.id),
+            acceptor: Acceptor::new(spec.id, key.clone()),
+            channel: ControlChannel::new(spec.id, key.clone()),
             key,
-            mission: plan.mission,
-            clock: plan.clock,
-            ack_timeout: Duration::from_millis(plan.ack_timeout_ms),
-            drop: plan.drop,
+            mission: spec.id,
+            clock: spec.clock,
+            ack_timeout: Duration::from_millis(spec.ack_timeout_ms),
+            drop: spec.drop,
             drop_rng: stream(mix(DROP_STREAM), Stream::Comm),
             wander_rng: stream(mix(OWN_WANDER_STREAM), Stream::Wander),
             epoch: 0,
@@ -240,7 +240,7 @@ impl<B: Body> RobotMachine<B> {
             },
             contact: Contact::Awaiting,
             first_word,
-            fence: Duration::from_millis(plan.lease_ms + 2 * EPOCH_EVERY_MS),
+            fence: Duration::from_millis(spec.lease_ms + 2 * EPOCH_EVERY_MS),
             timers,
             now,
             outbox: VecDeque::new(),
@@ -338,7 +338,7 @@ impl<B: Body> RobotMachine<B> {
     #[doc(hidden)]
     #[must_use]
     pub fn state_digest(&self) -> u64 {
-        super::digest(&(
+        crate::digest(&(
             format!(
                 "{:?}{:?}{:?}{:?}",
                 self.acceptor,
@@ -385,9 +385,9 @@ impl<B: Body> RobotMachine<B> {
     /// own tick.
     ///
     /// # Errors
-    /// [`NetError::Timeout`] when the base station's first word has not come within
-    /// [`BASE_SILENCE_MS`] past the lease; [`NetError`] from the brain or a frame.
-    pub fn handle_timeout(&mut self, now: Duration) -> Result<(), NetError> {
+    /// [`ProtoError::Timeout`] when the base station's first word has not come within
+    /// [`BASE_SILENCE_MS`] past the lease; [`ProtoError`] from the brain or a frame.
+    pub fn handle_timeout(&mut self, now: Duration) -> Result<(), ProtoError> {
         if !self.advance(now)? {
             return Ok(());
         }
@@ -408,7 +408,7 @@ impl<B: Body> RobotMachine<B> {
     /// The time moves to `now`: the robot fences itself (checked before anything is
     /// handled: a robot back from a pause must not act on what it heard before it) or
     /// gives up on a base station never heard. Whether the robot goes on.
-    fn advance(&mut self, now: Duration) -> Result<bool, NetError> {
+    fn advance(&mut self, now: Duration) -> Result<bool, ProtoError> {
         self.now = self.now.max(now);
         match self.contact {
             Contact::Ended(_) => Ok(false),
@@ -418,7 +418,7 @@ impl<B: Body> RobotMachine<B> {
             }
             Contact::Awaiting if self.timers.is_due(Timer::Silence, self.now) => {
                 self.timers.clear_all();
-                Err(NetError::Timeout {
+                Err(ProtoError::Timeout {
                     what: "the base station".into(),
                     ms: self.first_word.as_millis() as u64,
                 })
@@ -436,9 +436,14 @@ impl<B: Body> RobotMachine<B> {
     /// A frame arrived on `key` at `now`.
     ///
     /// # Errors
-    /// [`NetError`] from the brain or when a frame cannot be written; a refused frame is
+    /// [`ProtoError`] from the brain or when a frame cannot be written; a refused frame is
     /// counted, never an error.
-    pub fn handle_frame(&mut self, now: Duration, key: &str, frame: &[u8]) -> Result<(), NetError> {
+    pub fn handle_frame(
+        &mut self,
+        now: Duration,
+        key: &str,
+        frame: &[u8],
+    ) -> Result<(), ProtoError> {
         if !self.advance(now)? {
             return Ok(());
         }
@@ -486,7 +491,7 @@ impl<B: Body> RobotMachine<B> {
         self.timers.set(Timer::Silence, self.now + self.fence);
     }
 
-    fn on_base(&mut self, message: Message) -> Result<Option<RobotEnd>, NetError> {
+    fn on_base(&mut self, message: Message) -> Result<Option<RobotEnd>, ProtoError> {
         match message {
             Message::End => Ok(Some(RobotEnd::MissionEnded)),
             Message::Epoch {
@@ -531,7 +536,7 @@ impl<B: Body> RobotMachine<B> {
         failed: &[RobotId],
         headings: &[(RobotId, f64)],
         action: Action,
-    ) -> Result<Option<RobotEnd>, NetError> {
+    ) -> Result<Option<RobotEnd>, ProtoError> {
         self.tick = tick;
         if let Some(&(_, h)) = headings.iter().find(|(r, _)| *r == self.id) {
             self.brain.body().set_heading(h);
@@ -553,7 +558,7 @@ impl<B: Body> RobotMachine<B> {
     }
 
     /// Lockstep: the body steps (a wander heading left to the base station) and reports.
-    fn on_move(&mut self, tick: u32) -> Result<(), NetError> {
+    fn on_move(&mut self, tick: u32) -> Result<(), ProtoError> {
         self.tick = tick;
         let step = self.brain.body().step(&mut || None);
         let motion = MotionReport {
@@ -580,7 +585,7 @@ impl<B: Body> RobotMachine<B> {
     /// The failed set grows: stop if this robot is in it; in lockstep, forget a hand-over to
     /// a failed robot (the base station re-issues that token); apply Algorithm 2 to the token
     /// held.
-    fn on_failed(&mut self, failed: &[RobotId]) -> Result<Option<RobotEnd>, NetError> {
+    fn on_failed(&mut self, failed: &[RobotId]) -> Result<Option<RobotEnd>, ProtoError> {
         if failed.contains(&self.id) {
             return Ok(Some(RobotEnd::DeclaredFailed));
         }
@@ -648,7 +653,7 @@ impl<B: Body> RobotMachine<B> {
         self.possession = possession;
     }
 
-    fn on_token(&mut self, frame: &[u8]) -> Result<(), NetError> {
+    fn on_token(&mut self, frame: &[u8]) -> Result<(), ProtoError> {
         let env = match decode(frame, self.key.as_ref()) {
             Ok(env) => env,
             Err(e) => {
@@ -698,7 +703,7 @@ impl<B: Body> RobotMachine<B> {
     }
 
     /// An accepted envelope: acknowledged, the base station's news applied, visited.
-    fn accept(&mut self, env: Envelope) -> Result<(), NetError> {
+    fn accept(&mut self, env: Envelope) -> Result<(), ProtoError> {
         self.last_accepted = Some((env.epoch, env.seq));
         self.accepted += 1;
         self.raise_epoch(env.epoch);
@@ -732,13 +737,13 @@ impl<B: Body> RobotMachine<B> {
             Ok(()) => self.set_possession(Possession::Holding(held)),
             // A token of the mission's shape that its robot cannot act on: refused, the
             // node goes on.
-            Err(NetError::Token(_) | NetError::Protocol(_)) => self.refused("token"),
+            Err(ProtoError::Token(_) | ProtoError::Protocol(_)) => self.refused("token"),
             Err(e) => return Err(e),
         }
         Ok(())
     }
 
-    fn visit(&mut self, held: &mut HeldToken) -> Result<(), NetError> {
+    fn visit(&mut self, held: &mut HeldToken) -> Result<(), ProtoError> {
         let v = self.brain.visit(held)?;
         self.claims.extend(v.claims.iter().copied());
         let env = Envelope {
@@ -774,7 +779,7 @@ impl<B: Body> RobotMachine<B> {
         }
     }
 
-    fn ack(&mut self, epoch: u32, seq: u64) -> Result<(), NetError> {
+    fn ack(&mut self, epoch: u32, seq: u64) -> Result<(), ProtoError> {
         let ack = Message::Ack {
             robot: self.id,
             seq,
@@ -803,9 +808,9 @@ impl<B: Body> RobotMachine<B> {
     }
 
     /// Algorithm 1's hand-over of the token this robot holds with its visit done.
-    fn hand_over(&mut self) -> Result<(), NetError> {
+    fn hand_over(&mut self) -> Result<(), ProtoError> {
         if !matches!(self.possession, Possession::Holding(_)) {
-            return Err(NetError::Protocol(format!(
+            return Err(ProtoError::Protocol(format!(
                 "{} was told to hand over a token it does not hold",
                 self.id
             )));
@@ -850,7 +855,7 @@ impl<B: Body> RobotMachine<B> {
         });
     }
 
-    fn resend(&mut self) -> Result<(), NetError> {
+    fn resend(&mut self) -> Result<(), ProtoError> {
         let Possession::Passing { out, .. } = &self.possession else {
             return Ok(());
         };
@@ -866,7 +871,7 @@ impl<B: Body> RobotMachine<B> {
 
     /// The visit of the token held, when it is pending (the simulator's rule: a token with
     /// nothing unallocated is not visited).
-    fn visit_held(&mut self) -> Result<(), NetError> {
+    fn visit_held(&mut self) -> Result<(), ProtoError> {
         if !matches!(&self.possession, Possession::Holding(held) if visit_pending(held)) {
             return Ok(());
         }
@@ -883,7 +888,7 @@ impl<B: Body> RobotMachine<B> {
     /// One tick of the robot's own clock: visit a token whose tasks a failure released,
     /// hand the token on when its visit is done, step the body (its own wander draws),
     /// report.
-    fn free_tick(&mut self) -> Result<(), NetError> {
+    fn free_tick(&mut self) -> Result<(), ProtoError> {
         self.tick += 1;
         self.visit_held()?;
         let can_pass = match &self.possession {
@@ -918,7 +923,7 @@ impl<B: Body> RobotMachine<B> {
         Ok(())
     }
 
-    fn report(&mut self) -> Result<(), NetError> {
+    fn report(&mut self) -> Result<(), ProtoError> {
         let message = Message::Report {
             robot: self.id,
             tick: self.tick,
@@ -940,7 +945,7 @@ impl<B: Body> RobotMachine<B> {
         }
     }
 
-    fn send_control(&mut self, key: String, message: Message) -> Result<(), NetError> {
+    fn send_control(&mut self, key: String, message: Message) -> Result<(), ProtoError> {
         let frame = self.channel.seal(self.epoch, message)?;
         self.outbox.push_back(Transmit { key, frame });
         Ok(())

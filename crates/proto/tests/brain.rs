@@ -5,8 +5,8 @@
 use std::sync::Arc;
 
 use frta_alloc::TaskView;
-use frta_net::body::SimBody;
-use frta_net::brain::{Brain, HeldToken};
+use frta_proto::body::SimBody;
+use frta_proto::brain::{Brain, HeldToken};
 use frta_sim::remote::RemoteWorld;
 use frta_sim::{Scenario, SimConfig};
 
@@ -47,7 +47,7 @@ fn a_brain_refuses_to_visit_a_token_it_does_not_hold() {
     };
     let refused = brain.visit(&mut held);
     assert!(
-        matches!(refused, Err(frta_net::NetError::Protocol(_))),
+        matches!(refused, Err(frta_proto::ProtoError::Protocol(_))),
         "{refused:?}"
     );
     assert_eq!(held.token, token, "a refused visit changes nothing");

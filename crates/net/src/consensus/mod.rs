@@ -3,7 +3,7 @@
 //! `frta/<mission>/raft/<k>` and authenticated with the mission's key. A [`Replica`] is one
 //! station's share: whether it leads and in which term ([`Replica::leadership`]), a
 //! proposal committed ([`Replica::propose`]), and every committed proposal in log order
-//! ([`Replica::take_applied`]). [`crate::station`] commits the base station's inputs through
+//! ([`Replica::take_applied`]). [`crate::replica`] commits the base station's inputs through
 //! it and applies them to every station's copy of the machine.
 //!
 //! Why not elect by liveliness alone: under a partition each side sees the other's liveliness

@@ -7,15 +7,15 @@ use frta_token::wire::{Sender, decode};
 use frta_token::{RobotId, TaskId};
 
 use super::{BaseMachine, Phase, Timer};
-use crate::NetError;
+use crate::ProtoError;
+use crate::mission::Clock;
 use crate::msg::{Message, Motion, MotionReport, VisitReport};
-use crate::plan::Clock;
 
 impl BaseMachine<'_> {
     /// The base station's tick `world.tick() + 1` begins at `at`: its faults, the robots
     /// lost meanwhile failed, the failures carried out.
-    pub(super) fn start_free_tick(&mut self, at: Duration) -> Result<(), NetError> {
-        let Clock::FreeRunning { tick_ms } = self.plan.clock else {
+    pub(super) fn start_free_tick(&mut self, at: Duration) -> Result<(), ProtoError> {
+        let Clock::FreeRunning { tick_ms } = self.spec.clock else {
             return Ok(());
         };
         let tick = self.model.world().tick() + 1;
@@ -35,8 +35,8 @@ impl BaseMachine<'_> {
 
     /// The tick's time is up: the reports applied, the tick ended; the next begins from
     /// this one's deadline (a late tick is caught up).
-    pub(super) fn end_free_tick(&mut self, at: Duration) -> Result<(), NetError> {
-        let Clock::FreeRunning { tick_ms } = self.plan.clock else {
+    pub(super) fn end_free_tick(&mut self, at: Duration) -> Result<(), ProtoError> {
+        let Clock::FreeRunning { tick_ms } = self.spec.clock else {
             return Ok(());
         };
         self.apply_reports();
@@ -48,7 +48,7 @@ impl BaseMachine<'_> {
         let limit = tick * (self.scenario.mission_ticks + 2) + Duration::from_secs(30);
         let started = self.started.unwrap_or_default();
         if self.now.saturating_sub(started) > limit {
-            return Err(NetError::Timeout {
+            return Err(ProtoError::Timeout {
                 what: "the free-running mission to end".into(),
                 ms: limit.as_millis() as u64,
             });
@@ -94,7 +94,7 @@ impl BaseMachine<'_> {
         robot: RobotId,
         completed: Vec<TaskId>,
         motion: &MotionReport,
-    ) -> Result<(), NetError> {
+    ) -> Result<(), ProtoError> {
         for task in completed {
             if self.counts.contains_key(&task) {
                 // Counted from an earlier report (reports repeat every completion).
@@ -119,10 +119,10 @@ impl BaseMachine<'_> {
         Ok(())
     }
 
-    fn apply_free_visit(&mut self, robot: RobotId, v: &VisitReport) -> Result<(), NetError> {
+    fn apply_free_visit(&mut self, robot: RobotId, v: &VisitReport) -> Result<(), ProtoError> {
         let env = decode(&v.frame, self.key.as_ref())?;
         if env.mission != self.mission || env.sender != Sender::Robot(robot) {
-            return Err(NetError::Protocol("a visit in another's name".into()));
+            return Err(ProtoError::Protocol("a visit in another's name".into()));
         }
         let at = (env.epoch, env.seq);
         let keep = (at < self.copy_version)

@@ -1,5 +1,5 @@
 //! The base station's inputs as values. A replicated base station commits them, in order,
-//! through its stations' consensus ([`crate::stations`]); every station applies the same
+//! through its stations' consensus (`frta_net::consensus`); every station applies the same
 //! inputs to its own copy of the machine, so every copy is the same machine (state machine
 //! replication: the machine is a function of its inputs and the times they carry). Only the
 //! station that proposed an input sends the frames and signals it produces.
@@ -11,7 +11,7 @@ use frta_token::RobotId;
 use serde::{Deserialize, Serialize};
 
 use super::{BaseMachine, Membership};
-use crate::NetError;
+use crate::ProtoError;
 use crate::report::Leader;
 
 /// One input of the base station's machine, with the time it is handled at (nanoseconds
@@ -78,7 +78,7 @@ impl BaseMachine<'_> {
     ///
     /// # Errors
     /// As the `handle_*` method it names.
-    pub fn apply(&mut self, input: &Input) -> Result<(), NetError> {
+    pub fn apply(&mut self, input: &Input) -> Result<(), ProtoError> {
         let at = input.at();
         let handled = match input {
             Input::Frame { key, frame, .. } => self.handle_frame(at, key, frame),
@@ -122,7 +122,7 @@ impl BaseMachine<'_> {
     /// Station `station` leads from `at` in `term`: noted, with the time since the last
     /// input of the leader before (the fail-over), and the epoch announced at once when the
     /// mission runs.
-    fn take_over(&mut self, at: Duration, station: u32, term: u64) -> Result<(), NetError> {
+    fn take_over(&mut self, at: Duration, station: u32, term: u64) -> Result<(), ProtoError> {
         let since = self.last_input.filter(|_| !self.leaders.is_empty());
         self.now = self.now.max(at);
         if let Some(last) = since {

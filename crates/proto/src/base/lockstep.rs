@@ -7,7 +7,7 @@ use frta_token::wire::decode;
 use frta_token::{RobotId, TaskId};
 
 use super::{BaseMachine, Membership, Phase, Timer};
-use crate::NetError;
+use crate::ProtoError;
 use crate::msg::Message;
 
 impl BaseMachine<'_> {
@@ -17,7 +17,7 @@ impl BaseMachine<'_> {
         &mut self,
         completed: Vec<TaskId>,
         headings: Vec<(RobotId, f64)>,
-    ) -> Result<(), NetError> {
+    ) -> Result<(), ProtoError> {
         let tick = self.model.world().tick() + 1;
         self.inject(tick)?;
         let start = self.model.begin_tick()?;
@@ -39,7 +39,7 @@ impl BaseMachine<'_> {
     }
 
     /// The lockstep phases move on as far as what has arrived allows.
-    pub(super) fn lockstep_progress(&mut self) -> Result<(), NetError> {
+    pub(super) fn lockstep_progress(&mut self) -> Result<(), ProtoError> {
         loop {
             let ready = match &self.phase {
                 Phase::Losses { start, .. } => start
@@ -77,7 +77,7 @@ impl BaseMachine<'_> {
         start: &frta_sim::remote::TickStart,
         completed: Vec<TaskId>,
         headings: Vec<(RobotId, f64)>,
-    ) -> Result<(), NetError> {
+    ) -> Result<(), ProtoError> {
         let (failed, send_token) = self.after_failures(tick, start)?;
         let action = start.action;
         self.send_control(
@@ -122,7 +122,7 @@ impl BaseMachine<'_> {
                 .is_some_and(|(r, _)| expect.is_none_or(|e| e == *r))
     }
 
-    fn end_visit(&mut self, tick: u32) -> Result<(), NetError> {
+    fn end_visit(&mut self, tick: u32) -> Result<(), ProtoError> {
         if let Some((robot, visit)) = self.visited.take() {
             self.stop_resending();
             let env = decode(&visit.frame, self.key.as_ref())?;
@@ -139,7 +139,7 @@ impl BaseMachine<'_> {
         self.begin_motion(tick)
     }
 
-    fn begin_motion(&mut self, tick: u32) -> Result<(), NetError> {
+    fn begin_motion(&mut self, tick: u32) -> Result<(), ProtoError> {
         self.send_control(self.keys.tick(), Message::Move { tick })?;
         let alive = self
             .model
@@ -155,7 +155,7 @@ impl BaseMachine<'_> {
 
     /// Every alive robot has stepped: their motions applied in robot order, the lost
     /// failed at the next tick's start, the tick ended and compared with the simulator's.
-    fn end_lockstep_tick(&mut self, tick: u32, alive: Vec<RobotId>) -> Result<(), NetError> {
+    fn end_lockstep_tick(&mut self, tick: u32, alive: Vec<RobotId>) -> Result<(), ProtoError> {
         let mut completed = Vec::new();
         for r in alive {
             let Some(m) = self.moved.get(&r).copied() else {
@@ -190,7 +190,7 @@ impl BaseMachine<'_> {
 
     /// Robots lost without a planned failure (paused past their lease, cut off) fail at
     /// the next tick's start, here and in the simulator alongside.
-    fn fail_the_lost(&mut self) -> Result<(), NetError> {
+    fn fail_the_lost(&mut self) -> Result<(), ProtoError> {
         for r in self.members.lost_not_failed() {
             self.model.fail_next_tick(r)?;
             if let Some(sim) = self.sim.as_mut() {
@@ -201,7 +201,7 @@ impl BaseMachine<'_> {
     }
 
     /// With the simulator alongside: the same tick there, and the first difference.
-    fn compare(&mut self, t: u32) -> Result<(), NetError> {
+    fn compare(&mut self, t: u32) -> Result<(), ProtoError> {
         let Some(sim) = self.sim.as_mut() else {
             return Ok(());
         };
@@ -210,19 +210,19 @@ impl BaseMachine<'_> {
         for (k, (a, b)) in net.task_status().iter().zip(sim.task_status()).enumerate() {
             if a != b {
                 let id = self.scenario.tasks[k].id;
-                return Err(NetError::Differs(format!(
+                return Err(ProtoError::Differs(format!(
                     "tick {t}: task {id} is {a:?} in the network, {b:?} in the simulator"
                 )));
             }
         }
         let (a, b) = (net.view().messages, sim.view().messages);
         if a != b {
-            return Err(NetError::Differs(format!(
+            return Err(ProtoError::Differs(format!(
                 "tick {t}: {a} messages in the network, {b} in the simulator"
             )));
         }
         if net.is_done() != sim.is_done() {
-            return Err(NetError::Differs(format!(
+            return Err(ProtoError::Differs(format!(
                 "tick {t}: the run has ended in one and not the other"
             )));
         }

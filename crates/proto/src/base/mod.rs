@@ -1,7 +1,7 @@
 //! The base station's protocol as a state machine: it gathers the team, issues the token,
 //! watches the robots' liveliness, turns a lost robot into Algorithm 2 and a lost token into
 //! a re-issue with the epoch raised, counts the completions, drives the ticks in lockstep
-//! mode, injects the plan's faults (as requests to signal a process) and ends the mission
+//! mode, injects the mission's faults (as requests to signal a process) and ends the mission
 //! with its report.
 //!
 //! Input: [`BaseMachine::handle_frame`], [`BaseMachine::handle_alive`],
@@ -26,15 +26,15 @@ use frta_token::{RobotId, TaskId};
 pub use self::input::{Input, nanos};
 use self::members::Members;
 pub use self::members::Membership;
-use super::channel::ControlChannel;
-use super::reliable::Outstanding;
-use super::timers::Timers;
-use super::{Broken, EPOCH_EVERY_MS, Transmit};
-use crate::NetError;
+use crate::ProtoError;
+use crate::channel::ControlChannel;
 use crate::keys::{Keys, Kind, Topic};
+use crate::mission::{Clock, Fault, Mission, Target};
 use crate::msg::{Action, Message, MotionReport, NodeStats, VisitReport};
-use crate::plan::{Clock, Fault, Plan, Target};
+use crate::reliable::Outstanding;
 use crate::report::{Counted, Leader, Reissue, TeamReport};
+use crate::timers::Timers;
+use crate::{Broken, EPOCH_EVERY_MS, Transmit};
 
 /// How long the base station waits for every robot to announce itself, ms.
 pub const START_TIMEOUT_MS: u64 = 60_000;
@@ -72,27 +72,13 @@ pub enum Signal {
 }
 
 /// A mission's failure kept until it is reported. Its clone (a model checker's copy of
-/// the machine) is exact but for an I/O error, whose source cannot be copied: that keeps its
-/// message.
+/// the machine) is exact for every failure a machine keeps ([`ProtoError`]'s copy).
 #[derive(Debug)]
-struct Kept(NetError);
+struct Kept(ProtoError);
 
 impl Clone for Kept {
     fn clone(&self) -> Self {
-        Kept(match &self.0 {
-            NetError::Timeout { what, ms } => NetError::Timeout {
-                what: what.clone(),
-                ms: *ms,
-            },
-            NetError::Differs(d) => NetError::Differs(d.clone()),
-            NetError::Protocol(p) => NetError::Protocol(p.clone()),
-            NetError::Zenoh(z) => NetError::Zenoh(z.clone()),
-            NetError::InvalidParameter { name, reason } => NetError::InvalidParameter {
-                name,
-                reason: reason.clone(),
-            },
-            other => NetError::Protocol(other.to_string()),
-        })
+        Kept(self.0.copy())
     }
 }
 
@@ -166,7 +152,8 @@ enum Timer {
 /// The base station's protocol state. A clone is an independent copy (a model checker's).
 #[derive(Clone)]
 pub struct BaseMachine<'a> {
-    plan: &'a Plan,
+    /// The mission it runs.
+    spec: &'a Mission,
     scenario: &'a Scenario,
     keys: Keys,
     key: Option<Key>,
@@ -242,31 +229,31 @@ impl std::fmt::Debug for BaseMachine<'_> {
 }
 
 impl<'a> BaseMachine<'a> {
-    /// The base station of `plan` over its checked `scenario` and `allocator`, with the
+    /// The base station of `spec` over its checked `scenario` and `allocator`, with the
     /// mission's `key`, started at `now`: it waits for the team.
     ///
     /// # Errors
-    /// [`NetError::InvalidParameter`] for `compare_sim` with a free-running clock;
-    /// [`NetError::Sim`] from the model.
+    /// [`ProtoError::InvalidParameter`] for `compare_sim` with a free-running clock;
+    /// [`ProtoError::Sim`] from the model.
     pub fn new(
-        plan: &'a Plan,
+        spec: &'a Mission,
         scenario: &'a Scenario,
         allocator: &'a dyn frta_alloc::Allocator,
         key: Option<Key>,
         now: Duration,
-    ) -> Result<Self, NetError> {
-        let seed = plan.run_seed();
-        let model = RemoteWorld::new(scenario, allocator, &plan.config, seed, plan.run)?;
-        let sim = match (plan.compare_sim, plan.clock) {
+    ) -> Result<Self, ProtoError> {
+        let seed = spec.run_seed();
+        let model = RemoteWorld::new(scenario, allocator, &spec.config, seed, spec.run)?;
+        let sim = match (spec.compare_sim, spec.clock) {
             (true, Clock::Lockstep) => Some(World::new(
                 scenario,
                 allocator,
-                &plan.config,
+                &spec.config,
                 seed,
-                plan.run,
+                spec.run,
             )?),
             (true, Clock::FreeRunning { .. }) => {
-                return Err(NetError::InvalidParameter {
+                return Err(ProtoError::InvalidParameter {
                     name: "compare_sim",
                     reason: "only a lockstep run is the simulator's computation".into(),
                 });
@@ -277,12 +264,12 @@ impl<'a> BaseMachine<'a> {
         timers.set(Timer::Phase, now + Duration::from_millis(START_TIMEOUT_MS));
         let team = scenario.robots.iter().map(|r| RobotId(r.id));
         Ok(BaseMachine {
-            plan,
+            spec,
             scenario,
-            keys: Keys::new(plan.mission),
-            channel: ControlChannel::new(plan.mission, key.clone()),
+            keys: Keys::new(spec.id),
+            channel: ControlChannel::new(spec.id, key.clone()),
             key,
-            mission: plan.mission,
+            mission: spec.id,
             model,
             sim,
             members: Members::new(team),
@@ -312,7 +299,7 @@ impl<'a> BaseMachine<'a> {
             reissued_to: None,
             last_reissue: 0,
             phase: Phase::Gathering,
-            phase_timeout: Duration::from_millis(PHASE_TIMEOUT_MS + 2 * plan.lease_ms),
+            phase_timeout: Duration::from_millis(PHASE_TIMEOUT_MS + 2 * spec.lease_ms),
             started: None,
             timers,
             now,
@@ -365,8 +352,8 @@ impl<'a> BaseMachine<'a> {
     }
 
     /// How the mission ended, once it is over: `Ok`, or the failure that ended it
-    /// ([`NetError::Timeout`], [`NetError::Differs`], ...). Taken once.
-    pub fn take_result(&mut self) -> Option<Result<(), NetError>> {
+    /// ([`ProtoError::Timeout`], [`ProtoError::Differs`], ...). Taken once.
+    pub fn take_result(&mut self) -> Option<Result<(), ProtoError>> {
         self.result.take().map(|r| r.map_err(|k| k.0))
     }
 
@@ -424,7 +411,7 @@ impl<'a> BaseMachine<'a> {
     #[doc(hidden)]
     #[must_use]
     pub fn state_digest(&self) -> u64 {
-        super::digest(&(
+        crate::digest(&(
             format!(
                 "{:?}{:?}{:?}{:?}{:?}{:?}{:?}",
                 self.members,
@@ -456,10 +443,10 @@ impl<'a> BaseMachine<'a> {
     /// resend.
     ///
     /// # Errors
-    /// [`NetError`] only for what the machine cannot go on from (a frame that cannot be
+    /// [`ProtoError`] only for what the machine cannot go on from (a frame that cannot be
     /// written, the model refusing its own state); a timeout of the mission ends it with
     /// its report instead ([`take_result`](Self::take_result)).
-    pub fn handle_timeout(&mut self, now: Duration) -> Result<(), NetError> {
+    pub fn handle_timeout(&mut self, now: Duration) -> Result<(), ProtoError> {
         self.now = self.now.max(now);
         for timer in self.timers.due(self.now) {
             self.timers.clear(timer);
@@ -488,7 +475,7 @@ impl<'a> BaseMachine<'a> {
         now: Duration,
         robot: RobotId,
         present: bool,
-    ) -> Result<(), NetError> {
+    ) -> Result<(), ProtoError> {
         self.now = self.now.max(now);
         if self.is_over() {
             return Ok(());
@@ -506,7 +493,12 @@ impl<'a> BaseMachine<'a> {
     /// # Errors
     /// As [`handle_timeout`](Self::handle_timeout); a refused frame is counted, never an
     /// error.
-    pub fn handle_frame(&mut self, now: Duration, key: &str, frame: &[u8]) -> Result<(), NetError> {
+    pub fn handle_frame(
+        &mut self,
+        now: Duration,
+        key: &str,
+        frame: &[u8],
+    ) -> Result<(), ProtoError> {
         self.now = self.now.max(now);
         if self.is_over() {
             // The mission has ended: nothing is applied, re-issued or announced any more.
@@ -540,7 +532,7 @@ impl<'a> BaseMachine<'a> {
     }
 
     /// The phase moves on as far as what has arrived allows.
-    fn progress(&mut self) -> Result<(), NetError> {
+    fn progress(&mut self) -> Result<(), ProtoError> {
         let outcome = match self.phase {
             Phase::Gathering if self.members.all_present() => {
                 self.phase = Phase::Settling;
@@ -558,7 +550,7 @@ impl<'a> BaseMachine<'a> {
 
     /// A failure ends the mission, with its report: a phase that timed out, a difference
     /// from the simulator, the model refusing what a robot reported.
-    fn end_on_failure(&mut self, outcome: Result<(), NetError>) -> Result<(), NetError> {
+    fn end_on_failure(&mut self, outcome: Result<(), ProtoError>) -> Result<(), ProtoError> {
         match outcome {
             // (`Done` without a result is a phase being left, not the end.)
             Err(e) if !matches!(self.phase, Phase::Ending { .. }) && self.result.is_none() => {
@@ -569,11 +561,11 @@ impl<'a> BaseMachine<'a> {
         }
     }
 
-    fn phase_timer(&mut self) -> Result<(), NetError> {
+    fn phase_timer(&mut self) -> Result<(), ProtoError> {
         let outcome = match self.phase.clone() {
             Phase::Gathering => {
                 let missing: Vec<String> = self.members.absent().map(|r| r.to_string()).collect();
-                self.result = Some(Err(Kept(NetError::Timeout {
+                self.result = Some(Err(Kept(ProtoError::Timeout {
                     what: format!("robots {} to announce themselves", missing.join(", ")),
                     ms: START_TIMEOUT_MS,
                 })));
@@ -583,7 +575,7 @@ impl<'a> BaseMachine<'a> {
             }
             Phase::Settling => self.start_mission(),
             Phase::Losses { tick, .. } | Phase::Visit { tick, .. } | Phase::Motion { tick, .. } => {
-                Err(NetError::Timeout {
+                Err(ProtoError::Timeout {
                     what: format!("{} of tick {tick}", self.phase_name()),
                     ms: self.phase_timeout.as_millis() as u64,
                 })
@@ -604,10 +596,10 @@ impl<'a> BaseMachine<'a> {
     }
 
     /// The team has gathered and settled: the heartbeat starts, the first tick begins.
-    fn start_mission(&mut self) -> Result<(), NetError> {
+    fn start_mission(&mut self) -> Result<(), ProtoError> {
         self.started = Some(self.now);
         self.announce_epoch()?;
-        match self.plan.clock {
+        match self.spec.clock {
             Clock::Lockstep => self.start_lockstep_tick(Vec::new(), self.initial_headings()),
             Clock::FreeRunning { .. } => self.start_free_tick(self.now),
         }
@@ -622,7 +614,7 @@ impl<'a> BaseMachine<'a> {
             .collect()
     }
 
-    fn on_control(&mut self, what: Kind, r: RobotId, m: Message) -> Result<(), NetError> {
+    fn on_control(&mut self, what: Kind, r: RobotId, m: Message) -> Result<(), ProtoError> {
         match (what, m) {
             (Kind::Ack, Message::Ack { robot, seq }) if robot == r => self.on_ack(robot, seq),
             (Kind::TickDone, Message::Visited { robot, visit, .. }) if robot == r => {
@@ -680,7 +672,7 @@ impl<'a> BaseMachine<'a> {
     /// A token envelope seen on its way: its sequence number noted; in free-running mode a
     /// newer one becomes the base station's copy (so a token lost with its receiver can be
     /// re-issued).
-    fn observe_token(&mut self, to: RobotId, frame: &[u8]) -> Result<(), NetError> {
+    fn observe_token(&mut self, to: RobotId, frame: &[u8]) -> Result<(), ProtoError> {
         let Ok(env) = decode(frame, self.key.as_ref()) else {
             return Ok(());
         };
@@ -709,7 +701,7 @@ impl<'a> BaseMachine<'a> {
             self.stop_resending();
         }
         let newer = (env.epoch, env.seq) > self.copy_version;
-        let free = matches!(self.plan.clock, Clock::FreeRunning { .. });
+        let free = matches!(self.spec.clock, Clock::FreeRunning { .. });
         if !newer || !free {
             return Ok(());
         }
@@ -727,7 +719,7 @@ impl<'a> BaseMachine<'a> {
     /// hand-over was missed when the robot failed, so the token may have died with it. It
     /// is re-issued from this envelope under a new epoch, which supersedes any copy the
     /// receiver passed on meanwhile.
-    fn reissue_lost(&mut self, env: Envelope, version: (u32, u64)) -> Result<(), NetError> {
+    fn reissue_lost(&mut self, env: Envelope, version: (u32, u64)) -> Result<(), ProtoError> {
         let Ok(Some(_)) = self.model.reissue_lost(env.token, env.draws) else {
             self.refused("token");
             return Ok(());
@@ -765,7 +757,7 @@ impl<'a> BaseMachine<'a> {
     }
 
     fn ack_timeout(&self) -> Duration {
-        Duration::from_millis(self.plan.ack_timeout_ms)
+        Duration::from_millis(self.spec.ack_timeout_ms)
     }
 
     fn take_stats(&mut self, robot: RobotId, mut stats: NodeStats) {
@@ -790,13 +782,13 @@ impl<'a> BaseMachine<'a> {
         *self.own_stats.refused.entry(reason.to_owned()).or_default() += 1;
     }
 
-    fn send_control(&mut self, key: String, message: Message) -> Result<(), NetError> {
+    fn send_control(&mut self, key: String, message: Message) -> Result<(), ProtoError> {
         let frame = self.channel.seal(self.epoch, message)?;
         self.outbox.push_back(Transmit { key, frame });
         Ok(())
     }
 
-    fn announce_epoch(&mut self) -> Result<(), NetError> {
+    fn announce_epoch(&mut self) -> Result<(), ProtoError> {
         let failed = self.members.failed().collect();
         let world = self.model.world();
         let completed = world
@@ -828,7 +820,7 @@ impl<'a> BaseMachine<'a> {
     }
 
     /// Sends the base station's token to its holder (an issue or a re-issue).
-    fn send_token(&mut self) -> Result<(), NetError> {
+    fn send_token(&mut self) -> Result<(), ProtoError> {
         let token = self.model.world().token().clone();
         let Some(to) = token.holder() else {
             return Ok(());
@@ -862,11 +854,11 @@ impl<'a> BaseMachine<'a> {
         &mut self,
         t: u32,
         start: &TickStart,
-    ) -> Result<(Vec<RobotId>, bool), NetError> {
+    ) -> Result<(Vec<RobotId>, bool), ProtoError> {
         let failed: Vec<RobotId> = start.failures.iter().map(|f| f.robot).collect();
         let reissued = start.failures.iter().any(|f| f.reissued_to.is_some());
         for &r in &failed {
-            // The failure model's draws and the plan's kills become real signals.
+            // The failure model's draws and the mission's kills become real signals.
             self.kill(r);
         }
         if !failed.is_empty() {
@@ -898,13 +890,13 @@ impl<'a> BaseMachine<'a> {
         }
     }
 
-    /// The plan's faults of tick `t`: kills become failures at this tick's start (the
+    /// The mission's faults of tick `t`: kills become failures at this tick's start (the
     /// simulator's scheduled failures, when it runs alongside); pauses are signalled now.
     /// Free-running, a kill of the `holder` strikes the first robot that acknowledges a token
     /// at or after the tick.
-    fn inject(&mut self, t: u32) -> Result<(), NetError> {
+    fn inject(&mut self, t: u32) -> Result<(), ProtoError> {
         let faults: Vec<Fault> = self
-            .plan
+            .spec
             .faults
             .iter()
             .copied()
@@ -924,7 +916,7 @@ impl<'a> BaseMachine<'a> {
                 });
                 continue;
             }
-            match (f, self.plan.clock) {
+            match (f, self.spec.clock) {
                 (
                     Fault::Kill {
                         target: Target::Holder,
@@ -932,7 +924,7 @@ impl<'a> BaseMachine<'a> {
                     },
                     Clock::FreeRunning { tick_ms },
                 ) => {
-                    let wait = Duration::from_millis(self.plan.ack_timeout_ms + 2 * tick_ms);
+                    let wait = Duration::from_millis(self.spec.ack_timeout_ms + 2 * tick_ms);
                     self.holder_kill_armed = true;
                     self.timers.set(Timer::HolderKill, self.now + wait);
                 }
@@ -980,7 +972,7 @@ impl<'a> BaseMachine<'a> {
         if self.sent_by.get(&r).is_some_and(|&sent| sent > seq) {
             self.signals.push_back(Signal::Continue(r));
             self.holder_kill_armed = true;
-            let wait = self.plan.ack_timeout_ms + 2 * self.tick_ms();
+            let wait = self.spec.ack_timeout_ms + 2 * self.tick_ms();
             self.timers
                 .set(Timer::HolderKill, self.now + Duration::from_millis(wait));
         } else {
@@ -992,7 +984,7 @@ impl<'a> BaseMachine<'a> {
     }
 
     fn tick_ms(&self) -> u64 {
-        match self.plan.clock {
+        match self.spec.clock {
             Clock::FreeRunning { tick_ms } => tick_ms,
             Clock::Lockstep => 0,
         }
@@ -1016,12 +1008,12 @@ impl<'a> BaseMachine<'a> {
     }
 
     /// The mission is over: the end announced (a few times), paused robots let go.
-    fn begin_ending(&mut self) -> Result<(), NetError> {
+    fn begin_ending(&mut self) -> Result<(), ProtoError> {
         self.timers.clear_all();
         self.announce_end(END_REPEATS)
     }
 
-    fn announce_end(&mut self, left: u8) -> Result<(), NetError> {
+    fn announce_end(&mut self, left: u8) -> Result<(), ProtoError> {
         if left == 0 {
             return self.finish();
         }
@@ -1033,7 +1025,7 @@ impl<'a> BaseMachine<'a> {
         Ok(())
     }
 
-    fn finish(&mut self) -> Result<(), NetError> {
+    fn finish(&mut self) -> Result<(), ProtoError> {
         // A robot still stopped is let go, so that it can read the end and exit.
         for r in std::mem::take(&mut self.strikes).into_keys() {
             self.signals.push_back(Signal::Continue(r));
@@ -1048,7 +1040,7 @@ impl<'a> BaseMachine<'a> {
             Some(e) => Err(e),
             None => match &self.sim {
                 Some(sim) => match report::first_difference(&self.model.report(), &sim.report()) {
-                    Some(d) => Err(Kept(NetError::Differs(d))),
+                    Some(d) => Err(Kept(ProtoError::Differs(d))),
                     None => Ok(()),
                 },
                 None => Ok(()),

@@ -3,7 +3,7 @@
 use frta_token::TaskId;
 
 use super::BaseMachine;
-use crate::plan::Clock;
+use crate::mission::Clock;
 use crate::report::{Latency, NetSection, TeamReport};
 
 /// The team's report at the machine's time.
@@ -22,8 +22,8 @@ pub(super) fn build(base: &BaseMachine<'_>) -> TeamReport {
         recoveries_ms: base.recoveries.clone(),
         hops: base.hops.len(),
         token_frame_bytes: base.token_frame_bytes,
-        processes: base.plan.processes(),
-        clock: match base.plan.clock {
+        processes: 0,
+        clock: match base.spec.clock {
             Clock::Lockstep => "lockstep".into(),
             Clock::FreeRunning { .. } => "free-running".into(),
         },

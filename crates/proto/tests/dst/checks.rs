@@ -2,12 +2,12 @@
 
 use std::collections::BTreeMap;
 
-use frta_net::proto::base::{BaseMachine, Membership};
-use frta_net::proto::robot::Possession;
+use frta_proto::base::{BaseMachine, Membership};
+use frta_proto::robot::Possession;
 use frta_token::RobotId;
 
-use frta_net::body::SimBody;
-use frta_net::proto::robot::RobotMachine;
+use frta_proto::body::SimBody;
+use frta_proto::robot::RobotMachine;
 
 /// A robot as the checks see it: its machine, and whether its process runs.
 #[derive(Clone, Copy)]
@@ -146,7 +146,7 @@ impl Checks {
 impl Checks {
     fn token_persists(&self, base: &BaseMachine<'_>, robots: &[Seen<'_>]) -> Option<String> {
         let taken = robots.iter().any(|r| r.machine.accepted() > 0);
-        let running = matches!(base.phase(), frta_net::proto::base::Phase::Running { .. });
+        let running = matches!(base.phase(), frta_proto::base::Phase::Running { .. });
         // A robot that fenced itself (the frames lost were its base station's) is a failure
         // too: its token is re-issued.
         let failure = robots

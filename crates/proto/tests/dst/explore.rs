@@ -15,11 +15,11 @@ use std::collections::HashSet;
 use std::sync::Arc;
 use std::time::Duration;
 
-use frta_net::body::SimBody;
-use frta_net::plan::Plan;
-use frta_net::proto::Broken;
-use frta_net::proto::base::BaseMachine;
-use frta_net::proto::robot::RobotMachine;
+use frta_proto::Broken;
+use frta_proto::base::BaseMachine;
+use frta_proto::body::SimBody;
+use frta_proto::mission::{CheckedMission, Mission};
+use frta_proto::robot::RobotMachine;
 
 use crate::checks::{Checks, Seen};
 use crate::schedule::Node;
@@ -77,8 +77,8 @@ pub(crate) struct Explored {
     pub(crate) violation: Option<String>,
 }
 
-/// The small team's plan: instance 1's first two robots and three tasks, moved close.
-pub(crate) fn small_plan(key_file: &std::path::Path) -> Plan {
+/// The small team's mission: instance 1's first two robots and three tasks, moved close.
+pub(crate) fn small_mission() -> Mission {
     let mut scenario = frta_sim::Scenario::paper_instance(1).expect("instance 1");
     scenario.robots.truncate(2);
     scenario.tasks.truncate(3);
@@ -99,19 +99,20 @@ pub(crate) fn small_plan(key_file: &std::path::Path) -> Plan {
     }
     let mut s = crate::schedule::Schedule::generate(0);
     (s.lockstep, s.keyed, s.lease_ms, s.ack_timeout_ms, s.tick_ms) = (false, true, 60_000, 50, 20);
-    crate::net::plan_for(
+    crate::net::mission_for(
         &s,
-        key_file,
         &scenario,
         frta_sim::SimConfig::static_scenario(),
         "FRTA",
     )
 }
 
-/// Every reachable state of the small team of `plan`.
-pub(crate) fn explore(plan: &Plan, bounds: Bounds, broken: Broken) -> Explored {
-    let checked = plan.check().expect("the small plan");
-    let mut sys = start(plan, &checked, bounds, broken);
+/// Every reachable state of the small team of `mission`.
+pub(crate) fn explore(mission: &Mission, bounds: Bounds, broken: Broken) -> Explored {
+    let checked = mission
+        .check(Some(crate::net::mission_key(mission)))
+        .expect("the small mission");
+    let mut sys = start(mission, &checked, bounds, broken);
     let mut out = Explored {
         states: 0,
         transitions: 0,
@@ -151,12 +152,12 @@ pub(crate) fn explore(plan: &Plan, bounds: Bounds, broken: Broken) -> Explored {
 }
 
 fn start<'a>(
-    plan: &'a Plan,
-    checked: &'a frta_net::plan::CheckedPlan<'a>,
+    mission: &'a Mission,
+    checked: &'a CheckedMission<'a>,
     bounds: Bounds,
     broken: Broken,
 ) -> Sys<'a> {
-    let (base, robots) = crate::net::machines(plan, checked, broken).expect("the small team");
+    let (base, robots) = crate::net::machines(mission, checked, broken).expect("the small team");
     let subscriptions = crate::net::subscriptions(&base, robots.iter());
     let n = robots.len();
     let mut sys = Sys {
@@ -283,7 +284,7 @@ impl Sys<'_> {
         Some(next)
     }
 
-    fn fail_on(&mut self, e: Option<frta_net::NetError>, node: Node) {
+    fn fail_on(&mut self, e: Option<frta_proto::ProtoError>, node: Node) {
         if let Some(e) = e {
             self.checks.violation = Some(format!("{node:?} failed: {e}"));
         }

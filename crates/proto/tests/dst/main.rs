@@ -1,5 +1,5 @@
 //! Deterministic simulation test: the real state machines of a base station and its robots
-//! ([`frta_net::proto`]) over an in-memory network and clock, one seed per schedule: frames
+//! ([`frta_proto`]) over an in-memory network and clock, one seed per schedule: frames
 //! dropped, duplicated, reordered and delayed, partitions that split and heal, robots
 //! crashed and paused past their lease, frames from outside the mission; after every event
 //! the protocol's promises are checked ([`checks`]).
@@ -16,13 +16,13 @@ mod explore;
 mod net;
 mod schedule;
 
-use std::path::{Path, PathBuf};
-
+use std::path::Path;
 use std::time::Duration;
 
-use frta_net::proto::{Broken, EPOCH_EVERY_MS};
+use frta_proto::mission::Mission;
+use frta_proto::{Broken, EPOCH_EVERY_MS};
 
-use crate::net::{Team, plan_for, plan_of};
+use crate::net::{Team, key_of, mission_for, mission_of};
 use crate::schedule::Schedule;
 
 /// The schedules a default run checks.
@@ -41,15 +41,7 @@ struct Outcome {
     failure: Option<String>,
     events: u64,
     quiet_checks: u64,
-    report: Option<frta_net::report::TeamReport>,
-}
-
-fn key_file() -> PathBuf {
-    let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join("dst-mission.key");
-    if !path.exists() {
-        std::fs::write(&path, b"the simulated mission's secret").expect("writing the key file");
-    }
-    path
+    report: Option<frta_proto::report::TeamReport>,
 }
 
 /// The bound by which every process of the schedule must be done: the mission's length,
@@ -57,7 +49,7 @@ fn key_file() -> PathBuf {
 fn bound(s: &Schedule) -> Duration {
     let mission = Duration::from_millis(u64::from(s.mission_ticks + 2) * s.tick_ms);
     let fence = Duration::from_millis(s.lease_ms + 2 * EPOCH_EVERY_MS);
-    let start = Duration::from_millis(frta_net::proto::base::SETTLE_MS + 100);
+    let start = Duration::from_millis(frta_proto::base::SETTLE_MS + 100);
     if s.lockstep {
         // Lockstep ticks are as fast as the frames; a crash costs a lease.
         Duration::from_secs(60) + fence
@@ -76,20 +68,20 @@ fn set_up_failure(e: String) -> Outcome {
 }
 
 fn run(s: &Schedule, broken: Broken) -> Outcome {
-    match plan_of(s, &key_file()) {
-        Ok(plan) => run_plan(s, &plan, broken),
+    match mission_of(s) {
+        Ok(mission) => run_mission(s, &mission, broken),
         Err(e) => set_up_failure(e),
     }
 }
 
-/// `plan` run under schedule `s`.
-fn run_plan(s: &Schedule, plan: &frta_net::plan::Plan, broken: Broken) -> Outcome {
+/// `mission` run under schedule `s`.
+fn run_mission(s: &Schedule, mission: &Mission, broken: Broken) -> Outcome {
     let fail = set_up_failure;
-    let checked = match plan.check() {
+    let checked = match mission.check(key_of(s, mission)) {
         Ok(c) => c,
         Err(e) => return fail(e.to_string()),
     };
-    let mut team = match Team::new(s, plan, &checked, broken) {
+    let mut team = match Team::new(s, mission, &checked, broken) {
         Ok(t) => t,
         Err(e) => return fail(e),
     };
@@ -254,14 +246,14 @@ fn lockstep_without_faults_is_the_simulators_run() {
         let s = faultless_lockstep(seed);
         let o = run(&s, Broken::default());
         assert_eq!(o.failure, None, "seed {seed}");
-        let plan = plan_of(&s, &key_file()).expect("plan");
-        let scenario = plan.scenario().expect("scenario");
+        let mission = mission_of(&s).expect("mission");
+        let scenario = mission.scenario().expect("scenario");
         let frta = frta_alloc::Frta::new();
         let sim = frta_sim::simulate(
             &scenario,
             &frta,
-            &plan.config,
-            plan.run_seed(),
+            &mission.config,
+            mission.run_seed(),
             0,
             &mut frta_sim::NoObserver,
         )
@@ -277,15 +269,15 @@ fn every_allocator_is_the_simulators(scenario: &frta_sim::Scenario, config: &frt
     for alg in ["FRTA", "SAL", "LAL", "FCFS", "FIA", "IFIS"] {
         for seed in 0..2 {
             let s = faultless_lockstep(seed);
-            let plan = plan_for(&s, &key_file(), scenario, config.clone(), alg);
-            let o = run_plan(&s, &plan, Broken::default());
+            let mission = mission_for(&s, scenario, config.clone(), alg);
+            let o = run_mission(&s, &mission, Broken::default());
             assert_eq!(o.failure, None, "{alg} seed {seed}");
             let allocator = frta_alloc::by_name(alg).expect("named");
             let sim = frta_sim::simulate(
                 scenario,
                 allocator.as_ref(),
                 config,
-                plan.run_seed(),
+                mission.run_seed(),
                 0,
                 &mut frta_sim::NoObserver,
             )
@@ -334,9 +326,9 @@ fn lockstep_teams_are_the_simulators_firebird() {
 
 /// Every state of the small team within `bounds` holds every promise.
 fn exhaustive(bounds: explore::Bounds) {
-    let plan = explore::small_plan(&key_file());
+    let mission = explore::small_mission();
     let started = std::time::Instant::now();
-    let e = explore::explore(&plan, bounds, Broken::default());
+    let e = explore::explore(&mission, bounds, Broken::default());
     println!(
         "exhaustive: 2 robots, 3 tasks, {} ticks, free-running, at most {} frames lost, {} \
          duplicated, {} robot crashed: {} states, {} transitions, {} distinct ends, depth {}, \
@@ -384,7 +376,7 @@ fn every_state_of_a_small_team_with_a_robot_crashed() {
 
 #[test]
 fn the_exhaustive_search_catches_a_duplicated_hand_over_applied() {
-    let plan = explore::small_plan(&key_file());
+    let mission = explore::small_mission();
     let broken = Broken {
         apply_duplicate_hand_over: true,
         ..Broken::default()
@@ -394,7 +386,7 @@ fn the_exhaustive_search_catches_a_duplicated_hand_over_applied() {
         dups: 1,
         crashes: 0,
     };
-    let e = explore::explore(&plan, bounds, broken);
+    let e = explore::explore(&mission, bounds, broken);
     println!("exhaustive, broken: {:?}", e.violation);
     assert!(e.violation.is_some(), "{e:?}");
 }

@@ -10,15 +10,15 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use frta_alloc::TaskView;
-use frta_net::body::SimBody;
-use frta_net::msg::Message;
-use frta_net::plan::{CheckedPlan, Clock, Plan};
-use frta_net::proto::base::{BaseMachine, Input, Signal, nanos};
-use frta_net::proto::channel::ControlChannel;
-use frta_net::proto::robot::{BASE_SILENCE_MS, Contact, RobotMachine};
-use frta_net::proto::{Broken, Transmit};
+use frta_proto::base::{BaseMachine, Input, Signal, nanos};
+use frta_proto::body::SimBody;
+use frta_proto::channel::ControlChannel;
+use frta_proto::mission::{CheckedMission, Clock, Mission};
+use frta_proto::msg::Message;
+use frta_proto::robot::{BASE_SILENCE_MS, Contact, RobotMachine};
+use frta_proto::{Broken, Transmit};
 use frta_token::RobotId;
-use frta_token::wire::MissionId;
+use frta_token::wire::{Key, MissionId};
 
 use crate::checks::{Checks, Seen};
 use crate::schedule::{Fault, Node, Schedule, fate_draw};
@@ -108,7 +108,7 @@ pub(crate) struct Robot {
 /// The simulated team.
 pub(crate) struct Team<'a> {
     pub(crate) schedule: &'a Schedule,
-    pub(crate) plan: &'a Plan,
+    pub(crate) mission: &'a Mission,
     pub(crate) now: Duration,
     pub(crate) base: BaseMachine<'a>,
     pub(crate) robots: Vec<Robot>,
@@ -144,9 +144,22 @@ pub(crate) struct Stations<'a> {
     leader: u32,
 }
 
-/// A plan of the schedule's world (its endpoints are never opened): the first robots and
-/// tasks of the paper's instance 1, FRTA.
-pub(crate) fn plan_of(s: &Schedule, key_file: &std::path::Path) -> Result<Plan, String> {
+/// The secret of every keyed simulated mission (held in memory: no file).
+const SECRET: &[u8] = b"the simulated mission's secret";
+
+/// The key of `mission` under [`SECRET`].
+pub(crate) fn mission_key(mission: &Mission) -> Key {
+    Key::for_mission(SECRET, mission.id).expect("a secret long enough")
+}
+
+/// The key of `mission` when schedule `s` is keyed.
+pub(crate) fn key_of(s: &Schedule, mission: &Mission) -> Option<Key> {
+    s.keyed.then(|| mission_key(mission))
+}
+
+/// A mission of the schedule's world (no endpoint, no file): the first robots and tasks
+/// of the paper's instance 1, FRTA.
+pub(crate) fn mission_of(s: &Schedule) -> Result<Mission, String> {
     let mut scenario = frta_sim::Scenario::paper_instance(1).map_err(|e| e.to_string())?;
     scenario.robots.truncate(s.robots);
     scenario.tasks.truncate(s.tasks);
@@ -157,78 +170,57 @@ pub(crate) fn plan_of(s: &Schedule, key_file: &std::path::Path) -> Result<Plan, 
     } else {
         frta_sim::SimConfig::static_scenario()
     };
-    Ok(plan_for(s, key_file, &scenario, config, "FRTA"))
+    Ok(mission_for(s, &scenario, config, "FRTA"))
 }
 
-/// A plan of `scenario` under `config` with `algorithm`, the schedule's network settings.
-pub(crate) fn plan_for(
+/// A mission of `scenario` under `config` with `algorithm`, the schedule's settings.
+pub(crate) fn mission_for(
     s: &Schedule,
-    key_file: &std::path::Path,
     scenario: &frta_sim::Scenario,
     config: frta_sim::SimConfig,
     algorithm: &str,
-) -> Plan {
+) -> Mission {
     // No wall clock inside the simulation: the allocator's run time is not measured.
     let config = frta_sim::SimConfig {
         measure_runtime: false,
         ..config
     };
-    let mut mission = [0u8; 16];
-    mission[..8].copy_from_slice(&s.seed.to_le_bytes());
-    Plan {
-        scenario_json: scenario.to_json(),
-        config,
-        algorithm: algorithm.into(),
-        seed: s.seed,
-        run: 0,
-        mission: MissionId(mission),
+    let mut id = [0u8; 16];
+    id[..8].copy_from_slice(&s.seed.to_le_bytes());
+    Mission {
         clock: if s.lockstep {
             Clock::Lockstep
         } else {
             Clock::FreeRunning { tick_ms: s.tick_ms }
         },
         ack_timeout_ms: s.ack_timeout_ms,
-        drop: 0.0,
-        key_file: s.keyed.then(|| key_file.to_path_buf()),
-        base_endpoint: "tcp/127.0.0.1:1".into(),
-        robot_endpoints: (0..scenario.robots.len())
-            .map(|i| format!("tcp/127.0.0.1:{}", i + 2))
-            .collect(),
         lease_ms: s.lease_ms,
-        zenoh_json5: None,
         faults: s
             .plan_kills
             .iter()
-            .map(|&(robot, tick)| frta_net::plan::Fault::Kill {
+            .map(|&(robot, tick)| frta_proto::mission::Fault::Kill {
                 target: match robot {
-                    Some(i) => frta_net::plan::Target::Robot(RobotId(scenario.robots[i].id)),
-                    None => frta_net::plan::Target::Holder,
+                    Some(i) => frta_proto::mission::Target::Robot(RobotId(scenario.robots[i].id)),
+                    None => frta_proto::mission::Target::Holder,
                 },
                 tick,
             })
             .collect(),
         compare_sim: s.lockstep,
-        out: std::env::temp_dir(),
-        intruder_every_ms: None,
-        partitions: Vec::new(),
-        insecure: false,
-        topology: frta_net::plan::Topology::Mesh,
-        robots_per_process: 1,
-        stations: 1,
-        station_endpoints: Vec::new(),
+        ..Mission::new(scenario, config, algorithm, s.seed, 0, MissionId(id))
     }
 }
 
-/// The machines of a team of `plan` (checked as `checked`), all started at time zero, with
-/// `broken` behaviour.
+/// The machines of a team of `mission` (checked as `checked`), all started at time zero,
+/// with `broken` behaviour.
 pub(crate) fn machines<'a>(
-    plan: &'a Plan,
-    checked: &'a CheckedPlan<'a>,
+    mission: &'a Mission,
+    checked: &'a CheckedMission<'a>,
     broken: Broken,
 ) -> Result<(BaseMachine<'a>, Vec<RobotMachine<SimBody>>), String> {
-    let e = |e: frta_net::NetError| e.to_string();
+    let e = |e: frta_proto::ProtoError| e.to_string();
     let mut base = BaseMachine::new(
-        plan,
+        mission,
         checked.scenario(),
         checked.allocator(),
         checked.key().cloned(),
@@ -239,8 +231,8 @@ pub(crate) fn machines<'a>(
     let tasks: Arc<[TaskView]> = checked.scenario().tasks.iter().map(|t| t.view()).collect();
     let mut robots = Vec::new();
     for (i, spec) in checked.scenario().robots.iter().enumerate() {
-        let own = plan.check().map_err(e)?;
-        let body = frta_net::robot::sim_body(&own, i).map_err(e)?;
+        let own = mission.check(checked.key().cloned()).map_err(e)?;
+        let body = frta_proto::body::sim_body(&own, i).map_err(e)?;
         let mut machine =
             RobotMachine::new(own, RobotId(spec.id), body, tasks.clone(), Duration::ZERO)
                 .map_err(e)?;
@@ -263,14 +255,15 @@ pub(crate) fn subscriptions<'r>(
 }
 
 impl<'a> Team<'a> {
-    /// The team of `plan` (checked as `checked`) under `schedule`, with `broken` behaviour.
+    /// The team of `mission` (checked as `checked`) under `schedule`, with `broken`
+    /// behaviour.
     pub(crate) fn new(
         schedule: &'a Schedule,
-        plan: &'a Plan,
-        checked: &'a CheckedPlan<'a>,
+        mission: &'a Mission,
+        checked: &'a CheckedMission<'a>,
         broken: Broken,
     ) -> Result<Self, String> {
-        let (base, machines) = machines(plan, checked, broken)?;
+        let (base, machines) = machines(mission, checked, broken)?;
         let robots: Vec<Robot> = machines
             .into_iter()
             .map(|machine| Robot {
@@ -288,7 +281,7 @@ impl<'a> Team<'a> {
         let mut team = Team {
             subscriptions,
             schedule,
-            plan,
+            mission,
             now: Duration::ZERO,
             base,
             robots,
@@ -312,7 +305,7 @@ impl<'a> Team<'a> {
             events: 0,
             error: None,
             trace: std::env::var_os("FRTA_DST_TRACE").is_some(),
-            plan_prefix: frta_net::keys::Keys::new(plan.mission).prefix().to_owned(),
+            plan_prefix: frta_proto::keys::Keys::new(mission.id).prefix().to_owned(),
             key: checked.key().cloned(),
             stations: Stations {
                 followers: Vec::new(),
@@ -324,7 +317,7 @@ impl<'a> Team<'a> {
         };
         team.stations.followers = (1..schedule.stations).map(|_| team.base.clone()).collect();
         if schedule.stations > 1 {
-            // The first leader's first input, as a station's (`frta_net::replica`).
+            // The first leader's first input, as a station's (`frta_proto::replica`).
             let first = Input::Leader {
                 at_ns: 0,
                 station: 0,
@@ -427,7 +420,7 @@ impl<'a> Team<'a> {
     /// The bound, or, while a robot that never heard the base station still runs, the
     /// time it gives up waiting for its first word (its process then exits).
     fn bound_now(&self, bound: Duration) -> Duration {
-        let first_word = Duration::from_millis(BASE_SILENCE_MS + self.plan.lease_ms);
+        let first_word = Duration::from_millis(BASE_SILENCE_MS + self.mission.lease_ms);
         let awaiting = self
             .robots
             .iter()
@@ -448,7 +441,7 @@ impl<'a> Team<'a> {
         match (r, node) {
             (Ok(()), _) => {}
             // A robot that never heard the base station gives up: its process exits.
-            (Err(frta_net::NetError::Timeout { .. }), Node::Robot(i))
+            (Err(frta_proto::ProtoError::Timeout { .. }), Node::Robot(i))
                 if self.robots[i].machine.contact() == Contact::Awaiting =>
             {
                 self.robots[i].proc = Proc::Gone;
@@ -471,7 +464,7 @@ impl<'a> Team<'a> {
                     let what = key
                         .rsplit_once(self.plan_prefix.as_str())
                         .map_or(key.as_str(), |(_, k)| k);
-                    let msg = frta_net::msg::Control::from_frame(frame, self.key.as_ref())
+                    let msg = frta_proto::msg::Control::from_frame(frame, self.key.as_ref())
                         .map(|c| format!("{:?}", c.message))
                         .unwrap_or_else(|_| {
                             frta_token::wire::decode(frame, self.key.as_ref())
@@ -700,7 +693,7 @@ impl<'a> Team<'a> {
 
     /// An input of the base station: handled by the leader, committed, applied by every
     /// follower, whose copy must then be the leader's. Nothing while no one leads.
-    fn base_input(&mut self, input: Input) -> Result<(), frta_net::NetError> {
+    fn base_input(&mut self, input: Input) -> Result<(), frta_proto::ProtoError> {
         if self.stations.electing {
             return Ok(());
         }
@@ -805,7 +798,7 @@ impl<'a> Team<'a> {
         r.proc = Proc::Running;
         let backlog = std::mem::take(&mut r.backlog);
         self.in_flight -= backlog.len();
-        let closed = self.now.saturating_sub(since) >= Duration::from_millis(self.plan.lease_ms);
+        let closed = self.now.saturating_sub(since) >= Duration::from_millis(self.mission.lease_ms);
         // Its clock jumps first: a robot back from a pause looks at the time before it reads.
         self.wake(Node::Robot(robot));
         if !closed {
@@ -821,7 +814,7 @@ impl<'a> Team<'a> {
     /// Each robot's reachability from the base station, and its liveliness as the base
     /// station will see it.
     fn reach(&mut self) {
-        let lease = Duration::from_millis(self.plan.lease_ms);
+        let lease = Duration::from_millis(self.mission.lease_ms);
         for i in 0..self.robots.len() {
             let reachable =
                 self.robots[i].proc == Proc::Running && !self.separated(Node::Base, Node::Robot(i));
@@ -892,7 +885,7 @@ impl<'a> Team<'a> {
     }
 
     fn forge(&self, f: &Fault, node: Node) -> Option<(String, Vec<u8>)> {
-        let keys = frta_net::keys::Keys::new(self.plan.mission);
+        let keys = frta_proto::keys::Keys::new(self.mission.id);
         let key_for = |n: Node| match n {
             Node::Base => keys.ack(self.robot_id(0)),
             Node::Robot(_) => keys.tick(),
@@ -927,7 +920,7 @@ impl<'a> Team<'a> {
                 Some((key_for(node), seal(other, Some(&k))?))
             }
             Fault::Unsigned { .. } if self.schedule.keyed => {
-                Some((key_for(node), seal(self.plan.mission, None)?))
+                Some((key_for(node), seal(self.mission.id, None)?))
             }
             _ => None,
         }
@@ -937,12 +930,12 @@ impl<'a> Team<'a> {
     /// mission ended was declared failed (detection is a promise too: a robot the base
     /// station still counts on holds its tasks forever).
     pub(crate) fn detection_held(&self) -> Result<(), String> {
-        let grace = Duration::from_millis(self.plan.lease_ms + 1_000);
+        let grace = Duration::from_millis(self.mission.lease_ms + 1_000);
         for (i, r) in self.robots.iter().enumerate() {
             let Some(at) = r.crashed_at else { continue };
             let id = self.robot_id(i);
             if self.now > at + grace
-                && self.base.membership(id) != Some(frta_net::proto::base::Membership::Failed)
+                && self.base.membership(id) != Some(frta_proto::base::Membership::Failed)
             {
                 return Err(format!(
                     "{id} was killed at {} ms and is {:?} at the end ({} ms)",

@@ -219,7 +219,7 @@ impl Schedule {
                 // Around the lease, often: declared failed by the base station, not yet
                 // fenced by its own silence, when the cut heals.
                 let ms = if d.chance(0.5) {
-                    self.lease_ms + d.range(0, 2 * frta_net::proto::EPOCH_EVERY_MS)
+                    self.lease_ms + d.range(0, 2 * frta_proto::EPOCH_EVERY_MS)
                 } else {
                     d.range(50, 3 * self.lease_ms)
                 };

@@ -32,9 +32,29 @@ impl Fingerprint {
         }
     }
 
+    /// The hash.
+    #[must_use]
+    pub fn value(self) -> u64 {
+        self.0
+    }
+
     /// The hash as 16 lower-case hexadecimal digits.
     #[must_use]
     pub fn hex(self) -> String {
         format!("{:016x}", self.0)
+    }
+}
+
+/// A [`std::hash::Hasher`] whose result does not change between Rust releases (std's
+/// `DefaultHasher` promises no algorithm): each `write` is an [`add`](Fingerprint::add).
+/// Integers are hashed in the machine's byte order and `usize` at its width, so a digest of
+/// a value holding them is the same on every 64-bit little-endian machine.
+impl std::hash::Hasher for Fingerprint {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        self.add(bytes);
     }
 }
