@@ -29,7 +29,6 @@ use std::time::Instant;
 
 use common::rows::Study;
 use frta::lab::study::comparison::{self, FORMAT, PREFIX, large};
-use frta::sim::Shard;
 
 /// The most seconds `--limit-s` allows.
 const MAX_LIMIT_S: f64 = 3_600.0;
@@ -57,9 +56,6 @@ struct Args {
     /// Where to write the page (its figures are written beside it).
     #[arg(long, default_value = "docs/comparison.md", value_parser = common::out_dir)]
     doc: PathBuf,
-    /// Worker threads (default: one per core).
-    #[arg(long, value_parser = common::threads)]
-    threads: Option<usize>,
     /// Claims budgets a tick, comma-separated (`unlimited` for none): every cell at each.
     #[arg(long, default_value = "2", value_parser = budgets)]
     budgets: Budgets,
@@ -72,9 +68,8 @@ struct Args {
     /// Seconds after which a contender's large run is stopped.
     #[arg(long, default_value_t = 60.0, value_parser = limit)]
     limit_s: f64,
-    /// Run only shard I (from 0) of N of the rows; `merge` rebuilds the files.
-    #[arg(long, value_parser = common::shard, value_name = "I/N")]
-    shard: Option<Shard>,
+    #[command(flatten)]
+    split: common::Split,
 }
 
 /// The budgets of `--budgets`, in its order.
@@ -160,19 +155,19 @@ fn command(a: &Args) -> String {
 
 fn run(a: &Args) -> Result<(), String> {
     common::prepare_out(&a.out)?;
-    if a.large && a.shard.is_some() {
+    if a.large && a.split.shard.is_some() {
         return Err("--large runs whole: give it without --shard".into());
     }
     let started = Instant::now();
     let pts = comparison::points_at(&a.budgets.0);
     let rows = common::shards::study_rows(
         &pts,
-        a.shard,
-        |k, point, p| comparison::row((a.runs, a.seed, a.threads), k, point, p),
+        a.split.shard,
+        |k, point, p| comparison::row((a.runs, a.seed, a.split.threads), k, point, p),
         comparison::Point::name,
     )?;
     let names: Vec<String> = pts.iter().map(comparison::Point::name).collect();
-    let optimum = if a.optimum_worlds > 0 && a.shard.is_none_or(|s| s.index == 0) {
+    let optimum = if a.optimum_worlds > 0 && a.split.shard.is_none_or(|s| s.index == 0) {
         eprintln!("  the optimum: {} small worlds", a.optimum_worlds);
         let e =
             comparison::optimal::entries(a.optimum_worlds, a.seed).map_err(|e| e.to_string())?;
@@ -180,7 +175,7 @@ fn run(a: &Args) -> Result<(), String> {
     } else {
         None
     };
-    if let Some(shard) = a.shard {
+    if let Some(shard) = a.split.shard {
         let study = Study {
             format: FORMAT,
             prefix: PREFIX,

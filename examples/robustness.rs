@@ -20,7 +20,6 @@ use std::time::Instant;
 
 use common::rows::Study;
 use frta::lab::study::robustness::{self, FORMAT, PREFIX};
-use frta::sim::Shard;
 
 /// Measure how the algorithms degrade with loss, range and arriving tasks.
 #[derive(clap::Parser, Debug)]
@@ -38,12 +37,8 @@ struct Args {
     /// Where to write the page (its figures are copied beside it).
     #[arg(long, default_value = "docs/robustness.md", value_parser = common::out_dir)]
     doc: PathBuf,
-    /// Worker threads (default: one per core).
-    #[arg(long, value_parser = common::threads)]
-    threads: Option<usize>,
-    /// Run only shard I (from 0) of N of the sweep points; `merge` rebuilds the files.
-    #[arg(long, value_parser = common::shard, value_name = "I/N")]
-    shard: Option<Shard>,
+    #[command(flatten)]
+    split: common::Split,
 }
 
 fn main() -> ExitCode {
@@ -61,11 +56,11 @@ fn run(a: &Args) -> Result<(), String> {
     let pts = robustness::points();
     let rows = common::shards::study_rows(
         &pts,
-        a.shard,
-        |k, point, p| robustness::row((a.runs, a.seed, a.threads), k, point, p),
+        a.split.shard,
+        |k, point, p| robustness::row((a.runs, a.seed, a.split.threads), k, point, p),
         |p| format!("{} {}", p.sweep, p.label),
     )?;
-    if let Some(shard) = a.shard {
+    if let Some(shard) = a.split.shard {
         let study = Study {
             format: FORMAT,
             prefix: PREFIX,

@@ -23,7 +23,6 @@ use common::rows::Study;
 use frta::lab::paper;
 use frta::lab::study::sensitivity::{self, ALTERNATIVES};
 use frta::lab::study::sensitivity::{FORMAT, PREFIX, Row};
-use frta::sim::Shard;
 
 /// Measure how the paper's verdict depends on each reconstruction choice.
 #[derive(Parser, Debug)]
@@ -41,12 +40,8 @@ struct Args {
     /// Where to write the Markdown page.
     #[arg(long, default_value = "docs/sensitivity.md", value_parser = common::out_dir)]
     doc: PathBuf,
-    /// Worker threads (default: one per core).
-    #[arg(long, value_parser = common::threads)]
-    threads: Option<usize>,
-    /// Run only shard I (from 0) of N of the rows; `merge` rebuilds the files.
-    #[arg(long, value_parser = common::shard, value_name = "I/N")]
-    shard: Option<Shard>,
+    #[command(flatten)]
+    split: common::Split,
 }
 
 fn main() -> ExitCode {
@@ -67,13 +62,13 @@ fn run(a: &Args) -> Result<(), String> {
         &paper::ALGORITHMS,
         a.runs,
         a.seed,
-        a.threads,
+        a.split.threads,
     )
     .map_err(|e| e.to_string())?;
     let claims = paper::claims().map_err(|e| e.to_string())?;
     let alts = &ALTERNATIVES;
     let mine: Vec<usize> = (0..alts.len())
-        .filter(|k| a.shard.is_none_or(|s| s.contains(*k as u64)))
+        .filter(|k| a.split.shard.is_none_or(|s| s.contains(*k as u64)))
         .collect();
     let total = base.cells.len() * a.runs as usize;
     eprintln!(
@@ -102,7 +97,7 @@ fn run(a: &Args) -> Result<(), String> {
             started.elapsed().as_secs_f64()
         );
     }
-    if let Some(shard) = a.shard {
+    if let Some(shard) = a.split.shard {
         let study = Study {
             format: FORMAT,
             prefix: PREFIX,

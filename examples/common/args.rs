@@ -90,3 +90,15 @@ pub fn density(s: &str) -> Result<f64, String> {
         "a density in (0, 1] tasks per square pixel",
     )
 }
+
+/// The arguments that split a study's work, the same in every study example: its worker
+/// threads and the shard it runs (flattened into each example's own arguments).
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct Split {
+    /// Worker threads (default: one per core).
+    #[arg(long, value_parser = threads)]
+    pub threads: Option<usize>,
+    /// Run only shard I (from 0) of N of the study's rows; `merge` rebuilds the files.
+    #[arg(long, value_parser = shard, value_name = "I/N")]
+    pub shard: Option<Shard>,
+}

@@ -29,7 +29,7 @@ mod args;
 // Each example uses some of them.
 #[allow(unused_imports)]
 pub use args::{
-    algorithm, density, distance, out_dir, positive, probability, runs, shard, threads,
+    Split, algorithm, density, distance, out_dir, positive, probability, runs, shard, threads,
 };
 
 /// Text cut to 60 characters with an ellipsis, for messages.

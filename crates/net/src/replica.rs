@@ -1,12 +1,15 @@
 //! A station of a replicated base station (`--stations N`, N > 1): the base station's
 //! machine replicated by its inputs. The leader turns what it hears (frames, liveliness,
-//! the time) into [`Input`]s and commits them in batches through the stations' consensus
+//! the time) into [`Input`](crate::proto::base::Input)s and commits them in batches through the stations' consensus
 //! ([`crate::consensus`]); every station applies every committed batch, in log order, to its
 //! own copy of the machine, so every copy is the same machine. Only the station that
 //! proposed a batch, while it leads, sends the frames and signals applying it produced: a
 //! station that cannot commit (cut off from the majority, or deposed) sends nothing.
 //!
-//! A new leader's first input is [`Input::Leader`] (its term, noted in the report; the epoch
+//! The rules (who acts, proposes, sends; a new leader's reconciliation) are
+//! [`StationMachine`]'s; this module is the loop that drives it with the Raft.
+//!
+//! A new leader's first input is [`Input::Leader`](crate::proto::base::Input::Leader) (its term, noted in the report; the epoch
 //! announced at once), its clock continued from the newest input it applied.
 
 use std::time::{Duration, Instant};
@@ -16,7 +19,8 @@ use crate::base::{Pids, STARTED_FILE, signal};
 use crate::consensus::Replica;
 use crate::keys::Keys;
 use crate::plan::Plan;
-use crate::proto::base::{BaseMachine, Input, nanos};
+use crate::proto::base::BaseMachine;
+use crate::proto::replica::StationMachine;
 use crate::report::TeamReport;
 use crate::transport::{Event, Link};
 
@@ -67,7 +71,7 @@ pub fn run_station(plan: &Plan, k: u32, pids: &Pids) -> Result<TeamReport, NetEr
     let keys = Keys::new(plan.mission.id);
     let link = Link::open(&plan.station_endpoints_of(k)?, keys.clone())?;
     let key = checked.key().cloned();
-    let mut base = BaseMachine::new(
+    let base = BaseMachine::new(
         &plan.mission,
         checked.scenario(),
         checked.allocator(),
@@ -89,7 +93,8 @@ pub fn run_station(plan: &Plan, k: u32, pids: &Pids) -> Result<TeamReport, NetEr
         origin,
         offset: Duration::ZERO,
     };
-    let driven = drive(&mut base, &link, &replica, &mut clock, pids, plan, k);
+    let mut station = StationMachine::new(base, k);
+    let driven = drive(&mut station, &link, &replica, &mut clock, pids, plan);
     if driven.is_ok() {
         // The others may still need this station's vote to commit the end.
         std::thread::sleep(Duration::from_millis(LINGER_MS));
@@ -97,75 +102,59 @@ pub fn run_station(plan: &Plan, k: u32, pids: &Pids) -> Result<TeamReport, NetEr
     replica.shutdown();
     link.close();
     driven?;
+    let base = station.base_mut();
     let result = base.take_result().unwrap_or(Ok(()));
-    let report = crate::base::report_of(&base, plan);
+    let report = crate::base::report_of(base, plan);
     if base.mission_started() {
         write_report_atomically(plan, k, &report)?;
     }
     Ok(result.map(|()| report)?)
 }
 
-/// The loop: the leader's inputs proposed, every committed batch applied.
+/// The loop: the consensus's word on who leads handed to the machine, the leader's batches
+/// proposed, every committed batch applied and what the machine says sent.
 fn drive(
-    base: &mut BaseMachine<'_>,
+    station: &mut StationMachine<'_>,
     link: &Link,
     replica: &Replica,
     clock: &mut Continued,
     pids: &Pids,
     plan: &Plan,
-    k: u32,
 ) -> Result<(), NetError> {
-    let mut term: Option<u64> = None;
     let mut marked = false;
     let mut heard = Instant::now();
     let started_file = plan.out.join(STARTED_FILE);
-    while !base.is_done() {
+    while !station.base().is_done() {
         let l = replica.leadership();
-        let mut inputs = Vec::new();
-        match (l.leading, term) {
-            (true, Some(t)) if t == l.term => {}
-            (true, _) => {
-                term = Some(l.term);
-                inputs.push(Input::Leader {
-                    at_ns: nanos(clock.now()),
-                    station: k,
-                    term: l.term,
-                });
-                reconcile(base, link, clock, &mut inputs)?;
-                let path = plan.out.join(crate::base::LEADER_FILE);
-                let own = plan.out.join(format!("{}.{k}", crate::base::LEADER_FILE));
-                // For the launcher's partitions of `base`; written whole, then renamed.
-                if std::fs::write(&own, format!("{k} {}", l.term)).is_ok() {
-                    let _ = std::fs::rename(&own, &path);
-                }
-            }
-            (false, _) => term = None,
+        if station.handle_leadership(clock.now(), l.leading, l.term) {
+            let present = link.alive_now(Duration::from_millis(ALIVE_QUERY_MS))?;
+            station.handle_present(clock.now(), &present);
+            mark_leader(plan, station.station(), l.term);
         }
-        let next = base.poll_timeout().map(|at| at.saturating_sub(clock.now()));
-        gather(link, clock, term.is_some(), next, &mut inputs);
-        if term.is_some() {
-            inputs.push(Input::Timeout {
-                at_ns: nanos(clock.now()),
-            });
-            let batch = postcard::to_allocvec(&inputs)
-                .map_err(|e| NetError::Protocol(format!("a batch of inputs: {e}")))?;
-            if replica
+        let next = station
+            .poll_timeout()
+            .map(|at| at.saturating_sub(clock.now()));
+        gather(link, clock, next, station);
+        if let Some(batch) = station.poll_batch(clock.now())?
+            && replica
                 .propose(batch, Duration::from_millis(COMMIT_BOUND_MS))
                 .is_err()
-            {
-                // Not committed: deposed, or cut off from the majority. Nothing is sent.
-                term = None;
-            }
+        {
+            // Not committed: deposed, or cut off from the majority. Nothing is sent.
+            station.handle_not_committed();
         }
-        if apply_committed(base, link, replica, clock, pids, k, term.is_some())? {
+        if apply_committed(station, replica, clock)? {
             heard = Instant::now();
-        } else if term.is_none() && heard.elapsed() > Duration::from_millis(STATION_SILENCE_MS) {
+        } else if station.leading().is_none()
+            && heard.elapsed() > Duration::from_millis(STATION_SILENCE_MS)
+        {
             return Err(NetError::Timeout {
                 what: "a batch from the leading station".into(),
                 ms: STATION_SILENCE_MS,
             });
         }
-        if !marked && base.mission_started() && term.is_some() {
+        send(station, link, pids)?;
+        if !marked && station.base().mission_started() && station.leading().is_some() {
             marked = true;
             std::fs::write(&started_file, b"")
                 .map_err(|e| NetError::io(format!("writing {}", started_file.display()), e))?;
@@ -177,28 +166,22 @@ fn drive(
 /// How long a new leader waits for the liveliness tokens there are, ms.
 const ALIVE_QUERY_MS: u64 = 100;
 
-/// A new leader's view of who is there, as inputs ([`BaseMachine::reconcile`], from a
-/// liveliness query).
-fn reconcile(
-    base: &BaseMachine<'_>,
-    link: &Link,
-    clock: &Continued,
-    inputs: &mut Vec<Input>,
-) -> Result<(), NetError> {
-    let present = link.alive_now(Duration::from_millis(ALIVE_QUERY_MS))?;
-    inputs.extend(base.reconcile(clock.now(), &present));
-    Ok(())
+/// The leader's file, for the launcher's partitions of `base`: written whole, then renamed.
+fn mark_leader(plan: &Plan, k: u32, term: u64) {
+    let path = plan.out.join(crate::base::LEADER_FILE);
+    let own = plan.out.join(format!("{}.{k}", crate::base::LEADER_FILE));
+    if std::fs::write(&own, format!("{k} {term}")).is_ok() {
+        let _ = std::fs::rename(&own, &path);
+    }
 }
 
 /// What arrives within [`BATCH_MS`] (or until the machine's next deadline, `next` from
-/// now, if sooner), as inputs when this station leads (a follower's ears are the leader's:
-/// it drops what it hears).
+/// now, if sooner), handed to the machine (which keeps it only when it leads).
 fn gather(
     link: &Link,
     clock: &Continued,
-    leading: bool,
     next: Option<Duration>,
-    inputs: &mut Vec<Input>,
+    station: &mut StationMachine<'_>,
 ) {
     let batch = Duration::from_millis(BATCH_MS);
     let until = Instant::now() + next.map_or(batch, |n| n.min(batch));
@@ -207,58 +190,42 @@ fn gather(
         let Some(event) = link.recv_timeout(left) else {
             return;
         };
-        if !leading {
-            continue;
+        match event {
+            Event::Data { key, payload, .. } => station.handle_frame(clock.now(), key, payload),
+            Event::Alive { robot, present, .. } => {
+                station.handle_alive(clock.now(), robot, present);
+            }
         }
-        let at_ns = nanos(clock.now());
-        inputs.push(match event {
-            Event::Data { key, payload, .. } => Input::Frame {
-                at_ns,
-                key,
-                frame: payload,
-            },
-            Event::Alive { robot, present, .. } => Input::Alive {
-                at_ns,
-                robot,
-                present,
-            },
-        });
     }
 }
 
-/// Every batch committed since the last call applied to the machine; its frames and signals
-/// sent when this station proposed it and still leads. Whether there was one.
+/// Every batch committed since the last call handed to the machine, the clock moved to its
+/// newest input. Whether there was one.
 fn apply_committed(
-    base: &mut BaseMachine<'_>,
-    link: &Link,
+    station: &mut StationMachine<'_>,
     replica: &Replica,
     clock: &mut Continued,
-    pids: &Pids,
-    k: u32,
-    leading: bool,
 ) -> Result<bool, NetError> {
     let applied = replica.take_applied();
     let any = !applied.is_empty();
     for (_, p) in applied {
-        let inputs: Vec<Input> = postcard::from_bytes(&p.bytes)
-            .map_err(|e| NetError::Protocol(format!("a committed batch: {e}")))?;
-        let mine = leading && p.from == u64::from(k);
-        for input in &inputs {
-            clock.observe(input.at());
-            base.apply(input)?;
-            while let Some(t) = base.poll_transmit() {
-                if mine {
-                    link.put(&t.key, t.frame)?;
-                }
-            }
-            while let Some(s) = base.poll_signal() {
-                if mine {
-                    signal(pids, s)?;
-                }
-            }
+        station.handle_committed(p.from, &p.bytes)?;
+        if let Some(at) = station.applied_at() {
+            clock.observe(at);
         }
     }
     Ok(any)
+}
+
+/// What the machine says to send: its frames published, its signals sent.
+fn send(station: &mut StationMachine<'_>, link: &Link, pids: &Pids) -> Result<(), NetError> {
+    while let Some(t) = station.poll_transmit() {
+        link.put(&t.key, t.frame)?;
+    }
+    while let Some(s) = station.poll_signal() {
+        signal(pids, s)?;
+    }
+    Ok(())
 }
 
 /// Writes `report.json` through a file of station `k`'s own and a rename: every station

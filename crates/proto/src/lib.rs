@@ -5,7 +5,8 @@
 //! the mission ([`mission::Mission`]), the messages ([`msg`]), the key expressions
 //! ([`keys`]), the robot's allocator on its own view ([`brain`]) and body ([`body`]), the
 //! sealed control channel ([`channel`]), the resent hand-over ([`reliable`]), the timers
-//! ([`timers`]) and the report ([`report`]).
+//! ([`timers`]) and the report ([`report`]); a station of a replicated base station's rules of
+//! who acts, proposes and sends ([`replica::StationMachine`], no consensus engine in it).
 //!
 //! This crate contains no networking code, and takes no timestamps from the operating
 //! system: input by `handle_*` (a frame on a key, a liveliness change, the time now), output
@@ -89,6 +90,7 @@ pub mod keys;
 pub mod mission;
 pub mod msg;
 pub mod reliable;
+pub mod replica;
 pub mod report;
 pub mod robot;
 pub mod timers;

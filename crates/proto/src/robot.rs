@@ -97,24 +97,39 @@ enum Timer {
     Silence,
 }
 
-/// A robot's protocol state. A clone is an independent copy (a model checker's), sharing
-/// only the allocator.
+/// The mission's frames: its keys, its key, its id, the envelopes' acceptor, the sealed
+/// control channel.
 #[derive(Clone)]
-pub struct RobotMachine<B: Body> {
-    id: RobotId,
-    brain: Brain<B>,
+struct Frames {
     keys: Keys,
     key: Option<Key>,
     mission: MissionId,
     acceptor: Acceptor,
+    channel: ControlChannel,
+}
+
+/// The mission's timings as this robot applies them.
+#[derive(Clone)]
+struct Timing {
     clock: Clock,
     ack_timeout: Duration,
     drop: f64,
+    /// How long the robot waits for the base station's first word; the silence after
+    /// which it fences itself.
+    first_word: Duration,
+    fence: Duration,
+}
+
+/// The robot's own random streams.
+#[derive(Clone)]
+struct Streams {
     drop_rng: ChaCha8Rng,
     wander_rng: ChaCha8Rng,
-    epoch: u32,
-    /// The latest epoch that began with a re-issue: tokens of older epochs are superseded.
-    last_reissue: u32,
+}
+
+/// What the robot knows of the mission: its robots, its tasks, who failed.
+#[derive(Clone)]
+struct Known {
     /// The mission's robots, in the token's order: a token of other robots is refused.
     team: Vec<RobotId>,
     /// The mission's tasks, in the token's order.
@@ -124,37 +139,67 @@ pub struct RobotMachine<B: Body> {
     failed: Vec<RobotId>,
     /// The tasks the failed robots completed (from the base station's epoch).
     failed_completed: Vec<TaskId>,
+}
+
+/// The token as this robot holds it: the epoch, the last re-issue, its possession, the
+/// envelopes accepted.
+#[derive(Clone)]
+struct Custody {
+    epoch: u32,
+    /// The latest epoch that began with a re-issue: tokens of older epochs are superseded.
+    last_reissue: u32,
     possession: Possession,
     /// `(epoch, seq)` of the last envelope accepted, to acknowledge its resends.
     last_accepted: Option<(u32, u64)>,
     /// Envelopes accepted.
     accepted: u64,
+}
+
+/// What the robot reports: its tick, its transmissions, and (free-running) every completion
+/// and claim so far, a visit not yet reported, its last motion.
+#[derive(Clone)]
+struct Reports {
     tick: u32,
     stats: NodeStats,
-    channel: ControlChannel,
     /// Free-running: every completion and every claim so far, and a visit not yet
     /// reported.
     completed: Vec<TaskId>,
     claims: Vec<crate::msg::Claim>,
     visit: Option<VisitReport>,
     last_motion: MotionReport,
+}
+
+/// A robot's protocol state. A clone is an independent copy (a model checker's), sharing
+/// only the allocator.
+#[derive(Clone)]
+pub struct RobotMachine<B: Body> {
+    id: RobotId,
+    brain: Brain<B>,
     contact: Contact,
-    /// How long the robot waits for the base station's first word; the silence after
-    /// which it fences itself.
-    first_word: Duration,
-    fence: Duration,
     timers: Timers<Timer>,
     now: Duration,
     outbox: VecDeque<Transmit>,
     broken: Broken,
+    /// The mission's frames.
+    wire: Frames,
+    /// The mission's timings.
+    timing: Timing,
+    /// Its random streams.
+    streams: Streams,
+    /// What it knows of the mission.
+    known: Known,
+    /// The token as it holds it.
+    custody: Custody,
+    /// What it reports.
+    reports: Reports,
 }
 
 impl<B: Body> std::fmt::Debug for RobotMachine<B> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("RobotMachine")
             .field("id", &self.id)
-            .field("epoch", &self.epoch)
-            .field("tick", &self.tick)
+            .field("epoch", &self.custody.epoch)
+            .field("tick", &self.reports.tick)
             .field("contact", &self.contact)
             .finish_non_exhaustive()
     }
@@ -202,52 +247,64 @@ impl<B: Body> RobotMachine<B> {
         let mut machine = RobotMachine {
             id,
             brain,
-            keys: Keys::new(spec.id),
-            acceptor: Acceptor::new(spec.id, key.clone()),
-            channel: ControlChannel::new(spec.id, key.clone()),
-            key,
-            mission: spec.id,
-            clock: spec.clock,
-            ack_timeout: Duration::from_millis(spec.ack_timeout_ms),
-            drop: spec.drop,
-            drop_rng: stream(mix(DROP_STREAM), Stream::Comm),
-            wander_rng: stream(mix(OWN_WANDER_STREAM), Stream::Wander),
-            epoch: 0,
-            last_reissue: 0,
-            team: scenario.robots.iter().map(|r| RobotId(r.id)).collect(),
-            mission_tasks: tasks.iter().map(|t| t.id).collect(),
-            failed: Vec::new(),
-            failed_completed: Vec::new(),
-            possession: Possession::Empty,
-            last_accepted: None,
-            accepted: 0,
-            tick: 0,
-            stats: NodeStats::default(),
-            completed: Vec::new(),
-            claims: Vec::new(),
-            visit: None,
-            last_motion: MotionReport {
-                worked: false,
-                motion: Motion {
-                    x: 0.0,
-                    y: 0.0,
-                    resource: 0,
-                    travelled: 0.0,
-                    idle_ticks: 0,
-                    completed: None,
-                    wants_heading: false,
-                },
-            },
             contact: Contact::Awaiting,
-            first_word,
-            fence: Duration::from_millis(spec.lease_ms + 2 * EPOCH_EVERY_MS),
             timers,
             now,
             outbox: VecDeque::new(),
             broken: Broken::default(),
+            wire: Frames {
+                keys: Keys::new(spec.id),
+                acceptor: Acceptor::new(spec.id, key.clone()),
+                channel: ControlChannel::new(spec.id, key.clone()),
+                key,
+                mission: spec.id,
+            },
+            timing: Timing {
+                clock: spec.clock,
+                ack_timeout: Duration::from_millis(spec.ack_timeout_ms),
+                drop: spec.drop,
+                first_word,
+                fence: Duration::from_millis(spec.lease_ms + 2 * EPOCH_EVERY_MS),
+            },
+            streams: Streams {
+                drop_rng: stream(mix(DROP_STREAM), Stream::Comm),
+                wander_rng: stream(mix(OWN_WANDER_STREAM), Stream::Wander),
+            },
+            known: Known {
+                team: scenario.robots.iter().map(|r| RobotId(r.id)).collect(),
+                mission_tasks: tasks.iter().map(|t| t.id).collect(),
+                failed: Vec::new(),
+                failed_completed: Vec::new(),
+            },
+            custody: Custody {
+                epoch: 0,
+                last_reissue: 0,
+                possession: Possession::Empty,
+                last_accepted: None,
+                accepted: 0,
+            },
+            reports: Reports {
+                tick: 0,
+                stats: NodeStats::default(),
+                completed: Vec::new(),
+                claims: Vec::new(),
+                visit: None,
+                last_motion: MotionReport {
+                    worked: false,
+                    motion: Motion {
+                        x: 0.0,
+                        y: 0.0,
+                        resource: 0,
+                        travelled: 0.0,
+                        idle_ticks: 0,
+                        completed: None,
+                        wants_heading: false,
+                    },
+                },
+            },
         };
-        if let Clock::FreeRunning { .. } = machine.clock {
-            let h = frta_sim::random_heading(&mut machine.wander_rng);
+        if let Clock::FreeRunning { .. } = machine.timing.clock {
+            let h = frta_sim::random_heading(&mut machine.streams.wander_rng);
             machine.brain.body().set_heading(h);
         }
         Ok(machine)
@@ -258,10 +315,10 @@ impl<B: Body> RobotMachine<B> {
     #[must_use]
     pub fn subscriptions(&self) -> [String; 4] {
         [
-            self.keys.token(self.id),
-            self.keys.all(Kind::Ack),
-            self.keys.tick(),
-            self.keys.epoch(),
+            self.wire.keys.token(self.id),
+            self.wire.keys.all(Kind::Ack),
+            self.wire.keys.tick(),
+            self.wire.keys.epoch(),
         ]
     }
 
@@ -279,19 +336,19 @@ impl<B: Body> RobotMachine<B> {
     /// The epoch the robot is in.
     #[must_use]
     pub fn epoch(&self) -> u32 {
-        self.epoch
+        self.custody.epoch
     }
 
     /// What it holds of the token.
     #[must_use]
     pub fn possession(&self) -> &Possession {
-        &self.possession
+        &self.custody.possession
     }
 
     /// The robots it knows to have failed.
     #[must_use]
     pub fn failed(&self) -> &[RobotId] {
-        &self.failed
+        &self.known.failed
     }
 
     /// Its contact with the base station.
@@ -312,25 +369,25 @@ impl<B: Body> RobotMachine<B> {
     /// Its counts.
     #[must_use]
     pub fn stats(&self) -> &NodeStats {
-        &self.stats
+        &self.reports.stats
     }
 
     /// `(epoch, seq)` of the last envelope it accepted.
     #[must_use]
     pub fn last_accepted(&self) -> Option<(u32, u64)> {
-        self.last_accepted
+        self.custody.last_accepted
     }
 
     /// The latest epoch it knows to have begun with a re-issue.
     #[must_use]
     pub fn last_reissue(&self) -> u32 {
-        self.last_reissue
+        self.custody.last_reissue
     }
 
     /// How many envelopes it has accepted.
     #[must_use]
     pub fn accepted(&self) -> u64 {
-        self.accepted
+        self.custody.accepted
     }
 
     /// A digest of the protocol's state (not of the counts): equal before and after a
@@ -341,22 +398,27 @@ impl<B: Body> RobotMachine<B> {
         crate::digest(&(
             format!(
                 "{:?}{:?}{:?}{:?}",
-                self.acceptor,
-                self.possession,
+                self.wire.acceptor,
+                self.custody.possession,
                 self.timers,
                 self.brain.body_ref().motion()
             ),
-            (self.epoch, self.last_accepted, self.accepted, self.tick),
             (
-                &self.failed,
-                &self.failed_completed,
-                self.contact,
-                self.last_reissue,
+                self.custody.epoch,
+                self.custody.last_accepted,
+                self.custody.accepted,
+                self.reports.tick,
             ),
             (
-                self.completed.len(),
-                self.claims.len(),
-                self.visit.is_some(),
+                &self.known.failed,
+                &self.known.failed_completed,
+                self.contact,
+                self.custody.last_reissue,
+            ),
+            (
+                self.reports.completed.len(),
+                self.reports.claims.len(),
+                self.reports.visit.is_some(),
             ),
         ))
     }
@@ -395,7 +457,7 @@ impl<B: Body> RobotMachine<B> {
             self.resend()?;
         }
         if let Some(due) = self.timers.take_due(Timer::Tick, now) {
-            if let Clock::FreeRunning { tick_ms } = self.clock {
+            if let Clock::FreeRunning { tick_ms } = self.timing.clock {
                 // From the deadline, not from now: a late tick is caught up.
                 self.timers
                     .set(Timer::Tick, due + Duration::from_millis(tick_ms));
@@ -412,7 +474,7 @@ impl<B: Body> RobotMachine<B> {
         self.now = self.now.max(now);
         match self.contact {
             Contact::Ended(_) => Ok(false),
-            Contact::Heard(last) if self.now >= last + self.fence => {
+            Contact::Heard(last) if self.now >= last + self.timing.fence => {
                 self.finish(RobotEnd::CutOff);
                 Ok(false)
             }
@@ -420,7 +482,7 @@ impl<B: Body> RobotMachine<B> {
                 self.timers.clear_all();
                 Err(ProtoError::Timeout {
                     what: "the base station".into(),
-                    ms: self.first_word.as_millis() as u64,
+                    ms: self.timing.first_word.as_millis() as u64,
                 })
             }
             _ => Ok(true),
@@ -447,10 +509,10 @@ impl<B: Body> RobotMachine<B> {
         if !self.advance(now)? {
             return Ok(());
         }
-        if key == self.keys.token(self.id) {
+        if key == self.wire.keys.token(self.id) {
             return self.on_token(frame);
         }
-        let control = match self.channel.open(key, frame) {
+        let control = match self.wire.channel.open(key, frame) {
             Ok(c) => c,
             Err(refused) => {
                 self.refused(refused.reason());
@@ -458,16 +520,16 @@ impl<B: Body> RobotMachine<B> {
             }
         };
         if let Message::Ack { robot, seq } = control.message {
-            if self.keys.robot_of(Kind::Ack, key) == Some(robot) {
+            if self.wire.keys.robot_of(Kind::Ack, key) == Some(robot) {
                 self.on_ack(robot, seq);
             }
             return Ok(());
         }
-        if key != self.keys.tick() && key != self.keys.epoch() {
+        if key != self.wire.keys.tick() && key != self.wire.keys.epoch() {
             return Ok(());
         }
         self.heard_base();
-        if control.epoch < self.epoch && matches!(control.message, Message::Epoch { .. }) {
+        if control.epoch < self.custody.epoch && matches!(control.message, Message::Epoch { .. }) {
             // An older epoch's announcement, reordered: what it says is already known.
             return Ok(());
         }
@@ -481,14 +543,15 @@ impl<B: Body> RobotMachine<B> {
     /// Only the base station publishes the clock and the epoch: it is heard now.
     fn heard_base(&mut self) {
         if self.contact == Contact::Awaiting
-            && let Clock::FreeRunning { tick_ms } = self.clock
+            && let Clock::FreeRunning { tick_ms } = self.timing.clock
         {
             // The robot's clock starts with the mission: the base station's first word.
             self.timers
                 .set(Timer::Tick, self.now + Duration::from_millis(tick_ms));
         }
         self.contact = Contact::Heard(self.now);
-        self.timers.set(Timer::Silence, self.now + self.fence);
+        self.timers
+            .set(Timer::Silence, self.now + self.timing.fence);
     }
 
     fn on_base(&mut self, message: Message) -> Result<Option<RobotEnd>, ProtoError> {
@@ -503,13 +566,13 @@ impl<B: Body> RobotMachine<B> {
                 seen_seq,
             } => {
                 for t in completed {
-                    if !self.failed_completed.contains(&t) {
-                        self.failed_completed.push(t);
+                    if !self.known.failed_completed.contains(&t) {
+                        self.known.failed_completed.push(t);
                     }
                 }
-                if last_reissue > self.last_reissue {
-                    self.last_reissue = last_reissue;
-                    self.acceptor.raise_epoch(last_reissue);
+                if last_reissue > self.custody.last_reissue {
+                    self.custody.last_reissue = last_reissue;
+                    self.wire.acceptor.raise_epoch(last_reissue);
                 }
                 self.drop_superseded();
                 self.forget_if_seen(&failed, seen_seq);
@@ -537,14 +600,14 @@ impl<B: Body> RobotMachine<B> {
         headings: &[(RobotId, f64)],
         action: Action,
     ) -> Result<Option<RobotEnd>, ProtoError> {
-        self.tick = tick;
+        self.reports.tick = tick;
         if let Some(&(_, h)) = headings.iter().find(|(r, _)| *r == self.id) {
             self.brain.body().set_heading(h);
         }
         if let Some(end) = self.on_failed(failed)? {
             return Ok(Some(end));
         }
-        if let Possession::Holding(held) = &mut self.possession {
+        if let Possession::Holding(held) = &mut self.custody.possession {
             self.brain.record(held, completed, failed)?;
         }
         if action == Action::HandOver(self.id) {
@@ -559,7 +622,7 @@ impl<B: Body> RobotMachine<B> {
 
     /// Lockstep: the body steps (a wander heading left to the base station) and reports.
     fn on_move(&mut self, tick: u32) -> Result<(), ProtoError> {
-        self.tick = tick;
+        self.reports.tick = tick;
         let step = self.brain.body().step(&mut || None);
         let motion = MotionReport {
             worked: step.worked,
@@ -570,7 +633,7 @@ impl<B: Body> RobotMachine<B> {
             },
         };
         let stats = self.take_stats();
-        let key = self.keys.tick_done(self.id);
+        let key = self.wire.keys.tick_done(self.id);
         self.send_control(
             key,
             Message::Moved {
@@ -590,20 +653,21 @@ impl<B: Body> RobotMachine<B> {
             return Ok(Some(RobotEnd::DeclaredFailed));
         }
         for &f in failed {
-            if !self.failed.contains(&f) {
-                self.failed.push(f);
+            if !self.known.failed.contains(&f) {
+                self.known.failed.push(f);
             }
         }
-        let all = self.failed.clone();
-        let lockstep = self.clock == Clock::Lockstep;
-        match &mut self.possession {
+        let all = self.known.failed.clone();
+        let lockstep = self.timing.clock == Clock::Lockstep;
+        match &mut self.custody.possession {
             // Lockstep, the base station saw the hand-over (it sees every frame before the
             // tick goes on) and re-issues the token; free-running, see `forget_if_seen`.
             Possession::Passing { out, .. } if lockstep && all.contains(&out.to()) => {
                 self.set_possession(Possession::Empty);
             }
             Possession::Holding(held) => {
-                self.brain.record(held, &self.failed_completed, &all)?;
+                self.brain
+                    .record(held, &self.known.failed_completed, &all)?;
             }
             _ => {}
         }
@@ -613,12 +677,12 @@ impl<B: Body> RobotMachine<B> {
     /// A token of an epoch older than the latest re-issue is dropped: the re-issued one
     /// supersedes it, and carrying it into the new epoch would make two.
     fn drop_superseded(&mut self) {
-        let epoch = match &self.possession {
+        let epoch = match &self.custody.possession {
             Possession::Empty => return,
             Possession::Holding(held) => held.epoch,
             Possession::Passing { epoch, .. } => *epoch,
         };
-        if epoch < self.last_reissue {
+        if epoch < self.custody.last_reissue {
             self.refused("superseded");
             self.set_possession(Possession::Empty);
         }
@@ -631,8 +695,8 @@ impl<B: Body> RobotMachine<B> {
     /// epoch, which supersedes any copy the receiver passed on meanwhile. The sender never
     /// takes a token back on its own: an acknowledgement lost is not a hand-over lost.
     fn forget_if_seen(&mut self, failed: &[RobotId], seen_seq: u64) {
-        if let Possession::Passing { out, .. } = &self.possession
-            && (failed.contains(&out.to()) || self.failed.contains(&out.to()))
+        if let Possession::Passing { out, .. } = &self.custody.possession
+            && (failed.contains(&out.to()) || self.known.failed.contains(&out.to()))
             && seen_seq >= out.seq()
         {
             self.set_possession(Possession::Empty);
@@ -643,26 +707,26 @@ impl<B: Body> RobotMachine<B> {
     /// last re-issue (an epoch raised for a failure that lost no token leaves the tokens in
     /// flight valid), or as older than one accepted.
     fn raise_epoch(&mut self, epoch: u32) {
-        self.epoch = self.epoch.max(epoch);
+        self.custody.epoch = self.custody.epoch.max(epoch);
     }
 
     fn set_possession(&mut self, possession: Possession) {
         if !matches!(possession, Possession::Passing { .. }) {
             self.timers.clear(Timer::Resend);
         }
-        self.possession = possession;
+        self.custody.possession = possession;
     }
 
     fn on_token(&mut self, frame: &[u8]) -> Result<(), ProtoError> {
-        let env = match decode(frame, self.key.as_ref()) {
+        let env = match decode(frame, self.wire.key.as_ref()) {
             Ok(env) => env,
             Err(e) => {
                 self.refused(Refusal::Frame(e).reason());
                 return Ok(());
             }
         };
-        if env.mission == self.mission
-            && self.last_accepted == Some((env.epoch, env.seq))
+        if env.mission == self.wire.mission
+            && self.custody.last_accepted == Some((env.epoch, env.seq))
             && !self.broken.apply_duplicate_hand_over
         {
             // A resend after a lost acknowledgement: acknowledged again, not applied.
@@ -671,18 +735,19 @@ impl<B: Body> RobotMachine<B> {
         }
         // What the frame says is checked before the acceptor moves its epoch: a token for
         // another robot, of another team or breaking its invariants changes nothing.
-        if env.mission == self.mission && !self.fits_the_team(&env) {
+        if env.mission == self.wire.mission && !self.fits_the_team(&env) {
             return Ok(());
         }
-        let env = match self.acceptor.accept(frame) {
-            Ok(env) => env,
-            Err(Refusal::StaleEpoch { .. }) if self.broken.accept_older_epoch => env,
-            Err(Refusal::Replay) if self.broken.apply_duplicate_hand_over => env,
+        // Decoded (and its tag checked) once, above: the acceptor checks the envelope.
+        match self.wire.acceptor.check(&env) {
+            Ok(()) => {}
+            Err(Refusal::StaleEpoch { .. }) if self.broken.accept_older_epoch => {}
+            Err(Refusal::Replay) if self.broken.apply_duplicate_hand_over => {}
             Err(r) => {
                 self.refused(r.reason());
                 return Ok(());
             }
-        };
+        }
         self.accept(env)
     }
 
@@ -692,8 +757,8 @@ impl<B: Body> RobotMachine<B> {
             self.refused("holder");
             return false;
         }
-        if env.token.robots() != self.team.as_slice()
-            || env.token.tasks() != self.mission_tasks.as_slice()
+        if env.token.robots() != self.known.team.as_slice()
+            || env.token.tasks() != self.known.mission_tasks.as_slice()
             || env.token.check_invariants().is_err()
         {
             self.refused("token");
@@ -704,8 +769,8 @@ impl<B: Body> RobotMachine<B> {
 
     /// An accepted envelope: acknowledged, the base station's news applied, visited.
     fn accept(&mut self, env: Envelope) -> Result<(), ProtoError> {
-        self.last_accepted = Some((env.epoch, env.seq));
-        self.accepted += 1;
+        self.custody.last_accepted = Some((env.epoch, env.seq));
+        self.custody.accepted += 1;
         self.raise_epoch(env.epoch);
         self.ack(env.epoch, env.seq)?;
         let Envelope {
@@ -721,10 +786,10 @@ impl<B: Body> RobotMachine<B> {
             seq,
             draws,
         };
-        let failed = self.failed.clone();
+        let failed = self.known.failed.clone();
         let applied = self
             .brain
-            .record(&mut held, &self.failed_completed, &failed)
+            .record(&mut held, &self.known.failed_completed, &failed)
             .and_then(|()| {
                 if visit_pending(&held) {
                     self.visit(&mut held)
@@ -745,9 +810,9 @@ impl<B: Body> RobotMachine<B> {
 
     fn visit(&mut self, held: &mut HeldToken) -> Result<(), ProtoError> {
         let v = self.brain.visit(held)?;
-        self.claims.extend(v.claims.iter().copied());
+        self.reports.claims.extend(v.claims.iter().copied());
         let env = Envelope {
-            mission: self.mission,
+            mission: self.wire.mission,
             epoch: held.epoch,
             seq: held.seq,
             sender: Sender::Robot(self.id),
@@ -755,25 +820,25 @@ impl<B: Body> RobotMachine<B> {
             draws: held.draws,
         };
         let report = VisitReport {
-            frame: encode(&env, self.key.as_ref())?,
+            frame: encode(&env, self.wire.key.as_ref())?,
             claims: v.claims,
             evaluations: v.evaluations,
             runtime_ns: v.runtime_ns,
         };
-        match self.clock {
+        match self.timing.clock {
             Clock::Lockstep => {
-                let key = self.keys.tick_done(self.id);
+                let key = self.wire.keys.tick_done(self.id);
                 self.send_control(
                     key,
                     Message::Visited {
                         robot: self.id,
-                        tick: self.tick,
+                        tick: self.reports.tick,
                         visit: report,
                     },
                 )
             }
             Clock::FreeRunning { .. } => {
-                self.visit = Some(report);
+                self.reports.visit = Some(report);
                 self.report()
             }
         }
@@ -784,21 +849,21 @@ impl<B: Body> RobotMachine<B> {
             robot: self.id,
             seq,
         };
-        let frame = self.channel.seal(epoch, ack)?;
+        let frame = self.wire.channel.seal(epoch, ack)?;
         self.outbox.push_back(Transmit {
-            key: self.keys.ack(self.id),
+            key: self.wire.keys.ack(self.id),
             frame,
         });
         Ok(())
     }
 
     fn on_ack(&mut self, robot: RobotId, seq: u64) {
-        let Possession::Passing { out, .. } = &self.possession else {
+        let Possession::Passing { out, .. } = &self.custody.possession else {
             return;
         };
         if out.acknowledged_by(robot, seq) {
             let ms = out.waited(self.now).as_secs_f64() * 1e3;
-            self.stats.hops_ms.push(ms);
+            self.reports.stats.hops_ms.push(ms);
             self.set_possession(Possession::Empty);
         } else if out.superseded_by(seq) {
             // A newer envelope was accepted: the token went on (its receiver had this
@@ -809,14 +874,14 @@ impl<B: Body> RobotMachine<B> {
 
     /// Algorithm 1's hand-over of the token this robot holds with its visit done.
     fn hand_over(&mut self) -> Result<(), ProtoError> {
-        if !matches!(self.possession, Possession::Holding(_)) {
+        if !matches!(self.custody.possession, Possession::Holding(_)) {
             return Err(ProtoError::Protocol(format!(
                 "{} was told to hand over a token it does not hold",
                 self.id
             )));
         }
         let Possession::Holding(mut held) =
-            std::mem::replace(&mut self.possession, Possession::Empty)
+            std::mem::replace(&mut self.custody.possession, Possession::Empty)
         else {
             return Ok(());
         };
@@ -824,18 +889,19 @@ impl<B: Body> RobotMachine<B> {
         let next = self.brain.hand_over(&mut held)?;
         let seq = held.seq + 1;
         let env = Envelope {
-            mission: self.mission,
-            epoch: self.epoch.max(held.epoch),
+            mission: self.wire.mission,
+            epoch: self.custody.epoch.max(held.epoch),
             seq,
             sender: Sender::Robot(self.id),
             token: held.token,
             draws: held.draws,
         };
         let epoch = env.epoch;
-        let frame = encode(&env, self.key.as_ref())?;
+        let frame = encode(&env, self.wire.key.as_ref())?;
         self.transmit(next, &frame);
-        self.timers.set(Timer::Resend, self.now + self.ack_timeout);
-        self.possession = Possession::Passing {
+        self.timers
+            .set(Timer::Resend, self.now + self.timing.ack_timeout);
+        self.custody.possession = Possession::Passing {
             before,
             epoch,
             out: Outstanding::new(next, seq, frame, self.now),
@@ -844,44 +910,47 @@ impl<B: Body> RobotMachine<B> {
     }
 
     fn transmit(&mut self, to: RobotId, frame: &[u8]) {
-        self.stats.transmissions += 1;
-        if self.drop > 0.0 && frta_rng::uniform01(&mut self.drop_rng) < self.drop {
-            self.stats.dropped += 1;
+        self.reports.stats.transmissions += 1;
+        if self.timing.drop > 0.0
+            && frta_rng::uniform01(&mut self.streams.drop_rng) < self.timing.drop
+        {
+            self.reports.stats.dropped += 1;
             return;
         }
         self.outbox.push_back(Transmit {
-            key: self.keys.token(to),
+            key: self.wire.keys.token(to),
             frame: frame.to_vec(),
         });
     }
 
     fn resend(&mut self) -> Result<(), ProtoError> {
-        let Possession::Passing { out, .. } = &self.possession else {
+        let Possession::Passing { out, .. } = &self.custody.possession else {
             return Ok(());
         };
         let (to, frame) = (out.to(), out.frame().to_vec());
-        self.stats.retransmissions += 1;
+        self.reports.stats.retransmissions += 1;
         self.transmit(to, &frame);
-        if let Possession::Passing { out, .. } = &mut self.possession {
+        if let Possession::Passing { out, .. } = &mut self.custody.possession {
             out.resent(self.now);
         }
-        self.timers.set(Timer::Resend, self.now + self.ack_timeout);
+        self.timers
+            .set(Timer::Resend, self.now + self.timing.ack_timeout);
         Ok(())
     }
 
     /// The visit of the token held, when it is pending (the simulator's rule: a token with
     /// nothing unallocated is not visited).
     fn visit_held(&mut self) -> Result<(), ProtoError> {
-        if !matches!(&self.possession, Possession::Holding(held) if visit_pending(held)) {
+        if !matches!(&self.custody.possession, Possession::Holding(held) if visit_pending(held)) {
             return Ok(());
         }
         let Possession::Holding(mut held) =
-            std::mem::replace(&mut self.possession, Possession::Empty)
+            std::mem::replace(&mut self.custody.possession, Possession::Empty)
         else {
             return Ok(());
         };
         let visited = self.visit(&mut held);
-        self.possession = Possession::Holding(held);
+        self.custody.possession = Possession::Holding(held);
         visited
     }
 
@@ -889,9 +958,9 @@ impl<B: Body> RobotMachine<B> {
     /// hand the token on when its visit is done, step the body (its own wander draws),
     /// report.
     fn free_tick(&mut self) -> Result<(), ProtoError> {
-        self.tick += 1;
+        self.reports.tick += 1;
         self.visit_held()?;
-        let can_pass = match &self.possession {
+        let can_pass = match &self.custody.possession {
             Possession::Holding(h) => {
                 h.token.visit_done()
                     && h.token.num_unallocated() > 0
@@ -902,7 +971,7 @@ impl<B: Body> RobotMachine<B> {
         if can_pass {
             self.hand_over()?;
         }
-        let rng = &mut self.wander_rng;
+        let rng = &mut self.streams.wander_rng;
         let step = self
             .brain
             .body()
@@ -914,10 +983,10 @@ impl<B: Body> RobotMachine<B> {
                 ..self.brain.body().motion()
             },
         };
-        self.completed.extend(step.completed);
-        let changed = motion != self.last_motion;
-        self.last_motion = motion;
-        if changed || self.tick.is_multiple_of(10) {
+        self.reports.completed.extend(step.completed);
+        let changed = motion != self.reports.last_motion;
+        self.reports.last_motion = motion;
+        if changed || self.reports.tick.is_multiple_of(10) {
             self.report()?;
         }
         Ok(())
@@ -926,33 +995,38 @@ impl<B: Body> RobotMachine<B> {
     fn report(&mut self) -> Result<(), ProtoError> {
         let message = Message::Report {
             robot: self.id,
-            tick: self.tick,
-            completed: self.completed.clone(),
-            motion: self.last_motion,
-            visit: self.visit.take(),
-            claims: self.claims.clone(),
+            tick: self.reports.tick,
+            completed: self.reports.completed.clone(),
+            motion: self.reports.last_motion,
+            visit: self.reports.visit.take(),
+            claims: self.reports.claims.clone(),
             stats: self.take_stats(),
         };
-        let key = self.keys.report(self.id);
+        let key = self.wire.keys.report(self.id);
         self.send_control(key, message)
     }
 
     fn take_stats(&mut self) -> NodeStats {
-        let hops = std::mem::take(&mut self.stats.hops_ms);
+        let hops = std::mem::take(&mut self.reports.stats.hops_ms);
         NodeStats {
             hops_ms: hops,
-            ..self.stats.clone()
+            ..self.reports.stats.clone()
         }
     }
 
     fn send_control(&mut self, key: String, message: Message) -> Result<(), ProtoError> {
-        let frame = self.channel.seal(self.epoch, message)?;
+        let frame = self.wire.channel.seal(self.custody.epoch, message)?;
         self.outbox.push_back(Transmit { key, frame });
         Ok(())
     }
 
     fn refused(&mut self, reason: &str) {
-        *self.stats.refused.entry(reason.to_owned()).or_default() += 1;
+        *self
+            .reports
+            .stats
+            .refused
+            .entry(reason.to_owned())
+            .or_default() += 1;
     }
 }
 

@@ -496,12 +496,26 @@ impl Acceptor {
         }
     }
 
-    /// The envelope of `frame` if it passes, which then becomes the latest seen.
+    /// The envelope of `frame` if it passes ([`decode`] with the gate's key, then
+    /// [`check`](Self::check)), which then becomes the latest seen.
     ///
     /// # Errors
     /// The [`Refusal`]; nothing changes then.
     pub fn accept(&mut self, frame: &[u8]) -> Result<Envelope, Refusal> {
         let env = decode(frame, self.key.as_ref()).map_err(Refusal::Frame)?;
+        self.check(&env)?;
+        Ok(env)
+    }
+
+    /// Whether an envelope already decoded passes: of the gate's mission, of no older
+    /// epoch, newer than the latest seen in its epoch; it then becomes the latest seen. For
+    /// a receiver that has decoded the frame itself (with this gate's key: the tag is
+    /// [`decode`]'s to check, not this method's), so that a frame is decoded and its tag
+    /// checked once.
+    ///
+    /// # Errors
+    /// The [`Refusal`]; nothing changes then.
+    pub fn check(&mut self, env: &Envelope) -> Result<(), Refusal> {
         if env.mission != self.mission {
             return Err(Refusal::Mission);
         }
@@ -516,6 +530,6 @@ impl Acceptor {
         }
         self.epoch = env.epoch;
         self.last_seq = Some(env.seq);
-        Ok(env)
+        Ok(())
     }
 }

@@ -153,6 +153,40 @@ fn the_acceptor_refuses_what_does_not_belong() {
     assert!(Key::for_mission(b"short", MissionId([0; 16])).is_err());
 }
 
+/// An envelope decoded once and checked (`Acceptor::check`) meets the same verdicts as the
+/// frame accepted whole, and a refusal changes nothing.
+#[test]
+fn checking_a_decoded_envelope_is_accepting_its_frame() {
+    let token = history(4, 6, &[(0, 1), (1, 0), (2, 0)], 3);
+    let k = key();
+    let order = [
+        (0, 1),
+        (0, 1),
+        (0, 0),
+        (0, 5),
+        (1, 0),
+        (0, 99),
+        (1, 0),
+        (1, 2),
+    ];
+    let mut whole = Acceptor::new(MissionId([3; 16]), Some(key()));
+    let mut once = Acceptor::new(MissionId([3; 16]), Some(key()));
+    for (epoch, seq) in order {
+        let frame = encode(&envelope(token.clone(), epoch, seq), Some(&k)).expect("encodes");
+        let a = whole.accept(&frame).map(|e| (e.epoch, e.seq));
+        let env = decode(&frame, Some(&k)).expect("decodes");
+        let b = once.check(&env).map(|()| (env.epoch, env.seq));
+        assert_eq!(a, b, "envelope ({epoch}, {seq})");
+        assert_eq!(whole.epoch(), once.epoch());
+    }
+    let foreign = Envelope {
+        mission: MissionId([9; 16]),
+        ..envelope(token, 5, 1)
+    };
+    assert_eq!(once.check(&foreign), Err(Refusal::Mission));
+    assert_eq!(once.epoch(), 1, "a refusal changes nothing");
+}
+
 /// The sizes docs/benchmarks.md states: the token on the wire for 6, 100 and 1 000 robots.
 #[test]
 fn sizes_on_the_wire() {

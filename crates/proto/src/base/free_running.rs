@@ -59,7 +59,7 @@ impl BaseMachine<'_> {
     /// The free-running robots' reports: visits (claims, the token adopted if newer),
     /// completions (counted when the reporter holds the claim), bodies.
     fn apply_reports(&mut self) {
-        for (robot, m) in std::mem::take(&mut self.reports) {
+        for (robot, m) in std::mem::take(&mut self.this_tick.reports) {
             let Message::Report {
                 completed,
                 motion,
@@ -96,7 +96,7 @@ impl BaseMachine<'_> {
         motion: &MotionReport,
     ) -> Result<(), ProtoError> {
         for task in completed {
-            if self.counts.contains_key(&task) {
+            if self.tally.counts.contains_key(&task) {
                 // Counted from an earlier report (reports repeat every completion).
                 continue;
             }
@@ -120,12 +120,12 @@ impl BaseMachine<'_> {
     }
 
     fn apply_free_visit(&mut self, robot: RobotId, v: &VisitReport) -> Result<(), ProtoError> {
-        let env = decode(&v.frame, self.key.as_ref())?;
-        if env.mission != self.mission || env.sender != Sender::Robot(robot) {
+        let env = decode(&v.frame, self.wire.key.as_ref())?;
+        if env.mission != self.wire.mission || env.sender != Sender::Robot(robot) {
             return Err(ProtoError::Protocol("a visit in another's name".into()));
         }
         let at = (env.epoch, env.seq);
-        let keep = (at < self.copy_version)
+        let keep = (at < self.custody.copy_version)
             .then(|| (self.model.world().token().clone(), self.model.draws()));
         self.model.apply_visit(
             robot,
@@ -138,7 +138,7 @@ impl BaseMachine<'_> {
         match keep {
             // An older visit: its claims recorded, the newer copy kept.
             Some((token, d)) => self.model.observe_token(token, d)?,
-            None => self.copy_version = at,
+            None => self.custody.copy_version = at,
         }
         Ok(())
     }

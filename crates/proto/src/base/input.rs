@@ -123,13 +123,14 @@ impl BaseMachine<'_> {
     /// input of the leader before (the fail-over), and the epoch announced at once when the
     /// mission runs.
     fn take_over(&mut self, at: Duration, station: u32, term: u64) -> Result<(), ProtoError> {
-        let since = self.last_input.filter(|_| !self.leaders.is_empty());
+        let since = self.last_input.filter(|_| !self.tally.leaders.is_empty());
         self.now = self.now.max(at);
         if let Some(last) = since {
-            self.failovers
+            self.tally
+                .failovers
                 .push(at.saturating_sub(last).as_secs_f64() * 1e3);
         }
-        self.leaders.push(Leader {
+        self.tally.leaders.push(Leader {
             tick: self.model.world().tick(),
             station,
             term,

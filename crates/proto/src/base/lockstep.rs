@@ -49,7 +49,7 @@ impl BaseMachine<'_> {
                 Phase::Visit { action, .. } => self.visit_arrived(*action),
                 Phase::Motion { alive, .. } => alive
                     .iter()
-                    .all(|r| self.moved.contains_key(r) || self.members.is_gone(*r)),
+                    .all(|r| self.this_tick.moved.contains_key(r) || self.members.is_gone(*r)),
                 _ => return Ok(()),
             };
             if !ready {
@@ -81,7 +81,7 @@ impl BaseMachine<'_> {
         let (failed, send_token) = self.after_failures(tick, start)?;
         let action = start.action;
         self.send_control(
-            self.keys.tick(),
+            self.wire.keys.tick(),
             Message::Tick {
                 tick,
                 completed,
@@ -92,7 +92,7 @@ impl BaseMachine<'_> {
         )?;
         // A visit reported before now is not this tick's; the token goes after the tick's
         // news, so that its receiver visits knowing the tick and its failures.
-        self.visited = None;
+        self.this_tick.visited = None;
         if send_token {
             self.send_token()?;
         }
@@ -117,16 +117,17 @@ impl BaseMachine<'_> {
         };
         self.members.is_gone(from)
             || self
+                .this_tick
                 .visited
                 .as_ref()
                 .is_some_and(|(r, _)| expect.is_none_or(|e| e == *r))
     }
 
     fn end_visit(&mut self, tick: u32) -> Result<(), ProtoError> {
-        if let Some((robot, visit)) = self.visited.take() {
+        if let Some((robot, visit)) = self.this_tick.visited.take() {
             self.stop_resending();
-            let env = decode(&visit.frame, self.key.as_ref())?;
-            self.copy_version = (env.epoch, env.seq);
+            let env = decode(&visit.frame, self.wire.key.as_ref())?;
+            self.custody.copy_version = (env.epoch, env.seq);
             self.model.apply_visit(
                 robot,
                 env.token,
@@ -140,7 +141,7 @@ impl BaseMachine<'_> {
     }
 
     fn begin_motion(&mut self, tick: u32) -> Result<(), ProtoError> {
-        self.send_control(self.keys.tick(), Message::Move { tick })?;
+        self.send_control(self.wire.keys.tick(), Message::Move { tick })?;
         let alive = self
             .model
             .world()
@@ -158,7 +159,7 @@ impl BaseMachine<'_> {
     fn end_lockstep_tick(&mut self, tick: u32, alive: Vec<RobotId>) -> Result<(), ProtoError> {
         let mut completed = Vec::new();
         for r in alive {
-            let Some(m) = self.moved.get(&r).copied() else {
+            let Some(m) = self.this_tick.moved.get(&r).copied() else {
                 continue;
             };
             if !m.worked {
@@ -175,9 +176,14 @@ impl BaseMachine<'_> {
             .team()
             .iter()
             .copied()
-            .filter(|r| self.moved.get(r).is_some_and(|m| m.motion.wants_heading))
+            .filter(|r| {
+                self.this_tick
+                    .moved
+                    .get(r)
+                    .is_some_and(|m| m.motion.wants_heading)
+            })
             .collect();
-        self.moved.clear();
+        self.this_tick.moved.clear();
         let (done, headings) = self.model.end_tick(&wants)?;
         self.compare(tick)?;
         // After the simulator's tick alongside: there too they fail at the next one.

@@ -8,8 +8,16 @@
 //! [`BaseMachine::handle_timeout`]; output: [`BaseMachine::poll_transmit`],
 //! [`BaseMachine::poll_signal`], [`BaseMachine::poll_timeout`], and once
 //! [`BaseMachine::is_done`], [`BaseMachine::take_result`] and [`BaseMachine::report`].
+//!
+//! The machine's state is grouped by purpose, each part a file a reader can take alone:
+//! the token's custody (epoch, sequence numbers, a re-issue under way) and the phases here;
+//! who is there (`members.rs`); the lockstep tick (`lockstep.rs`) and the free-running one
+//! (`free_running.rs`); the inputs a replicated base station commits (`input.rs`); the fault
+//! injector, its state and its rules (`injector.rs`: kills, pauses, `holder` strikes); the
+//! report's tallies and the report (`report.rs`).
 
 mod free_running;
+mod injector;
 mod input;
 mod lockstep;
 mod members;
@@ -23,16 +31,18 @@ use frta_sim::{Scenario, World};
 use frta_token::wire::{Envelope, Key, MissionId, Sender, decode, encode};
 use frta_token::{RobotId, TaskId};
 
+use self::injector::Injector;
 pub use self::input::{Input, nanos};
 use self::members::Members;
 pub use self::members::Membership;
+use self::report::Tally;
 use crate::ProtoError;
 use crate::channel::ControlChannel;
 use crate::keys::{Keys, Kind, Topic};
-use crate::mission::{Clock, Fault, Mission, Target};
+use crate::mission::{Clock, Mission};
 use crate::msg::{Action, Message, MotionReport, NodeStats, VisitReport};
 use crate::reliable::Outstanding;
-use crate::report::{Counted, Leader, Reissue, TeamReport};
+use crate::report::{Counted, Reissue, TeamReport};
 use crate::timers::Timers;
 use crate::{Broken, EPOCH_EVERY_MS, Transmit};
 
@@ -149,62 +159,53 @@ enum Timer {
     Strike(RobotId),
 }
 
+/// The mission's frames: its keys, its key, its id, the sealed control channel.
+#[derive(Clone)]
+struct Wire {
+    keys: Keys,
+    key: Option<Key>,
+    mission: MissionId,
+    channel: ControlChannel,
+}
+
+/// The token as the base station keeps it: the epoch and sequence number it issues under,
+/// its copy's version, a re-issue under way and whom it went to, who sent what.
+#[derive(Clone, Default)]
+struct Custody {
+    epoch: u32,
+    seq: u64,
+    /// `(epoch, seq)` of the base station's copy of the token.
+    copy_version: (u32, u64),
+    /// Per robot, the highest sequence number of the envelopes it sent.
+    sent_by: BTreeMap<RobotId, u64>,
+    /// The re-issued token, until its receiver acknowledges it or holds something newer.
+    reissue: Option<Outstanding<Duration>>,
+    /// Whom the token was re-issued to when the current epoch began, and the latest epoch
+    /// that began with a re-issue.
+    reissued_to: Option<RobotId>,
+    last_reissue: u32,
+}
+
+/// What the robots reported in the lockstep tick under way.
+#[derive(Clone, Default)]
+struct TickReports {
+    /// The lockstep visit reported this tick: its robot, the visit.
+    visited: Option<(RobotId, VisitReport)>,
+    moved: BTreeMap<RobotId, MotionReport>,
+    reports: Vec<(RobotId, Message)>,
+}
+
 /// The base station's protocol state. A clone is an independent copy (a model checker's).
 #[derive(Clone)]
 pub struct BaseMachine<'a> {
     /// The mission it runs.
     spec: &'a Mission,
     scenario: &'a Scenario,
-    keys: Keys,
-    key: Option<Key>,
-    mission: MissionId,
     model: RemoteWorld<'a>,
     sim: Option<World<'a>>,
     members: Members,
-    epoch: u32,
-    seq: u64,
-    /// `(epoch, seq)` of the base station's copy of the token.
-    copy_version: (u32, u64),
-    stats: BTreeMap<RobotId, NodeStats>,
-    hops: Vec<f64>,
-    /// The base station's own transmissions and refusals.
-    own_stats: NodeStats,
-    reissues: Vec<Reissue>,
-    recoveries: Vec<f64>,
-    fault_at: Option<Duration>,
-    /// Free-running: a `holder` kill whose tick has come, to strike the next robot that
-    /// acknowledges a token (it holds it then: the base station's own view of the holder lags
-    /// the hand-overs), or, when none does by its timer (the token at rest), the holder the
-    /// base station then sees.
-    holder_kill_armed: bool,
-    /// The highest sequence number acknowledged.
-    acked_seq: u64,
-    /// `holder` kills under way: each robot stopped when it acknowledged its sequence
-    /// number, killed unless it turns out to have passed the token on before it stopped.
-    strikes: BTreeMap<RobotId, u64>,
-    /// Per robot, the highest sequence number of the envelopes it sent.
-    sent_by: BTreeMap<RobotId, u64>,
-    counts: BTreeMap<TaskId, u32>,
-    /// Every completion counted: by whom and when.
-    counted: Vec<Counted>,
-    /// The stations that led, in order (a replicated base station's [`Input::Leader`]s).
-    leaders: Vec<Leader>,
-    /// From each leader's last input to the next leader's first, ms.
-    failovers: Vec<f64>,
     /// When the last input other than a leader's arrival was handled ([`Self::apply`]).
     last_input: Option<Duration>,
-    /// The lockstep visit reported this tick: its robot, the visit.
-    visited: Option<(RobotId, VisitReport)>,
-    moved: BTreeMap<RobotId, MotionReport>,
-    reports: Vec<(RobotId, Message)>,
-    /// The re-issued token, until its receiver acknowledges it or holds something newer.
-    reissue: Option<Outstanding<Duration>>,
-    token_frame_bytes: usize,
-    channel: ControlChannel,
-    /// Whom the token was re-issued to when the current epoch began, and the latest epoch
-    /// that began with a re-issue.
-    reissued_to: Option<RobotId>,
-    last_reissue: u32,
     phase: Phase,
     phase_timeout: Duration,
     /// When the mission started (`None` while the team gathers).
@@ -212,17 +213,26 @@ pub struct BaseMachine<'a> {
     timers: Timers<Timer>,
     now: Duration,
     outbox: VecDeque<Transmit>,
-    signals: VecDeque<Signal>,
     /// A failure that ends the mission early (reported when it is over).
     failure: Option<Kept>,
     result: Option<Result<(), Kept>>,
     broken: Broken,
+    /// The mission's frames: keys, key, id, control channel.
+    wire: Wire,
+    /// The token as the base station keeps it.
+    custody: Custody,
+    /// The lockstep tick's reports.
+    this_tick: TickReports,
+    /// The report's tallies.
+    tally: Tally,
+    /// The fault injector's state.
+    injector: Injector,
 }
 
 impl std::fmt::Debug for BaseMachine<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("BaseMachine")
-            .field("epoch", &self.epoch)
+            .field("epoch", &self.custody.epoch)
             .field("phase", &self.phase)
             .finish_non_exhaustive()
     }
@@ -266,45 +276,26 @@ impl<'a> BaseMachine<'a> {
         Ok(BaseMachine {
             spec,
             scenario,
-            keys: Keys::new(spec.id),
-            channel: ControlChannel::new(spec.id, key.clone()),
-            key,
-            mission: spec.id,
+            wire: Wire {
+                keys: Keys::new(spec.id),
+                channel: ControlChannel::new(spec.id, key.clone()),
+                key,
+                mission: spec.id,
+            },
             model,
             sim,
             members: Members::new(team),
-            epoch: 0,
-            seq: 0,
-            copy_version: (0, 0),
-            stats: BTreeMap::new(),
-            hops: Vec::new(),
-            own_stats: NodeStats::default(),
-            reissues: Vec::new(),
-            recoveries: Vec::new(),
-            fault_at: None,
-            holder_kill_armed: false,
-            acked_seq: 0,
-            strikes: BTreeMap::new(),
-            sent_by: BTreeMap::new(),
-            counts: BTreeMap::new(),
-            counted: Vec::new(),
-            leaders: Vec::new(),
-            failovers: Vec::new(),
+            custody: Custody::default(),
+            this_tick: TickReports::default(),
+            tally: Tally::default(),
+            injector: Injector::default(),
             last_input: None,
-            visited: None,
-            moved: BTreeMap::new(),
-            reports: Vec::new(),
-            reissue: None,
-            token_frame_bytes: 0,
-            reissued_to: None,
-            last_reissue: 0,
             phase: Phase::Gathering,
             phase_timeout: Duration::from_millis(PHASE_TIMEOUT_MS + 2 * spec.lease_ms),
             started: None,
             timers,
             now,
             outbox: VecDeque::new(),
-            signals: VecDeque::new(),
             failure: None,
             result: None,
             broken: Broken::default(),
@@ -315,7 +306,7 @@ impl<'a> BaseMachine<'a> {
     /// [`Keys::alive`]).
     #[must_use]
     pub fn subscriptions(&self) -> [String; 4] {
-        [Kind::TickDone, Kind::Report, Kind::Ack, Kind::Token].map(|k| self.keys.all(k))
+        [Kind::TickDone, Kind::Report, Kind::Ack, Kind::Token].map(|k| self.wire.keys.all(k))
     }
 
     /// Switches on deliberately broken behaviour (for the simulation test's teeth).
@@ -331,7 +322,7 @@ impl<'a> BaseMachine<'a> {
 
     /// The next process signal to send.
     pub fn poll_signal(&mut self) -> Option<Signal> {
-        self.signals.pop_front()
+        self.injector.signals.pop_front()
     }
 
     /// When [`handle_timeout`](Self::handle_timeout) is next due (`None` once done).
@@ -378,7 +369,7 @@ impl<'a> BaseMachine<'a> {
     /// The current epoch.
     #[must_use]
     pub fn epoch(&self) -> u32 {
-        self.epoch
+        self.custody.epoch
     }
 
     /// Each robot's membership.
@@ -390,13 +381,13 @@ impl<'a> BaseMachine<'a> {
     /// Whether a token the base station issued or re-issued is still unacknowledged.
     #[must_use]
     pub fn issuing(&self) -> bool {
-        self.reissue.is_some()
+        self.custody.reissue.is_some()
     }
 
     /// The completions counted, by task.
     #[must_use]
     pub fn counts(&self) -> &BTreeMap<TaskId, u32> {
-        &self.counts
+        &self.tally.counts
     }
 
     /// The base station's model of the mission (its copy of the token, the robots, the
@@ -416,25 +407,29 @@ impl<'a> BaseMachine<'a> {
                 "{:?}{:?}{:?}{:?}{:?}{:?}{:?}",
                 self.members,
                 self.phase,
-                self.reissue,
-                self.visited,
+                self.custody.reissue,
+                self.this_tick.visited,
                 self.model.world().token(),
                 self.timers,
                 self.model.world().tick(),
             ),
             (
-                self.epoch,
-                self.seq,
-                self.copy_version,
-                self.reissued_to,
-                self.last_reissue,
+                self.custody.epoch,
+                self.custody.seq,
+                self.custody.copy_version,
+                self.custody.reissued_to,
+                self.custody.last_reissue,
             ),
-            (&self.counts, self.moved.len(), self.reports.len()),
             (
-                self.holder_kill_armed,
-                &self.strikes,
-                self.fault_at,
-                self.recoveries.len(),
+                &self.tally.counts,
+                self.this_tick.moved.len(),
+                self.this_tick.reports.len(),
+            ),
+            (
+                self.injector.holder_kill_armed,
+                &self.injector.strikes,
+                self.injector.fault_at,
+                self.tally.recoveries.len(),
             ),
         ))
     }
@@ -458,7 +453,7 @@ impl<'a> BaseMachine<'a> {
                 Timer::Strike(r) => self.strike_holder(r),
                 Timer::Resume(r) => {
                     if self.members.resumed(r) {
-                        self.signals.push_back(Signal::Continue(r));
+                        self.injector.signals.push_back(Signal::Continue(r));
                     }
                 }
             }
@@ -504,7 +499,7 @@ impl<'a> BaseMachine<'a> {
             // The mission has ended: nothing is applied, re-issued or announced any more.
             return Ok(());
         }
-        let (what, r) = match self.keys.parse(key) {
+        let (what, r) = match self.wire.keys.parse(key) {
             Some(Topic::Robot(Kind::Token, r)) => {
                 self.observe_token(r, frame)?;
                 return self.progress();
@@ -512,7 +507,7 @@ impl<'a> BaseMachine<'a> {
             Some(Topic::Robot(kind @ (Kind::TickDone | Kind::Report | Kind::Ack), r)) => (kind, r),
             _ => return Ok(()),
         };
-        let control = match self.channel.open(key, frame) {
+        let control = match self.wire.channel.open(key, frame) {
             Ok(c) => c,
             Err(refused) => {
                 self.refused(refused.reason());
@@ -618,7 +613,7 @@ impl<'a> BaseMachine<'a> {
         match (what, m) {
             (Kind::Ack, Message::Ack { robot, seq }) if robot == r => self.on_ack(robot, seq),
             (Kind::TickDone, Message::Visited { robot, visit, .. }) if robot == r => {
-                self.visited = Some((robot, visit));
+                self.this_tick.visited = Some((robot, visit));
             }
             (
                 Kind::TickDone,
@@ -630,10 +625,10 @@ impl<'a> BaseMachine<'a> {
                 },
             ) if robot == r => {
                 self.take_stats(robot, stats);
-                self.moved.insert(robot, motion);
+                self.this_tick.moved.insert(robot, motion);
             }
             (Kind::Report, m @ Message::Report { robot, .. }) if robot == r => {
-                self.reports.push((robot, m));
+                self.this_tick.reports.push((robot, m));
             }
             _ => self.refused("message"),
         }
@@ -642,57 +637,46 @@ impl<'a> BaseMachine<'a> {
 
     fn on_ack(&mut self, robot: RobotId, seq: u64) {
         if self
+            .custody
             .reissue
             .as_ref()
             .is_some_and(|p| p.acknowledged_by(robot, seq))
         {
             self.stop_resending();
         }
-        if let Some(t) = self.fault_at.take() {
-            self.recoveries
+        if let Some(t) = self.injector.fault_at.take() {
+            self.tally
+                .recoveries
                 .push(self.now.saturating_sub(t).as_secs_f64() * 1e3);
         }
-        let newest = seq > self.acked_seq;
-        self.acked_seq = self.acked_seq.max(seq);
-        if newest && self.holder_kill_armed && self.members.get(robot) != Some(Membership::Failed) {
-            // This robot has just taken the newest token: it is the holder now (an
-            // acknowledgement of a resend says nothing of who holds the token now). It is
-            // stopped first: a kill takes a few ms to land, time enough to pass the token on.
-            self.holder_kill_armed = false;
-            self.timers.clear(Timer::HolderKill);
-            self.signals.push_back(Signal::Stop(robot));
-            self.strikes.insert(robot, seq);
-            self.timers.set(
-                Timer::Strike(robot),
-                self.now + Duration::from_millis(STRIKE_GRACE_MS),
-            );
-        }
+        self.strike_if_holder(robot, seq);
     }
 
     /// A token envelope seen on its way: its sequence number noted; in free-running mode a
     /// newer one becomes the base station's copy (so a token lost with its receiver can be
     /// re-issued).
     fn observe_token(&mut self, to: RobotId, frame: &[u8]) -> Result<(), ProtoError> {
-        let Ok(env) = decode(frame, self.key.as_ref()) else {
+        let Ok(env) = decode(frame, self.wire.key.as_ref()) else {
             return Ok(());
         };
         // Of any epoch: one older than the current may still be the live token (an epoch
         // raised for a failure that lost no token); one older than the last re-issue is not.
-        if env.mission != self.mission
+        if env.mission != self.wire.mission
             || env.token.holder() != Some(to)
-            || env.epoch < self.last_reissue
+            || env.epoch < self.custody.last_reissue
         {
             return Ok(());
         }
-        if self.token_frame_bytes == 0 {
-            self.token_frame_bytes = frame.len();
+        if self.tally.token_frame_bytes == 0 {
+            self.tally.token_frame_bytes = frame.len();
         }
-        self.seq = self.seq.max(env.seq);
+        self.custody.seq = self.custody.seq.max(env.seq);
         if let Sender::Robot(from) = env.sender {
-            let sent = self.sent_by.entry(from).or_default();
+            let sent = self.custody.sent_by.entry(from).or_default();
             *sent = (*sent).max(env.seq);
         }
         if self
+            .custody
             .reissue
             .as_ref()
             .is_some_and(|r| r.superseded_by(env.seq))
@@ -700,7 +684,7 @@ impl<'a> BaseMachine<'a> {
             // The re-issued token went on from its receiver: no more resends.
             self.stop_resending();
         }
-        let newer = (env.epoch, env.seq) > self.copy_version;
+        let newer = (env.epoch, env.seq) > self.custody.copy_version;
         let free = matches!(self.spec.clock, Clock::FreeRunning { .. });
         if !newer || !free {
             return Ok(());
@@ -710,7 +694,7 @@ impl<'a> BaseMachine<'a> {
             return self.reissue_lost(env, version);
         }
         if self.model.observe_token(env.token, env.draws).is_ok() {
-            self.copy_version = version;
+            self.custody.copy_version = version;
         }
         Ok(())
     }
@@ -724,31 +708,31 @@ impl<'a> BaseMachine<'a> {
             self.refused("token");
             return Ok(());
         };
-        self.copy_version = version;
-        self.epoch += 1;
-        self.last_reissue = self.epoch;
-        self.reissued_to = self.model.world().token().holder();
-        self.reissues.push(Reissue {
+        self.custody.copy_version = version;
+        self.custody.epoch += 1;
+        self.custody.last_reissue = self.custody.epoch;
+        self.custody.reissued_to = self.model.world().token().holder();
+        self.tally.reissues.push(Reissue {
             tick: self.model.world().tick(),
-            epoch: self.epoch,
+            epoch: self.custody.epoch,
         });
         self.announce_epoch()?;
         self.send_token()
     }
 
     fn stop_resending(&mut self) {
-        self.reissue = None;
+        self.custody.reissue = None;
         self.timers.clear(Timer::Resend);
     }
 
     fn resend_reissue(&mut self) {
-        let Some(r) = self.reissue.as_mut() else {
+        let Some(r) = self.custody.reissue.as_mut() else {
             return;
         };
-        self.own_stats.transmissions += 1;
-        self.own_stats.retransmissions += 1;
+        self.tally.own_stats.transmissions += 1;
+        self.tally.own_stats.retransmissions += 1;
         self.outbox.push_back(Transmit {
-            key: self.keys.token(r.to()),
+            key: self.wire.keys.token(r.to()),
             frame: r.frame().to_vec(),
         });
         r.resent(self.now);
@@ -761,17 +745,17 @@ impl<'a> BaseMachine<'a> {
     }
 
     fn take_stats(&mut self, robot: RobotId, mut stats: NodeStats) {
-        self.hops.append(&mut stats.hops_ms);
-        self.stats.insert(robot, stats);
+        self.tally.hops.append(&mut stats.hops_ms);
+        self.tally.stats.insert(robot, stats);
     }
 
     /// Counts a completion of `task` reported by `robot`, now.
     fn count(&mut self, task: TaskId, robot: RobotId) {
-        *self.counts.entry(task).or_default() += 1;
+        *self.tally.counts.entry(task).or_default() += 1;
         let since = self
             .started
             .map_or(Duration::ZERO, |s| self.now.saturating_sub(s));
-        self.counted.push(Counted {
+        self.tally.counted.push(Counted {
             task: task.0,
             robot: robot.0,
             ms: since.as_secs_f64() * 1e3,
@@ -779,11 +763,16 @@ impl<'a> BaseMachine<'a> {
     }
 
     fn refused(&mut self, reason: &str) {
-        *self.own_stats.refused.entry(reason.to_owned()).or_default() += 1;
+        *self
+            .tally
+            .own_stats
+            .refused
+            .entry(reason.to_owned())
+            .or_default() += 1;
     }
 
     fn send_control(&mut self, key: String, message: Message) -> Result<(), ProtoError> {
-        let frame = self.channel.seal(self.epoch, message)?;
+        let frame = self.wire.channel.seal(self.custody.epoch, message)?;
         self.outbox.push_back(Transmit { key, frame });
         Ok(())
     }
@@ -806,9 +795,13 @@ impl<'a> BaseMachine<'a> {
             Timer::Heartbeat,
             self.now + Duration::from_millis(EPOCH_EVERY_MS),
         );
-        let (reissued_to, last_reissue, seen_seq) = (self.reissued_to, self.last_reissue, self.seq);
+        let (reissued_to, last_reissue, seen_seq) = (
+            self.custody.reissued_to,
+            self.custody.last_reissue,
+            self.custody.seq,
+        );
         self.send_control(
-            self.keys.epoch(),
+            self.wire.keys.epoch(),
             Message::Epoch {
                 failed,
                 completed,
@@ -825,23 +818,23 @@ impl<'a> BaseMachine<'a> {
         let Some(to) = token.holder() else {
             return Ok(());
         };
-        self.seq += 1;
+        self.custody.seq += 1;
         let env = Envelope {
-            mission: self.mission,
-            epoch: self.epoch,
-            seq: self.seq,
+            mission: self.wire.mission,
+            epoch: self.custody.epoch,
+            seq: self.custody.seq,
             sender: Sender::BaseStation,
             token,
             draws: self.model.draws(),
         };
-        let frame = encode(&env, self.key.as_ref())?;
-        self.copy_version = (self.epoch, self.seq);
-        self.own_stats.transmissions += 1;
+        let frame = encode(&env, self.wire.key.as_ref())?;
+        self.custody.copy_version = (self.custody.epoch, self.custody.seq);
+        self.tally.own_stats.transmissions += 1;
         self.outbox.push_back(Transmit {
-            key: self.keys.token(to),
+            key: self.wire.keys.token(to),
             frame: frame.clone(),
         });
-        self.reissue = Some(Outstanding::new(to, self.seq, frame, self.now));
+        self.custody.reissue = Some(Outstanding::new(to, self.custody.seq, frame, self.now));
         self.timers
             .set(Timer::Resend, self.now + self.ack_timeout());
         Ok(())
@@ -862,148 +855,33 @@ impl<'a> BaseMachine<'a> {
             self.kill(r);
         }
         if !failed.is_empty() {
-            self.reissued_to = self.model.world().token().holder().filter(|_| reissued);
+            self.custody.reissued_to = self.model.world().token().holder().filter(|_| reissued);
             for &r in &failed {
                 self.members.declare_failed(r);
             }
-            self.epoch += 1;
+            self.custody.epoch += 1;
             if reissued {
-                self.last_reissue = self.epoch;
+                self.custody.last_reissue = self.custody.epoch;
             }
             self.announce_epoch()?;
         }
         if reissued {
-            self.reissues.push(Reissue {
+            self.tally.reissues.push(Reissue {
                 tick: t,
-                epoch: self.epoch,
+                epoch: self.custody.epoch,
             });
         }
         Ok((failed, start.issued || reissued))
-    }
-
-    /// The robot a fault's target names now.
-    fn resolve(&self, target: Target) -> Option<RobotId> {
-        match target {
-            Target::Robot(r) => Some(r),
-            Target::Holder => self.model.world().token().holder(),
-            Target::Base | Target::Station(_) => None,
-        }
-    }
-
-    /// The mission's faults of tick `t`: kills become failures at this tick's start (the
-    /// simulator's scheduled failures, when it runs alongside); pauses are signalled now.
-    /// Free-running, a kill of the `holder` strikes the first robot that acknowledges a token
-    /// at or after the tick.
-    fn inject(&mut self, t: u32) -> Result<(), ProtoError> {
-        let faults: Vec<Fault> = self
-            .spec
-            .faults
-            .iter()
-            .copied()
-            .filter(|f| f.tick() == t)
-            .collect();
-        for f in faults {
-            // A station's fault is its process signalled (`None`: whichever leads).
-            let station = match f.target() {
-                Target::Base => Some(None),
-                Target::Station(k) => Some(Some(k)),
-                Target::Robot(_) | Target::Holder => None,
-            };
-            if let Some(k) = station {
-                self.signals.push_back(match f {
-                    Fault::Kill { .. } => Signal::KillStation(k),
-                    Fault::Pause { ms, .. } => Signal::PauseStation(k, ms),
-                });
-                continue;
-            }
-            match (f, self.spec.clock) {
-                (
-                    Fault::Kill {
-                        target: Target::Holder,
-                        ..
-                    },
-                    Clock::FreeRunning { tick_ms },
-                ) => {
-                    let wait = Duration::from_millis(self.spec.ack_timeout_ms + 2 * tick_ms);
-                    self.holder_kill_armed = true;
-                    self.timers.set(Timer::HolderKill, self.now + wait);
-                }
-                (Fault::Kill { target, .. }, clock) => {
-                    let Some(r) = self.resolve(target).filter(|&r| !self.is_failed(r)) else {
-                        continue;
-                    };
-                    match clock {
-                        Clock::Lockstep => {
-                            self.model.fail_next_tick(r)?;
-                            if let Some(sim) = self.sim.as_mut() {
-                                sim.fail_next_tick(r)?;
-                            }
-                        }
-                        Clock::FreeRunning { .. } => self.kill(r),
-                    }
-                }
-                (Fault::Pause { target, ms, .. }, _) => {
-                    let Some(r) = self.resolve(target).filter(|&r| !self.is_failed(r)) else {
-                        continue;
-                    };
-                    self.signals.push_back(Signal::Stop(r));
-                    self.members.signalled(r, self.now);
-                    self.members.paused(r);
-                    self.fault_at.get_or_insert(self.now);
-                    self.timers
-                        .set(Timer::Resume(r), self.now + Duration::from_millis(ms));
-                }
-            }
-        }
-        Ok(())
     }
 
     fn is_failed(&self, r: RobotId) -> bool {
         self.members.get(r) == Some(Membership::Failed)
     }
 
-    /// The robot stopped as the holder: if it sent a newer envelope than the one it
-    /// acknowledged, it had passed the token on before it stopped; it is let go and the next
-    /// robot to take the token is struck. If not, it holds the token: it is killed.
-    fn strike_holder(&mut self, r: RobotId) {
-        let Some(seq) = self.strikes.remove(&r) else {
-            return;
-        };
-        if self.sent_by.get(&r).is_some_and(|&sent| sent > seq) {
-            self.signals.push_back(Signal::Continue(r));
-            self.holder_kill_armed = true;
-            let wait = self.spec.ack_timeout_ms + 2 * self.tick_ms();
-            self.timers
-                .set(Timer::HolderKill, self.now + Duration::from_millis(wait));
-        } else {
-            // Killed whatever it was signalled before: a process stopped here is not left so.
-            self.signals.push_back(Signal::Kill(r));
-            self.members.signalled(r, self.now);
-            self.fault_at.get_or_insert(self.now);
-        }
-    }
-
     fn tick_ms(&self) -> u64 {
         match self.spec.clock {
             Clock::FreeRunning { tick_ms } => tick_ms,
             Clock::Lockstep => 0,
-        }
-    }
-
-    fn holder_kill_fallback(&mut self) {
-        if !std::mem::take(&mut self.holder_kill_armed) {
-            return;
-        }
-        if let Some(r) = self.resolve(Target::Holder).filter(|&r| !self.is_failed(r)) {
-            self.kill(r);
-        }
-    }
-
-    fn kill(&mut self, r: RobotId) {
-        if self.members.get(r) != Some(Membership::Lost) && !self.members.was_signalled(r) {
-            self.signals.push_back(Signal::Kill(r));
-            self.members.signalled(r, self.now);
-            self.fault_at.get_or_insert(self.now);
         }
     }
 
@@ -1018,7 +896,7 @@ impl<'a> BaseMachine<'a> {
             return self.finish();
         }
         // Best effort: a frame that cannot be written is not worth more than the end.
-        let _ = self.send_control(self.keys.tick(), Message::End);
+        let _ = self.send_control(self.wire.keys.tick(), Message::End);
         self.phase = Phase::Ending { left: left - 1 };
         self.timers
             .set(Timer::Phase, self.now + Duration::from_millis(END_EVERY_MS));
@@ -1027,12 +905,12 @@ impl<'a> BaseMachine<'a> {
 
     fn finish(&mut self) -> Result<(), ProtoError> {
         // A robot still stopped is let go, so that it can read the end and exit.
-        for r in std::mem::take(&mut self.strikes).into_keys() {
-            self.signals.push_back(Signal::Continue(r));
+        for r in std::mem::take(&mut self.injector.strikes).into_keys() {
+            self.injector.signals.push_back(Signal::Continue(r));
         }
         for r in self.members.still_paused() {
             self.members.resumed(r);
-            self.signals.push_back(Signal::Continue(r));
+            self.injector.signals.push_back(Signal::Continue(r));
         }
         self.timers.clear_all();
         self.phase = Phase::Done;

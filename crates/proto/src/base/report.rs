@@ -1,10 +1,33 @@
 //! The base station's report: the run as it counted it, and the network's figures.
 
-use frta_token::TaskId;
+use std::collections::BTreeMap;
+
+use frta_token::{RobotId, TaskId};
 
 use super::BaseMachine;
 use crate::mission::Clock;
-use crate::report::{Latency, NetSection, TeamReport};
+use crate::msg::NodeStats;
+use crate::report::{Counted, Latency, Leader, NetSection, Reissue, TeamReport};
+
+/// The report's tallies: what the base station counts as the mission goes, read only by
+/// the report ([`build`]).
+#[derive(Clone, Default)]
+pub(super) struct Tally {
+    pub(super) stats: BTreeMap<RobotId, NodeStats>,
+    pub(super) hops: Vec<f64>,
+    /// The base station's own transmissions and refusals.
+    pub(super) own_stats: NodeStats,
+    pub(super) reissues: Vec<Reissue>,
+    pub(super) recoveries: Vec<f64>,
+    pub(super) counts: BTreeMap<TaskId, u32>,
+    /// Every completion counted: by whom and when.
+    pub(super) counted: Vec<Counted>,
+    /// The stations that led, in order (a replicated base station's [`Input::Leader`]s).
+    pub(super) leaders: Vec<Leader>,
+    /// From each leader's last input to the next leader's first, ms.
+    pub(super) failovers: Vec<f64>,
+    pub(super) token_frame_bytes: usize,
+}
 
 /// The team's report at the machine's time.
 pub(super) fn build(base: &BaseMachine<'_>) -> TeamReport {
@@ -12,26 +35,26 @@ pub(super) fn build(base: &BaseMachine<'_>) -> TeamReport {
         .started
         .map_or(std::time::Duration::ZERO, |s| base.now.saturating_sub(s));
     let mut net = NetSection {
-        transmissions: base.own_stats.transmissions,
-        retransmissions: base.own_stats.retransmissions,
+        transmissions: base.tally.own_stats.transmissions,
+        retransmissions: base.tally.own_stats.retransmissions,
         dropped: 0,
-        refused: base.own_stats.refused.clone(),
-        reissues: base.reissues.clone(),
+        refused: base.tally.own_stats.refused.clone(),
+        reissues: base.tally.reissues.clone(),
         detections: base.members.detections().to_vec(),
-        hop_latency_ms: Latency::of(&base.hops),
-        recoveries_ms: base.recoveries.clone(),
-        hops: base.hops.len(),
-        token_frame_bytes: base.token_frame_bytes,
+        hop_latency_ms: Latency::of(&base.tally.hops),
+        recoveries_ms: base.tally.recoveries.clone(),
+        hops: base.tally.hops.len(),
+        token_frame_bytes: base.tally.token_frame_bytes,
         processes: 0,
         clock: match base.spec.clock {
             Clock::Lockstep => "lockstep".into(),
             Clock::FreeRunning { .. } => "free-running".into(),
         },
         wall_ms: wall.as_secs_f64() * 1e3,
-        counted: base.counted.clone(),
+        counted: base.tally.counted.clone(),
         partitions: Vec::new(),
-        insecure: base.key.is_none(),
-        leaders: if base.leaders.is_empty() {
+        insecure: base.wire.key.is_none(),
+        leaders: if base.tally.leaders.is_empty() {
             // One station: it leads from the start.
             vec![crate::report::Leader {
                 tick: 0,
@@ -39,11 +62,11 @@ pub(super) fn build(base: &BaseMachine<'_>) -> TeamReport {
                 term: 0,
             }]
         } else {
-            base.leaders.clone()
+            base.tally.leaders.clone()
         },
-        failovers_ms: base.failovers.clone(),
+        failovers_ms: base.tally.failovers.clone(),
     };
-    for s in base.stats.values() {
+    for s in base.tally.stats.values() {
         net.transmissions += s.transmissions;
         net.retransmissions += s.retransmissions;
         net.dropped += s.dropped;
@@ -55,7 +78,7 @@ pub(super) fn build(base: &BaseMachine<'_>) -> TeamReport {
     let tasks: Vec<TaskId> = token.tasks().to_vec();
     TeamReport {
         run: base.model.report(),
-        completions: TeamReport::completions_of(&tasks, &base.counts),
+        completions: TeamReport::completions_of(&tasks, &base.tally.counts),
         final_token: token,
         net,
     }
