@@ -67,6 +67,13 @@ pub struct NodeStats {
     pub hops_ms: Vec<f64>,
 }
 
+impl NodeStats {
+    /// A frame refused for `reason`, counted.
+    pub fn refuse(&mut self, reason: &str) {
+        *self.refused.entry(reason.to_owned()).or_default() += 1;
+    }
+}
+
 /// The visit a robot made: its token after it, and what it claimed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct VisitReport {

@@ -1021,12 +1021,7 @@ impl<B: Body> RobotMachine<B> {
     }
 
     fn refused(&mut self, reason: &str) {
-        *self
-            .reports
-            .stats
-            .refused
-            .entry(reason.to_owned())
-            .or_default() += 1;
+        self.reports.stats.refuse(reason);
     }
 }
 

@@ -55,18 +55,24 @@ impl Robot {
 }
 
 /// The token's unallocated tasks, in token order (read-only NumPy arrays).
-#[pyclass(module = "frta", name = "Candidates", frozen, get_all)]
+#[pyclass(module = "frta", name = "Candidates", frozen)]
 pub(crate) struct Candidates {
     /// Task ids.
+    #[pyo3(get)]
     ids: Py<PyAny>,
     /// Positions, shape `(n, 2)`.
+    #[pyo3(get)]
     positions: Py<PyAny>,
     /// Target types (columns of the affinity table).
+    #[pyo3(get)]
     target_types: Py<PyAny>,
     /// Execution ticks.
+    #[pyo3(get)]
     execution_ticks: Py<PyAny>,
     /// Stimuli of the response threshold model.
+    #[pyo3(get)]
     stimuli: Py<PyAny>,
+    /// How many (`len()`; no attribute of its own).
     len: usize,
 }
 

@@ -55,22 +55,32 @@ def test_docstring_examples(module):
 
 
 @pytest.mark.parametrize("module", ["frta", "frta.fuzzy", "frta.conformance", "frta.env", "frta.env.policies"])
-def test_the_stubs_name_every_public_name(module):
-    import ast
+def test_every_public_name_is_there(module):
+    """The pure-Python modules carry their own annotations (no stub shadows them: mypy
+    --strict reads the code); every name they export exists."""
     import importlib
     import pathlib
 
     m = importlib.import_module(module)
-    stub = pathlib.Path(m.__file__).with_suffix(".pyi")
+    assert not pathlib.Path(m.__file__).with_suffix(".pyi").exists(), "a stub shadows the module"
+    missing = [n for n in getattr(m, "__all__", []) if not hasattr(m, n)]
+    assert not missing, f"{module} lacks {missing}"
+
+
+def test_the_native_stub_names_every_native_name():
+    """`_native.pyi` names everything the native module exports (`python -m mypy.stubtest
+    frta._native` in CI checks the signatures too)."""
+    import ast
+    import pathlib
+
+    import frta._native as native
+
+    stub = pathlib.Path(native.__file__).parent / "_native.pyi"
     names = set()
     for node in ast.parse(stub.read_text()).body:
         if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
             names.add(node.name)
         elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
             names.add(node.target.id)
-        elif isinstance(node, ast.Assign):
-            names.update(t.id for t in node.targets if isinstance(t, ast.Name))
-        elif isinstance(node, ast.ImportFrom):
-            names.update(a.asname or a.name for a in node.names)
-    missing = set(getattr(m, "__all__", [])) - names
-    assert not missing, f"{stub.name} lacks {sorted(missing)}"
+    missing = set(native.__all__) - names
+    assert not missing, f"_native.pyi lacks {sorted(missing)}"

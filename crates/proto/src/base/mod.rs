@@ -763,12 +763,7 @@ impl<'a> BaseMachine<'a> {
     }
 
     fn refused(&mut self, reason: &str) {
-        *self
-            .tally
-            .own_stats
-            .refused
-            .entry(reason.to_owned())
-            .or_default() += 1;
+        self.tally.own_stats.refuse(reason);
     }
 
     fn send_control(&mut self, key: String, message: Message) -> Result<(), ProtoError> {

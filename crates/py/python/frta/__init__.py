@@ -13,7 +13,11 @@ True
 from __future__ import annotations
 
 import json as _json
-from typing import Any, Callable, Iterable, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Optional, Union
+
+if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
 
 from . import _native
 from ._native import (
@@ -59,7 +63,7 @@ __all__ = [
 
 #: The algorithm names ``simulate``, ``World`` and ``experiment`` accept: the paper's six, then
 #: the named variants.
-ALGORITHMS: tuple = tuple(_native.ALGORITHMS)
+ALGORITHMS: tuple[str, ...] = tuple(_native.ALGORITHMS)
 
 #: The master seed of the paper's reproduction (``reproduce_paper --seed``'s default).
 PAPER_SEED: int = _native.PAPER_SEED
@@ -77,12 +81,13 @@ class _Record:
 
     __slots__ = ("_fields",)
 
-    def __init__(self, fields: dict) -> None:
+    def __init__(self, fields: dict[str, Any]) -> None:
         object.__setattr__(self, "_fields", fields)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """Every field (a copy), as the JSON form holds it."""
-        return _json.loads(_json.dumps(self._fields))
+        copy: dict[str, Any] = _json.loads(_json.dumps(self._fields))
+        return copy
 
     def __getattr__(self, name: str) -> Any:
         if name == "_fields":  # unset (a failed __init__): no recursion through this method
@@ -98,7 +103,7 @@ class _Record:
     def __eq__(self, other: object) -> bool:
         return type(other) is type(self) and self._fields == other._fields
 
-    def __dir__(self) -> list:
+    def __dir__(self) -> list[str]:
         return sorted(set(super().__dir__()) | set(self._fields))
 
 
@@ -150,6 +155,37 @@ class RunReport(_Record):
     ``resource_utilization``, ``per_type``, ...)."""
 
     __slots__ = ()
+
+    # The fields every report has (read through ``__getattr__``; listed for type checkers).
+    scenario: str
+    algorithm: str
+    run: int
+    seed: int
+    completed: int
+    tasks: int
+    completed_pct: float
+    normalized_affinity: float
+    reward_sum: float
+    resource_utilization: float
+    messages: int
+    runtime_ms: float
+    per_type: list[dict[str, int]]
+    distance_travelled: float
+    idle_ticks: int
+    failures: int
+    released_tasks: int
+    reallocated_tasks: int
+    last_completion_tick: Optional[int]
+    ticks: int
+    evaluations: int
+    retransmissions: int
+    ticks_in_flight: int
+    ticks_stalled: int
+    tasks_missed: int
+    claim_latency_mean: float
+    claim_latency_p95: float
+    completion_latency_mean: float
+    completion_latency_p95: float
 
     def __repr__(self) -> str:
         f = self._fields
@@ -219,11 +255,11 @@ class World:
         """Whether the run has ended."""
         return self._world.is_done
 
-    def robot_positions(self):
+    def robot_positions(self) -> npt.NDArray[np.float64]:
         """The robots' positions, a NumPy array of shape ``(robots, 2)``."""
         return self._world.robot_positions()
 
-    def task_status(self) -> list:
+    def task_status(self) -> list[str]:
         """One status per task: ``"pending"`` (not yet arrived), ``"open"``, ``"claimed"``,
         ``"completed"`` or ``"missed"``."""
         return self._world.task_status()
@@ -244,17 +280,17 @@ class Results:
 
     __slots__ = ("_json", "_records")
 
-    def __init__(self, text: str, records: list) -> None:
+    def __init__(self, text: str, records: list[dict[str, Any]]) -> None:
         self._json = text
         self._records = records
 
-    def to_records(self) -> list:
+    def to_records(self) -> list[dict[str, Any]]:
         """One flat dict per cell: ``scenario``, ``condition``, ``algorithm``, ``runs``, and
         ``<metric>_mean``, ``<metric>_sd`` (and ``<metric>_ci95``) for every metric of
         ``results.json``."""
         return [dict(r) for r in self._records]
 
-    def to_pandas(self):
+    def to_pandas(self) -> Any:
         """The records as a ``pandas.DataFrame`` (pandas must be installed)."""
         try:
             import pandas
@@ -281,7 +317,7 @@ class PaperResults:
 
     __slots__ = ("results", "claims")
 
-    def __init__(self, results: Results, claims: list) -> None:
+    def __init__(self, results: Results, claims: list[dict[str, Any]]) -> None:
         self.results = results
         self.claims = claims
 

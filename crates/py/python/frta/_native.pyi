@@ -1,10 +1,38 @@
 """Type stubs of the native module (the package's public names are in ``frta``)."""
 
 from os import PathLike
-from typing import Any, Callable, Iterable, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = [
+    "__version__",
+    "FuzzyError",
+    "ScenarioError",
+    "ConfigError",
+    "AllocatorError",
+    "ConformanceError",
+    "EnvError",
+    "Engine",
+    "preset_frta",
+    "preset_table_d",
+    "preset_fia",
+    "Scenario",
+    "sim_config",
+    "Robot",
+    "Candidates",
+    "task_cost",
+    "ALGORITHMS",
+    "PAPER_SEED",
+    "run_seed",
+    "simulate",
+    "World",
+    "experiment",
+    "reproduce_paper",
+    "conformance_check",
+    "EnvCore",
+]
 
 __version__: str
 ALGORITHMS: list[str]
@@ -28,6 +56,7 @@ class ConformanceError(Exception):
     situation: Optional[dict[str, Any]]
     draw_seed: int
 
+@final
 class Engine:
     @staticmethod
     def from_fll(text: str) -> Engine: ...
@@ -47,6 +76,7 @@ class Engine:
     def to_fll(self, portable: bool = False) -> str: ...
     def to_fis(self) -> str: ...
 
+@final
 class Scenario:
     @staticmethod
     def paper_instance(n: int) -> Scenario: ...
@@ -66,6 +96,7 @@ class Scenario:
     @property
     def mission_ticks(self) -> int: ...
 
+@final
 class Robot:
     id: int
     position: Tuple[float, float]
@@ -75,6 +106,7 @@ class Robot:
     busy: bool
     affinity: npt.NDArray[np.float64]
 
+@final
 class Candidates:
     ids: npt.NDArray[np.uint32]
     positions: npt.NDArray[np.float64]
@@ -87,8 +119,9 @@ _Events = Tuple[list[Tuple[int, float]], list[int], Optional[str]]
 
 class EnvError(ValueError): ...
 
+@final
 class EnvCore:
-    def __init__(self, scenario: Scenario, config: Optional[str], dynamic: bool, max_candidates: Optional[int], max_picks: Optional[int]) -> None: ...
+    def __new__(cls, scenario: Scenario, config: Optional[str], dynamic: bool, max_candidates: Optional[int], max_picks: Optional[int]) -> EnvCore: ...
     @property
     def slots(self) -> int: ...
     @property
@@ -102,8 +135,9 @@ class EnvCore:
     def report(self) -> dict[str, Any]: ...
     def frame(self) -> dict[str, Any]: ...
 
+@final
 class World:
-    def __init__(self, scenario: Scenario, algorithm: Any, seed: int, run: int, dynamic: bool, config: Optional[str]) -> None: ...
+    def __new__(cls, scenario: Scenario, algorithm: Any, seed: int, run: int, dynamic: bool, config: Optional[str]) -> World: ...
     def step(self) -> bool: ...
     @property
     def tick(self) -> int: ...

@@ -24,6 +24,7 @@ from typing import Any, Optional
 try:
     import gymnasium
     import numpy as np
+    import numpy.typing as npt
     from pettingzoo import AECEnv
 except ImportError as e:  # pragma: no cover - exercised only without the extras
     raise ImportError(
@@ -40,7 +41,7 @@ __all__ = ["EnvError", "TokenEnv", "PAPER_PICKS", "policies"]
 PAPER_PICKS: int = 2
 
 
-class TokenEnv(AECEnv):
+class TokenEnv(AECEnv):  # type: ignore[misc]  # pettingzoo ships no types
     """The token's world as an Agent Environment Cycle.
 
     - Agents ``"robot_0"``, ``"robot_1"``, ... (the scenario's robots, in order).
@@ -74,7 +75,7 @@ class TokenEnv(AECEnv):
     - ``report()`` is the run's ``frta.RunReport`` (its ``algorithm`` is ``"TokenEnv"``).
     """
 
-    metadata = {"name": "frta_token_v0", "render_modes": ["rgb_array"], "is_parallelizable": False}
+    metadata: dict[str, Any] = {"name": "frta_token_v0", "render_modes": ["rgb_array"], "is_parallelizable": False}
 
     def __init__(
         self,
@@ -108,16 +109,16 @@ class TokenEnv(AECEnv):
         self.observation_spaces = {a: self._observation_space() for a in self.possible_agents}
         k = self._core.slots
         self.action_spaces = {a: gymnasium.spaces.Discrete(k + 1) for a in self.possible_agents}
-        self.agents = []
+        self.agents: list[str] = []
         self._run = -1
-        self._seed = None
-        self._deferred = []
+        self._seed: Optional[int] = None
+        self._deferred: list[int] = []
 
     def _observation_space(self) -> gymnasium.spaces.Dict:
         b = self._core.bounds()
         k = self._core.slots
 
-        def box(name, shape, dtype=np.float32):
+        def box(name: str, shape: tuple[int, ...], dtype: Any = np.float32) -> gymnasium.spaces.Box:
             low, high = (np.asarray(v, dtype=np.float64).reshape(shape) for v in b[name])
             return gymnasium.spaces.Box(low.astype(dtype), high.astype(dtype), shape, dtype)
 
@@ -134,7 +135,7 @@ class TokenEnv(AECEnv):
     def action_space(self, agent: str) -> gymnasium.spaces.Discrete:
         return self.action_spaces[agent]
 
-    def reset(self, seed: Optional[int] = None, options: Optional[dict] = None) -> None:
+    def reset(self, seed: Optional[int] = None, options: Optional[dict[str, Any]] = None) -> None:
         options = dict(options or {})
         run = options.pop("run", None)
         if options:
@@ -144,7 +145,7 @@ class TokenEnv(AECEnv):
         if isinstance(run, bool) or not isinstance(run, numbers.Integral) or run < 0:
             raise EnvError(f"options['run'] must be a non-negative int, got {run!r}")
         if seed is None:
-            seed = run_seed(PAPER_SEED, run)
+            seed = run_seed(PAPER_SEED, int(run))
         completions, failed, end = self._core.reset(int(seed), int(run))
         self._seed, self._run = int(seed), int(run)
         self.agents = self.possible_agents[:]
@@ -152,7 +153,7 @@ class TokenEnv(AECEnv):
         self._cumulative_rewards = dict.fromkeys(self.agents, 0.0)
         self.terminations = dict.fromkeys(self.agents, False)
         self.truncations = dict.fromkeys(self.agents, False)
-        self.infos = {a: {} for a in self.agents}
+        self.infos: dict[str, dict[str, Any]] = {a: {} for a in self.agents}
         # PettingZoo wants no agent done at reset: failures before the first visit are told
         # with the first step.
         self._deferred = list(failed)
@@ -161,7 +162,7 @@ class TokenEnv(AECEnv):
         if end is not None:
             self._apply(([], [], end))
 
-    def observe(self, agent: str) -> dict:
+    def observe(self, agent: str) -> dict[str, Any]:
         index = self._index.get(agent)
         if index is None:
             raise EnvError(f"no agent is called {agent!r} (they are robot_0 to robot_{len(self._index) - 1})")
@@ -178,12 +179,12 @@ class TokenEnv(AECEnv):
             return
         if action is None or isinstance(action, bool) or not isinstance(action, numbers.Integral):
             raise EnvError(f"an action is an int of Discrete({self._core.slots + 1}), got {action!r}")
-        if not 0 <= action <= self._core.slots:
+        if not 0 <= int(action) <= self._core.slots:
             raise EnvError(f"action {action} is outside Discrete({self._core.slots + 1})")
         self._cumulative_rewards[agent] = 0.0
         self._apply(self._core.step(int(action)))
 
-    def _apply(self, events) -> None:
+    def _apply(self, events: tuple[list[tuple[int, float]], list[int], Optional[str]]) -> None:
         completions, failed, end = events
         if self._deferred:
             failed, self._deferred = self._deferred + list(failed), []
@@ -224,7 +225,7 @@ class TokenEnv(AECEnv):
         asks it, so playing it from the first step of each visit is its run."""
         return self._core.suggested_action(algorithm)
 
-    def render(self):
+    def render(self) -> Optional[npt.NDArray[np.uint8]]:
         if self.render_mode is None:
             gymnasium.logger.warn("TokenEnv.render without a render_mode: give render_mode='rgb_array'")
             return None

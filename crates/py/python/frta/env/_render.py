@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+import numpy.typing as npt
 
 #: Colours of the task states (the replay page's).
 _STATUS = {"pending": "#cccccc", "open": "#1f77b4", "claimed": "#ff7f0e", "completed": "#2ca02c", "missed": "#d62728"}
@@ -11,7 +14,7 @@ _STATUS = {"pending": "#cccccc", "open": "#1f77b4", "claimed": "#ff7f0e", "compl
 FRAME_PIXELS = (480, 480)
 
 
-def rgb_array(frame: dict) -> np.ndarray:
+def rgb_array(frame: dict[str, Any]) -> npt.NDArray[np.uint8]:
     """The frame of ``EnvCore.frame()``: an ``(height, width, 3)`` uint8 array."""
     try:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -37,5 +40,6 @@ def rgb_array(frame: dict) -> np.ndarray:
             hx, hy = xy[frame["holder"]]
             ax.scatter([hx], [hy], s=140, facecolors="none", edgecolors="#e377c2", linewidths=2)
     ax.text(4, h - 4, f"tick {frame['tick']}", va="top", fontsize=9)
-    canvas.draw()
-    return np.asarray(canvas.buffer_rgba())[:, :, :3].copy()
+    canvas.draw()  # type: ignore[no-untyped-call]
+    rgba = np.asarray(canvas.buffer_rgba(), dtype=np.uint8)  # type: ignore[no-untyped-call]
+    return rgba[:, :, :3].copy()

@@ -26,7 +26,7 @@ from .._native import EnvError
 __all__ = ["Policy", "allocator_policy", "random_policy", "play"]
 
 #: A policy: ``policy(observation, agent, env) -> action`` (``None`` for a done agent).
-Policy = Callable[[dict, str, Any], Optional[int]]
+Policy = Callable[[dict[str, Any], str, Any], Optional[int]]
 
 
 def _done(env: Any, agent: str) -> bool:
@@ -46,12 +46,12 @@ def allocator_policy(algorithm: Any) -> Policy:
     elif not isinstance(algorithm, Allocator):
         raise EnvError(f"an algorithm is a name or a frta.Allocator, got {type(algorithm).__name__}")
 
-    def policy(observation: dict, agent: str, env: Any) -> Optional[int]:
+    def policy(observation: dict[str, Any], agent: str, env: Any) -> Optional[int]:
         if _done(env, agent):
             return None
         if agent != env.agent_selection:
             raise EnvError(f"{agent} does not hold the token: {env.agent_selection} acts now")
-        return env.suggested_action(algorithm)
+        return int(env.suggested_action(algorithm))
 
     policy.__name__ = policy.__qualname__ = f"allocator_policy({getattr(algorithm, 'name', algorithm)!r})"
     return policy
@@ -62,7 +62,7 @@ def random_policy(seed: Optional[int] = None) -> Policy:
     its draws from ``numpy.random.default_rng(seed)``."""
     rng = np.random.default_rng(seed)
 
-    def policy(observation: dict, agent: str, env: Any) -> Optional[int]:
+    def policy(observation: dict[str, Any], agent: str, env: Any) -> Optional[int]:
         if _done(env, agent):
             return None
         legal = np.flatnonzero(observation["action_mask"])
@@ -71,11 +71,14 @@ def random_policy(seed: Optional[int] = None) -> Policy:
     return policy
 
 
-def play(env: Any, policy: Policy, *, seed: Optional[int] = None, options: Optional[dict] = None) -> RunReport:
+def play(
+    env: Any, policy: Policy, *, seed: Optional[int] = None, options: Optional[dict[str, Any]] = None
+) -> RunReport:
     """One episode of ``env`` (reset with ``seed`` and ``options``) with ``policy`` acting for
     every agent; the run's ``frta.RunReport``."""
     env.reset(seed=seed, options=options)
     for agent in env.agent_iter():
         observation, _, terminated, truncated, _ = env.last()
         env.step(None if terminated or truncated else policy(observation, agent, env))
-    return env.report()
+    report: RunReport = env.report()
+    return report

@@ -1,9 +1,0 @@
-from typing import Any, Callable, Optional
-
-from .. import RunReport
-
-Policy = Callable[[dict[str, Any], str, Any], Optional[int]]
-
-def allocator_policy(algorithm: Any) -> Policy: ...
-def random_policy(seed: Optional[int] = ...) -> Policy: ...
-def play(env: Any, policy: Policy, *, seed: Optional[int] = ..., options: Optional[dict[str, Any]] = ...) -> RunReport: ...

@@ -1,2 +1,0 @@
-from .._native import Engine as Engine, FuzzyError as FuzzyError
-from . import presets as presets
