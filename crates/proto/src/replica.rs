@@ -256,3 +256,140 @@ impl<'a> StationMachine<'a> {
         self.base.poll_timeout()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeSet;
+    use std::time::Duration;
+
+    use frta_sim::{Scenario, SimConfig};
+    use frta_token::RobotId;
+    use frta_token::wire::MissionId;
+
+    use super::*;
+    use crate::mission::Mission;
+
+    fn mission() -> Mission {
+        let mut s = Scenario::paper_instance(1).expect("instance 1");
+        s.robots.truncate(2);
+        s.tasks.truncate(3);
+        Mission::new(
+            &s,
+            SimConfig::static_scenario(),
+            "FRTA",
+            7,
+            0,
+            MissionId([5; 16]),
+        )
+    }
+
+    const MS: Duration = Duration::from_millis(1);
+
+    /// Who acts, who sends: a follower turns nothing it hears into inputs and proposes
+    /// nothing; both copies apply the leader's batch and stay the same machine; only the
+    /// proposer, while it leads, sends what applying it produced; a proposal that was not
+    /// committed stops the station acting.
+    #[test]
+    fn only_the_leader_acts_and_only_the_proposer_sends() {
+        let m = mission();
+        let checked = m.check(None).expect("checked");
+        let base = || {
+            BaseMachine::new(
+                &m,
+                checked.scenario(),
+                checked.allocator(),
+                None,
+                Duration::ZERO,
+            )
+            .expect("machine")
+        };
+        let (mut a, mut b) = (
+            StationMachine::new(base(), 0),
+            StationMachine::new(base(), 1),
+        );
+        assert!(a.handle_leadership(MS, true, 1));
+        assert!(
+            !a.handle_leadership(MS, true, 1),
+            "the same term is no new lead"
+        );
+        assert!(!b.handle_leadership(MS, false, 1));
+        let team: BTreeSet<RobotId> = checked
+            .scenario()
+            .robots
+            .iter()
+            .map(|r| RobotId(r.id))
+            .collect();
+        a.handle_present(2 * MS, &team);
+        for r in &team {
+            b.handle_alive(2 * MS, *r, true);
+        }
+        assert_eq!(
+            b.poll_batch(3 * MS).expect("encodes"),
+            None,
+            "a follower proposes nothing"
+        );
+        let batch = a
+            .poll_batch(3 * MS)
+            .expect("encodes")
+            .expect("the leader proposes");
+        let inputs = decode_batch(&batch).expect("decodes");
+        assert!(matches!(
+            inputs[0],
+            Input::Leader {
+                station: 0,
+                term: 1,
+                ..
+            }
+        ));
+        assert_eq!(
+            inputs.len(),
+            2 + team.len(),
+            "its lead, who is there, the time"
+        );
+        for s in [&mut a, &mut b] {
+            s.handle_committed(0, &batch).expect("applied");
+        }
+        assert_eq!(a.base().state_digest(), b.base().state_digest());
+        assert_eq!(a.applied_at(), Some(3 * MS));
+        // Time passes to the team's settling: the leader announces, the follower is silent.
+        let mut sent = 0;
+        for t in 4..400 {
+            let now = Duration::from_millis(t);
+            if let Some(batch) = a.poll_batch(now).expect("encodes") {
+                a.handle_committed(0, &batch).expect("applied");
+                b.handle_committed(0, &batch).expect("applied");
+            }
+            sent += std::iter::from_fn(|| a.poll_transmit()).count();
+            assert!(b.poll_transmit().is_none() && b.poll_signal().is_none());
+        }
+        assert!(sent > 0, "the leader sent the mission's frames");
+        assert_eq!(a.base().state_digest(), b.base().state_digest());
+        // Deposed: nothing more is proposed or sent until it leads again.
+        a.handle_not_committed();
+        assert_eq!(a.leading(), None);
+        assert_eq!(
+            a.poll_batch(Duration::from_millis(401)).expect("encodes"),
+            None
+        );
+        let late = encode_batch(&[Input::Timeout {
+            at_ns: 1_400_000_000,
+        }])
+        .expect("encodes");
+        a.handle_committed(0, &late).expect("applied");
+        assert!(
+            a.poll_transmit().is_none(),
+            "a station that lost the lead sends nothing"
+        );
+    }
+
+    #[test]
+    fn a_batch_that_is_no_batch_is_refused() {
+        assert!(matches!(
+            decode_batch(&[0xff; 7]),
+            Err(ProtoError::Protocol(_))
+        ));
+        let long = vec![Input::Timeout { at_ns: 1 }; MAX_BATCH_INPUTS + 1];
+        let bytes = encode_batch(&long).expect("encodes");
+        assert!(matches!(decode_batch(&bytes), Err(ProtoError::Protocol(_))));
+    }
+}
