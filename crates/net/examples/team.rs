@@ -113,8 +113,8 @@ struct Args {
     #[arg(long, default_value = "common", value_parser = str::parse::<Reward>, value_name = "common|own")]
     reward: Reward,
     /// How the sessions reach each other: a full mesh of peers, a zenoh router (a process
-    /// the launcher starts; every session its client), or auto (a mesh up to 24 robot
-    /// processes, a router above).
+    /// the launcher starts; every session its client), or auto (a mesh up to 24 robots,
+    /// a router above).
     #[arg(long, default_value = "auto", value_parser = ["auto", "mesh", "router"])]
     topology: String,
     /// Robots per process (each on a thread with its own session); faults by signal and

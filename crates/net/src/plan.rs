@@ -18,7 +18,8 @@ pub use frta_proto::mission::{Clock, Fault, MAX_PAUSE_MS, MAX_TEAM, Member, Miss
 /// The most robot processes a full mesh of peers may have (each pair one link).
 pub const MAX_MESH_PROCESSES: usize = 64;
 
-/// `auto`'s rule: a full mesh up to this many robot processes, a router above.
+/// `auto`'s rule: a full mesh up to this many robots (the scenario's count, whatever the
+/// robots a process), a router above.
 pub const AUTO_MESH_MAX: usize = 24;
 
 /// The most robots one process may run (`--robots-per-process`).

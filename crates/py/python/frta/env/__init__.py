@@ -5,8 +5,8 @@ metrics are the Rust simulator's, as ``frta.simulate`` runs them; ``frta.env.pol
 FRTA and the paper's other methods through the same actions, so a learned allocator is
 measured against them on equal terms.
 
-Needs ``pettingzoo`` and ``gymnasium`` (``pip install "frta[env]"``); rendering needs
-``matplotlib``.
+Needs ``pettingzoo`` and ``gymnasium`` (``pip install "./crates/py[env]"`` from a checkout:
+nothing is published yet); rendering needs ``matplotlib``.
 
 >>> import frta, frta.env
 >>> env = frta.env.TokenEnv(frta.Scenario.paper_instance(1))
@@ -29,7 +29,7 @@ try:
 except ImportError as e:  # pragma: no cover - exercised only without the extras
     raise ImportError(
         "frta.env needs pettingzoo and gymnasium: pip install pettingzoo gymnasium "
-        '(or pip install "frta[env]")'
+        '(or, from a checkout, pip install "./crates/py[env]")'
     ) from e
 
 from .. import PAPER_SEED, RunReport, Scenario, SimConfig, _config_json, _native, run_seed
