@@ -5,21 +5,14 @@
 //! table's timestamp rules are what carry a winner's news across robots that do not hear it
 //! directly: a variant that ignores them must fail here (on a complete network it cannot).
 
-use frta_sim::market::cbba::{Agent, BruteForce, PathScore};
+mod common;
+use common::Fixed;
+use frta_sim::market::cbba::{Agent, BruteForce};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 
 fn uniform(rng: &mut ChaCha8Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-}
-
-/// Scores that do not depend on the path: robot `r` values task `t` at `v[r][t]`.
-struct Fixed(Vec<Vec<f64>>);
-
-impl PathScore for Fixed {
-    fn score(&mut self, r: usize, path: &[u32]) -> Option<f64> {
-        Some(path.iter().map(|&t| self.0[r][t as usize]).sum())
-    }
 }
 
 /// The sequential greedy: the largest value among the robots with room and the tasks left,

@@ -3,8 +3,10 @@
 //! brute force; CBBA against `kefli`'s (scores that do not depend on the path, everyone
 //! hearing everyone, no resource limit); the auction against a plain sequential greedy.
 
+mod common;
+use common::Fixed;
 use frta_sim::market::auction::{Bid, bid_of, winner};
-use frta_sim::market::cbba::{Agent, BruteForce, PathScore};
+use frta_sim::market::cbba::{Agent, BruteForce};
 use frta_sim::market::hungarian::max_weight_assignment;
 use pathfinding::matrix::Matrix;
 use pathfinding::prelude::kuhn_munkres;
@@ -150,15 +152,6 @@ fn the_auction_is_sequential_greedy_over_the_same_valuations() {
             left[t] = false;
         }
         assert_eq!(auction, greedy, "case {case}");
-    }
-}
-
-/// Scores that do not depend on the path: robot `r` values task `t` at `v[r][t]`.
-struct Fixed(Vec<Vec<f64>>);
-
-impl PathScore for Fixed {
-    fn score(&mut self, r: usize, path: &[u32]) -> Option<f64> {
-        Some(path.iter().map(|&t| self.0[r][t as usize]).sum())
     }
 }
 

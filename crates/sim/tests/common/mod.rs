@@ -118,3 +118,13 @@ pub fn with_arrivals(
                 })
         })
 }
+
+/// Scores that do not depend on the path: robot `r` values task `t` at `v[r][t]` (the CBBA
+/// checks' valuations).
+pub struct Fixed(pub Vec<Vec<f64>>);
+
+impl frta_sim::market::cbba::PathScore for Fixed {
+    fn score(&mut self, r: usize, path: &[u32]) -> Option<f64> {
+        Some(path.iter().map(|&t| self.0[r][t as usize]).sum())
+    }
+}
