@@ -145,14 +145,16 @@ fn main() -> ExitCode {
     let result = lead(&args);
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) if e.difference().is_some() => {
-            eprintln!("team: {}", e.difference().unwrap_or_default());
-            ExitCode::from(1)
-        }
-        Err(e) => {
-            eprintln!("team: {e}");
-            ExitCode::from(2)
-        }
+        Err(e) => match e.difference() {
+            Some(d) => {
+                eprintln!("team: {d}");
+                ExitCode::from(1)
+            }
+            None => {
+                eprintln!("team: {e}");
+                ExitCode::from(2)
+            }
+        },
     }
 }
 

@@ -422,10 +422,11 @@ impl Plan {
     /// # Errors
     /// As [`validate`](Self::validate).
     pub fn check(&self) -> Result<CheckedPlan<'_>, NetError> {
-        self.validate_deployment()?;
+        let mission = self.mission.check(self.key()?)?;
+        self.validate_deployment(mission.scenario())?;
         Ok(CheckedPlan {
             plan: self,
-            mission: self.mission.check(self.key()?)?,
+            mission,
         })
     }
 
@@ -436,12 +437,14 @@ impl Plan {
     /// [`NetError::Proto`] for the mission; [`NetError::InvalidParameter`] naming the first
     /// deployment setting out of range.
     pub fn validate(&self) -> Result<Scenario, NetError> {
-        self.validate_deployment()
+        let s = self.mission.validate()?;
+        self.validate_deployment(&s)?;
+        Ok(s)
     }
 
-    /// The mission, then the processes, the stations, the endpoints and the partitions.
-    fn validate_deployment(&self) -> Result<Scenario, NetError> {
-        let s = self.mission.validate()?;
+    /// The processes, the stations, the endpoints and the partitions, against the
+    /// mission's scenario `s`.
+    fn validate_deployment(&self, s: &Scenario) -> Result<(), NetError> {
         self.validate_processes()?;
         self.validate_stations()?;
         if self.robot_endpoints.len() != s.robots.len() {
@@ -451,8 +454,7 @@ impl Plan {
                 reason: format!("{n} for {r} robots"),
             });
         }
-        self.validate_partitions(&s)?;
-        Ok(s)
+        self.validate_partitions(s)
     }
 
     /// A process runs 1 to [`MAX_ROBOTS_PER_PROCESS`] robots; a mesh has at most

@@ -749,14 +749,16 @@ pub fn exit_if_role() {
                 println!("{line}");
                 0
             }
-            Err(e) if e.difference().is_some() => {
-                eprintln!("team: {}", e.difference().unwrap_or_default());
-                EXIT_DIFFERS
-            }
-            Err(e) => {
-                eprintln!("team: {e}");
-                2
-            }
+            Err(e) => match e.difference() {
+                Some(d) => {
+                    eprintln!("team: {d}");
+                    EXIT_DIFFERS
+                }
+                None => {
+                    eprintln!("team: {e}");
+                    2
+                }
+            },
         };
         std::process::exit(code);
     }

@@ -114,6 +114,12 @@ impl Mission {
     /// [`ProtoError::InvalidParameter`] naming the first setting out of range;
     /// [`ProtoError::Sim`] for a scenario or configuration the model refuses.
     pub fn validate(&self) -> Result<Scenario, ProtoError> {
+        self.validated().map(|(s, _)| s)
+    }
+
+    /// The checks of [`validate`](Self::validate), giving the scenario and the allocator
+    /// each made once.
+    fn validated(&self) -> Result<(Scenario, Box<dyn frta_alloc::Allocator>), ProtoError> {
         let s = self.scenario()?;
         frta_sim::remote::RemoteWorld::supports(&self.config)?;
         let bad = |name, reason: String| Err(ProtoError::InvalidParameter { name, reason });
@@ -121,10 +127,10 @@ impl Mission {
             let n = s.robots.len();
             return bad("scenario", format!("{n} robots: at most {MAX_TEAM}"));
         }
-        if frta_alloc::by_name(&self.algorithm).is_none() {
+        let Some(allocator) = frta_alloc::by_name(&self.algorithm) else {
             let a = &self.algorithm;
             return bad("algorithm", format!("{a:?} is not an allocator's name"));
-        }
+        };
         if !(0.0..1.0).contains(&self.drop) {
             return bad("drop", format!("{} is outside [0, 1)", self.drop));
         }
@@ -151,7 +157,7 @@ impl Mission {
                 return bad("fault", format!("{r} is not in the scenario"));
             }
         }
-        Ok(s)
+        Ok((s, allocator))
     }
 
     /// The mission checked ([`validate`](Self::validate)), its scenario parsed and its
@@ -161,12 +167,7 @@ impl Mission {
     /// # Errors
     /// As [`validate`](Self::validate).
     pub fn check(&self, key: Option<Key>) -> Result<CheckedMission<'_>, ProtoError> {
-        let scenario = self.validate()?;
-        let allocator =
-            frta_alloc::by_name(&self.algorithm).ok_or_else(|| ProtoError::InvalidParameter {
-                name: "algorithm",
-                reason: format!("{:?} is not an allocator's name", self.algorithm),
-            })?;
+        let (scenario, allocator) = self.validated()?;
         Ok(CheckedMission {
             mission: self,
             scenario,

@@ -136,118 +136,63 @@ pub(crate) struct Parts<'w> {
     pub(crate) stop: Option<&'w AtomicBool>,
 }
 
-/// The protocols' window on the world for one tick (see the module's notes).
+/// The protocols' window on the world for one tick (see the module's notes). What the world
+/// lent it is private to this module: a protocol reaches it only through the methods below.
 pub struct Field<'w> {
-    tick: u32,
-    robots: &'w mut [RobotState],
-    tasks: &'w [TaskView],
-    known: &'w [bool],
-    types: usize,
-    comm: Comm,
-    base: Point,
-    rng: &'w mut ChaCha8Rng,
-    tally: &'w mut Tally,
-    count_bytes: bool,
-    measure: bool,
-    budget: Option<u32>,
-    takes: &'w mut Vec<Take>,
-    drops: &'w mut Vec<(usize, usize)>,
-    news: &'w News,
-    valuer: &'w Valuer,
-    pricer: &'w mut Visitor,
-    stop: Option<&'w AtomicBool>,
+    p: Parts<'w>,
 }
 
 impl<'w> Field<'w> {
     /// The field of `p`.
     pub(crate) fn new(p: Parts<'w>) -> Self {
-        let Parts {
-            tick,
-            robots,
-            tasks,
-            known,
-            types,
-            comm,
-            base,
-            rng,
-            tally,
-            count_bytes,
-            measure,
-            budget,
-            takes,
-            drops,
-            news,
-            valuer,
-            pricer,
-            stop,
-        } = p;
-        Field {
-            tick,
-            robots,
-            tasks,
-            known,
-            types,
-            comm,
-            base,
-            rng,
-            tally,
-            count_bytes,
-            measure,
-            budget,
-            takes,
-            drops,
-            news,
-            valuer,
-            pricer,
-            stop,
-        }
+        Field { p }
     }
 
     /// The tick.
     #[must_use]
     pub fn tick(&self) -> u32 {
-        self.tick
+        self.p.tick
     }
 
     /// The number of robots.
     #[must_use]
     pub fn robots(&self) -> usize {
-        self.robots.len()
+        self.p.robots.len()
     }
 
     /// The number of tasks (scenario indices `0..tasks()`).
     #[must_use]
     pub fn tasks(&self) -> usize {
-        self.tasks.len()
+        self.p.tasks.len()
     }
 
     /// Whether task `k` is public now: it has arrived and its deadline has not passed.
     #[must_use]
     pub fn known(&self, k: usize) -> bool {
-        self.known.get(k).copied().unwrap_or(false)
+        self.p.known.get(k).copied().unwrap_or(false)
     }
 
     /// Robot `i` as it knows itself (position, plan, resource, affinities).
     #[must_use]
     pub fn robot(&self, i: usize) -> RobotView<'_> {
-        self.robots[i].view(self.tasks)
+        self.p.robots[i].view(self.p.tasks)
     }
 
     /// Whether robot `i` can act this tick (alive, resource left): its own state.
     #[must_use]
     pub fn active(&self, i: usize) -> bool {
-        self.robots[i].active()
+        self.p.robots[i].active()
     }
 
     /// Whether robot `i` is alive: its own state (it broadcasts while alive).
     #[must_use]
     pub fn alive(&self, i: usize) -> bool {
-        self.robots[i].alive
+        self.p.robots[i].alive
     }
 
     /// The tasks of robot `i`'s plan (under way first, then scheduled), scenario indices.
     pub fn plan(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
-        let r = &self.robots[i];
+        let r = &self.p.robots[i];
         r.current
             .map(|(j, _)| j.task)
             .into_iter()
@@ -257,51 +202,51 @@ impl<'w> Field<'w> {
     /// Whether robot `i` has started towards task `k` (it is under way).
     #[must_use]
     pub fn under_way(&self, i: usize, k: usize) -> bool {
-        self.robots[i].current.is_some_and(|(j, _)| j.task == k)
+        self.p.robots[i].current.is_some_and(|(j, _)| j.task == k)
     }
 
     /// The public tasks `index` (scenario indices, in this order) as an offer.
     #[must_use]
     pub fn offer(&self, index: Vec<usize>) -> OpenTasks {
-        OpenTasks::new(self.tasks, index, self.types)
+        OpenTasks::new(self.p.tasks, index, self.p.types)
     }
 
     /// The valuation every protocol uses.
     #[must_use]
     pub fn valuer(&self) -> &'w Valuer {
-        self.valuer
+        self.p.valuer
     }
 
     /// The base station's failure notices since the last tick: the robot and the tasks it
     /// held uncompleted (what Algorithm 2 releases; the token's base station hears the same).
     #[must_use]
     pub fn failures(&self) -> &[(usize, Vec<usize>)] {
-        &self.news.failed
+        &self.p.news.failed
     }
 
     /// What robots saw for themselves since the last tick.
     #[must_use]
     pub fn seen(&self) -> &[Seen] {
-        &self.news.seen
+        &self.p.news.seen
     }
 
     /// Tasks robots lost from their plans without doing them since the last tick.
     #[must_use]
     pub fn dropped(&self) -> &[(usize, usize)] {
-        &self.news.dropped
+        &self.p.news.dropped
     }
 
     /// Claims left in this tick's budget (`None`: no budget).
     #[must_use]
     pub fn budget_left(&self) -> Option<u32> {
-        self.budget
+        self.p.budget
     }
 
     /// Where node `n` is.
     fn at(&self, n: Node) -> Point {
         match n {
-            Node::Robot(i) => Point::from(self.robots[i].position),
-            Node::Base => self.base,
+            Node::Robot(i) => Point::from(self.p.robots[i].position),
+            Node::Base => self.p.base,
         }
     }
 
@@ -310,16 +255,16 @@ impl<'w> Field<'w> {
     #[must_use]
     pub fn reaches(&self, a: Node, b: Node) -> bool {
         let range = if a == Node::Base || b == Node::Base {
-            self.comm.base_range
+            self.p.comm.base_range
         } else {
-            self.comm.range
+            self.p.comm.range
         };
         range.is_none_or(|r| self.at(a).distance(self.at(b)) <= r)
     }
 
     /// The bytes of `body`'s frame, when counted (0 otherwise).
     fn frame_bytes<T: Serialize + ?Sized>(&self, body: &T) -> Result<u64, SimError> {
-        if !self.count_bytes {
+        if !self.p.count_bytes {
             return Ok(0);
         }
         frta_token::wire::frame_len(body, true)
@@ -346,11 +291,11 @@ impl<'w> Field<'w> {
         if !self.reaches(from, to) {
             return Ok(None);
         }
-        let sent = self.comm.send(self.rng);
+        let sent = self.p.comm.send(self.p.rng);
         let bytes = self.frame_bytes(body)?;
         let sends = 1 + sent.extra;
-        self.tally.messages += sends;
-        self.tally.bytes += sends * bytes;
+        self.p.tally.messages += sends;
+        self.p.tally.bytes += sends * bytes;
         Ok(sent.delay)
     }
 
@@ -360,8 +305,8 @@ impl<'w> Field<'w> {
     /// [`SimError::InvalidParameter`] if `body` cannot be encoded.
     pub fn broadcast<T: Serialize + ?Sized>(&mut self, body: &T) -> Result<(), SimError> {
         let bytes = self.frame_bytes(body)?;
-        self.tally.messages += 1;
-        self.tally.bytes += bytes;
+        self.p.tally.messages += 1;
+        self.p.tally.bytes += bytes;
         Ok(())
     }
 
@@ -371,17 +316,17 @@ impl<'w> Field<'w> {
         if !self.reaches(from, to) {
             return false;
         }
-        let loss = self.comm.loss;
-        !(loss > 0.0 && frta_rng::uniform01(self.rng) < loss)
+        let loss = self.p.comm.loss;
+        !(loss > 0.0 && frta_rng::uniform01(self.p.rng) < loss)
     }
 
     /// Runs `decide` and counts its wall time as the protocol's decisions (when the run
     /// measures it).
     pub fn timed<R>(&mut self, decide: impl FnOnce(&Self) -> R) -> R {
-        let started = self.measure.then(Instant::now);
+        let started = self.p.measure.then(Instant::now);
         let r = decide(self);
         if let Some(s) = started {
-            self.tally.decision_ns += s.elapsed().as_nanos();
+            self.p.tally.decision_ns += s.elapsed().as_nanos();
         }
         r
     }
@@ -389,8 +334,8 @@ impl<'w> Field<'w> {
     /// The wall time since `started` counted as the protocol's decisions (when the run
     /// measures it): for a decision that needs the field while it runs.
     pub fn add_decision_time(&mut self, started: Instant) {
-        if self.measure {
-            self.tally.decision_ns += started.elapsed().as_nanos();
+        if self.p.measure {
+            self.p.tally.decision_ns += started.elapsed().as_nanos();
         }
     }
 
@@ -408,7 +353,7 @@ impl<'w> Field<'w> {
     /// Whether the run was told to stop.
     #[must_use]
     pub fn stopped(&self) -> bool {
-        self.stop.is_some_and(|s| s.load(Ordering::Relaxed))
+        self.p.stop.is_some_and(|s| s.load(Ordering::Relaxed))
     }
 
     /// Robot `i` takes the offered tasks at `picks` (positions into `open`, in the order it
@@ -427,19 +372,19 @@ impl<'w> Field<'w> {
         delay: u32,
     ) -> Result<Taken, SimError> {
         let n = picks.len() as u32;
-        if self.budget.is_some_and(|b| b < n) {
+        if self.p.budget.is_some_and(|b| b < n) {
             return Ok(Taken::OverBudget);
         }
-        let robot = self.robots[i].view(self.tasks);
-        let selection = super::chain(self.valuer, open, &robot, picks)?;
+        let robot = self.p.robots[i].view(self.p.tasks);
+        let selection = super::chain(self.p.valuer, open, &robot, picks)?;
         let cost: u64 = selection.picks.iter().map(|p| u64::from(p.cost)).sum();
         if cost > u64::from(robot.available) {
             return Ok(Taken::Unaffordable);
         }
-        if let Some(b) = &mut self.budget {
+        if let Some(b) = &mut self.p.budget {
             *b -= n;
         }
-        let rewards = self.pricer.price(&robot, open.views(), &selection)?;
+        let rewards = self.p.pricer.price(&robot, open.views(), &selection)?;
         let jobs = picks
             .iter()
             .zip(&selection.picks)
@@ -452,21 +397,21 @@ impl<'w> Field<'w> {
             .collect();
         let mut take = Take {
             robot: i,
-            due: self.tick.saturating_add(delay),
+            due: self.p.tick.saturating_add(delay),
             jobs,
             placed: false,
         };
         if delay == 0 {
-            place(&mut self.robots[i], &mut take);
+            place(&mut self.p.robots[i], &mut take);
         }
-        self.takes.push(take);
+        self.p.takes.push(take);
         Ok(Taken::Yes)
     }
 
     /// Whether robot `i` is executing task `k` (it is there).
     #[must_use]
     pub fn executing(&self, i: usize, k: usize) -> bool {
-        self.robots[i]
+        self.p.robots[i]
             .current
             .is_some_and(|(j, p)| j.task == k && matches!(p, crate::Phase::Executing(_)))
     }
@@ -474,7 +419,7 @@ impl<'w> Field<'w> {
     /// Robot `i` drops task `k` from its plan (it learnt that another does it), unless it is
     /// executing it; travel towards it so far is wasted.
     pub fn drop_job(&mut self, i: usize, k: usize) {
-        self.drops.push((i, k));
+        self.p.drops.push((i, k));
     }
 }
 
